@@ -1,0 +1,131 @@
+// wetdem: the command line. Thin: it reads options, builds a Config and calls the library.
+//   wetdem run [CASE.toml] [--out DIR] [--set key=value ...] [--threads N]
+//   wetdem info [CASE.toml] [--json] [--set key=value ...]
+//   wetdem config
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "wetdem/core/error.hpp"
+#include "wetdem/sim/config.hpp"
+#include "wetdem/sim/run.hpp"
+#include "wetdem/sim/setup.hpp"
+
+namespace {
+
+wetdem::Config load(const std::string& case_file, const std::vector<std::string>& sets) {
+  wetdem::Config c = case_file.empty() ? wetdem::Config() : wetdem::Config::from_file(case_file);
+  for (const auto& s : sets) c.set(s);
+  return c;
+}
+
+int info(const wetdem::Config& c, bool json) {
+  const wetdem::System s = wetdem::build_system(c);
+  const auto& d = s.model.derived;
+  const auto& m = s.model;
+  nlohmann::ordered_json j;
+  j["particles"] = s.particles.size();
+  j["particle_mass"] = d.particle_mass;
+  j["particle_radius"] = d.particle_radius;
+  j["stiffness_pp"] = d.stiffness_pp;
+  j["damping_pp"] = d.damping_pp;
+  j["collision_time_pp"] = d.collision_time_pp;
+  j["stiffness_pw"] = d.stiffness_pw;
+  j["damping_pw"] = d.damping_pw;
+  j["collision_time_pw"] = d.collision_time_pw;
+  j["time_step"] = m.dt;
+  j["dt_over_tc"] = d.dt_over_tc;
+  j["froude"] = d.froude;
+  j["fill_height"] = d.fill_height;
+  j["neighbour_range"] = d.neighbour_range;
+  j["liquid"] = m.liquid.enabled;
+  j["v_max"] = d.v_max;
+  j["film_volume_initial"] = d.film_volume_initial;
+  j["capillary_force_max"] = d.capillary_force_max;
+  j["rupture_distance_max"] = d.rupture_distance_max;
+  j["bond"] = d.bond;
+  j["capillary_number"] = d.capillary_number;
+  j["particle_steps"] = static_cast<double>(s.particles.size()) * (m.end_time / m.dt);
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << fmt::format(
+      "particles            {}\n"
+      "particle mass        {:.6g} kg (mean radius {:.6g} m)\n"
+      "particle-particle    k = {:.6g} N/m, gamma = {:.6g} kg/s, t_c = {:.6g} s\n"
+      "particle-wall        k = {:.6g} N/m, gamma = {:.6g} kg/s, t_c = {:.6g} s\n"
+      "time step            dt = {:.6g} s = {:.3f} t_c\n"
+      "Froude number        Fr = {:.4f}\n"
+      "expected fill height {:.4g} m above the drum's lowest point\n"
+      "neighbour range      skin {:.4g} m beyond contact (bridges carried to their rupture)\n",
+      s.particles.size(), d.particle_mass, d.particle_radius, d.stiffness_pp, d.damping_pp,
+      d.collision_time_pp, d.stiffness_pw, d.damping_pw, d.collision_time_pw, m.dt, d.dt_over_tc,
+      d.froude, d.fill_height, d.neighbour_range);
+  if (m.liquid.enabled)
+    std::cout << fmt::format(
+        "maximum bridge volume V_max = {:.6g} m^3 ({:.4g} nl)\n"
+        "initial film volume  {:.6g} m^3 ({:.4g} nl) per particle\n"
+        "capillary force max  F_max = {:.6g} N\n"
+        "rupture distance max S_c(V_max) = {:.6g} m\n"
+        "Bond number          Bo = {:.4g}\n"
+        "capillary number     Ca = {:.4g} (v_r = 2 m/s)\n",
+        d.v_max, d.v_max * 1e12, d.film_volume_initial, d.film_volume_initial * 1e12,
+        d.capillary_force_max, d.rupture_distance_max, d.bond, d.capillary_number);
+  for (const auto& w : m.warnings) std::cout << "warning: " << w << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"wetdem: discrete element simulation of wet granular flow with liquid migration"};
+  app.require_subcommand(1);
+  std::string case_file, out_dir = "out";
+  std::vector<std::string> sets;
+  int threads = 0;
+  bool json = false, no_progress = false;
+
+  auto* run = app.add_subcommand("run", "run a case (no case file: the thesis' rotating drum)");
+  run->add_option("case", case_file, "case file (TOML)")->check(CLI::ExistingFile);
+  run->add_option("--out,-o", out_dir, "output directory")->capture_default_str();
+  run->add_option("--set,-s", sets, "override a case key: key=value (repeatable)");
+  run->add_option("--threads,-t", threads, "threads (default: all cores)")->check(CLI::Range(0, 1024));
+  run->add_flag("--no-progress", no_progress, "no progress output");
+
+  auto* inf = app.add_subcommand("info", "print the derived numbers of a case");
+  inf->add_option("case", case_file, "case file (TOML)")->check(CLI::ExistingFile);
+  inf->add_option("--set,-s", sets, "override a case key: key=value (repeatable)");
+  inf->add_flag("--json", json, "machine-readable output");
+
+  app.add_subcommand("config", "print the default case file with every key documented");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (app.got_subcommand("config")) {
+      std::cout << wetdem::Config().to_string(true);
+      return 0;
+    }
+    const wetdem::Config c = load(case_file, sets);
+    if (app.got_subcommand("info")) return info(c, json);
+    wetdem::RunOptions opt;
+    opt.out_dir = out_dir;
+    opt.threads = threads;
+    opt.progress = !no_progress;
+    for (int i = 0; i < argc; ++i) opt.command_line += (i ? " " : "") + std::string(argv[i]);
+    wetdem::run_case(c, opt);
+    return 0;
+  } catch (const wetdem::InputError& e) {
+    std::fprintf(stderr, "wetdem: error: %s\n", e.what());
+    return 2;
+  } catch (const wetdem::RunError& e) {
+    std::fprintf(stderr, "wetdem: run stopped: %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "wetdem: internal error: %s\n", e.what());
+    return 4;
+  }
+}

@@ -1,0 +1,131 @@
+#include "wetdem/contact/contact_table.hpp"
+
+#include <algorithm>
+
+namespace wetdem {
+
+void PairTable::finish_topology(std::size_t n) {
+  const std::size_t p = first.size();
+  record.resize(p);
+  force.assign(p, {});
+  torque_first.assign(p, {});
+  torque_second.assign(p, {});
+  gap.assign(p, 0.0);
+  normal_force.assign(p, 0.0);
+  capillary_force.assign(p, 0.0);
+  event.assign(p, 0);
+  incidence_start.assign(n + 1, 0);
+  for (std::size_t k = 0; k < p; ++k) {
+    ++incidence_start[first[k] + 1];
+    ++incidence_start[second[k] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) incidence_start[i + 1] += incidence_start[i];
+  incidence.resize(2 * p);
+  std::vector<std::uint32_t> fill(incidence_start.begin(), incidence_start.end() - 1);
+  for (std::size_t k = 0; k < p; ++k) {
+    incidence[fill[first[k]]++] = static_cast<std::uint32_t>(k);
+    incidence[fill[second[k]]++] = static_cast<std::uint32_t>(k);
+  }
+}
+
+std::int64_t PairTable::find(std::uint32_t i, std::uint32_t j) const {
+  if (i + 1 >= row_start.size()) return -1;
+  const auto b = second.begin() + row_start[i];
+  const auto e = second.begin() + row_start[i + 1];
+  const auto it = std::lower_bound(b, e, j);
+  if (it == e || *it != j) return -1;
+  return it - second.begin();
+}
+
+void WallTable::resize(std::size_t particles, std::size_t n_walls) {
+  walls = n_walls;
+  const std::size_t s = particles * n_walls;
+  record.resize(s);
+  gap.assign(s, 0.0);
+  normal_force.assign(s, 0.0);
+  capillary_force.assign(s, 0.0);
+  normal.assign(s, {});
+  tangential_force.assign(s, {});
+  event.assign(s, 0);
+}
+
+void WallTable::permute(const std::vector<std::uint32_t>& order) {
+  if (walls == 0) return;
+  auto apply = [&](auto& v) {
+    auto tmp = v;
+    for (std::size_t k = 0; k < order.size(); ++k)
+      for (std::size_t w = 0; w < walls; ++w) tmp[k * walls + w] = v[order[k] * walls + w];
+    v.swap(tmp);
+  };
+  apply(record);
+  apply(gap);
+  apply(normal_force);
+  apply(capillary_force);
+  apply(normal);
+  apply(tangential_force);
+  apply(event);
+}
+
+void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand_start,
+                        const std::vector<std::uint32_t>& cand_partner, const PairTable& old,
+                        const std::vector<std::uint32_t>& old_index, std::size_t n) {
+  // new index of each old particle
+  std::vector<std::uint32_t> new_index(n);
+  for (std::size_t k = 0; k < n; ++k) new_index[old_index[k]] = static_cast<std::uint32_t>(k);
+
+  // live records (bridges and empty contacts) to carry, bucketed by their new row
+  std::vector<std::uint32_t> extra_count(n + 1, 0);
+  for (std::size_t k = 0; k < old.size(); ++k) {
+    if (!old.record[k].was_in_contact) continue;
+    const std::uint32_t a = new_index[old.first[k]], b = new_index[old.second[k]];
+    ++extra_count[std::min(a, b) + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) extra_count[i + 1] += extra_count[i];
+  std::vector<std::uint32_t> extra(extra_count[n]);
+  {
+    std::vector<std::uint32_t> fill(extra_count.begin(), extra_count.end() - 1);
+    for (std::size_t k = 0; k < old.size(); ++k) {
+      if (!old.record[k].was_in_contact) continue;
+      const std::uint32_t a = new_index[old.first[k]], b = new_index[old.second[k]];
+      extra[fill[std::min(a, b)]++] = std::max(a, b);
+    }
+  }
+
+  table.row_start.assign(n + 1, 0);
+  table.first.clear();
+  table.second.clear();
+  std::vector<std::uint32_t> row;
+  for (std::size_t i = 0; i < n; ++i) {
+    row.assign(cand_partner.begin() + cand_start[i], cand_partner.begin() + cand_start[i + 1]);
+    row.insert(row.end(), extra.begin() + extra_count[i], extra.begin() + extra_count[i + 1]);
+    std::sort(row.begin(), row.end());
+    row.erase(std::unique(row.begin(), row.end()), row.end());
+    for (const auto j : row) {
+      table.first.push_back(static_cast<std::uint32_t>(i));
+      table.second.push_back(j);
+    }
+    table.row_start[i + 1] = static_cast<std::uint32_t>(table.first.size());
+  }
+  table.finish_topology(n);
+
+  // copy the history of pairs that had a record
+  const std::size_t p = table.size();
+  for (std::size_t k = 0; k < p; ++k) {
+    const std::uint32_t oa = old_index[table.first[k]], ob = old_index[table.second[k]];
+    const std::int64_t ok = old.find(std::min(oa, ob), std::max(oa, ob));
+    if (ok >= 0) {
+      ContactRecord r = old.record[static_cast<std::size_t>(ok)];
+      if (oa > ob) {
+        // the pair's roles swapped: the sliding spring is "first relative to second" and turns
+        // over; the rolling displacement -r* (w_i - w_j) x n is symmetric and stays
+        r.history.sliding_spring = -r.history.sliding_spring;
+      }
+      table.record[k] = r;
+      table.gap[k] = old.gap[static_cast<std::size_t>(ok)];
+    } else {
+      table.gap[k] = 1.0;  // unknown: not touching
+    }
+  }
+}
+
+}  // namespace wetdem

@@ -1,0 +1,76 @@
+// The persistent contact table (SPEC section 2 "History lifetime", section 3 "State").
+//
+// One record per particle pair in the Verlet list (CSR rows by the smaller particle index) and one
+// per particle-wall pair. A record carries the typed history of the contact: sliding and rolling
+// springs, the bridge volume V_b and `was_in_contact`. Records with `was_in_contact` (a bridge or
+// an empty contact) are carried across list rebuilds however far the pair has moved apart, until
+// the bridge stage ruptures them; so the list itself only has to reach the skin, and dry runs pay
+// nothing for liquid. Per-step results (forces, gaps) live beside the records for the gather, the
+// bridge stage and the output.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "wetdem/contact/contact_law.hpp"
+#include "wetdem/core/vec3.hpp"
+
+namespace wetdem {
+
+struct ContactRecord {
+  ContactHistory history;
+  double bridge_volume = 0.0;     // V_b [m^3]
+  double rupture_distance = 0.0;  // S_c(V_b) [m], kept in step with V_b
+  std::uint8_t was_in_contact = 0;
+};
+
+struct PairTable {
+  // topology
+  std::vector<std::uint32_t> row_start;  // size n+1; pairs of particle i: [row_start[i], row_start[i+1])
+  std::vector<std::uint32_t> first;      // i < j, internal indices
+  std::vector<std::uint32_t> second;
+  std::vector<ContactRecord> record;
+  // pairs touching each particle, ascending pair index: the fixed gather order
+  std::vector<std::uint32_t> incidence_start;
+  std::vector<std::uint32_t> incidence;
+  // results of the last force pass
+  std::vector<Vec3> force;          // on `first` (the partner gets -force) [N]
+  std::vector<Vec3> torque_first;   // [N m]
+  std::vector<Vec3> torque_second;  // [N m]
+  std::vector<double> gap;          // s = -delta [m]
+  std::vector<double> normal_force;     // f_n [N]
+  std::vector<double> capillary_force;  // [N]
+  std::vector<std::uint8_t> event;      // candidate for formation/rupture in the bridge stage
+
+  std::size_t size() const { return first.size(); }
+  // Sizes the per-pair arrays to first.size() and builds the incidence lists for n particles.
+  void finish_topology(std::size_t n);
+  // Index of pair (i, j), i < j, or -1.
+  std::int64_t find(std::uint32_t i, std::uint32_t j) const;
+};
+
+// Particle-wall records: index p * walls + w.
+struct WallTable {
+  std::size_t walls = 0;
+  std::vector<ContactRecord> record;
+  std::vector<double> gap;
+  std::vector<double> normal_force;
+  std::vector<double> capillary_force;
+  std::vector<Vec3> normal;          // n from the wall to the particle
+  std::vector<Vec3> tangential_force;
+  std::vector<std::uint8_t> event;
+
+  void resize(std::size_t particles, std::size_t n_walls);
+  // Reorders with the particles: new slot block k holds old block order[k].
+  void permute(const std::vector<std::uint32_t>& order);
+};
+
+// Rebuilds `table` from the candidate pairs of the new list (CSR rows in the new particle order)
+// and the records of `old` (in the old order). `old_index[k]` is the old index of new particle k.
+// Records with history are found and copied; records with was_in_contact that are not among the
+// candidates are kept as extra pairs.
+void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand_start,
+                        const std::vector<std::uint32_t>& cand_partner, const PairTable& old,
+                        const std::vector<std::uint32_t>& old_index, std::size_t n_particles);
+
+}  // namespace wetdem

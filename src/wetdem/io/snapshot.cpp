@@ -1,0 +1,135 @@
+#include "wetdem/io/snapshot.hpp"
+
+#include <cmath>
+
+namespace wetdem {
+
+ParticleLiquid particle_liquid(const System& s) {
+  const std::size_t n = s.particles.size();
+  const std::size_t nw = s.model.walls.size();
+  ParticleLiquid out;
+  out.liquid.assign(s.particles.film_volume.begin(), s.particles.film_volume.end());
+  out.bridges.assign(n, 0.0);
+  out.empty_contacts.assign(n, 0.0);
+  for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+    const auto& r = s.pairs.record[k];
+    for (const std::uint32_t p : {s.pairs.first[k], s.pairs.second[k]}) {
+      out.liquid[p] += 0.5 * r.bridge_volume;
+      if (r.bridge_volume > 0.0) out.bridges[p] += 1.0;
+      else if (r.was_in_contact) out.empty_contacts[p] += 1.0;
+    }
+  }
+  for (std::size_t slot = 0; slot < s.wall_table.record.size(); ++slot) {
+    const auto& r = s.wall_table.record[slot];
+    const std::size_t p = slot / nw;
+    out.liquid[p] += r.bridge_volume;
+    if (r.bridge_volume > 0.0) out.bridges[p] += 1.0;
+    else if (r.was_in_contact) out.empty_contacts[p] += 1.0;
+  }
+  return out;
+}
+
+namespace {
+VtuField scalar(const std::string& name, std::vector<double> v) { return {name, 1, std::move(v)}; }
+VtuField vector(const std::string& name, const std::vector<Vec3>& v) {
+  VtuField f{name, 3, {}};
+  f.data.reserve(3 * v.size());
+  for (const auto& a : v) {
+    f.data.push_back(a.x);
+    f.data.push_back(a.y);
+    f.data.push_back(a.z);
+  }
+  return f;
+}
+}  // namespace
+
+VtuMesh particle_mesh(const System& s) {
+  const auto& p = s.particles;
+  const std::size_t n = p.size();
+  VtuMesh m;
+  m.points = p.position;
+  m.connectivity.resize(n);
+  m.offsets.resize(n);
+  m.types.assign(n, 1);
+  std::vector<double> id(n), species(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    m.connectivity[i] = static_cast<std::int64_t>(i);
+    m.offsets[i] = static_cast<std::int64_t>(i + 1);
+    id[i] = p.id[i];
+  }
+  ParticleLiquid liq = particle_liquid(s);
+  m.point_fields.push_back(scalar("id", std::move(id)));
+  m.point_fields.push_back(scalar("species", std::move(species)));
+  m.point_fields.push_back(vector("velocity", p.velocity));
+  m.point_fields.push_back(vector("angular_velocity", p.angular_velocity));
+  m.point_fields.push_back(scalar("radius", p.radius));
+  m.point_fields.push_back(vector("force", p.force));
+  m.point_fields.push_back(scalar("film_volume", p.film_volume));
+  m.point_fields.push_back(scalar("liquid", std::move(liq.liquid)));
+  m.point_fields.push_back(scalar("bridges", std::move(liq.bridges)));
+  m.point_fields.push_back(scalar("empty_contacts", std::move(liq.empty_contacts)));
+  return m;
+}
+
+VtuMesh contact_mesh(const System& s) {
+  const auto& p = s.particles;
+  const auto& t = s.pairs;
+  const std::size_t nw = s.model.walls.size();
+  VtuMesh m;
+  std::vector<double> a, b, overlap, fn, fcap, vb, radius;
+  std::vector<Vec3> ft;
+  auto line = [&](const Vec3& x0, const Vec3& x1) {
+    m.points.push_back(x0);
+    m.points.push_back(x1);
+    const auto k = static_cast<std::int64_t>(m.points.size());
+    m.connectivity.push_back(k - 2);
+    m.connectivity.push_back(k - 1);
+    m.offsets.push_back(k);
+    m.types.push_back(3);
+  };
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    const auto& r = t.record[k];
+    const double gap = t.gap[k];
+    if (!(gap < 0.0) && !r.was_in_contact) continue;
+    const std::uint32_t i = t.first[k], j = t.second[k];
+    line(p.position[i], p.position[j]);
+    a.push_back(p.id[i]);
+    b.push_back(p.id[j]);
+    overlap.push_back(-gap);
+    fn.push_back(t.normal_force[k]);
+    fcap.push_back(t.capillary_force[k]);
+    vb.push_back(r.bridge_volume);
+    const double r_star = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+    radius.push_back(gap < 0.0 ? std::sqrt(-gap * r_star) : 0.0);
+    const Vec3 d = p.position[i] - p.position[j];
+    const Vec3 n = (1.0 / norm(d)) * d;
+    ft.push_back(t.force[k] - dot(t.force[k], n) * n);
+  }
+  for (std::size_t slot = 0; slot < s.wall_table.record.size(); ++slot) {
+    const auto& r = s.wall_table.record[slot];
+    const double gap = s.wall_table.gap[slot];
+    if (!(gap < 0.0) && !r.was_in_contact) continue;
+    const std::size_t i = slot / nw;
+    const Vec3 n = s.wall_table.normal[slot];
+    line(p.position[i], p.position[i] - (p.radius[i] + gap) * n);
+    a.push_back(p.id[i]);
+    b.push_back(-1.0 - static_cast<double>(slot % nw));
+    overlap.push_back(-gap);
+    fn.push_back(s.wall_table.normal_force[slot]);
+    fcap.push_back(s.wall_table.capillary_force[slot]);
+    vb.push_back(r.bridge_volume);
+    radius.push_back(gap < 0.0 ? std::sqrt(-gap * p.radius[i]) : 0.0);
+    ft.push_back(s.wall_table.tangential_force[slot]);
+  }
+  m.cell_fields.push_back(scalar("particle_a", std::move(a)));
+  m.cell_fields.push_back(scalar("particle_b", std::move(b)));
+  m.cell_fields.push_back(scalar("overlap", std::move(overlap)));
+  m.cell_fields.push_back(scalar("normal_force", std::move(fn)));
+  m.cell_fields.push_back(vector("tangential_force", ft));
+  m.cell_fields.push_back(scalar("capillary_force", std::move(fcap)));
+  m.cell_fields.push_back(scalar("bridge_volume", std::move(vb)));
+  m.cell_fields.push_back(scalar("contact_radius", std::move(radius)));
+  return m;
+}
+
+}  // namespace wetdem

@@ -1,0 +1,28 @@
+// Snapshots of a System for ParaView: particles as vertices, contacts and bridges as lines.
+#pragma once
+
+#include <string>
+
+#include "wetdem/io/vtu.hpp"
+#include "wetdem/sim/system.hpp"
+
+namespace wetdem {
+
+// Per-particle liquid content V_f + 1/2 sum V_b (particle bridges) + sum V_b (wall bridges), so
+// each drop is counted once (thesis 2.7.4); and the counts of bridges and empty contacts.
+struct ParticleLiquid {
+  std::vector<double> liquid;
+  std::vector<double> bridges;
+  std::vector<double> empty_contacts;
+};
+ParticleLiquid particle_liquid(const System& s);
+
+// Particle fields: id, species, velocity, angular_velocity, radius, force, film_volume, liquid,
+// bridges, empty_contacts.
+VtuMesh particle_mesh(const System& s);
+// Contact fields (one line per touching pair, bridge or empty contact; walls included):
+// particle_a, particle_b (wall: -1 - wall index), overlap, normal_force, tangential_force,
+// capillary_force, bridge_volume, contact_radius (0 when not touching, never NaN).
+VtuMesh contact_mesh(const System& s);
+
+}  // namespace wetdem

@@ -1,0 +1,121 @@
+#include "wetdem/io/vtu.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "wetdem/core/error.hpp"
+
+namespace wetdem {
+
+namespace {
+struct Appended {
+  std::string bytes;
+  std::size_t add(const void* data, std::size_t size) {
+    const std::size_t offset = bytes.size();
+    const std::uint64_t header = size;
+    bytes.append(reinterpret_cast<const char*>(&header), sizeof header);
+    bytes.append(static_cast<const char*>(data), size);
+    return offset;
+  }
+};
+
+void write_all(const std::string& path, const std::string& a, const std::string& b = {},
+               const std::string& c = {}) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw RunError(fmt::format("cannot write '{}': {}", tmp, std::strerror(errno)));
+    out.write(a.data(), static_cast<std::streamsize>(a.size()));
+    out.write(b.data(), static_cast<std::streamsize>(b.size()));
+    out.write(c.data(), static_cast<std::streamsize>(c.size()));
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw RunError(fmt::format("writing '{}' failed (disk full?)", path));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw RunError(fmt::format("cannot rename '{}' to '{}': {}", tmp, path, ec.message()));
+}
+}  // namespace
+
+void write_file_atomic(const std::string& path, const std::string& text) { write_all(path, text); }
+
+void write_vtu(const std::string& path, const VtuMesh& mesh) {
+  Appended app;
+  std::ostringstream xml;
+  const std::size_t np = mesh.points.size();
+  const std::size_t nc = mesh.types.size();
+  xml << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+         "header_type=\"UInt64\">\n<UnstructuredGrid>\n"
+      << "<Piece NumberOfPoints=\"" << np << "\" NumberOfCells=\"" << nc << "\">\n";
+  auto array = [&](const std::string& type, const std::string& name, int comps, const void* data,
+                   std::size_t bytes) {
+    const std::size_t off = app.add(data, bytes);
+    xml << "<DataArray type=\"" << type << "\" Name=\"" << name << "\" NumberOfComponents=\""
+        << comps << "\" format=\"appended\" offset=\"" << off << "\"/>\n";
+  };
+  auto fields = [&](const std::vector<VtuField>& fs, std::size_t count) {
+    for (const auto& f : fs) {
+      if (f.data.size() != count * static_cast<std::size_t>(f.components))
+        throw std::logic_error("vtu field " + f.name + " has the wrong size");
+      array("Float64", f.name, f.components, f.data.data(), f.data.size() * sizeof(double));
+    }
+  };
+  xml << "<PointData>\n";
+  fields(mesh.point_fields, np);
+  xml << "</PointData>\n<CellData>\n";
+  fields(mesh.cell_fields, nc);
+  xml << "</CellData>\n<Points>\n";
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  array("Float64", "Points", 3, mesh.points.data(), np * sizeof(Vec3));
+  xml << "</Points>\n<Cells>\n";
+  array("Int64", "connectivity", 1, mesh.connectivity.data(),
+        mesh.connectivity.size() * sizeof(std::int64_t));
+  array("Int64", "offsets", 1, mesh.offsets.data(), mesh.offsets.size() * sizeof(std::int64_t));
+  array("UInt8", "types", 1, mesh.types.data(), mesh.types.size());
+  xml << "</Cells>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
+  write_all(path, xml.str(), app.bytes, "\n</AppendedData>\n</VTKFile>\n");
+}
+
+void PvdSeries::add(double time, const std::string& file) {
+  entries_.emplace_back(time, file);
+  write();
+}
+
+void PvdSeries::truncate_after(double t) {
+  std::erase_if(entries_, [&](const auto& e) { return e.first > t; });
+}
+
+void PvdSeries::write() const {
+  std::string s =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
+      "byte_order=\"LittleEndian\">\n<Collection>\n";
+  for (const auto& [t, f] : entries_)
+    s += fmt::format("<DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, f);
+  s += "</Collection>\n</VTKFile>\n";
+  write_all(path_, s);
+}
+
+void PvdSeries::load() {
+  entries_.clear();
+  std::ifstream in(path_);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto ts = line.find("timestep=\"");
+    const auto fs = line.find("file=\"");
+    if (ts == std::string::npos || fs == std::string::npos) continue;
+    const double t = std::stod(line.substr(ts + 10));
+    const auto fe = line.find('"', fs + 6);
+    entries_.emplace_back(t, line.substr(fs + 6, fe - fs - 6));
+  }
+}
+
+}  // namespace wetdem

@@ -1,0 +1,54 @@
+// ParaView files: VTK XML UnstructuredGrid (.vtu) with raw appended binary data, every field
+// Float64 (thesis Appendix A: float32 loses small volumes), and the .pvd collection that lists a
+// time series of them. Files are written to a temporary name and renamed, so a reader never sees
+// half a file.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "wetdem/core/vec3.hpp"
+
+namespace wetdem {
+
+struct VtuField {
+  std::string name;
+  int components = 1;        // 1 or 3
+  std::vector<double> data;  // size = count * components
+};
+
+struct VtuMesh {
+  std::vector<Vec3> points;
+  std::vector<std::int64_t> connectivity;
+  std::vector<std::int64_t> offsets;
+  std::vector<std::uint8_t> types;  // 1 = vertex, 3 = line
+  std::vector<VtuField> point_fields;
+  std::vector<VtuField> cell_fields;
+};
+
+// Throws RunError when the file cannot be written.
+void write_vtu(const std::string& path, const VtuMesh& mesh);
+
+// A .pvd collection; `add` appends one file and rewrites the collection atomically.
+class PvdSeries {
+ public:
+  PvdSeries() = default;
+  explicit PvdSeries(std::string path) : path_(std::move(path)) {}
+  void add(double time, const std::string& relative_file);
+  // Keeps only the entries with time <= t (used when a run resumes).
+  void truncate_after(double t);
+  void write() const;
+  // Reads an existing collection (entries written by PvdSeries).
+  void load();
+  std::size_t size() const { return entries_.size(); }
+
+ private:
+  std::string path_;
+  std::vector<std::pair<double, std::string>> entries_;
+};
+
+// Writes `text` to `path` through a temporary file and a rename.
+void write_file_atomic(const std::string& path, const std::string& text);
+
+}  // namespace wetdem

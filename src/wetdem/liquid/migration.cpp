@@ -1,0 +1,184 @@
+// The bridge stage (step 5 of SPEC section 3): formation and rupture of capillary bridges with
+// liquid migration, after the force pass, over every contact record.
+//
+// Formation (thesis 2.2; pair i, j first touching, delta >= 0): was_in_contact = true;
+//   V = V_f,i + V_f,j; V = 0: an empty contact; V <= V_max: V_b = V, both films emptied;
+//   else V_b = V_max, drawn from each film in proportion to it (i gives V_max V_f,i / V).
+//   A wall bridge draws on the particle's film alone (the wall holds no film).
+// Rupture (s >= S_c = (1 + theta/2) V_b^(1/3), thesis Eq. 7): was_in_contact = false; each of
+//   the two particles receives h = V_b/2 (the smaller id first) and shares C_D h evenly over its
+//   n other bridges to particles (q = C_D h / n each, capped at V_max; overflow and (1 - C_D) h
+//   go to its film; n = 0: all of h to the film). A wall bridge's rupture returns all of V_b to
+//   the particle, C_D of it shared over the particle's other bridges (wall bridges included).
+// Which bridges exist (thesis 2.3, Appendix A): V_b > 0, and with count_empty_contacts (the
+//   altered rule, default) also the empty contacts (was_in_contact, V_b = 0) between bodies that
+//   may form bridges.
+// Events are found in the force pass (in parallel) and applied here one by one in the order of
+// (min id, max id) of the two bodies (a wall counts as id 2^32 + wall index), so the result does
+// not depend on the thread count or the particles' internal order. Each event's condition is
+// checked again when it is applied: liquid added by an earlier event only grows V_b and S_c.
+#include <algorithm>
+#include <cmath>
+
+#include "wetdem/sim/system.hpp"
+
+namespace wetdem {
+
+namespace {
+struct Event {
+  std::uint64_t key_a, key_b;
+  std::uint32_t index;  // pair index, or particle * walls + wall
+  bool wall;
+};
+
+inline bool exists(const ContactRecord& r, bool count_empty) {
+  return r.bridge_volume > 0.0 || (count_empty && r.was_in_contact);
+}
+}  // namespace
+
+void System::bridge_stage() {
+  const LiquidModel& liq = model.liquid;
+  const std::size_t nw = model.walls.size();
+  auto& film = particles.film_volume;
+  const auto& rad = particles.radius;
+  const auto& id = particles.id;
+
+  std::vector<Event> events;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!pairs.event[k]) continue;
+    const std::uint64_t a = id[pairs.first[k]], b = id[pairs.second[k]];
+    events.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
+  }
+  if (liquid_walls_) {
+    for (std::size_t s = 0; s < wall_table.event.size(); ++s) {
+      if (!wall_table.event[s]) continue;
+      events.push_back({id[s / nw], (std::uint64_t{1} << 32) + s % nw,
+                        static_cast<std::uint32_t>(s), true});
+    }
+  }
+  if (events.empty()) return;
+  std::sort(events.begin(), events.end(), [](const Event& x, const Event& y) {
+    return x.key_a != y.key_a ? x.key_a < y.key_a : x.key_b < y.key_b;
+  });
+
+  const double cd = liq.distribution_coefficient;
+  const bool count_empty = liq.count_empty_contacts;
+
+  auto set_volume = [&](ContactRecord& r, double volume, const BridgeLaw& law) {
+    r.bridge_volume = volume;
+    r.rupture_distance = rupture_distance(law, volume);
+  };
+  auto pair_vmax = [&](std::uint32_t k) {
+    return liq.v_max(bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]));
+  };
+  // Shares `share` evenly over particle p's existing bridges except pair `skip_pair` and wall
+  // slot `skip_wall`; with_walls: wall bridges receive too. Returns what none could take.
+  auto share_over_bridges = [&](std::uint32_t p, double share, std::int64_t skip_pair,
+                                std::int64_t skip_wall, bool with_walls) {
+    std::size_t count = 0;
+    for (std::uint32_t q = pairs.incidence_start[p]; q < pairs.incidence_start[p + 1]; ++q) {
+      const std::uint32_t k = pairs.incidence[q];
+      if (k != skip_pair && exists(pairs.record[k], count_empty)) ++count;
+    }
+    if (with_walls) {
+      for (std::size_t iw = 0; iw < nw; ++iw) {
+        const std::size_t s = p * nw + iw;
+        if (static_cast<std::int64_t>(s) != skip_wall && model.walls[iw].bridges &&
+            exists(wall_table.record[s], count_empty))
+          ++count;
+      }
+    }
+    if (count == 0) return share;
+    const double q_each = share / static_cast<double>(count);
+    double taken = 0.0;
+    for (std::uint32_t q = pairs.incidence_start[p]; q < pairs.incidence_start[p + 1]; ++q) {
+      const std::uint32_t k = pairs.incidence[q];
+      ContactRecord& r = pairs.record[k];
+      if (k == skip_pair || !exists(r, count_empty)) continue;
+      const double add = std::min(q_each, std::max(0.0, pair_vmax(k) - r.bridge_volume));
+      if (add > 0.0) set_volume(r, r.bridge_volume + add, liq.pair_law);
+      taken += add;
+    }
+    if (with_walls) {
+      for (std::size_t iw = 0; iw < nw; ++iw) {
+        const std::size_t s = p * nw + iw;
+        ContactRecord& r = wall_table.record[s];
+        if (static_cast<std::int64_t>(s) == skip_wall || !model.walls[iw].bridges ||
+            !exists(r, count_empty))
+          continue;
+        const double add = std::min(q_each, std::max(0.0, liq.v_max(rad[p]) - r.bridge_volume));
+        if (add > 0.0) set_volume(r, r.bridge_volume + add, model.walls[iw].bridge_law);
+        taken += add;
+      }
+    }
+    return share - taken;
+  };
+
+  for (const Event& e : events) {
+    if (!e.wall) {
+      const std::uint32_t k = e.index;
+      ContactRecord& r = pairs.record[k];
+      const double gap = pairs.gap[k];
+      std::uint32_t i = pairs.first[k], j = pairs.second[k];
+      if (id[j] < id[i]) std::swap(i, j);  // i: the smaller id, served first
+      if (!r.was_in_contact) {
+        if (!(gap <= 0.0)) continue;
+        r.was_in_contact = 1;
+        const double v = film[i] + film[j];
+        if (v <= 0.0) continue;  // an empty contact
+        const double vmax = pair_vmax(k);
+        if (v <= vmax) {
+          film[i] = 0.0;
+          film[j] = 0.0;
+          set_volume(r, v, liq.pair_law);
+        } else {
+          const double take_i = vmax * (film[i] / v);
+          const double take_j = vmax * (film[j] / v);
+          film[i] -= take_i;
+          film[j] -= take_j;
+          set_volume(r, take_i + take_j, liq.pair_law);
+        }
+      } else {
+        if (!(gap >= r.rupture_distance)) continue;
+        const double vb = r.bridge_volume;
+        r.was_in_contact = 0;
+        r.history = ContactHistory{};
+        if (vb > 0.0) {
+          const double h = 0.5 * vb;
+          for (const std::uint32_t p : {i, j}) {
+            const double rest = share_over_bridges(p, cd * h, k, -1, false);
+            film[p] += (1.0 - cd) * h + rest;
+          }
+        }
+        set_volume(r, 0.0, liq.pair_law);
+      }
+    } else {
+      const std::uint32_t s = e.index;
+      const std::uint32_t p = static_cast<std::uint32_t>(s / nw);
+      const Wall& wall = model.walls[s % nw];
+      ContactRecord& r = wall_table.record[s];
+      const double gap = wall_table.gap[s];
+      if (!r.was_in_contact) {
+        if (!(gap <= 0.0)) continue;
+        r.was_in_contact = 1;
+        const double v = film[p];
+        if (v <= 0.0) continue;
+        const double take = std::min(v, liq.v_max(rad[p]));
+        film[p] -= take;
+        set_volume(r, take, wall.bridge_law);
+      } else {
+        if (!(gap >= r.rupture_distance)) continue;
+        const double vb = r.bridge_volume;
+        r.was_in_contact = 0;
+        r.history = ContactHistory{};
+        if (vb > 0.0) {
+          const double rest = share_over_bridges(p, cd * vb, -1, s, true);
+          film[p] += (1.0 - cd) * vb + rest;
+        }
+        set_volume(r, 0.0, wall.bridge_law);
+      }
+    }
+  }
+}
+
+}  // namespace wetdem

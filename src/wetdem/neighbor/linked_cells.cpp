@@ -1,0 +1,150 @@
+#include "wetdem/neighbor/linked_cells.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace wetdem {
+
+int CellGrid::cell_of(const Vec3& x, int c[3]) const {
+  const double inv = 1.0 / cell;
+  c[0] = std::clamp(static_cast<int>((x.x - origin.x) * inv), 0, nx - 1);
+  c[1] = std::clamp(static_cast<int>((x.y - origin.y) * inv), 0, ny - 1);
+  c[2] = std::clamp(static_cast<int>((x.z - origin.z) * inv), 0, nz - 1);
+  return (c[2] * ny + c[1]) * nx + c[0];
+}
+
+CellGrid make_grid(const std::vector<Vec3>& position, double min_cell) {
+  CellGrid g;
+  if (position.empty()) {
+    g.cell = min_cell;
+    return g;
+  }
+  Vec3 lo = position[0], hi = position[0];
+  for (const auto& p : position) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  g.origin = lo;
+  double cell = min_cell;
+  const double max_cells = 8.0 * static_cast<double>(position.size()) + 64.0;
+  for (;;) {
+    const double cx = std::floor((hi.x - lo.x) / cell) + 1;
+    const double cy = std::floor((hi.y - lo.y) / cell) + 1;
+    const double cz = std::floor((hi.z - lo.z) / cell) + 1;
+    if (cx * cy * cz <= max_cells) {
+      g.nx = static_cast<int>(cx);
+      g.ny = static_cast<int>(cy);
+      g.nz = static_cast<int>(cz);
+      break;
+    }
+    cell *= 1.5;
+  }
+  g.cell = cell;
+  return g;
+}
+
+void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin,
+                std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& partner) {
+  const std::size_t n = position.size();
+  start.assign(n + 1, 0);
+  partner.clear();
+  if (n == 0) return;
+  const double r_max = *std::max_element(radius.begin(), radius.end());
+  const CellGrid g = make_grid(position, 2.0 * r_max + skin);
+  const std::size_t cells = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
+
+  // bin the particles (counting sort, ascending index inside each cell)
+  std::vector<std::uint32_t> cell_start(cells + 1, 0), cell_of(n), members(n);
+  std::vector<int> coords(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_of[i] = static_cast<std::uint32_t>(g.cell_of(position[i], &coords[3 * i]));
+    ++cell_start[cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c) cell_start[c + 1] += cell_start[c];
+  {
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  }
+
+  // each thread takes a contiguous block of particles; blocks are joined in order
+  const int threads = omp_get_max_threads();
+  std::vector<std::vector<std::uint32_t>> part(static_cast<std::size_t>(threads));
+  std::vector<std::uint32_t> count(n, 0);
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    const int nt = omp_get_num_threads();
+    const std::size_t b = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+    const std::size_t e = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+    auto& out = part[static_cast<std::size_t>(t)];
+    std::vector<std::uint32_t> row;
+    for (std::size_t i = b; i < e; ++i) {
+      row.clear();
+      const Vec3 xi = position[i];
+      const double ri = radius[i];
+      const int* c = &coords[3 * i];
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int z = c[2] + dz;
+        if (z < 0 || z >= g.nz) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int y = c[1] + dy;
+          if (y < 0 || y >= g.ny) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int x = c[0] + dx;
+            if (x < 0 || x >= g.nx) continue;
+            const std::size_t cc = (static_cast<std::size_t>(z) * g.ny + y) * g.nx + x;
+            for (std::uint32_t m = cell_start[cc]; m < cell_start[cc + 1]; ++m) {
+              const std::uint32_t j = members[m];
+              if (j <= i) continue;
+              const double reach = ri + radius[j] + skin;
+              if (norm2(position[j] - xi) <= reach * reach) row.push_back(j);
+            }
+          }
+        }
+      }
+      std::sort(row.begin(), row.end());
+      count[i] = static_cast<std::uint32_t>(row.size());
+      out.insert(out.end(), row.begin(), row.end());
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i];
+  partner.reserve(start[n]);
+  for (const auto& p : part) partner.insert(partner.end(), p.begin(), p.end());
+}
+
+namespace {
+std::uint64_t spread_bits(std::uint64_t v) {  // 21 bits -> every third bit
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+}  // namespace
+
+std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& position, double cell) {
+  const std::size_t n = position.size();
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  if (n == 0) return order;
+  const CellGrid g = make_grid(position, cell);
+  std::vector<std::uint64_t> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    int c[3];
+    g.cell_of(position[i], c);
+    key[i] = spread_bits(static_cast<std::uint64_t>(c[0])) |
+             spread_bits(static_cast<std::uint64_t>(c[1])) << 1 |
+             spread_bits(static_cast<std::uint64_t>(c[2])) << 2;
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return key[a] != key[b] ? key[a] < key[b] : a < b;
+  });
+  return order;
+}
+
+}  // namespace wetdem

@@ -1,0 +1,619 @@
+#include "wetdem/sim/config.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "wetdem/core/error.hpp"
+
+namespace wetdem {
+
+namespace {
+
+constexpr double inf = INFINITY;
+
+KeySpec make_spec(std::string key, KeyType type, ConfigValue def, std::string unit,
+                  std::string doc) {
+  KeySpec s;
+  s.key = std::move(key);
+  s.type = type;
+  s.default_value = std::move(def);
+  s.unit = std::move(unit);
+  s.doc = std::move(doc);
+  return s;
+}
+
+std::string show(const toml::node& node) {
+  return node.visit([](auto&& n) {
+    std::ostringstream os;
+    os << n;
+    return os.str();
+  });
+}
+
+KeySpec num(std::string key, double def, std::string unit, std::string doc, double lo, double hi,
+            bool lo_open = false, bool hi_open = false) {
+  KeySpec s = make_spec(std::move(key), KeyType::Float, def, std::move(unit), std::move(doc));
+  s.min = lo;
+  s.max = hi;
+  s.min_open = lo_open;
+  s.max_open = hi_open;
+  return s;
+}
+KeySpec integer(std::string key, std::int64_t def, std::string unit, std::string doc, double lo,
+                double hi) {
+  KeySpec s = make_spec(std::move(key), KeyType::Integer, def, std::move(unit), std::move(doc));
+  s.min = lo;
+  s.max = hi;
+  return s;
+}
+KeySpec boolean(std::string key, bool def, std::string doc) {
+  return make_spec(std::move(key), KeyType::Boolean, def, "-", std::move(doc));
+}
+KeySpec choice(std::string key, std::string def, std::vector<std::string> choices,
+               std::string doc) {
+  KeySpec s = make_spec(std::move(key), KeyType::String, std::move(def), "-", std::move(doc));
+  s.choices = std::move(choices);
+  return s;
+}
+KeySpec text(std::string key, std::string def, std::string doc) {
+  return make_spec(std::move(key), KeyType::String, std::move(def), "-", std::move(doc));
+}
+KeySpec vec(std::string key, Vec3 def, std::string unit, std::string doc) {
+  return make_spec(std::move(key), KeyType::Vector, def, std::move(unit), std::move(doc));
+}
+KeySpec list(std::string key, std::vector<double> def, std::string unit, std::string doc,
+             double lo, double hi, bool lo_open = false) {
+  KeySpec s = make_spec(std::move(key), KeyType::FloatList, std::move(def), std::move(unit), std::move(doc));
+  s.min = lo;
+  s.max = hi;
+  s.min_open = lo_open;
+  return s;
+}
+
+std::vector<KeySpec> contact_keys(const std::string& sec, double youngs, double poisson,
+                                  bool wall) {
+  const std::string partner = wall ? "particle-wall" : "particle-particle";
+  std::vector<KeySpec> k;
+  k.push_back(choice(sec + ".model", "material", {"material", "collision_time", "stiffness"},
+                     "how k and gamma of " + partner +
+                         " contacts are given: material = (Y, nu, e, v) by thesis Eq. 10; "
+                         "collision_time = (t_c, e); stiffness = (k, gamma)"));
+  if (wall) {
+    k.push_back(num(sec + ".youngs_modulus", youngs, "Pa",
+                    "Young's modulus of the walls (wood-like cylinder: 1.2e10)", 0, inf, true));
+    k.push_back(num(sec + ".poisson_ratio", poisson, "-", "Poisson ratio of the walls", -1, 0.5,
+                    true, true));
+  }
+  k.push_back(num(sec + ".restitution", 0.9, "-",
+                  "restitution coefficient e of a head-on " + partner + " collision", 0, 1, true));
+  k.push_back(num(sec + ".characteristic_speed", 1.0, "m/s",
+                  "impact speed v of Eq. 10 (t_c ~ v^-1/5)", 0, inf, true));
+  k.push_back(num(sec + ".collision_time", 1e-5, "s", "t_c, used when model = collision_time", 0,
+                  inf, true));
+  k.push_back(num(sec + ".stiffness", 1e6, "N/m", "normal stiffness k, used when model = stiffness",
+                  0, inf, true));
+  k.push_back(num(sec + ".damping", 0.2, "kg/s", "normal damping gamma, used when model = stiffness",
+                  0, inf));
+  k.push_back(num(sec + ".friction_static", 0.3, "-",
+                  "static sliding friction mu_s (Coulomb limit of the tangential spring)", 0, 10));
+  k.push_back(num(sec + ".friction_dynamic", 0.3, "-",
+                  "dynamic sliding friction mu_d, must not exceed friction_static", 0, 10));
+  k.push_back(num(sec + ".tangential_stiffness_ratio", 2.0 / 7.0, "-", "k_t / k", 0, 10));
+  k.push_back(num(sec + ".tangential_damping_ratio", 2.0 / 7.0, "-", "gamma_t / gamma", 0, 10));
+  k.push_back(num(sec + ".rolling_friction", 0.0, "-",
+                  "rolling friction mu_r; 0 switches rolling resistance off", 0, 10));
+  k.push_back(num(sec + ".rolling_stiffness_ratio", 2.0 / 7.0, "-", "k_r / k", 0, 10));
+  k.push_back(num(sec + ".rolling_damping_ratio", 2.0 / 7.0, "-", "gamma_r / gamma", 0, 10));
+  return k;
+}
+
+std::vector<KeySpec> build_schema() {
+  std::vector<KeySpec> s;
+  auto add = [&](KeySpec k) { s.push_back(std::move(k)); };
+  // --- simulation
+  add(num("simulation.time_step", 2.5e-6, "s",
+          "time step dt; refused when >= t_c/2, a warning above 0.4 t_c", 0, 1e-2, true));
+  add(num("simulation.end_time", 10.0, "s", "simulated time at which the run ends", 0, 1e7, true));
+  add(vec("simulation.gravity", {0.0, -9.81, 0.0}, "m/s^2",
+          "gravitational acceleration (perpendicular to the drum axis z)"));
+  add(num("simulation.max_speed", 100.0, "m/s",
+          "a particle faster than this stops the run as a numeric blow-up", 0, inf, true));
+  add(integer("simulation.seed", 1, "-", "seed of the random numbers used at setup (radii)", 0,
+              9.0e18));
+  // --- output
+  add(num("output.interval", 0.01, "s",
+          "interval of timeseries.csv rows and analysis frames (thesis: 0.01 s)", 0, inf, true));
+  add(num("output.vtu_interval", 0.1, "s", "interval of ParaView snapshots; 0 = none", 0, inf));
+  add(boolean("output.contacts", true, "write contact/bridge VTU files with the snapshots"));
+  add(num("output.progress_interval", 5.0, "s",
+          "wall-clock seconds between progress lines when not on a terminal", 0, inf, true));
+  // --- particles
+  add(choice("particles.source", "drum_grid", {"drum_grid", "file"},
+             "drum_grid: square grid inside the drum (thesis 2.5); file: particles.file"));
+  add(text("particles.file", "",
+           "CSV particle list: id,x,y,z,vx,vy,vz,wx,wy,wz,radius[,film_volume] (SI units)"));
+  add(choice("particles.radius_distribution", "single", {"single", "normal", "list"},
+             "single: all particles.radius; normal: mean radius, std radius_std (cut at 3 "
+             "std); list: drawn uniformly from radius_list"));
+  add(num("particles.radius", 1.25e-3, "m", "particle radius r_p (mean for 'normal')", 0, 1, true));
+  add(num("particles.radius_std", 0.0, "m", "standard deviation of the radius for 'normal'", 0,
+          1));
+  add(list("particles.radius_list", {}, "m", "radii for 'list'", 0, 1, true));
+  add(num("particles.density", 2500.0, "kg/m^3", "particle density rho_p", 0, inf, true));
+  add(num("particles.youngs_modulus", 6.4e10, "Pa", "Young's modulus Y of the particles", 0, inf,
+          true));
+  add(num("particles.poisson_ratio", 0.2, "-", "Poisson ratio nu of the particles", -1, 0.5, true,
+          true));
+  add(num("particles.total_mass", 0.125, "kg",
+          "total particle mass m_T; sets the count (6112 for Table 1) when count = 0", 0, inf,
+          true));
+  add(integer("particles.count", 0, "-", "number of particles; 0 = from total_mass", 0, 5e7));
+  // --- contacts
+  for (auto& k : contact_keys("particle_particle", 0, 0, false)) add(k);
+  for (auto& k : contact_keys("particle_wall", 1.2e10, 0.3, true)) add(k);
+  // --- drum
+  add(boolean("drum.enabled", true,
+              "the rotating drum of thesis 2.4 (cylinder + two end plates, axis z through 0)"));
+  add(num("drum.diameter", 0.121, "m", "inner diameter D", 0, inf, true));
+  add(num("drum.length", 0.022, "m", "axial length L between the end plates", 0, inf, true));
+  add(num("drum.rpm", 25.0, "1/min", "rotation speed Omega", 0, 1000));
+  add(num("drum.rotation_start", 0.5, "s", "the drum rests until t_rot while the bed settles", 0,
+          inf));
+  add(num("drum.grid_spacing", 1.1, "-",
+          "spacing of the initial square grid, in particle diameters", 1.0, 10.0, true));
+  add(boolean("drum.axial_offset", true,
+              "place one particle offset in the axial direction (thesis Figure 5b)"));
+  add(num("drum.packing_fraction", 0.58, "-",
+          "bulk packing fraction assumed for the expected fill height in `wetdem info`", 0, 0.75,
+          true));
+  add(boolean("drum.cylinder_bridges", true, "capillary bridges form with the cylinder wall"));
+  add(boolean("drum.plate_bridges", false,
+              "capillary bridges form with the end plates (FEP coated: false)"));
+  add(num("drum.bridge_force_factor", 0.25, "-",
+          "alpha: wall bridge F_max = alpha 2 pi r_p gamma cos(theta)", 0, 2));
+  // --- liquid
+  add(boolean("liquid.enabled", true, "liquid films and capillary bridges (thesis 2.2)"));
+  add(num("liquid.total_volume", 4e-6, "m^3",
+          "total liquid V_liq, split evenly over the particle films (Table 1: 4 ml)", 0, inf));
+  add(num("liquid.surface_tension", 0.038, "N/m", "surface tension gamma (case 4: 38 mN/m)", 0,
+          10));
+  add(num("liquid.contact_angle", 61.5, "deg", "contact angle theta (case 4: 61.5)", 0, 90));
+  add(num("liquid.beta", 0.6, "-", "maximum bridge volume V_max = beta r^3 (thesis Eq. 3)", 0, 100,
+          true));
+  add(num("liquid.max_bridge_volume", 0.0, "m^3",
+          "absolute V_max; 0 = from beta", 0, inf));
+  add(num("liquid.distribution_coefficient", 0.5, "-",
+          "C_D: share of a ruptured half-bridge that goes to the particle's other bridges", 0, 1));
+  add(boolean("liquid.count_empty_contacts", true,
+              "thesis' altered rule: empty contacts count as bridges that receive liquid"));
+  add(num("liquid.viscosity", 1.0e-3, "Pa s",
+          "liquid viscosity mu_l, for the capillary number and the lubrication force", 0, inf));
+  add(boolean("liquid.lubrication", false,
+              "viscous lubrication force -6 pi mu_l r*^2 v_n / s on bridges (not in the thesis)"));
+  // --- neighbour search
+  add(num("neighbor.skin", 0.1, "-",
+          "Verlet skin in particle diameters; the list is rebuilt when a particle moved half of it",
+          0, 10, true));
+  add(integer("neighbor.sort_interval", 20, "-",
+              "re-sort particles along a space-filling curve every n list rebuilds; 0 = never", 0,
+              1e9));
+  return s;
+}
+
+std::string type_name(KeyType t) {
+  switch (t) {
+    case KeyType::Float: return "a number";
+    case KeyType::Integer: return "an integer";
+    case KeyType::Boolean: return "true or false";
+    case KeyType::String: return "a string";
+    case KeyType::Vector: return "a list of 3 numbers";
+    case KeyType::FloatList: return "a list of numbers";
+  }
+  return "";
+}
+
+std::string range_text(const KeySpec& s) {
+  if (!s.choices.empty()) {
+    std::string out = "one of ";
+    for (size_t i = 0; i < s.choices.size(); ++i)
+      out += (i ? ", " : "") + std::string("\"") + s.choices[i] + "\"";
+    return out;
+  }
+  if (s.type != KeyType::Float && s.type != KeyType::Integer && s.type != KeyType::FloatList)
+    return type_name(s.type);
+  std::string lo = std::isinf(s.min) ? "(-inf" : fmt::format("{}{}", s.min_open ? "(" : "[", s.min);
+  std::string hi = std::isinf(s.max) ? "inf)" : fmt::format("{}{}", s.max, s.max_open ? ")" : "]");
+  return lo + ", " + hi;
+}
+
+bool in_range(const KeySpec& s, double v) {
+  if (!std::isfinite(v)) return false;
+  if (s.min_open ? !(v > s.min) : !(v >= s.min)) return false;
+  if (s.max_open ? !(v < s.max) : !(v <= s.max)) return false;
+  return true;
+}
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string format_value(const ConfigValue& v) {
+  struct V {
+    std::string operator()(double d) const {
+      std::string s = fmt::format("{}", d);
+      if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+      return s;
+    }
+    std::string operator()(std::int64_t i) const { return fmt::format("{}", i); }
+    std::string operator()(bool b) const { return b ? "true" : "false"; }
+    std::string operator()(const std::string& s) const {
+      std::ostringstream os;
+      os << toml::value<std::string>(s);
+      return os.str();
+    }
+    std::string operator()(const Vec3& a) const {
+      return "[" + (*this)(a.x) + ", " + (*this)(a.y) + ", " + (*this)(a.z) + "]";
+    }
+    std::string operator()(const std::vector<double>& l) const {
+      std::string out = "[";
+      for (size_t i = 0; i < l.size(); ++i) out += (i ? ", " : "") + (*this)(l[i]);
+      return out + "]";
+    }
+  };
+  return std::visit(V{}, v);
+}
+
+std::string where(const toml::node& node, const std::string& origin) {
+  const auto& src = node.source();
+  if (src.begin.line == 0) return origin;
+  return fmt::format("{}:{}", origin, src.begin.line);
+}
+
+double number_of(const toml::node& n, bool& ok) {
+  ok = true;
+  if (auto f = n.as_floating_point()) return f->get();
+  if (auto i = n.as_integer()) return static_cast<double>(i->get());
+  ok = false;
+  return 0.0;
+}
+
+}  // namespace
+
+const std::vector<KeySpec>& case_schema() {
+  static const std::vector<KeySpec> schema = build_schema();
+  return schema;
+}
+
+const KeySpec* find_key(const std::string& key) {
+  for (const auto& s : case_schema())
+    if (s.key == key) return &s;
+  return nullptr;
+}
+
+std::string nearest_key(const std::string& key) {
+  std::string best;
+  size_t best_d = SIZE_MAX;
+  for (const auto& s : case_schema()) {
+    // compare with the whole key and with the part after the section
+    size_t d = edit_distance(key, s.key);
+    const auto dot = s.key.find('.');
+    const auto kdot = key.find('.');
+    if (kdot == std::string::npos) d = std::min(d, edit_distance(key, s.key.substr(dot + 1)) + 1);
+    if (d < best_d) {
+      best_d = d;
+      best = s.key;
+    }
+  }
+  return best;
+}
+
+Config::Config() {
+  for (const auto& s : case_schema()) values_[s.key] = s.default_value;
+}
+
+Config Config::from_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("cannot read the case file '{}'", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Config c = from_string(ss.str(), path);
+  c.base_dir_ = std::filesystem::path(path).parent_path().string();
+  if (c.base_dir_.empty()) c.base_dir_ = ".";
+  return c;
+}
+
+Config Config::from_string(const std::string& text, const std::string& origin) {
+  Config c;
+  toml::table table;
+  try {
+    table = toml::parse(std::string_view(text), std::string_view(origin));
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}:{}: not a valid TOML case file: {}", origin,
+                                 e.source().begin.line, e.source().begin.column, e.description()));
+  }
+  c.merge_toml(&table, origin);
+  return c;
+}
+
+void Config::set(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError(fmt::format("--set '{}': expected key=value, e.g. drum.rpm=45", assignment));
+  std::string key = assignment.substr(0, eq);
+  std::string value = assignment.substr(eq + 1);
+  key.erase(std::remove_if(key.begin(), key.end(), ::isspace), key.end());
+  if (!find_key(key))
+    throw InputError(fmt::format("--set: unknown key '{}'; did you mean '{}'?", key,
+                                 nearest_key(key)));
+  toml::table table;
+  try {
+    table = toml::parse(std::string_view(key + " = " + value), std::string_view("--set"));
+  } catch (const toml::parse_error&) {
+    // a bare word: take it as a string
+    toml::table t;
+    try {
+      t = toml::parse(std::string_view(key + " = " + format_value(ConfigValue{value})), std::string_view("--set"));
+    } catch (const toml::parse_error& e) {
+      throw InputError(fmt::format("--set '{}': cannot read the value: {}", assignment,
+                                   e.description()));
+    }
+    table = std::move(t);
+  }
+  merge_toml(&table, "--set " + key);
+}
+
+void Config::merge_toml(const void* table_ptr, const std::string& origin) {
+  const auto& root = *static_cast<const toml::table*>(table_ptr);
+  for (const auto& [sec_key, sec_node] : root) {
+    const std::string sec(sec_key.str());
+    if (sec == "wall") {
+      const auto* arr = sec_node.as_array();
+      if (!arr)
+        throw InputError(fmt::format("{}: 'wall' must be an array of tables ([[wall]])",
+                                     where(sec_node, origin)));
+      for (const auto& wnode : *arr) {
+        const auto* wt = wnode.as_table();
+        if (!wt) throw InputError(fmt::format("{}: each [[wall]] must be a table", origin));
+        WallSpec w;
+        w.name = fmt::format("wall{}", walls_.size());
+        for (const auto& [wk, wv] : *wt) {
+          const std::string k(wk.str());
+          const std::string loc = where(wv, origin);
+          auto get_num = [&](double lo, double hi) {
+            bool ok;
+            const double v = number_of(wv, ok);
+            if (!ok || !std::isfinite(v) || v < lo || v > hi)
+              throw InputError(fmt::format("{}: wall.{} must be a number in [{}, {}], got {}",
+                                           loc, k, lo, hi, show(wv)));
+            return v;
+          };
+          auto get_vec = [&]() {
+            const auto* a = wv.as_array();
+            Vec3 out;
+            bool ok = a && a->size() == 3;
+            double c[3] = {0, 0, 0};
+            for (size_t i = 0; ok && i < 3; ++i) {
+              c[i] = number_of(*a->get(i), ok);
+              ok = ok && std::isfinite(c[i]);
+            }
+            if (!ok)
+              throw InputError(fmt::format("{}: wall.{} must be a list of 3 finite numbers", loc, k));
+            out = {c[0], c[1], c[2]};
+            return out;
+          };
+          if (k == "name") {
+            if (!wv.is_string())
+              throw InputError(fmt::format("{}: wall.name must be a string", loc));
+            w.name = *wv.value<std::string>();
+          } else if (k == "type") {
+            auto t = wv.value<std::string>();
+            if (!t || (*t != "plane" && *t != "cylinder"))
+              throw InputError(fmt::format("{}: wall.type must be \"plane\" or \"cylinder\"", loc));
+            w.type = *t;
+          } else if (k == "point") {
+            w.point = get_vec();
+          } else if (k == "normal" || k == "axis") {
+            w.normal = get_vec();
+          } else if (k == "radius") {
+            w.radius = get_num(0, 1e6);
+          } else if (k == "velocity") {
+            w.velocity = get_vec();
+          } else if (k == "angular_velocity") {
+            w.angular_velocity = get_vec();
+          } else if (k == "bridges") {
+            if (!wv.is_boolean())
+              throw InputError(fmt::format("{}: wall.bridges must be true or false", loc));
+            w.bridges = *wv.value<bool>();
+          } else if (k == "bridge_force_factor") {
+            w.bridge_force_factor = get_num(0, 2);
+          } else {
+            throw InputError(fmt::format(
+                "{}: unknown wall key '{}'; allowed: name, type, point, normal (or axis), radius, "
+                "velocity, angular_velocity, bridges, bridge_force_factor",
+                loc, k));
+          }
+        }
+        if (norm(w.normal) == 0.0)
+          throw InputError(fmt::format("{}: wall '{}' has a zero normal/axis", origin, w.name));
+        if (w.type == "cylinder" && !(w.radius > 0.0))
+          throw InputError(fmt::format("{}: cylinder wall '{}' needs radius > 0", origin, w.name));
+        walls_.push_back(w);
+      }
+      continue;
+    }
+    const auto* sec_table = sec_node.as_table();
+    if (!sec_table) {
+      throw InputError(fmt::format("{}: '{}' is not a section; did you mean '{}'?",
+                                   where(sec_node, origin), sec, nearest_key(sec)));
+    }
+    for (const auto& [k, node] : *sec_table) {
+      const std::string key = sec + "." + std::string(k.str());
+      const KeySpec* spec = find_key(key);
+      if (!spec)
+        throw InputError(fmt::format("{}: unknown key '{}'; did you mean '{}'?",
+                                     where(node, origin), key, nearest_key(key)));
+      assign(*spec, &node, origin);
+    }
+  }
+}
+
+void Config::assign(const KeySpec& spec, const void* node_ptr, const std::string& origin) {
+  const auto& node = *static_cast<const toml::node*>(node_ptr);
+  const std::string loc = where(node, origin);
+  const std::string shown_text = show(node);
+  auto fail = [&](const std::string& why) {
+    throw InputError(fmt::format("{}: {} = {} is not allowed: {} (allowed: {}{}{})", loc, spec.key,
+                                 shown_text, why, range_text(spec),
+                                 spec.unit == "-" ? "" : " ", spec.unit == "-" ? "" : spec.unit));
+  };
+  switch (spec.type) {
+    case KeyType::Float: {
+      bool ok;
+      const double v = number_of(node, ok);
+      if (!ok) fail("expected a number");
+      if (!in_range(spec, v)) fail("out of range");
+      values_[spec.key] = v;
+      break;
+    }
+    case KeyType::Integer: {
+      const auto* i = node.as_integer();
+      if (!i) fail("expected an integer");
+      if (!in_range(spec, static_cast<double>(i->get()))) fail("out of range");
+      values_[spec.key] = i->get();
+      break;
+    }
+    case KeyType::Boolean: {
+      const auto* b = node.as_boolean();
+      if (!b) fail("expected true or false");
+      values_[spec.key] = b->get();
+      break;
+    }
+    case KeyType::String: {
+      const auto* s = node.as_string();
+      if (!s) fail("expected a string in quotes");
+      if (!spec.choices.empty() &&
+          std::find(spec.choices.begin(), spec.choices.end(), s->get()) == spec.choices.end())
+        fail("not a known choice");
+      values_[spec.key] = s->get();
+      break;
+    }
+    case KeyType::Vector: {
+      const auto* a = node.as_array();
+      if (!a || a->size() != 3) fail("expected a list of 3 numbers");
+      Vec3 v;
+      double c[3];
+      for (size_t i = 0; i < 3; ++i) {
+        bool ok;
+        c[i] = number_of(*a->get(i), ok);
+        if (!ok || !std::isfinite(c[i])) fail("expected a list of 3 finite numbers");
+      }
+      v = {c[0], c[1], c[2]};
+      values_[spec.key] = v;
+      break;
+    }
+    case KeyType::FloatList: {
+      const auto* a = node.as_array();
+      if (!a) fail("expected a list of numbers");
+      std::vector<double> l;
+      for (const auto& e : *a) {
+        bool ok;
+        const double v = number_of(e, ok);
+        if (!ok) fail("expected a list of numbers");
+        if (!in_range(spec, v)) fail(fmt::format("entry {} out of range", v));
+        l.push_back(v);
+      }
+      values_[spec.key] = l;
+      break;
+    }
+  }
+  user_set_[spec.key] = true;
+}
+
+namespace {
+template <class T>
+const T& typed(const std::map<std::string, ConfigValue>& values, const std::string& key) {
+  const auto it = values.find(key);
+  if (it == values.end()) throw std::logic_error("wetdem: no case key " + key);
+  const T* v = std::get_if<T>(&it->second);
+  if (!v) throw std::logic_error("wetdem: case key " + key + " read with the wrong type");
+  return *v;
+}
+}  // namespace
+
+double Config::get_float(const std::string& key) const { return typed<double>(values_, key); }
+std::int64_t Config::get_int(const std::string& key) const {
+  return typed<std::int64_t>(values_, key);
+}
+bool Config::get_bool(const std::string& key) const { return typed<bool>(values_, key); }
+const std::string& Config::get_string(const std::string& key) const {
+  return typed<std::string>(values_, key);
+}
+Vec3 Config::get_vec3(const std::string& key) const { return typed<Vec3>(values_, key); }
+const std::vector<double>& Config::get_list(const std::string& key) const {
+  return typed<std::vector<double>>(values_, key);
+}
+bool Config::is_set(const std::string& key) const { return user_set_.count(key) > 0; }
+
+void Config::write(std::ostream& os, bool with_comments) const {
+  if (with_comments) {
+    os << "# wetdem case file. Every key is shown with its default; delete what you do not\n"
+          "# change. Units are SI unless stated; angles in degrees.\n"
+          "# Generic scenes: set drum.enabled = false, particles.source = \"file\" and add\n"
+          "# planar or cylindrical walls as [[wall]] tables, e.g.\n"
+          "#   [[wall]]\n"
+          "#   name = \"floor\"\n"
+          "#   type = \"plane\"            # or \"cylinder\" (particles inside, axis = normal)\n"
+          "#   point = [0.0, 0.0, 0.0]    # m\n"
+          "#   normal = [0.0, 1.0, 0.0]   # into the domain\n"
+          "#   velocity = [0.0, 0.0, 0.0] # surface velocity, m/s\n"
+          "#   angular_velocity = [0.0, 0.0, 0.0]  # surface rotation about point, rad/s\n"
+          "#   bridges = false            # capillary bridges with this wall\n"
+          "#   bridge_force_factor = 0.25 # alpha\n";
+  }
+  std::string section;
+  for (const auto& spec : case_schema()) {
+    const auto dot = spec.key.find('.');
+    const std::string sec = spec.key.substr(0, dot);
+    if (sec != section) {
+      os << (section.empty() ? "" : "\n") << "[" << sec << "]\n";
+      section = sec;
+    }
+    if (with_comments) {
+      os << "# " << spec.doc << "\n#   unit: " << spec.unit << "; allowed: " << range_text(spec)
+         << "\n";
+    }
+    os << spec.key.substr(dot + 1) << " = " << format_value(values_.at(spec.key)) << "\n";
+  }
+  for (const auto& w : walls_) {
+    os << "\n[[wall]]\nname = " << format_value(ConfigValue{w.name})
+       << "\ntype = " << format_value(ConfigValue{w.type})
+       << "\npoint = " << format_value(ConfigValue{w.point})
+       << "\nnormal = " << format_value(ConfigValue{w.normal})
+       << "\nradius = " << format_value(ConfigValue{w.radius})
+       << "\nvelocity = " << format_value(ConfigValue{w.velocity})
+       << "\nangular_velocity = " << format_value(ConfigValue{w.angular_velocity})
+       << "\nbridges = " << (w.bridges ? "true" : "false")
+       << "\nbridge_force_factor = " << format_value(ConfigValue{w.bridge_force_factor}) << "\n";
+  }
+}
+
+std::string Config::to_string(bool with_comments) const {
+  std::ostringstream os;
+  write(os, with_comments);
+  return os.str();
+}
+
+}  // namespace wetdem

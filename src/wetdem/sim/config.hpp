@@ -1,0 +1,87 @@
+// The case file: a schema of every key (type, default, unit, allowed range, meaning), a parsed set
+// of values checked against it, and the writer that prints it back (commented for `wetdem config`,
+// resolved for a run's case.toml). This is the only code that touches strings of the case.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "wetdem/core/vec3.hpp"
+
+namespace wetdem {
+
+using ConfigValue = std::variant<double, std::int64_t, bool, std::string, Vec3, std::vector<double>>;
+
+enum class KeyType { Float, Integer, Boolean, String, Vector, FloatList };
+
+struct KeySpec {
+  std::string key;  // "section.name"
+  KeyType type;
+  ConfigValue default_value;
+  std::string unit;  // "s", "m", "-", ...
+  std::string doc;
+  double min = -INFINITY, max = INFINITY;  // allowed range for numbers (and list entries)
+  bool min_open = false, max_open = false;  // true: bound excluded
+  std::vector<std::string> choices;         // allowed strings, empty = any
+};
+
+// Every key of a case file, in the order `wetdem config` prints them.
+const std::vector<KeySpec>& case_schema();
+const KeySpec* find_key(const std::string& key);
+// The schema key closest to `key` (edit distance), for "did you mean" messages.
+std::string nearest_key(const std::string& key);
+
+// One wall of a generic scene ([[wall]] in the case file).
+struct WallSpec {
+  std::string name;
+  std::string type = "plane";  // "plane" | "cylinder"
+  Vec3 point;                  // plane: a point on it; cylinder: a point on the axis [m]
+  Vec3 normal{0, 1, 0};        // plane: normal into the domain; cylinder: axis direction [-]
+  double radius = 0.0;         // cylinder inner radius [m]
+  Vec3 velocity;               // surface velocity [m/s]
+  Vec3 angular_velocity;       // surface rotation rate about `point` [rad/s]
+  bool bridges = false;        // may capillary bridges form with this wall
+  double bridge_force_factor = 0.25;  // alpha [-]
+};
+
+class Config {
+ public:
+  // The built-in default case (the thesis' drum, Table 1, 25 RPM, wet case 4).
+  Config();
+  // Reads a case file on top of the defaults; throws InputError naming file, key, value, range.
+  static Config from_file(const std::string& path);
+  static Config from_string(const std::string& text, const std::string& origin = "<string>");
+  // Applies `key=value` (value in TOML syntax; a bare word is taken as a string).
+  void set(const std::string& assignment);
+
+  double get_float(const std::string& key) const;
+  std::int64_t get_int(const std::string& key) const;
+  bool get_bool(const std::string& key) const;
+  const std::string& get_string(const std::string& key) const;
+  Vec3 get_vec3(const std::string& key) const;
+  const std::vector<double>& get_list(const std::string& key) const;
+  const std::vector<WallSpec>& walls() const { return walls_; }
+  // Keys the user gave (not defaults).
+  bool is_set(const std::string& key) const;
+
+  // Writes the case as TOML. With comments: every key documented (unit, range, meaning).
+  void write(std::ostream& os, bool with_comments) const;
+  std::string to_string(bool with_comments) const;
+  // The directory relative paths in the case are taken from.
+  const std::string& base_dir() const { return base_dir_; }
+
+ private:
+  void merge_toml(const void* table, const std::string& origin);
+  void assign(const KeySpec& spec, const void* node, const std::string& origin);
+  std::map<std::string, ConfigValue> values_;
+  std::map<std::string, bool> user_set_;
+  std::vector<WallSpec> walls_;
+  std::string base_dir_ = ".";
+};
+
+}  // namespace wetdem

@@ -1,0 +1,81 @@
+// Model: everything a run needs, resolved from the case file once at setup and validated there.
+// Hot loops read only these typed numbers, never the case file.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "wetdem/contact/contact_law.hpp"
+#include "wetdem/liquid/capillary_willett.hpp"
+#include "wetdem/walls/wall.hpp"
+
+namespace wetdem {
+
+class Config;
+
+struct LiquidModel {
+  bool enabled = false;
+  double surface_tension = 0.0;  // gamma [N/m]
+  double contact_angle = 0.0;    // theta [rad]
+  BridgeLaw pair_law;            // particle-particle bridges
+  double beta = 0.6;             // V_max = beta r^3 [-]
+  double max_bridge_volume = 0;  // absolute V_max [m^3]; 0 = from beta
+  double distribution_coefficient = 0.5;  // C_D [-]
+  bool count_empty_contacts = true;       // thesis' altered rule
+  double viscosity = 1e-3;                // mu_l [Pa s]
+  bool lubrication = false;
+
+  // Maximum bridge volume (thesis Eq. 3) for a bridge of radius r (pair radius, or r_i at a wall).
+  double v_max(double r) const { return max_bridge_volume > 0.0 ? max_bridge_volume : beta * r * r * r; }
+};
+
+struct DrumModel {
+  bool enabled = false;
+  double radius = 0.0;          // R = D/2 [m]
+  double length = 0.0;          // L [m]
+  double angular_speed = 0.0;   // omega [rad/s] about +z
+  double rotation_start = 0.0;  // t_rot [s]
+  // Drum angle [rad] at time t (for output and checkpoints).
+  double angle(double t) const { return t > rotation_start ? angular_speed * (t - rotation_start) : 0.0; }
+};
+
+struct OutputModel {
+  double interval = 0.01;
+  double vtu_interval = 0.1;
+  bool contacts = true;
+  double progress_interval = 5.0;
+};
+
+// Numbers derived at setup, printed by `wetdem info`.
+struct DerivedNumbers {
+  double particle_mass = 0;      // mean [kg]
+  double particle_radius = 0;    // mean [m]
+  double stiffness_pp = 0, damping_pp = 0, collision_time_pp = 0;
+  double stiffness_pw = 0, damping_pw = 0, collision_time_pw = 0;
+  double dt_over_tc = 0;
+  double froude = 0;
+  double fill_height = 0;
+  double neighbour_range = 0;  // list reach beyond contact (skin) [m]
+  double v_max = 0, film_volume_initial = 0, capillary_force_max = 0, rupture_distance_max = 0;
+  double bond = 0, capillary_number = 0;
+};
+
+struct Model {
+  double dt = 2.5e-6;
+  double end_time = 10.0;
+  Vec3 gravity{0, -9.81, 0};
+  double max_speed = 100.0;
+  ContactParams particle_particle;
+  ContactParams particle_wall;
+  LiquidModel liquid;
+  DrumModel drum;
+  std::vector<Wall> walls;
+  double skin = 0.0;  // [m]
+  int sort_interval = 20;
+  OutputModel output;
+  DerivedNumbers derived;
+  std::vector<std::string> warnings;  // said once at setup (e.g. dt close to the limit)
+};
+
+}  // namespace wetdem

@@ -1,0 +1,398 @@
+#include "wetdem/sim/setup.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "wetdem/contact/stiffness.hpp"
+#include "wetdem/core/constants.hpp"
+#include "wetdem/core/error.hpp"
+#include "wetdem/io/particle_csv.hpp"
+#include "wetdem/neighbor/linked_cells.hpp"
+
+namespace wetdem {
+
+namespace {
+
+double sphere_volume(double r) { return 4.0 / 3.0 * pi * r * r * r; }
+
+// Contact parameters of one interaction type; youngs_star and the reference pair give Eq. 10.
+ContactParams resolve_contact(const Config& c, const std::string& sec, double youngs_star,
+                              double r_star, double m_star) {
+  ContactParams p;
+  const std::string model = c.get_string(sec + ".model");
+  const double e = c.get_float(sec + ".restitution");
+  NormalStiffness ns;
+  if (model == "material") {
+    ns = stiffness_from_material(youngs_star, r_star, m_star, e,
+                                 c.get_float(sec + ".characteristic_speed"));
+  } else if (model == "collision_time") {
+    ns = stiffness_from_collision_time(c.get_float(sec + ".collision_time"), e, m_star);
+  } else {
+    ns = {c.get_float(sec + ".stiffness"), c.get_float(sec + ".damping")};
+  }
+  p.stiffness = ns.stiffness;
+  p.damping = ns.damping;
+  p.tangential_stiffness = c.get_float(sec + ".tangential_stiffness_ratio") * p.stiffness;
+  p.tangential_damping = c.get_float(sec + ".tangential_damping_ratio") * p.damping;
+  p.friction_static = c.get_float(sec + ".friction_static");
+  p.friction_dynamic = c.get_float(sec + ".friction_dynamic");
+  if (p.friction_dynamic > p.friction_static)
+    throw InputError(fmt::format(
+        "{}.friction_dynamic = {} must not exceed {}.friction_static = {} (allowed: [0, {}])", sec,
+        p.friction_dynamic, sec, p.friction_static, p.friction_static));
+  p.rolling_friction = c.get_float(sec + ".rolling_friction");
+  p.rolling = p.rolling_friction > 0.0;
+  p.rolling_stiffness = c.get_float(sec + ".rolling_stiffness_ratio") * p.stiffness;
+  p.rolling_damping = c.get_float(sec + ".rolling_damping_ratio") * p.damping;
+  return p;
+}
+
+// Normal deviate by Box-Muller from the 64-bit engine: the same numbers on every platform.
+struct Random {
+  std::mt19937_64 engine;
+  explicit Random(std::uint64_t seed) : engine(seed) {}
+  double uniform() {  // (0, 1)
+    return (static_cast<double>(engine() >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+  }
+  double normal() {
+    const double u1 = uniform(), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * pi * u2);
+  }
+};
+
+std::vector<double> draw_radii(const Config& c, double density) {
+  const std::string dist = c.get_string("particles.radius_distribution");
+  const double r0 = c.get_float("particles.radius");
+  const double sigma = c.get_float("particles.radius_std");
+  const auto& list = c.get_list("particles.radius_list");
+  if (dist == "list" && list.empty())
+    throw InputError(
+        "particles.radius_distribution = \"list\" needs particles.radius_list = [r1, r2, ...] "
+        "with radii in (0, 1] m, got an empty list");
+  if (dist == "normal" && !(sigma < r0 / 3.0))
+    throw InputError(fmt::format(
+        "particles.radius_std = {} m must be below particles.radius / 3 = {} m so that every "
+        "radius (cut at 3 std) stays positive",
+        sigma, r0 / 3.0));
+  Random rng(static_cast<std::uint64_t>(c.get_int("simulation.seed")));
+  auto next = [&]() {
+    if (dist == "single") return r0;
+    if (dist == "list") {
+      auto k = static_cast<std::size_t>(rng.uniform() * static_cast<double>(list.size()));
+      return list[std::min(k, list.size() - 1)];
+    }
+    for (;;) {
+      const double z = rng.normal();
+      if (std::fabs(z) <= 3.0) return r0 + sigma * z;
+    }
+  };
+  std::vector<double> radii;
+  const std::int64_t count = c.get_int("particles.count");
+  if (count > 0) {
+    for (std::int64_t i = 0; i < count; ++i) radii.push_back(next());
+    return radii;
+  }
+  // from the total mass (thesis Eq. 9): keep a particle while at least half of its mass fits
+  const double total = c.get_float("particles.total_mass");
+  double mass = 0.0;
+  for (;;) {
+    const double r = next();
+    const double m = density * sphere_volume(r);
+    if (mass + 0.5 * m > total) break;
+    radii.push_back(r);
+    mass += m;
+    if (radii.size() > 50000000)
+      throw InputError("particles.total_mass gives more than 5e7 particles (allowed: at most 5e7)");
+  }
+  if (radii.empty())
+    throw InputError(fmt::format(
+        "particles.total_mass = {} kg is less than half a particle (m_p = {} kg)", total,
+        density * sphere_volume(r0)));
+  return radii;
+}
+
+// Thesis 2.5: a square grid inside the drum, filled from the bottom row up, and one particle
+// offset in the axial direction (placed above the grid, half-way between two axial layers) so the
+// packing does not stay in 2D planes.
+void place_in_drum(Particles& ps, const std::vector<double>& radii, const Config& c,
+                   const Model& m, double density) {
+  const double r_max = *std::max_element(radii.begin(), radii.end());
+  const double s = c.get_float("drum.grid_spacing") * 2.0 * r_max;
+  const double R = m.drum.radius, L = m.drum.length;
+  const bool offset = c.get_bool("drum.axial_offset") && radii.size() > 1;
+  const double clearance = r_max + 0.5 * (s - 2.0 * r_max);
+  const int nz = static_cast<int>(std::floor((L - 2.0 * clearance) / s)) + 1;
+  if (L < 2.0 * r_max || nz < 1)
+    throw InputError(fmt::format("drum.length = {} m is shorter than a particle diameter {} m", L,
+                                 2.0 * r_max));
+  const double z0 = 0.5 * L - 0.5 * (nz - 1) * s;
+  const int nxy = static_cast<int>(std::floor((R - clearance) / s));
+  std::vector<Vec3> spots;
+  for (int iy = -nxy; iy <= nxy; ++iy)
+    for (int ix = -nxy; ix <= nxy; ++ix) {
+      const double x = ix * s, y = iy * s;
+      if (std::sqrt(x * x + y * y) > R - clearance) continue;
+      for (int iz = 0; iz < nz; ++iz) spots.push_back({x, y, z0 + iz * s});
+    }
+  // bottom row first, then across, then along the axis
+  std::stable_sort(spots.begin(), spots.end(), [](const Vec3& a, const Vec3& b) {
+    if (a.y != b.y) return a.y < b.y;
+    if (a.x != b.x) return a.x < b.x;
+    return a.z < b.z;
+  });
+  const std::size_t on_grid = radii.size() - (offset ? 1 : 0);
+  if (spots.size() < on_grid)
+    throw InputError(fmt::format(
+        "{} particles do not fit in the drum's grid of {} places (drum.diameter = {} m, "
+        "drum.length = {} m, drum.grid_spacing = {}); lower particles.total_mass or "
+        "drum.grid_spacing",
+        radii.size(), spots.size(), 2.0 * R, L, c.get_float("drum.grid_spacing")));
+  const double film =
+      m.liquid.enabled ? c.get_float("liquid.total_volume") / static_cast<double>(radii.size()) : 0;
+  for (std::size_t k = 0; k < on_grid; ++k)
+    ps.add(static_cast<std::uint32_t>(k), spots[k], {}, {}, radii[k], density, film);
+  if (offset) {
+    const double top = spots[on_grid - 1].y + s;
+    const Vec3 x{0.0, top, nz > 1 ? z0 + 0.5 * s : 0.5 * L};
+    if (std::sqrt(x.x * x.x + x.y * x.y) > R - clearance)
+      throw InputError(
+          "the drum is too full for the axially offset particle; set drum.axial_offset = false "
+          "or lower particles.total_mass");
+    ps.add(static_cast<std::uint32_t>(on_grid), x, {}, {}, radii[on_grid], density, film);
+  }
+}
+
+void place_from_file(Particles& ps, const Config& c, const Model& m, double density) {
+  std::filesystem::path file = c.get_string("particles.file");
+  if (file.empty())
+    throw InputError("particles.source = \"file\" needs particles.file = \"particles.csv\"");
+  if (file.is_relative()) file = std::filesystem::path(c.base_dir()) / file;
+  const ParticleList list = read_particle_csv(file.string());
+  const double film = (m.liquid.enabled && !list.has_film)
+                          ? c.get_float("liquid.total_volume") / static_cast<double>(list.rows.size())
+                          : 0.0;
+  for (const auto& r : list.rows)
+    ps.add(r.id, r.position, r.velocity, r.angular_velocity, r.radius, density,
+           m.liquid.enabled ? (list.has_film ? r.film_volume : film) : 0.0);
+  // particles inside the walls, no deep initial overlaps
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    for (const auto& w : m.walls) {
+      double gap;
+      Vec3 n;
+      if (w.gap(ps.position[i], ps.radius[i], gap, n) && gap < -0.05 * ps.radius[i])
+        throw InputError(fmt::format(
+            "{}: particle {} at ({}, {}, {}) m lies {} m deep in wall '{}' (allowed: at most 5 % "
+            "of its radius)",
+            file.string(), ps.id[i], ps.position[i].x, ps.position[i].y, ps.position[i].z, -gap,
+            w.name));
+    }
+  }
+  std::vector<std::uint32_t> start, partner;
+  find_pairs(ps.position, ps.radius, 0.0, start, partner);
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    for (std::uint32_t q = start[i]; q < start[i + 1]; ++q) {
+      const std::uint32_t j = partner[q];
+      const double overlap = ps.radius[i] + ps.radius[j] - norm(ps.position[i] - ps.position[j]);
+      const double r_star = ps.radius[i] * ps.radius[j] / (ps.radius[i] + ps.radius[j]);
+      if (overlap > 0.1 * r_star)
+        throw InputError(fmt::format(
+            "{}: particles {} and {} overlap by {} m (allowed: at most 10 % of their reduced "
+            "radius, {} m)",
+            file.string(), ps.id[i], ps.id[j], overlap, 0.1 * r_star));
+    }
+}
+
+}  // namespace
+
+double segment_height(double radius, double area) {
+  double lo = 0.0, hi = 2.0 * radius;
+  for (int it = 0; it < 200; ++it) {
+    const double h = 0.5 * (lo + hi);
+    const double d = radius - h;
+    const double a = radius * radius * std::acos(d / radius) - d * std::sqrt(2.0 * radius * h - h * h);
+    (a < area ? lo : hi) = h;
+  }
+  return 0.5 * (lo + hi);
+}
+
+Model build_model(const Config& c) {
+  Model m;
+  m.dt = c.get_float("simulation.time_step");
+  m.end_time = c.get_float("simulation.end_time");
+  m.gravity = c.get_vec3("simulation.gravity");
+  m.max_speed = c.get_float("simulation.max_speed");
+  m.output.interval = c.get_float("output.interval");
+  m.output.vtu_interval = c.get_float("output.vtu_interval");
+  m.output.contacts = c.get_bool("output.contacts");
+  m.output.progress_interval = c.get_float("output.progress_interval");
+  if (m.output.interval < m.dt)
+    throw InputError(fmt::format("output.interval = {} s is shorter than simulation.time_step = {} s",
+                                 m.output.interval, m.dt));
+
+  // reference particle for the contact parameters: the mean radius
+  const double density = c.get_float("particles.density");
+  double r = c.get_float("particles.radius");
+  if (c.get_string("particles.radius_distribution") == "list") {
+    const auto& l = c.get_list("particles.radius_list");
+    if (!l.empty()) {
+      r = 0.0;
+      for (double x : l) r += x;
+      r /= static_cast<double>(l.size());
+    }
+  }
+  const double mp = density * sphere_volume(r);
+  const double y_p = c.get_float("particles.youngs_modulus");
+  const double nu_p = c.get_float("particles.poisson_ratio");
+  const double y_w = c.get_float("particle_wall.youngs_modulus");
+  const double nu_w = c.get_float("particle_wall.poisson_ratio");
+  m.particle_particle = resolve_contact(c, "particle_particle",
+                                        effective_youngs_modulus(y_p, nu_p, y_p, nu_p), 0.5 * r,
+                                        0.5 * mp);
+  m.particle_wall =
+      resolve_contact(c, "particle_wall", effective_youngs_modulus(y_p, nu_p, y_w, nu_w), r, mp);
+
+  auto& d = m.derived;
+  d.particle_mass = mp;
+  d.particle_radius = r;
+  d.stiffness_pp = m.particle_particle.stiffness;
+  d.damping_pp = m.particle_particle.damping;
+  d.collision_time_pp = collision_time(d.stiffness_pp, d.damping_pp, 0.5 * mp);
+  d.stiffness_pw = m.particle_wall.stiffness;
+  d.damping_pw = m.particle_wall.damping;
+  d.collision_time_pw = collision_time(d.stiffness_pw, d.damping_pw, mp);
+  const double tc = std::min(d.collision_time_pp, d.collision_time_pw);
+  d.dt_over_tc = m.dt / tc;
+  if (!std::isfinite(tc))
+    throw InputError(
+        "the contact is over-damped (no collision time): lower particle_particle.damping or "
+        "particle_wall.damping, or raise the restitution");
+  if (m.dt >= 0.5 * tc)
+    throw InputError(fmt::format(
+        "simulation.time_step = {:.4g} s is >= t_c/2 = {:.4g} s (t_c = {:.4g} s, the shortest "
+        "collision time: particle-particle {:.4g} s, particle-wall {:.4g} s); the run would blow "
+        "up. Allowed: (0, {:.4g}) s; 0.3 t_c = {:.3g} s is a good choice",
+        m.dt, 0.5 * tc, tc, d.collision_time_pp, d.collision_time_pw, 0.5 * tc, 0.3 * tc));
+  if (m.dt > 0.4 * tc)
+    m.warnings.push_back(fmt::format(
+        "simulation.time_step = {:.4g} s is above 0.4 t_c = {:.4g} s (t_c = {:.4g} s): the thesis "
+        "found the angle of repose converged only below about 0.42 t_c",
+        m.dt, 0.4 * tc, tc));
+
+  // liquid
+  auto& liq = m.liquid;
+  liq.enabled = c.get_bool("liquid.enabled");
+  liq.surface_tension = c.get_float("liquid.surface_tension");
+  liq.contact_angle = radians(c.get_float("liquid.contact_angle"));
+  liq.pair_law = BridgeLaw::make(liq.surface_tension, liq.contact_angle);
+  liq.beta = c.get_float("liquid.beta");
+  liq.max_bridge_volume = c.get_float("liquid.max_bridge_volume");
+  liq.distribution_coefficient = c.get_float("liquid.distribution_coefficient");
+  liq.count_empty_contacts = c.get_bool("liquid.count_empty_contacts");
+  liq.viscosity = c.get_float("liquid.viscosity");
+  liq.lubrication = c.get_bool("liquid.lubrication");
+  auto wall_law = [&](double alpha) {
+    // cos(theta_w) = alpha cos(theta) / 2: F_max,wall = alpha 2 pi r_p gamma cos(theta) at r = 2 r_p
+    return BridgeLaw::make(liq.surface_tension, std::acos(0.5 * alpha * std::cos(liq.contact_angle)));
+  };
+
+  // geometry
+  m.drum.enabled = c.get_bool("drum.enabled");
+  if (m.drum.enabled) {
+    m.drum.radius = 0.5 * c.get_float("drum.diameter");
+    m.drum.length = c.get_float("drum.length");
+    m.drum.angular_speed = c.get_float("drum.rpm") * 2.0 * pi / 60.0;
+    m.drum.rotation_start = c.get_float("drum.rotation_start");
+    const double alpha = c.get_float("drum.bridge_force_factor");
+    Wall cyl;
+    cyl.name = "cylinder";
+    cyl.shape = WallShape::CylinderInner;
+    cyl.point = {0, 0, 0};
+    cyl.normal = {0, 0, 1};
+    cyl.radius = m.drum.radius;
+    cyl.bridges = c.get_bool("drum.cylinder_bridges");
+    Wall front;
+    front.name = "front_plate";
+    front.point = {0, 0, 0};
+    front.normal = {0, 0, 1};
+    front.bridges = c.get_bool("drum.plate_bridges");
+    Wall back = front;
+    back.name = "back_plate";
+    back.point = {0, 0, m.drum.length};
+    back.normal = {0, 0, -1};
+    for (Wall* w : {&cyl, &front, &back}) {
+      w->bridge_force_factor = alpha;
+      w->bridge_law = wall_law(alpha);
+      m.walls.push_back(*w);
+    }
+    if (std::fabs(m.gravity.z) > 1e-12 * norm(m.gravity))
+      m.warnings.push_back("simulation.gravity has a component along the drum axis z");
+  } else if (c.get_string("particles.source") == "drum_grid") {
+    throw InputError(
+        "particles.source = \"drum_grid\" needs drum.enabled = true; for a generic scene set "
+        "particles.source = \"file\" and give particles.file");
+  }
+  for (const auto& ws : c.walls()) {
+    Wall w;
+    w.name = ws.name;
+    w.shape = ws.type == "cylinder" ? WallShape::CylinderInner : WallShape::Plane;
+    w.point = ws.point;
+    w.normal = (1.0 / norm(ws.normal)) * ws.normal;
+    w.radius = ws.radius;
+    w.velocity = ws.velocity;
+    w.angular_velocity = ws.angular_velocity;
+    w.bridges = ws.bridges;
+    w.bridge_force_factor = ws.bridge_force_factor;
+    w.bridge_law = wall_law(ws.bridge_force_factor);
+    m.walls.push_back(w);
+  }
+  if (!liq.enabled)
+    for (auto& w : m.walls) w.bridges = false;
+
+  m.skin = c.get_float("neighbor.skin") * 2.0 * r;
+  m.sort_interval = static_cast<int>(std::min<std::int64_t>(c.get_int("neighbor.sort_interval"), 1 << 30));
+
+  // derived numbers of the thesis
+  const double g = norm(m.gravity);
+  d.froude = m.drum.enabled && g > 0
+                 ? std::sqrt(m.drum.angular_speed * m.drum.angular_speed * 2.0 * m.drum.radius / (2.0 * g))
+                 : 0.0;
+  d.neighbour_range = m.skin;
+  const double cos_t = std::cos(liq.contact_angle);
+  d.v_max = liq.v_max(r);
+  d.capillary_force_max = 2.0 * pi * r * liq.surface_tension * cos_t;
+  d.rupture_distance_max = rupture_distance(liq.pair_law, d.v_max);
+  d.bond = g > 0 ? 3.0 * liq.surface_tension * cos_t / (2.0 * r * r * density * g) : 0.0;
+  d.capillary_number = cos_t > 0 ? 2.0 * liq.viscosity / (liq.surface_tension * cos_t) : INFINITY;
+  return m;
+}
+
+System build_system(const Config& c) {
+  System s;
+  s.model = build_model(c);
+  const double density = c.get_float("particles.density");
+  if (c.get_string("particles.source") == "drum_grid") {
+    place_in_drum(s.particles, draw_radii(c, density), c, s.model, density);
+  } else {
+    place_from_file(s.particles, c, s.model, density);
+  }
+  auto& d = s.model.derived;
+  const std::size_t n = s.particles.size();
+  double volume = 0.0, film = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    volume += sphere_volume(s.particles.radius[i]);
+    film += s.particles.film_volume[i];
+  }
+  d.film_volume_initial = n ? film / static_cast<double>(n) : 0.0;
+  if (s.model.drum.enabled) {
+    const double area = volume / (c.get_float("drum.packing_fraction") * s.model.drum.length);
+    d.fill_height = segment_height(s.model.drum.radius, std::min(area, pi * s.model.drum.radius *
+                                                                           s.model.drum.radius));
+  }
+  return s;
+}
+
+}  // namespace wetdem

@@ -1,0 +1,176 @@
+#include "wetdem/sim/system.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "wetdem/core/error.hpp"
+#include "wetdem/neighbor/linked_cells.hpp"
+
+namespace wetdem {
+
+void System::initialize() {
+  wall_table.resize(particles.size(), model.walls.size());
+  liquid_walls_ = false;
+  for (const auto& w : model.walls) liquid_walls_ = liquid_walls_ || w.bridges;
+  update_walls(time);
+  rebuild_neighbors(model.sort_interval > 0);
+  compute_forces();
+  initial_liquid = liquid_total();
+}
+
+void System::update_walls(double t) {
+  if (!model.drum.enabled) return;
+  const double omega = t >= model.drum.rotation_start ? model.drum.angular_speed : 0.0;
+  for (auto& w : model.walls) w.angular_velocity = {0.0, 0.0, omega};
+}
+
+double System::max_displacement2() const {
+  const std::size_t n = particles.size();
+  double m = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : m)
+  for (std::size_t i = 0; i < n; ++i)
+    m = std::max(m, norm2(particles.position[i] - particles.position_at_build[i]));
+  return m;
+}
+
+void System::rebuild_neighbors(bool sort) {
+  const std::size_t n = particles.size();
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  if (sort && n > 0) {
+    const double r_max = *std::max_element(particles.radius.begin(), particles.radius.end());
+    order = morton_order(particles.position, 2.0 * r_max + model.skin);
+    particles.permute(order);
+    wall_table.permute(order);
+  }
+  std::vector<std::uint32_t> start, partner;
+  find_pairs(particles.position, particles.radius, model.skin, start, partner);
+  PairTable fresh;
+  rebuild_pair_table(fresh, start, partner, pairs, order, n);
+  pairs = std::move(fresh);
+  particles.position_at_build = particles.position;
+  ++rebuilds;
+}
+
+void System::advance() {
+  const std::size_t n = particles.size();
+  const double dt = model.dt;
+  const double half = 0.5 * dt;
+  auto& x = particles.position;
+  auto& v = particles.velocity;
+  auto& w = particles.angular_velocity;
+  const auto& f = particles.force;
+  const auto& t = particles.torque;
+  const auto& im = particles.inv_mass;
+  const auto& ii = particles.inv_inertia;
+
+  // 1. kick-drift
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    v[i] += (half * im[i]) * f[i];
+    w[i] += (half * ii[i]) * t[i];
+    x[i] += dt * v[i];
+  }
+  // 2. neighbour update, when any particle moved half the skin since the last build
+  if (max_displacement2() > 0.25 * model.skin * model.skin) {
+    const bool sort = model.sort_interval > 0 &&
+                      (rebuilds % static_cast<std::uint64_t>(model.sort_interval)) == 0;
+    rebuild_neighbors(sort);
+  }
+  // 3. forces at the new time
+  ++step;
+  time = static_cast<double>(step) * dt;
+  update_walls(time);
+  compute_forces();
+  // 4. kick
+  double vmax2 = 0.0;
+  bool finite = true;
+#pragma omp parallel for schedule(static) reduction(max : vmax2) reduction(&& : finite)
+  for (std::size_t i = 0; i < n; ++i) {
+    v[i] += (half * im[i]) * f[i];
+    w[i] += (half * ii[i]) * t[i];
+    vmax2 = std::max(vmax2, norm2(v[i]));
+    finite = finite && is_finite(x[i]) && is_finite(v[i]) && is_finite(w[i]);
+  }
+  if (!finite || !(vmax2 <= model.max_speed * model.max_speed)) check_blow_up();
+  // 5. bridge stage
+  if (model.liquid.enabled) bridge_stage();
+}
+
+void System::check_blow_up() const {
+  // the first offending particle by id, so the message does not depend on the internal order
+  std::int64_t worst = -1;
+  std::string what;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const Vec3& x = particles.position[i];
+    const Vec3& v = particles.velocity[i];
+    std::string why;
+    if (!is_finite(x) || !is_finite(v) || !is_finite(particles.angular_velocity[i]))
+      why = "a non-finite position or velocity";
+    else if (norm(v) > model.max_speed)
+      why = fmt::format("speed {:.4g} m/s above simulation.max_speed = {} m/s", norm(v),
+                        model.max_speed);
+    if (!why.empty() && (worst < 0 || particles.id[i] < particles.id[static_cast<std::size_t>(worst)])) {
+      worst = static_cast<std::int64_t>(i);
+      what = why;
+    }
+  }
+  if (worst < 0) return;
+  const auto i = static_cast<std::size_t>(worst);
+  throw RunError(fmt::format(
+      "numeric blow-up: particle {} has {} at t = {:.9g} s (step {}), position ({:.6g}, {:.6g}, "
+      "{:.6g}) m. Usual causes: a time step too close to t_c/2 (simulation.time_step), "
+      "overlapping initial particles, or a stiffness far from the material's",
+      particles.id[i], what, time, step, particles.position[i].x, particles.position[i].y,
+      particles.position[i].z));
+}
+
+double System::liquid_total() const {
+  double film = 0.0, bridge = 0.0;
+  for (double vf : particles.film_volume) film += vf;
+  for (const auto& r : pairs.record) bridge += r.bridge_volume;
+  for (const auto& r : wall_table.record) bridge += r.bridge_volume;
+  return film + bridge;
+}
+
+Diagnostics System::diagnostics() const {
+  Diagnostics d;
+  d.time = time;
+  const std::size_t n = particles.size();
+  double vmax2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = 1.0 / particles.inv_mass[i];
+    const double v2 = norm2(particles.velocity[i]);
+    d.kinetic_energy += 0.5 * m * v2;
+    d.rotational_energy += 0.5 / particles.inv_inertia[i] * norm2(particles.angular_velocity[i]);
+    vmax2 = std::max(vmax2, v2);
+    d.film_volume += particles.film_volume[i];
+  }
+  d.max_speed = std::sqrt(vmax2);
+  d.pairs = static_cast<std::int64_t>(pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto& r = pairs.record[k];
+    if (pairs.gap[k] < 0.0) ++d.contacts;
+    if (r.bridge_volume > 0.0) ++d.bridges;
+    else if (r.was_in_contact) ++d.empty_contacts;
+    d.bridge_volume += r.bridge_volume;
+  }
+  for (std::size_t s = 0; s < wall_table.record.size(); ++s) {
+    const auto& r = wall_table.record[s];
+    if (wall_table.gap[s] < 0.0) {
+      ++d.contacts;
+      ++d.wall_contacts;
+    }
+    if (r.bridge_volume > 0.0) ++d.bridges;
+    else if (r.was_in_contact) ++d.empty_contacts;
+    d.bridge_volume += r.bridge_volume;
+  }
+  d.liquid_total = d.film_volume + d.bridge_volume;
+  d.liquid_error = initial_liquid > 0.0 ? (d.liquid_total - initial_liquid) / initial_liquid : 0.0;
+  return d;
+}
+
+}  // namespace wetdem

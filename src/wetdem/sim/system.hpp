@@ -1,0 +1,67 @@
+// System: the state of a run (particles, contact table, walls, time) and one time step in the
+// MercuryDPM order of SPEC section 3:
+//   1 kick-drift; 2 neighbour/contact update (records with bridges are carried); 3 forces (contact,
+//   friction, capillary with the bridge state of the previous step); 4 kick; 5 bridge stage.
+// Every loop writes only its own slots and sums in a fixed order, so the trajectory is bitwise the
+// same for any thread count.
+#pragma once
+
+#include <cstdint>
+
+#include "wetdem/contact/contact_table.hpp"
+#include "wetdem/sim/model.hpp"
+#include "wetdem/state/particles.hpp"
+
+namespace wetdem {
+
+struct Diagnostics {
+  double time = 0;
+  double kinetic_energy = 0;     // sum 1/2 m v^2 [J]
+  double rotational_energy = 0;  // sum 1/2 I w^2 [J]
+  std::int64_t contacts = 0;      // touching particle-particle and particle-wall pairs
+  std::int64_t wall_contacts = 0;
+  std::int64_t pairs = 0;         // pairs in the Verlet list
+  double max_speed = 0;           // [m/s]
+  double film_volume = 0, bridge_volume = 0, liquid_total = 0, liquid_error = 0;  // [m^3], [-]
+  std::int64_t bridges = 0, empty_contacts = 0;
+};
+
+struct BlowUp {
+  bool happened = false;
+  std::uint32_t particle = 0;
+  std::string what;
+};
+
+class System {
+ public:
+  Model model;
+  Particles particles;
+  PairTable pairs;
+  WallTable wall_table;
+  double time = 0.0;
+  std::uint64_t step = 0;
+  std::uint64_t rebuilds = 0;
+  double initial_liquid = 0.0;  // sum V_f + sum V_b at the start [m^3]
+
+  // Builds the neighbour list and the forces of the initial state.
+  void initialize();
+  // One time step. Throws RunError on a numeric blow-up (non-finite or too fast).
+  void advance();
+
+  Diagnostics diagnostics() const;
+  double liquid_total() const;
+  // Sets the wall surface velocities for time t (drum at rest before t_rot).
+  void update_walls(double t);
+
+  // Stages, public for tests.
+  void rebuild_neighbors(bool sort);
+  void compute_forces();
+  void bridge_stage();
+
+ private:
+  void check_blow_up() const;
+  double max_displacement2() const;
+  bool liquid_walls_ = false;
+};
+
+}  // namespace wetdem

@@ -1,0 +1,63 @@
+#include "wetdem/state/particles.hpp"
+
+#include "wetdem/core/constants.hpp"
+
+namespace wetdem {
+
+void Particles::resize(std::size_t n) {
+  id.resize(n);
+  position.resize(n);
+  velocity.resize(n);
+  angular_velocity.resize(n);
+  force.resize(n);
+  torque.resize(n);
+  radius.resize(n);
+  inv_mass.resize(n);
+  inv_inertia.resize(n);
+  film_volume.resize(n);
+  position_at_build.resize(n);
+}
+
+void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r,
+                    double rho, double film) {
+  const double m = rho * 4.0 / 3.0 * pi * r * r * r;
+  id.push_back(pid);
+  position.push_back(x);
+  velocity.push_back(v);
+  angular_velocity.push_back(w);
+  force.push_back({});
+  torque.push_back({});
+  radius.push_back(r);
+  inv_mass.push_back(1.0 / m);
+  inv_inertia.push_back(1.0 / (0.4 * m * r * r));
+  film_volume.push_back(film);
+  position_at_build.push_back(x);
+}
+
+namespace {
+template <class T>
+void apply(std::vector<T>& v, const std::vector<std::uint32_t>& order, std::vector<T>& tmp) {
+  tmp.resize(v.size());
+  for (std::size_t k = 0; k < order.size(); ++k) tmp[k] = v[order[k]];
+  v.swap(tmp);
+}
+}  // namespace
+
+void Particles::permute(const std::vector<std::uint32_t>& order) {
+  std::vector<Vec3> tv;
+  std::vector<double> td;
+  std::vector<std::uint32_t> ti;
+  apply(id, order, ti);
+  apply(position, order, tv);
+  apply(velocity, order, tv);
+  apply(angular_velocity, order, tv);
+  apply(force, order, tv);
+  apply(torque, order, tv);
+  apply(radius, order, td);
+  apply(inv_mass, order, td);
+  apply(inv_inertia, order, td);
+  apply(film_volume, order, td);
+  apply(position_at_build, order, tv);
+}
+
+}  // namespace wetdem

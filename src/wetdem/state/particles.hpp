@@ -1,0 +1,35 @@
+// Particle data as structure-of-arrays. Index order is internal (particles are re-sorted along a
+// space-filling curve); `id` is the stable name of a particle in every file wetdem writes.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "wetdem/core/vec3.hpp"
+
+namespace wetdem {
+
+struct Particles {
+  std::vector<std::uint32_t> id;
+  std::vector<Vec3> position;          // x [m]
+  std::vector<Vec3> velocity;          // v [m/s]
+  std::vector<Vec3> angular_velocity;  // w [rad/s]
+  std::vector<Vec3> force;             // F [N], from the last force pass
+  std::vector<Vec3> torque;            // T [N m]
+  std::vector<double> radius;          // r [m]
+  std::vector<double> inv_mass;        // 1/m [1/kg]
+  std::vector<double> inv_inertia;     // 1/(2/5 m r^2) [1/(kg m^2)]
+  std::vector<double> film_volume;     // V_f [m^3], liquid film on the particle
+  std::vector<Vec3> position_at_build;  // x at the last neighbour-list build [m]
+
+  std::size_t size() const { return id.size(); }
+  void resize(std::size_t n);
+  // Adds a sphere of density rho at rest-state kinematics given.
+  void add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r, double rho,
+           double film);
+  // Reorders: new index k holds what was at old index order[k].
+  void permute(const std::vector<std::uint32_t>& order);
+  double mass(std::size_t i) const { return 1.0 / inv_mass[i]; }
+};
+
+}  // namespace wetdem
