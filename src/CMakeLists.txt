@@ -1,5 +1,6 @@
 add_library(wetdem_core STATIC
   wetdem/contact/contact_table.cpp
+  wetdem/io/checkpoint.cpp
   wetdem/io/particle_csv.cpp
   wetdem/io/snapshot.cpp
   wetdem/io/vtu.cpp
@@ -15,4 +16,4 @@ add_library(wetdem_core STATIC
 target_include_directories(wetdem_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(wetdem_core
   PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::TOMLPP wetdem_warnings)
+  PRIVATE PkgConfig::TOMLPP ZLIB::ZLIB wetdem_warnings)

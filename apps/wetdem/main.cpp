@@ -2,8 +2,8 @@
 //   wetdem run [CASE.toml] [--out DIR] [--set key=value ...] [--threads N]
 //   wetdem info [CASE.toml] [--json] [--set key=value ...]
 //   wetdem config
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <iostream>
@@ -93,8 +93,13 @@ int main(int argc, char** argv) {
   run->add_option("case", case_file, "case file (TOML)")->check(CLI::ExistingFile);
   run->add_option("--out,-o", out_dir, "output directory")->capture_default_str();
   run->add_option("--set,-s", sets, "override a case key: key=value (repeatable)");
-  run->add_option("--threads,-t", threads, "threads (default: all cores)")->check(CLI::Range(0, 1024));
+  run->add_option("--threads,-t", threads, "threads (default: all cores)")
+      ->check(CLI::Range(0, 1024));
   run->add_flag("--no-progress", no_progress, "no progress output");
+  std::string resume_dir;
+  run->add_option("--resume", resume_dir,
+                  "continue the run in DIR from its newest valid checkpoint (--set may change "
+                  "simulation.end_time, output.progress_interval, checkpoint.*)");
 
   auto* inf = app.add_subcommand("info", "print the derived numbers of a case");
   inf->add_option("case", case_file, "case file (TOML)")->check(CLI::ExistingFile);
@@ -109,15 +114,26 @@ int main(int argc, char** argv) {
       std::cout << wetdem::Config().to_string(true);
       return 0;
     }
-    const wetdem::Config c = load(case_file, sets);
-    if (app.got_subcommand("info")) return info(c, json);
     wetdem::RunOptions opt;
-    opt.out_dir = out_dir;
     opt.threads = threads;
     opt.progress = !no_progress;
     for (int i = 0; i < argc; ++i) opt.command_line += (i ? " " : "") + std::string(argv[i]);
-    wetdem::run_case(c, opt);
-    return 0;
+    wetdem::RunResult result;
+    if (app.got_subcommand("run") && !resume_dir.empty()) {
+      if (!case_file.empty())
+        throw wetdem::InputError(
+            "--resume takes the case from the run's checkpoint; give no case file with it");
+      opt.out_dir = resume_dir;
+      opt.resume = true;
+      opt.resume_sets = sets;
+      result = wetdem::resume_run(opt);
+    } else {
+      const wetdem::Config c = load(case_file, sets);
+      if (app.got_subcommand("info")) return info(c, json);
+      opt.out_dir = out_dir;
+      result = wetdem::run_case(c, opt);
+    }
+    return result.interrupted_by != 0 ? 128 + result.interrupted_by : 0;
   } catch (const wetdem::InputError& e) {
     std::fprintf(stderr, "wetdem: error: %s\n", e.what());
     return 2;

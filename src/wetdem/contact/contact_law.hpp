@@ -43,12 +43,12 @@ struct ContactHistory {
 
 // What the law needs to know about one touching contact.
 struct Kinematics {
-  Vec3 normal;              // n, unit, from partner j to particle i
-  double overlap = 0.0;     // delta > 0 [m]
-  Vec3 contact_velocity;    // v_c: velocity of i's surface relative to j's at the contact [m/s]
-  Vec3 angular_velocity;    // w_i - w_j [1/s]
-  double reduced_radius;    // r* [m]
-  double dt;                // time step [s]
+  Vec3 normal;            // n, unit, from partner j to particle i
+  double overlap = 0.0;   // delta > 0 [m]
+  Vec3 contact_velocity;  // v_c: velocity of i's surface relative to j's at the contact [m/s]
+  Vec3 angular_velocity;  // w_i - w_j [1/s]
+  double reduced_radius;  // r* [m]
+  double dt;              // time step [s]
 };
 
 struct ContactForce {

@@ -26,18 +26,19 @@ struct ContactRecord {
 
 struct PairTable {
   // topology
-  std::vector<std::uint32_t> row_start;  // size n+1; pairs of particle i: [row_start[i], row_start[i+1])
-  std::vector<std::uint32_t> first;      // i < j, internal indices
+  std::vector<std::uint32_t>
+      row_start;  // size n+1; pairs of particle i: [row_start[i], row_start[i+1])
+  std::vector<std::uint32_t> first;  // i < j, internal indices
   std::vector<std::uint32_t> second;
   std::vector<ContactRecord> record;
   // pairs touching each particle, ascending pair index: the fixed gather order
   std::vector<std::uint32_t> incidence_start;
   std::vector<std::uint32_t> incidence;
   // results of the last force pass
-  std::vector<Vec3> force;          // on `first` (the partner gets -force) [N]
-  std::vector<Vec3> torque_first;   // [N m]
-  std::vector<Vec3> torque_second;  // [N m]
-  std::vector<double> gap;          // s = -delta [m]
+  std::vector<Vec3> force;              // on `first` (the partner gets -force) [N]
+  std::vector<Vec3> torque_first;       // [N m]
+  std::vector<Vec3> torque_second;      // [N m]
+  std::vector<double> gap;              // s = -delta [m]
   std::vector<double> normal_force;     // f_n [N]
   std::vector<double> capillary_force;  // [N]
   std::vector<std::uint8_t> event;      // candidate for formation/rupture in the bridge stage
@@ -56,7 +57,7 @@ struct WallTable {
   std::vector<double> gap;
   std::vector<double> normal_force;
   std::vector<double> capillary_force;
-  std::vector<Vec3> normal;          // n from the wall to the particle
+  std::vector<Vec3> normal;  // n from the wall to the particle
   std::vector<Vec3> tangential_force;
   std::vector<std::uint8_t> event;
 

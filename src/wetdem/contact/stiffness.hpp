@@ -37,10 +37,9 @@ inline NormalStiffness stiffness_from_material(double youngs_star, double reduce
                                                double reduced_mass, double restitution,
                                                double characteristic_speed) {
   const double s = std::sqrt(reduced_radius) * youngs_star;
-  const double k = 16.0 / 15.0 * s *
-                   std::pow(15.0 * reduced_mass * characteristic_speed * characteristic_speed /
-                                (16.0 * s),
-                            0.2);
+  const double k =
+      16.0 / 15.0 * s *
+      std::pow(15.0 * reduced_mass * characteristic_speed * characteristic_speed / (16.0 * s), 0.2);
   return {k, damping_for_restitution(k, reduced_mass, restitution)};
 }
 

@@ -45,7 +45,8 @@ ParticleList parse_particle_csv(const std::string& text, const std::string& orig
     header = split(t);
     break;
   }
-  if (header.empty()) throw InputError(fmt::format("{}: empty particle list (no header line)", origin));
+  if (header.empty())
+    throw InputError(fmt::format("{}: empty particle list (no header line)", origin));
   for (std::size_t c = 0; c < header.size(); ++c) {
     bool ok = false;
     for (const auto& k : known) ok = ok || header[c] == k;
@@ -60,7 +61,8 @@ ParticleList parse_particle_csv(const std::string& text, const std::string& orig
   }
   for (const char* req : {"id", "x", "y", "z", "radius"})
     if (!column.count(req))
-      throw InputError(fmt::format("{}:{}: the required column '{}' is missing", origin, line_no, req));
+      throw InputError(
+          fmt::format("{}:{}: the required column '{}' is missing", origin, line_no, req));
 
   ParticleList list;
   list.has_film = column.count("film_volume") > 0;
@@ -87,8 +89,8 @@ ParticleList parse_particle_csv(const std::string& text, const std::string& orig
     ParticleRow r;
     const double idv = value("id", 0);
     if (idv < 0 || idv > 4.0e9 || idv != std::floor(idv))
-      throw InputError(fmt::format("{}:{}: id = {} must be an integer in [0, 4e9]", origin,
-                                   line_no, idv));
+      throw InputError(
+          fmt::format("{}:{}: id = {} must be an integer in [0, 4e9]", origin, line_no, idv));
     r.id = static_cast<std::uint32_t>(idv);
     if (!ids.insert(r.id).second)
       throw InputError(fmt::format("{}:{}: id {} appears twice", origin, line_no, r.id));
@@ -97,15 +99,16 @@ ParticleList parse_particle_csv(const std::string& text, const std::string& orig
     r.angular_velocity = {value("wx", 0), value("wy", 0), value("wz", 0)};
     r.radius = value("radius", 0);
     if (!(r.radius > 0.0) || r.radius > 1.0)
-      throw InputError(fmt::format("{}:{}: radius = {} m must be in (0, 1] m", origin, line_no,
-                                   r.radius));
+      throw InputError(
+          fmt::format("{}:{}: radius = {} m must be in (0, 1] m", origin, line_no, r.radius));
     r.film_volume = value("film_volume", 0);
     if (r.film_volume < 0.0)
-      throw InputError(fmt::format("{}:{}: film_volume = {} m^3 must be >= 0", origin, line_no,
-                                   r.film_volume));
+      throw InputError(
+          fmt::format("{}:{}: film_volume = {} m^3 must be >= 0", origin, line_no, r.film_volume));
     list.rows.push_back(r);
   }
-  if (list.rows.empty()) throw InputError(fmt::format("{}: the particle list has no particles", origin));
+  if (list.rows.empty())
+    throw InputError(fmt::format("{}: the particle list has no particles", origin));
   return list;
 }
 

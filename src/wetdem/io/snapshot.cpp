@@ -15,22 +15,28 @@ ParticleLiquid particle_liquid(const System& s) {
     const auto& r = s.pairs.record[k];
     for (const std::uint32_t p : {s.pairs.first[k], s.pairs.second[k]}) {
       out.liquid[p] += 0.5 * r.bridge_volume;
-      if (r.bridge_volume > 0.0) out.bridges[p] += 1.0;
-      else if (r.was_in_contact) out.empty_contacts[p] += 1.0;
+      if (r.bridge_volume > 0.0)
+        out.bridges[p] += 1.0;
+      else if (r.was_in_contact)
+        out.empty_contacts[p] += 1.0;
     }
   }
   for (std::size_t slot = 0; slot < s.wall_table.record.size(); ++slot) {
     const auto& r = s.wall_table.record[slot];
     const std::size_t p = slot / nw;
     out.liquid[p] += r.bridge_volume;
-    if (r.bridge_volume > 0.0) out.bridges[p] += 1.0;
-    else if (r.was_in_contact) out.empty_contacts[p] += 1.0;
+    if (r.bridge_volume > 0.0)
+      out.bridges[p] += 1.0;
+    else if (r.was_in_contact)
+      out.empty_contacts[p] += 1.0;
   }
   return out;
 }
 
 namespace {
-VtuField scalar(const std::string& name, std::vector<double> v) { return {name, 1, std::move(v)}; }
+VtuField scalar(const std::string& name, std::vector<double> v) {
+  return {name, 1, std::move(v)};
+}
 VtuField vector(const std::string& name, const std::vector<Vec3>& v) {
   VtuField f{name, 3, {}};
   f.data.reserve(3 * v.size());

@@ -45,7 +45,9 @@ void write_all(const std::string& path, const std::string& a, const std::string&
 }
 }  // namespace
 
-void write_file_atomic(const std::string& path, const std::string& text) { write_all(path, text); }
+void write_file_atomic(const std::string& path, const std::string& text) {
+  write_all(path, text);
+}
 
 void write_vtu(const std::string& path, const VtuMesh& mesh) {
   Appended app;

@@ -33,7 +33,9 @@ struct BridgeLaw {
 };
 
 // Pair radius r of Eq. 4-6 for two spheres.
-inline double bridge_pair_radius(double r_i, double r_j) { return 2.0 * r_i * r_j / (r_i + r_j); }
+inline double bridge_pair_radius(double r_i, double r_j) {
+  return 2.0 * r_i * r_j / (r_i + r_j);
+}
 
 // Capillary force magnitude [N] (attractive). `separation` s = -delta [m], negative or zero when
 // touching; `pair_radius` r [m]; `bridge_volume` V_b [m^3].

@@ -52,8 +52,8 @@ void System::bridge_stage() {
   if (liquid_walls_) {
     for (std::size_t s = 0; s < wall_table.event.size(); ++s) {
       if (!wall_table.event[s]) continue;
-      events.push_back({id[s / nw], (std::uint64_t{1} << 32) + s % nw,
-                        static_cast<std::uint32_t>(s), true});
+      events.push_back(
+          {id[s / nw], (std::uint64_t{1} << 32) + s % nw, static_cast<std::uint32_t>(s), true});
     }
   }
   if (events.empty()) return;

@@ -2,11 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "wetdem/core/error.hpp"
 
@@ -66,9 +66,10 @@ KeySpec text(std::string key, std::string def, std::string doc) {
 KeySpec vec(std::string key, Vec3 def, std::string unit, std::string doc) {
   return make_spec(std::move(key), KeyType::Vector, def, std::move(unit), std::move(doc));
 }
-KeySpec list(std::string key, std::vector<double> def, std::string unit, std::string doc,
-             double lo, double hi, bool lo_open = false) {
-  KeySpec s = make_spec(std::move(key), KeyType::FloatList, std::move(def), std::move(unit), std::move(doc));
+KeySpec list(std::string key, std::vector<double> def, std::string unit, std::string doc, double lo,
+             double hi, bool lo_open = false) {
+  KeySpec s = make_spec(std::move(key), KeyType::FloatList, std::move(def), std::move(unit),
+                        std::move(doc));
   s.min = lo;
   s.max = hi;
   s.min_open = lo_open;
@@ -97,8 +98,8 @@ std::vector<KeySpec> contact_keys(const std::string& sec, double youngs, double 
                   inf, true));
   k.push_back(num(sec + ".stiffness", 1e6, "N/m", "normal stiffness k, used when model = stiffness",
                   0, inf, true));
-  k.push_back(num(sec + ".damping", 0.2, "kg/s", "normal damping gamma, used when model = stiffness",
-                  0, inf));
+  k.push_back(num(sec + ".damping", 0.2, "kg/s",
+                  "normal damping gamma, used when model = stiffness", 0, inf));
   k.push_back(num(sec + ".friction_static", 0.3, "-",
                   "static sliding friction mu_s (Coulomb limit of the tangential spring)", 0, 10));
   k.push_back(num(sec + ".friction_dynamic", 0.3, "-",
@@ -141,8 +142,7 @@ std::vector<KeySpec> build_schema() {
              "single: all particles.radius; normal: mean radius, std radius_std (cut at 3 "
              "std); list: drawn uniformly from radius_list"));
   add(num("particles.radius", 1.25e-3, "m", "particle radius r_p (mean for 'normal')", 0, 1, true));
-  add(num("particles.radius_std", 0.0, "m", "standard deviation of the radius for 'normal'", 0,
-          1));
+  add(num("particles.radius_std", 0.0, "m", "standard deviation of the radius for 'normal'", 0, 1));
   add(list("particles.radius_list", {}, "m", "radii for 'list'", 0, 1, true));
   add(num("particles.density", 2500.0, "kg/m^3", "particle density rho_p", 0, inf, true));
   add(num("particles.youngs_modulus", 6.4e10, "Pa", "Young's modulus Y of the particles", 0, inf,
@@ -185,8 +185,7 @@ std::vector<KeySpec> build_schema() {
   add(num("liquid.contact_angle", 61.5, "deg", "contact angle theta (case 4: 61.5)", 0, 90));
   add(num("liquid.beta", 0.6, "-", "maximum bridge volume V_max = beta r^3 (thesis Eq. 3)", 0, 100,
           true));
-  add(num("liquid.max_bridge_volume", 0.0, "m^3",
-          "absolute V_max; 0 = from beta", 0, inf));
+  add(num("liquid.max_bridge_volume", 0.0, "m^3", "absolute V_max; 0 = from beta", 0, inf));
   add(num("liquid.distribution_coefficient", 0.5, "-",
           "C_D: share of a ruptured half-bridge that goes to the particle's other bridges", 0, 1));
   add(boolean("liquid.count_empty_contacts", true,
@@ -195,6 +194,13 @@ std::vector<KeySpec> build_schema() {
           "liquid viscosity mu_l, for the capillary number and the lubrication force", 0, inf));
   add(boolean("liquid.lubrication", false,
               "viscous lubrication force -6 pi mu_l r*^2 v_n / s on bridges (not in the thesis)"));
+  // --- checkpoints
+  add(num("checkpoint.interval", 300.0, "s",
+          "wall-clock seconds between checkpoints (one is always written at the end)", 0, inf,
+          true));
+  add(num("checkpoint.every", 0.0, "s", "also checkpoint every this much simulated time; 0 = off",
+          0, inf));
+  add(integer("checkpoint.keep", 2, "-", "how many checkpoints to keep", 1, 1000));
   // --- neighbour search
   add(num("neighbor.skin", 0.1, "-",
           "Verlet skin in particle diameters; the list is rebuilt when a particle moved half of it",
@@ -207,12 +213,18 @@ std::vector<KeySpec> build_schema() {
 
 std::string type_name(KeyType t) {
   switch (t) {
-    case KeyType::Float: return "a number";
-    case KeyType::Integer: return "an integer";
-    case KeyType::Boolean: return "true or false";
-    case KeyType::String: return "a string";
-    case KeyType::Vector: return "a list of 3 numbers";
-    case KeyType::FloatList: return "a list of numbers";
+    case KeyType::Float:
+      return "a number";
+    case KeyType::Integer:
+      return "an integer";
+    case KeyType::Boolean:
+      return "true or false";
+    case KeyType::String:
+      return "a string";
+    case KeyType::Vector:
+      return "a list of 3 numbers";
+    case KeyType::FloatList:
+      return "a list of numbers";
   }
   return "";
 }
@@ -356,8 +368,8 @@ void Config::set(const std::string& assignment) {
   std::string value = assignment.substr(eq + 1);
   key.erase(std::remove_if(key.begin(), key.end(), ::isspace), key.end());
   if (!find_key(key))
-    throw InputError(fmt::format("--set: unknown key '{}'; did you mean '{}'?", key,
-                                 nearest_key(key)));
+    throw InputError(
+        fmt::format("--set: unknown key '{}'; did you mean '{}'?", key, nearest_key(key)));
   toml::table table;
   try {
     table = toml::parse(std::string_view(key + " = " + value), std::string_view("--set"));
@@ -365,10 +377,11 @@ void Config::set(const std::string& assignment) {
     // a bare word: take it as a string
     toml::table t;
     try {
-      t = toml::parse(std::string_view(key + " = " + format_value(ConfigValue{value})), std::string_view("--set"));
+      t = toml::parse(std::string_view(key + " = " + format_value(ConfigValue{value})),
+                      std::string_view("--set"));
     } catch (const toml::parse_error& e) {
-      throw InputError(fmt::format("--set '{}': cannot read the value: {}", assignment,
-                                   e.description()));
+      throw InputError(
+          fmt::format("--set '{}': cannot read the value: {}", assignment, e.description()));
     }
     table = std::move(t);
   }
@@ -396,8 +409,8 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
             bool ok;
             const double v = number_of(wv, ok);
             if (!ok || !std::isfinite(v) || v < lo || v > hi)
-              throw InputError(fmt::format("{}: wall.{} must be a number in [{}, {}], got {}",
-                                           loc, k, lo, hi, show(wv)));
+              throw InputError(fmt::format("{}: wall.{} must be a number in [{}, {}], got {}", loc,
+                                           k, lo, hi, show(wv)));
             return v;
           };
           auto get_vec = [&]() {
@@ -410,7 +423,8 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
               ok = ok && std::isfinite(c[i]);
             }
             if (!ok)
-              throw InputError(fmt::format("{}: wall.{} must be a list of 3 finite numbers", loc, k));
+              throw InputError(
+                  fmt::format("{}: wall.{} must be a list of 3 finite numbers", loc, k));
             out = {c[0], c[1], c[2]};
             return out;
           };
@@ -476,8 +490,8 @@ void Config::assign(const KeySpec& spec, const void* node_ptr, const std::string
   const std::string shown_text = show(node);
   auto fail = [&](const std::string& why) {
     throw InputError(fmt::format("{}: {} = {} is not allowed: {} (allowed: {}{}{})", loc, spec.key,
-                                 shown_text, why, range_text(spec),
-                                 spec.unit == "-" ? "" : " ", spec.unit == "-" ? "" : spec.unit));
+                                 shown_text, why, range_text(spec), spec.unit == "-" ? "" : " ",
+                                 spec.unit == "-" ? "" : spec.unit));
   };
   switch (spec.type) {
     case KeyType::Float: {
@@ -553,19 +567,27 @@ const T& typed(const std::map<std::string, ConfigValue>& values, const std::stri
 }
 }  // namespace
 
-double Config::get_float(const std::string& key) const { return typed<double>(values_, key); }
+double Config::get_float(const std::string& key) const {
+  return typed<double>(values_, key);
+}
 std::int64_t Config::get_int(const std::string& key) const {
   return typed<std::int64_t>(values_, key);
 }
-bool Config::get_bool(const std::string& key) const { return typed<bool>(values_, key); }
+bool Config::get_bool(const std::string& key) const {
+  return typed<bool>(values_, key);
+}
 const std::string& Config::get_string(const std::string& key) const {
   return typed<std::string>(values_, key);
 }
-Vec3 Config::get_vec3(const std::string& key) const { return typed<Vec3>(values_, key); }
+Vec3 Config::get_vec3(const std::string& key) const {
+  return typed<Vec3>(values_, key);
+}
 const std::vector<double>& Config::get_list(const std::string& key) const {
   return typed<std::vector<double>>(values_, key);
 }
-bool Config::is_set(const std::string& key) const { return user_set_.count(key) > 0; }
+bool Config::is_set(const std::string& key) const {
+  return user_set_.count(key) > 0;
+}
 
 void Config::write(std::ostream& os, bool with_comments) const {
   if (with_comments) {

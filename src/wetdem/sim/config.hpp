@@ -15,7 +15,8 @@
 
 namespace wetdem {
 
-using ConfigValue = std::variant<double, std::int64_t, bool, std::string, Vec3, std::vector<double>>;
+using ConfigValue =
+    std::variant<double, std::int64_t, bool, std::string, Vec3, std::vector<double>>;
 
 enum class KeyType { Float, Integer, Boolean, String, Vector, FloatList };
 
@@ -25,7 +26,7 @@ struct KeySpec {
   ConfigValue default_value;
   std::string unit;  // "s", "m", "-", ...
   std::string doc;
-  double min = -INFINITY, max = INFINITY;  // allowed range for numbers (and list entries)
+  double min = -INFINITY, max = INFINITY;   // allowed range for numbers (and list entries)
   bool min_open = false, max_open = false;  // true: bound excluded
   std::vector<std::string> choices;         // allowed strings, empty = any
 };
@@ -39,13 +40,13 @@ std::string nearest_key(const std::string& key);
 // One wall of a generic scene ([[wall]] in the case file).
 struct WallSpec {
   std::string name;
-  std::string type = "plane";  // "plane" | "cylinder"
-  Vec3 point;                  // plane: a point on it; cylinder: a point on the axis [m]
-  Vec3 normal{0, 1, 0};        // plane: normal into the domain; cylinder: axis direction [-]
-  double radius = 0.0;         // cylinder inner radius [m]
-  Vec3 velocity;               // surface velocity [m/s]
-  Vec3 angular_velocity;       // surface rotation rate about `point` [rad/s]
-  bool bridges = false;        // may capillary bridges form with this wall
+  std::string type = "plane";         // "plane" | "cylinder"
+  Vec3 point;                         // plane: a point on it; cylinder: a point on the axis [m]
+  Vec3 normal{0, 1, 0};               // plane: normal into the domain; cylinder: axis direction [-]
+  double radius = 0.0;                // cylinder inner radius [m]
+  Vec3 velocity;                      // surface velocity [m/s]
+  Vec3 angular_velocity;              // surface rotation rate about `point` [rad/s]
+  bool bridges = false;               // may capillary bridges form with this wall
   double bridge_force_factor = 0.25;  // alpha [-]
 };
 

@@ -16,18 +16,20 @@ class Config;
 
 struct LiquidModel {
   bool enabled = false;
-  double surface_tension = 0.0;  // gamma [N/m]
-  double contact_angle = 0.0;    // theta [rad]
-  BridgeLaw pair_law;            // particle-particle bridges
-  double beta = 0.6;             // V_max = beta r^3 [-]
-  double max_bridge_volume = 0;  // absolute V_max [m^3]; 0 = from beta
+  double surface_tension = 0.0;           // gamma [N/m]
+  double contact_angle = 0.0;             // theta [rad]
+  BridgeLaw pair_law;                     // particle-particle bridges
+  double beta = 0.6;                      // V_max = beta r^3 [-]
+  double max_bridge_volume = 0;           // absolute V_max [m^3]; 0 = from beta
   double distribution_coefficient = 0.5;  // C_D [-]
   bool count_empty_contacts = true;       // thesis' altered rule
   double viscosity = 1e-3;                // mu_l [Pa s]
   bool lubrication = false;
 
   // Maximum bridge volume (thesis Eq. 3) for a bridge of radius r (pair radius, or r_i at a wall).
-  double v_max(double r) const { return max_bridge_volume > 0.0 ? max_bridge_volume : beta * r * r * r; }
+  double v_max(double r) const {
+    return max_bridge_volume > 0.0 ? max_bridge_volume : beta * r * r * r;
+  }
 };
 
 struct DrumModel {
@@ -37,7 +39,9 @@ struct DrumModel {
   double angular_speed = 0.0;   // omega [rad/s] about +z
   double rotation_start = 0.0;  // t_rot [s]
   // Drum angle [rad] at time t (for output and checkpoints).
-  double angle(double t) const { return t > rotation_start ? angular_speed * (t - rotation_start) : 0.0; }
+  double angle(double t) const {
+    return t > rotation_start ? angular_speed * (t - rotation_start) : 0.0;
+  }
 };
 
 struct OutputModel {
@@ -49,8 +53,8 @@ struct OutputModel {
 
 // Numbers derived at setup, printed by `wetdem info`.
 struct DerivedNumbers {
-  double particle_mass = 0;      // mean [kg]
-  double particle_radius = 0;    // mean [m]
+  double particle_mass = 0;    // mean [kg]
+  double particle_radius = 0;  // mean [m]
   double stiffness_pp = 0, damping_pp = 0, collision_time_pp = 0;
   double stiffness_pw = 0, damping_pw = 0, collision_time_pw = 0;
   double dt_over_tc = 0;

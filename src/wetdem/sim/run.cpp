@@ -4,8 +4,10 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "wetdem/core/error.hpp"
+#include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/snapshot.hpp"
 #include "wetdem/io/vtu.hpp"
 #include "wetdem/sim/setup.hpp"
@@ -22,6 +25,35 @@ namespace fs = std::filesystem;
 namespace wetdem {
 
 namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop_signal != 0) _exit(128 + sig);  // a second signal: stop at once
+  g_stop_signal = sig;
+}
+
+class SignalGuard {
+ public:
+  SignalGuard() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
 
 class Log {
  public:
@@ -53,21 +85,300 @@ std::string duration(double s) {
 void prepare_directory(const std::string& dir) {
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "snapshots", ec);
+  if (!ec) fs::create_directories(fs::path(dir) / "checkpoints", ec);
   if (ec)
-    throw InputError(fmt::format("the output directory '{}' cannot be created: {}", dir, ec.message()));
+    throw InputError(
+        fmt::format("the output directory '{}' cannot be created: {}", dir, ec.message()));
   const fs::path probe = fs::path(dir) / ".wetdem_write_test";
   {
     std::ofstream out(probe);
     out << "ok\n";
     out.flush();
     if (!out)
-      throw InputError(fmt::format("the output directory '{}' is not writable: {}", dir,
-                                   std::strerror(errno)));
+      throw InputError(
+          fmt::format("the output directory '{}' is not writable: {}", dir, std::strerror(errno)));
   }
   fs::remove(probe, ec);
+  if (fs::exists(probe))
+    throw InputError(fmt::format("the output directory '{}' is not writable", dir));
 }
 
+// Rough bytes a run will write, to refuse a run that cannot fit before it starts.
+double expected_output_bytes(const System& s, std::uint64_t steps) {
+  const Model& m = s.model;
+  const double n = static_cast<double>(s.particles.size());
+  const double t = static_cast<double>(steps) * m.dt;
+  const double rows = t / m.output.interval + 1;
+  const double snaps = m.output.vtu_interval > 0 ? t / m.output.vtu_interval + 1 : 0;
+  const double per_snap = n * 140.0 + (m.output.contacts ? n * 3.0 * 150.0 : 0.0);
+  const double checkpoint = n * 700.0;
+  return rows * 400.0 + snaps * per_snap + 3 * checkpoint;
+}
+
+std::vector<fs::path> list_checkpoints(const fs::path& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  if (!fs::exists(dir / "checkpoints", ec)) return out;
+  for (const auto& e : fs::directory_iterator(dir / "checkpoints", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("checkpoint_", 0) == 0 && e.path().extension() == ".bin")
+      out.push_back(e.path());
+  }
+  // newest (largest step) first; names carry the step zero-padded
+  std::sort(out.begin(), out.end(), [](const fs::path& a, const fs::path& b) { return a > b; });
+  return out;
+}
+
+const char* const append_only_files[] = {"timeseries.csv"};
+
+class Runner {
+ public:
+  Runner(System sys, Config config, const RunOptions& opt)
+      : sys_(std::move(sys)),
+        config_(std::move(config)),
+        opt_(opt),
+        dir_(opt.out_dir),
+        log_((dir_ / "wetdem.log").string()) {}
+
+  void start_fresh() {
+    const Model& m = sys_.model;
+    log_(
+        "wetdem {} | {} particles, {} walls, {} | dt = {:.4g} s = {:.3f} t_c, end {} s ({} "
+        "steps), {} threads",
+        "0.1.0", sys_.particles.size(), m.walls.size(), m.liquid.enabled ? "wet" : "dry", m.dt,
+        m.derived.dt_over_tc, m.end_time, steps_total(), omp_get_max_threads());
+    if (!opt_.command_line.empty()) log_.file_only("command: " + opt_.command_line);
+    for (const auto& w : m.warnings) log_("warning: {}", w);
+    for (const auto& old : list_checkpoints(dir_)) fs::remove(old);
+    write_case();
+    sys_.initialize();
+    ts_.open((dir_ / "timeseries.csv").string(), std::ios::trunc);
+    ts_ << timeseries_header(m.liquid.enabled);
+    pvd_particles_ = PvdSeries((dir_ / "particles.pvd").string());
+    pvd_contacts_ = PvdSeries((dir_ / "contacts.pvd").string());
+    write_outputs();
+  }
+
+  void start_resumed(const CheckpointMeta& meta, const std::string& from) {
+    const Model& m = sys_.model;
+    log_("wetdem {} | resumed from {} at t = {} s (step {}), end {} s, {} threads", "0.1.0", from,
+         sys_.time, sys_.step, m.end_time, omp_get_max_threads());
+    if (!opt_.command_line.empty()) log_.file_only("command: " + opt_.command_line);
+    write_case();
+    for (const auto& [name, size] : meta.file_sizes) {
+      const fs::path f = dir_ / name;
+      std::error_code ec;
+      const auto now = fs::file_size(f, ec);
+      if (ec || now < size)
+        throw RunError(fmt::format(
+            "cannot resume: '{}' is {} than at the checkpoint ({} bytes); it was changed after the "
+            "run stopped",
+            f.string(), ec ? "missing, or unreadable," : "shorter", size));
+      fs::resize_file(f, size);
+    }
+    snapshot_ = meta.snapshot;
+    ts_.open((dir_ / "timeseries.csv").string(), std::ios::app);
+    pvd_particles_ = PvdSeries((dir_ / "particles.pvd").string());
+    pvd_contacts_ = PvdSeries((dir_ / "contacts.pvd").string());
+    for (PvdSeries* p : {&pvd_particles_, &pvd_contacts_}) {
+      p->load();
+      p->truncate_after(sys_.time);
+      p->write();
+    }
+  }
+
+  RunResult loop() {
+    const Model& m = sys_.model;
+    SignalGuard signals;
+    const std::uint64_t total = steps_total();
+    const auto every = std::max<std::uint64_t>(1, std::llround(m.output.interval / m.dt));
+    const double ck_every_s = config_.get_float("checkpoint.every");
+    const std::uint64_t ck_every =
+        ck_every_s > 0 ? std::max<std::uint64_t>(1, std::llround(ck_every_s / m.dt)) : 0;
+    const double ck_interval = config_.get_float("checkpoint.interval");
+    const bool tty = opt_.progress && isatty(fileno(stderr));
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    auto last_report = t0, last_checkpoint = t0;
+    const std::uint64_t step0 = sys_.step;
+    RunResult res;
+    try {
+      while (sys_.step < total) {
+        sys_.advance();
+        const bool output_step = sys_.step % every == 0 || sys_.step == total;
+        if (output_step) write_outputs();
+        if (g_stop_signal != 0) {
+          res.interrupted_by = g_stop_signal;
+          write_checkpoint();
+          log_(
+              "stopped by {} at t = {} s (step {}); checkpoint written. Resume with: wetdem run "
+              "--resume {}",
+              res.interrupted_by == SIGINT ? "SIGINT" : "SIGTERM", sys_.time, sys_.step,
+              opt_.out_dir);
+          break;
+        }
+        if (ck_every && sys_.step % ck_every == 0 && sys_.step != total) write_checkpoint();
+        if (sys_.step % 100 == 0) {
+          const auto now = clock::now();
+          if (std::chrono::duration<double>(now - last_checkpoint).count() >= ck_interval &&
+              sys_.step != total) {
+            write_checkpoint();
+            last_checkpoint = now;
+          }
+          const double since = std::chrono::duration<double>(now - last_report).count();
+          if (opt_.progress && ((tty && since > 0.25) || since >= m.output.progress_interval)) {
+            last_report = now;
+            report(tty, t0, step0, total);
+          }
+        }
+      }
+      if (res.interrupted_by == 0) {
+        write_checkpoint();
+        if (opt_.progress) report(tty, t0, step0, total);
+        if (tty && opt_.progress) std::fprintf(stderr, "\n");
+      }
+    } catch (const RunError& e) {
+      const std::string where =
+          last_checkpoint_.empty()
+              ? std::string("no checkpoint was written yet")
+              : fmt::format(
+                    "the last checkpoint is {} (t = {} s); resume with: wetdem run "
+                    "--resume {}",
+                    last_checkpoint_, last_checkpoint_time_, opt_.out_dir);
+      log_.file_only(std::string("error: ") + e.what() + "; " + where);
+      throw RunError(std::string(e.what()) + ". Files written so far are kept; " + where);
+    }
+    res.steps = sys_.step - step0;
+    res.particles = sys_.particles.size();
+    res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
+    res.ns_per_particle_step =
+        res.wall_seconds * 1e9 /
+        std::max(1.0, static_cast<double>(res.steps) * static_cast<double>(res.particles));
+    write_run_json(res);
+    if (res.interrupted_by == 0)
+      log_("done: {} steps in {} ({:.1f} ns per particle-step); results in {}", res.steps,
+           duration(res.wall_seconds), res.ns_per_particle_step, opt_.out_dir);
+    return res;
+  }
+
+ private:
+  std::uint64_t steps_total() const {
+    return static_cast<std::uint64_t>(std::llround(sys_.model.end_time / sys_.model.dt));
+  }
+
+  void write_case() {
+    Config resolved = config_;
+    if (config_.get_string("particles.source") == "file") {
+      fs::path f = config_.get_string("particles.file");
+      if (f.is_relative()) f = fs::absolute(fs::path(config_.base_dir()) / f);
+      resolved.set("particles.file=" + fmt::format("\"{}\"", f.string()));
+    }
+    case_text_ = resolved.to_string(false);
+    write_file_atomic((dir_ / "case.toml").string(),
+                      "# resolved by wetdem: every key of the run\n" + case_text_);
+  }
+
+  void write_outputs() {
+    const Model& m = sys_.model;
+    const Diagnostics d = sys_.diagnostics();
+    ts_ << timeseries_row(d, m.drum.angle(sys_.time), m.liquid.enabled);
+    ts_.flush();
+    if (!ts_)
+      throw RunError(
+          fmt::format("writing '{}' failed (disk full?)", (dir_ / "timeseries.csv").string()));
+    const auto vtu_every =
+        m.output.vtu_interval > 0
+            ? std::max<std::uint64_t>(1, std::llround(m.output.vtu_interval / m.dt))
+            : 0;
+    if (vtu_every && sys_.step % vtu_every == 0) {
+      const std::string pname = fmt::format("snapshots/particles_{:06}.vtu", snapshot_);
+      write_vtu((dir_ / pname).string(), particle_mesh(sys_));
+      pvd_particles_.add(sys_.time, pname);
+      if (m.output.contacts) {
+        const std::string cname = fmt::format("snapshots/contacts_{:06}.vtu", snapshot_);
+        write_vtu((dir_ / cname).string(), contact_mesh(sys_));
+        pvd_contacts_.add(sys_.time, cname);
+      }
+      ++snapshot_;
+    }
+  }
+
+  void write_checkpoint() {
+    ts_.flush();
+    CheckpointMeta meta;
+    meta.case_text = case_text_;
+    meta.snapshot = snapshot_;
+    for (const char* name : append_only_files) {
+      std::error_code ec;
+      const auto size = fs::file_size(dir_ / name, ec);
+      if (!ec) meta.file_sizes[name] = size;
+    }
+    const fs::path path = dir_ / "checkpoints" / fmt::format("checkpoint_{:012}.bin", sys_.step);
+    write_checkpoint_file(path.string(), encode_checkpoint(sys_, meta));
+    last_checkpoint_ = path.string();
+    last_checkpoint_time_ = sys_.time;
+    const auto keep = static_cast<std::size_t>(config_.get_int("checkpoint.keep"));
+    const auto all = list_checkpoints(dir_);
+    for (std::size_t k = keep; k < all.size(); ++k) fs::remove(all[k]);
+  }
+
+  void report(bool tty, std::chrono::steady_clock::time_point t0, std::uint64_t step0,
+              std::uint64_t total) {
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double done = static_cast<double>(sys_.step - step0);
+    const double rate = done / std::max(el, 1e-9);
+    const double eta = static_cast<double>(total - sys_.step) / std::max(rate, 1e-9);
+    const double frac = static_cast<double>(sys_.step) / static_cast<double>(total);
+    const double nsps = el * 1e9 / std::max(done * static_cast<double>(sys_.particles.size()), 1.0);
+    if (tty) {
+      const int width = 30;
+      const int fill = std::clamp(static_cast<int>(frac * width), 0, width);
+      std::fprintf(stderr, "\r[%s%s] %5.1f%%  t = %.3f / %.3f s  %.0f ns/particle-step  ETA %s   ",
+                   std::string(static_cast<std::size_t>(fill), '#').c_str(),
+                   std::string(static_cast<std::size_t>(width - fill), '.').c_str(), 100 * frac,
+                   sys_.time, sys_.model.end_time, nsps, duration(eta).c_str());
+    } else {
+      log_("progress {:5.1f}%  t = {:.3f} / {:.3f} s  {:.0f} ns/particle-step  ETA {}", 100 * frac,
+           sys_.time, sys_.model.end_time, nsps, duration(eta));
+    }
+  }
+
+  void write_run_json(const RunResult& res) {
+    const Diagnostics d = sys_.diagnostics();
+    nlohmann::ordered_json j;
+    j["version"] = "0.1.0";
+    j["particles"] = res.particles;
+    j["steps"] = res.steps;
+    j["threads"] = omp_get_max_threads();
+    j["wall_seconds"] = res.wall_seconds;
+    j["ns_per_particle_step"] = res.ns_per_particle_step;
+    j["time"] = sys_.time;
+    j["finished"] = res.interrupted_by == 0;
+    j["kinetic_energy"] = d.kinetic_energy;
+    j["liquid_error"] = d.liquid_error;
+    j["neighbour_rebuilds"] = sys_.rebuilds;
+    write_file_atomic((dir_ / "run.json").string(), j.dump(2) + "\n");
+  }
+
+  System sys_;
+  Config config_;
+  RunOptions opt_;
+  fs::path dir_;
+  Log log_;
+  std::ofstream ts_;
+  PvdSeries pvd_particles_, pvd_contacts_;
+  std::uint64_t snapshot_ = 0;
+  std::string case_text_;
+  std::string last_checkpoint_;
+  double last_checkpoint_time_ = 0.0;
+};
+
 }  // namespace
+
+bool resume_may_change(const std::string& key) {
+  return key == "simulation.end_time" || key.rfind("checkpoint.", 0) == 0 ||
+         key == "output.progress_interval";
+}
 
 std::string timeseries_header(bool liquid) {
   std::string h =
@@ -77,8 +388,9 @@ std::string timeseries_header(bool liquid) {
 }
 
 std::string timeseries_row(const Diagnostics& d, double drum_angle, bool liquid) {
-  std::string r = fmt::format("{},{},{},{},{},{},{},{}", d.time, d.kinetic_energy, d.contacts,
-                              d.rotational_energy, d.wall_contacts, d.pairs, d.max_speed, drum_angle);
+  std::string r =
+      fmt::format("{},{},{},{},{},{},{},{}", d.time, d.kinetic_energy, d.contacts,
+                  d.rotational_energy, d.wall_contacts, d.pairs, d.max_speed, drum_angle);
   if (liquid)
     r += fmt::format(",{},{},{},{},{},{}", d.film_volume, d.bridge_volume, d.liquid_total,
                      d.liquid_error, d.bridges, d.empty_contacts);
@@ -89,116 +401,59 @@ RunResult run_case(const Config& config, const RunOptions& opt) {
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   System sys = build_system(config);  // validates everything before a file is touched
   prepare_directory(opt.out_dir);
+  const auto steps = static_cast<std::uint64_t>(std::llround(sys.model.end_time / sys.model.dt));
+  std::error_code ec;
+  const auto space = fs::space(opt.out_dir, ec);
+  const double need = expected_output_bytes(sys, steps);
+  if (!ec && static_cast<double>(space.available) < need)
+    throw InputError(fmt::format(
+        "the output directory '{}' has {:.0f} MB free, but this run writes about {:.0f} MB; free "
+        "some space, choose another --out, or raise output.vtu_interval",
+        opt.out_dir, static_cast<double>(space.available) / 1e6, need / 1e6));
+  Runner runner(std::move(sys), config, opt);
+  runner.start_fresh();
+  return runner.loop();
+}
+
+RunResult resume_run(const RunOptions& opt) {
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
   const fs::path dir(opt.out_dir);
-  Log log((dir / "wetdem.log").string());
-  const Model& m = sys.model;
-  const bool liquid = m.liquid.enabled;
-
-  // the fully resolved case: any run can be repeated from it
-  {
-    Config resolved = config;
-    if (config.get_string("particles.source") == "file") {
-      fs::path f = config.get_string("particles.file");
-      if (f.is_relative()) f = fs::absolute(fs::path(config.base_dir()) / f);
-      resolved.set("particles.file=" + fmt::format("\"{}\"", f.string()));
-    }
-    write_file_atomic((dir / "case.toml").string(),
-                      "# resolved by wetdem: every key of the run\n" + resolved.to_string(false));
-  }
-
-  const auto steps_total = static_cast<std::uint64_t>(std::llround(m.end_time / m.dt));
-  const auto every = std::max<std::uint64_t>(1, std::llround(m.output.interval / m.dt));
-  const auto vtu_every =
-      m.output.vtu_interval > 0 ? std::max<std::uint64_t>(1, std::llround(m.output.vtu_interval / m.dt)) : 0;
-  log("wetdem {} | {} particles, {} walls, {} | dt = {:.4g} s = {:.3f} t_c, end {} s ({} steps), "
-      "{} threads",
-      "0.1.0", sys.particles.size(), m.walls.size(), liquid ? "wet" : "dry", m.dt,
-      m.derived.dt_over_tc, m.end_time, steps_total, omp_get_max_threads());
-  if (!opt.command_line.empty()) log.file_only("command: " + opt.command_line);
-  for (const auto& w : m.warnings) log("warning: {}", w);
-
-  sys.initialize();
-
-  std::ofstream ts((dir / "timeseries.csv").string(), std::ios::trunc);
-  ts << timeseries_header(liquid);
-  PvdSeries pvd_particles((dir / "particles.pvd").string());
-  PvdSeries pvd_contacts((dir / "contacts.pvd").string());
-  std::uint64_t snapshot = 0;
-  auto write_outputs = [&]() {
-    const Diagnostics d = sys.diagnostics();
-    ts << timeseries_row(d, m.drum.angle(sys.time), liquid);
-    ts.flush();
-    if (!ts) throw RunError(fmt::format("writing '{}' failed (disk full?)", (dir / "timeseries.csv").string()));
-    if (vtu_every && sys.step % vtu_every == 0) {
-      const std::string pname = fmt::format("snapshots/particles_{:06}.vtu", snapshot);
-      write_vtu((dir / pname).string(), particle_mesh(sys));
-      pvd_particles.add(sys.time, pname);
-      if (m.output.contacts) {
-        const std::string cname = fmt::format("snapshots/contacts_{:06}.vtu", snapshot);
-        write_vtu((dir / cname).string(), contact_mesh(sys));
-        pvd_contacts.add(sys.time, cname);
+  const auto candidates = list_checkpoints(dir);
+  if (candidates.empty())
+    throw InputError(fmt::format("cannot resume: '{}' has no checkpoints (looked in {})",
+                                 opt.out_dir, (dir / "checkpoints").string()));
+  std::string problems;
+  for (const auto& path : candidates) {
+    try {
+      const std::string bytes = read_file(path.string());
+      Config config =
+          Config::from_string(checkpoint_case_text(bytes, path.string()), path.string());
+      for (const auto& s : opt.resume_sets) {
+        const std::string key = s.substr(0, s.find('='));
+        if (!resume_may_change(key))
+          throw InputError(fmt::format(
+              "--set {} cannot be used with --resume: it would change the run; allowed on "
+              "resume: simulation.end_time, output.progress_interval, checkpoint.*",
+              key));
+        config.set(s);
       }
-      ++snapshot;
-    }
-  };
-  write_outputs();
-
-  const bool tty = opt.progress && isatty(fileno(stderr));
-  using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
-  auto last_report = t0;
-  const std::uint64_t step0 = sys.step;
-  while (sys.step < steps_total) {
-    sys.advance();
-    if (sys.step % every == 0 || sys.step == steps_total) write_outputs();
-    if (opt.progress && (sys.step % 200 == 0 || sys.step == steps_total)) {
-      const auto now = clock::now();
-      const double since = std::chrono::duration<double>(now - last_report).count();
-      if ((tty && since > 0.25) || since >= m.output.progress_interval || sys.step == steps_total) {
-        last_report = now;
-        const double el = std::chrono::duration<double>(now - t0).count();
-        const double done = static_cast<double>(sys.step - step0);
-        const double rate = done / std::max(el, 1e-9);
-        const double eta = static_cast<double>(steps_total - sys.step) / std::max(rate, 1e-9);
-        const double frac = static_cast<double>(sys.step) / static_cast<double>(steps_total);
-        const double nsps = el * 1e9 / std::max(done * static_cast<double>(sys.particles.size()), 1.0);
-        if (tty) {
-          const int width = 30;
-          const int fill = static_cast<int>(frac * width);
-          std::fprintf(stderr, "\r[%s%s] %5.1f%%  t = %.3f / %.3f s  %.0f ns/particle-step  ETA %s   ",
-                       std::string(static_cast<std::size_t>(fill), '#').c_str(),
-                       std::string(static_cast<std::size_t>(width - fill), '.').c_str(), 100 * frac,
-                       sys.time, m.end_time, nsps, duration(eta).c_str());
-          if (sys.step == steps_total) std::fprintf(stderr, "\n");
-        } else {
-          log("progress {:5.1f}%  t = {:.3f} / {:.3f} s  {:.0f} ns/particle-step  ETA {}", 100 * frac,
-              sys.time, m.end_time, nsps, duration(eta));
-        }
-      }
+      System sys;
+      sys.model = build_model(config);
+      CheckpointMeta meta;
+      decode_checkpoint(bytes, path.string(), sys, meta);
+      sys.restore();
+      if (!problems.empty()) std::fprintf(stderr, "wetdem: %s", problems.c_str());
+      prepare_directory(opt.out_dir);
+      Runner runner(std::move(sys), config, opt);
+      runner.start_resumed(meta, path.string());
+      return runner.loop();
+    } catch (const RunError& e) {
+      if (std::string(e.what()).rfind("checkpoint '", 0) != 0) throw;
+      problems += fmt::format("skipping {}\n", e.what());
     }
   }
-  RunResult res;
-  res.steps = sys.step - step0;
-  res.particles = sys.particles.size();
-  res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
-  res.ns_per_particle_step =
-      res.wall_seconds * 1e9 / std::max(1.0, static_cast<double>(res.steps) * static_cast<double>(res.particles));
-  const Diagnostics d = sys.diagnostics();
-  nlohmann::ordered_json j;
-  j["version"] = "0.1.0";
-  j["particles"] = res.particles;
-  j["steps"] = res.steps;
-  j["threads"] = omp_get_max_threads();
-  j["wall_seconds"] = res.wall_seconds;
-  j["ns_per_particle_step"] = res.ns_per_particle_step;
-  j["time"] = sys.time;
-  j["kinetic_energy"] = d.kinetic_energy;
-  j["liquid_error"] = d.liquid_error;
-  j["neighbour_rebuilds"] = sys.rebuilds;
-  write_file_atomic((dir / "run.json").string(), j.dump(2) + "\n");
-  log("done: {} steps in {} ({:.1f} ns per particle-step); results in {}", res.steps,
-      duration(res.wall_seconds), res.ns_per_particle_step, opt.out_dir);
-  return res;
+  throw RunError(
+      fmt::format("cannot resume from '{}': no valid checkpoint.\n{}", opt.out_dir, problems));
 }
 
 }  // namespace wetdem

@@ -1,8 +1,10 @@
-// A run of a case: the output directory, the time loop with its output schedule, progress and
-// the log. Output times are whole numbers of steps, so a run is the same however it is split.
+// A run of a case: the output directory, the time loop with its output schedule, checkpoints,
+// signals, progress and the log. Output times are whole numbers of steps, so a run is the same
+// however it is split by checkpoints and resumes.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "wetdem/sim/config.hpp"
 #include "wetdem/sim/system.hpp"
@@ -11,8 +13,10 @@ namespace wetdem {
 
 struct RunOptions {
   std::string out_dir = "out";
-  int threads = 0;        // 0 = all cores
-  bool progress = true;   // progress bar / lines on stderr
+  int threads = 0;       // 0 = all cores
+  bool progress = true;  // progress bar / lines on stderr
+  bool resume = false;   // continue the run in out_dir from its newest valid checkpoint
+  std::vector<std::string> resume_sets;  // --set on resume (only keys that keep the run the same)
   std::string command_line;
 };
 
@@ -21,15 +25,21 @@ struct RunResult {
   double wall_seconds = 0.0;
   double ns_per_particle_step = 0.0;
   std::size_t particles = 0;
+  int interrupted_by = 0;  // signal number when SIGINT/SIGTERM stopped the run
 };
 
 // Runs the case to its end time, writing every output into options.out_dir. Throws InputError
-// (bad case, unusable directory, before any step) or RunError (blow-up, failed write; files
-// written so far are kept).
+// (bad case, unusable directory: before any step) or RunError (blow-up, failed write; the files
+// written so far and the last checkpoint are kept).
 RunResult run_case(const Config& config, const RunOptions& options);
+// Continues the run in options.out_dir from its newest valid checkpoint.
+RunResult resume_run(const RunOptions& options);
 
 // The header and one row of timeseries.csv.
 std::string timeseries_header(bool liquid);
 std::string timeseries_row(const Diagnostics& d, double drum_angle, bool liquid);
+
+// Keys that may change on resume: they do not change the trajectory.
+bool resume_may_change(const std::string& key);
 
 }  // namespace wetdem

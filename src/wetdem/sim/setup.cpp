@@ -17,7 +17,9 @@ namespace wetdem {
 
 namespace {
 
-double sphere_volume(double r) { return 4.0 / 3.0 * pi * r * r * r; }
+double sphere_volume(double r) {
+  return 4.0 / 3.0 * pi * r * r * r;
+}
 
 // Contact parameters of one interaction type; youngs_star and the reference pair give Eq. 10.
 ContactParams resolve_contact(const Config& c, const std::string& sec, double youngs_star,
@@ -109,17 +111,17 @@ std::vector<double> draw_radii(const Config& c, double density) {
       throw InputError("particles.total_mass gives more than 5e7 particles (allowed: at most 5e7)");
   }
   if (radii.empty())
-    throw InputError(fmt::format(
-        "particles.total_mass = {} kg is less than half a particle (m_p = {} kg)", total,
-        density * sphere_volume(r0)));
+    throw InputError(
+        fmt::format("particles.total_mass = {} kg is less than half a particle (m_p = {} kg)",
+                    total, density * sphere_volume(r0)));
   return radii;
 }
 
 // Thesis 2.5: a square grid inside the drum, filled from the bottom row up, and one particle
 // offset in the axial direction (placed above the grid, half-way between two axial layers) so the
 // packing does not stay in 2D planes.
-void place_in_drum(Particles& ps, const std::vector<double>& radii, const Config& c,
-                   const Model& m, double density) {
+void place_in_drum(Particles& ps, const std::vector<double>& radii, const Config& c, const Model& m,
+                   double density) {
   const double r_max = *std::max_element(radii.begin(), radii.end());
   const double s = c.get_float("drum.grid_spacing") * 2.0 * r_max;
   const double R = m.drum.radius, L = m.drum.length;
@@ -127,8 +129,8 @@ void place_in_drum(Particles& ps, const std::vector<double>& radii, const Config
   const double clearance = r_max + 0.5 * (s - 2.0 * r_max);
   const int nz = static_cast<int>(std::floor((L - 2.0 * clearance) / s)) + 1;
   if (L < 2.0 * r_max || nz < 1)
-    throw InputError(fmt::format("drum.length = {} m is shorter than a particle diameter {} m", L,
-                                 2.0 * r_max));
+    throw InputError(
+        fmt::format("drum.length = {} m is shorter than a particle diameter {} m", L, 2.0 * r_max));
   const double z0 = 0.5 * L - 0.5 * (nz - 1) * s;
   const int nxy = static_cast<int>(std::floor((R - clearance) / s));
   std::vector<Vec3> spots;
@@ -172,9 +174,10 @@ void place_from_file(Particles& ps, const Config& c, const Model& m, double dens
     throw InputError("particles.source = \"file\" needs particles.file = \"particles.csv\"");
   if (file.is_relative()) file = std::filesystem::path(c.base_dir()) / file;
   const ParticleList list = read_particle_csv(file.string());
-  const double film = (m.liquid.enabled && !list.has_film)
-                          ? c.get_float("liquid.total_volume") / static_cast<double>(list.rows.size())
-                          : 0.0;
+  const double film =
+      (m.liquid.enabled && !list.has_film)
+          ? c.get_float("liquid.total_volume") / static_cast<double>(list.rows.size())
+          : 0.0;
   for (const auto& r : list.rows)
     ps.add(r.id, r.position, r.velocity, r.angular_velocity, r.radius, density,
            m.liquid.enabled ? (list.has_film ? r.film_volume : film) : 0.0);
@@ -213,7 +216,8 @@ double segment_height(double radius, double area) {
   for (int it = 0; it < 200; ++it) {
     const double h = 0.5 * (lo + hi);
     const double d = radius - h;
-    const double a = radius * radius * std::acos(d / radius) - d * std::sqrt(2.0 * radius * h - h * h);
+    const double a =
+        radius * radius * std::acos(d / radius) - d * std::sqrt(2.0 * radius * h - h * h);
     (a < area ? lo : hi) = h;
   }
   return 0.5 * (lo + hi);
@@ -230,8 +234,9 @@ Model build_model(const Config& c) {
   m.output.contacts = c.get_bool("output.contacts");
   m.output.progress_interval = c.get_float("output.progress_interval");
   if (m.output.interval < m.dt)
-    throw InputError(fmt::format("output.interval = {} s is shorter than simulation.time_step = {} s",
-                                 m.output.interval, m.dt));
+    throw InputError(
+        fmt::format("output.interval = {} s is shorter than simulation.time_step = {} s",
+                    m.output.interval, m.dt));
 
   // reference particle for the contact parameters: the mean radius
   const double density = c.get_float("particles.density");
@@ -249,9 +254,8 @@ Model build_model(const Config& c) {
   const double nu_p = c.get_float("particles.poisson_ratio");
   const double y_w = c.get_float("particle_wall.youngs_modulus");
   const double nu_w = c.get_float("particle_wall.poisson_ratio");
-  m.particle_particle = resolve_contact(c, "particle_particle",
-                                        effective_youngs_modulus(y_p, nu_p, y_p, nu_p), 0.5 * r,
-                                        0.5 * mp);
+  m.particle_particle = resolve_contact(
+      c, "particle_particle", effective_youngs_modulus(y_p, nu_p, y_p, nu_p), 0.5 * r, 0.5 * mp);
   m.particle_wall =
       resolve_contact(c, "particle_wall", effective_youngs_modulus(y_p, nu_p, y_w, nu_w), r, mp);
 
@@ -295,8 +299,10 @@ Model build_model(const Config& c) {
   liq.viscosity = c.get_float("liquid.viscosity");
   liq.lubrication = c.get_bool("liquid.lubrication");
   auto wall_law = [&](double alpha) {
-    // cos(theta_w) = alpha cos(theta) / 2: F_max,wall = alpha 2 pi r_p gamma cos(theta) at r = 2 r_p
-    return BridgeLaw::make(liq.surface_tension, std::acos(0.5 * alpha * std::cos(liq.contact_angle)));
+    // cos(theta_w) = alpha cos(theta) / 2: F_max,wall = alpha 2 pi r_p gamma cos(theta) at r = 2
+    // r_p
+    return BridgeLaw::make(liq.surface_tension,
+                           std::acos(0.5 * alpha * std::cos(liq.contact_angle)));
   };
 
   // geometry
@@ -353,13 +359,15 @@ Model build_model(const Config& c) {
     for (auto& w : m.walls) w.bridges = false;
 
   m.skin = c.get_float("neighbor.skin") * 2.0 * r;
-  m.sort_interval = static_cast<int>(std::min<std::int64_t>(c.get_int("neighbor.sort_interval"), 1 << 30));
+  m.sort_interval =
+      static_cast<int>(std::min<std::int64_t>(c.get_int("neighbor.sort_interval"), 1 << 30));
 
   // derived numbers of the thesis
   const double g = norm(m.gravity);
-  d.froude = m.drum.enabled && g > 0
-                 ? std::sqrt(m.drum.angular_speed * m.drum.angular_speed * 2.0 * m.drum.radius / (2.0 * g))
-                 : 0.0;
+  d.froude =
+      m.drum.enabled && g > 0
+          ? std::sqrt(m.drum.angular_speed * m.drum.angular_speed * 2.0 * m.drum.radius / (2.0 * g))
+          : 0.0;
   d.neighbour_range = m.skin;
   const double cos_t = std::cos(liq.contact_angle);
   d.v_max = liq.v_max(r);
@@ -389,8 +397,8 @@ System build_system(const Config& c) {
   d.film_volume_initial = n ? film / static_cast<double>(n) : 0.0;
   if (s.model.drum.enabled) {
     const double area = volume / (c.get_float("drum.packing_fraction") * s.model.drum.length);
-    d.fill_height = segment_height(s.model.drum.radius, std::min(area, pi * s.model.drum.radius *
-                                                                           s.model.drum.radius));
+    d.fill_height = segment_height(s.model.drum.radius,
+                                   std::min(area, pi * s.model.drum.radius * s.model.drum.radius));
   }
   return s;
 }

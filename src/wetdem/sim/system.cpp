@@ -21,6 +21,15 @@ void System::initialize() {
   initial_liquid = liquid_total();
 }
 
+void System::restore() {
+  if (wall_table.walls != model.walls.size())
+    throw RunError(fmt::format("the checkpoint has {} walls, the case {}", wall_table.walls,
+                               model.walls.size()));
+  liquid_walls_ = false;
+  for (const auto& w : model.walls) liquid_walls_ = liquid_walls_ || w.bridges;
+  update_walls(time);
+}
+
 void System::update_walls(double t) {
   if (!model.drum.enabled) return;
   const double omega = t >= model.drum.rotation_start ? model.drum.angular_speed : 0.0;
@@ -113,7 +122,8 @@ void System::check_blow_up() const {
     else if (norm(v) > model.max_speed)
       why = fmt::format("speed {:.4g} m/s above simulation.max_speed = {} m/s", norm(v),
                         model.max_speed);
-    if (!why.empty() && (worst < 0 || particles.id[i] < particles.id[static_cast<std::size_t>(worst)])) {
+    if (!why.empty() &&
+        (worst < 0 || particles.id[i] < particles.id[static_cast<std::size_t>(worst)])) {
       worst = static_cast<std::int64_t>(i);
       what = why;
     }
@@ -154,8 +164,10 @@ Diagnostics System::diagnostics() const {
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const auto& r = pairs.record[k];
     if (pairs.gap[k] < 0.0) ++d.contacts;
-    if (r.bridge_volume > 0.0) ++d.bridges;
-    else if (r.was_in_contact) ++d.empty_contacts;
+    if (r.bridge_volume > 0.0)
+      ++d.bridges;
+    else if (r.was_in_contact)
+      ++d.empty_contacts;
     d.bridge_volume += r.bridge_volume;
   }
   for (std::size_t s = 0; s < wall_table.record.size(); ++s) {
@@ -164,8 +176,10 @@ Diagnostics System::diagnostics() const {
       ++d.contacts;
       ++d.wall_contacts;
     }
-    if (r.bridge_volume > 0.0) ++d.bridges;
-    else if (r.was_in_contact) ++d.empty_contacts;
+    if (r.bridge_volume > 0.0)
+      ++d.bridges;
+    else if (r.was_in_contact)
+      ++d.empty_contacts;
     d.bridge_volume += r.bridge_volume;
   }
   d.liquid_total = d.film_volume + d.bridge_volume;

@@ -18,10 +18,10 @@ struct Diagnostics {
   double time = 0;
   double kinetic_energy = 0;     // sum 1/2 m v^2 [J]
   double rotational_energy = 0;  // sum 1/2 I w^2 [J]
-  std::int64_t contacts = 0;      // touching particle-particle and particle-wall pairs
+  std::int64_t contacts = 0;     // touching particle-particle and particle-wall pairs
   std::int64_t wall_contacts = 0;
-  std::int64_t pairs = 0;         // pairs in the Verlet list
-  double max_speed = 0;           // [m/s]
+  std::int64_t pairs = 0;  // pairs in the Verlet list
+  double max_speed = 0;    // [m/s]
   double film_volume = 0, bridge_volume = 0, liquid_total = 0, liquid_error = 0;  // [m^3], [-]
   std::int64_t bridges = 0, empty_contacts = 0;
 };
@@ -45,6 +45,9 @@ class System {
 
   // Builds the neighbour list and the forces of the initial state.
   void initialize();
+  // After the state arrays were read from a checkpoint: checks them against the model and
+  // prepares the walls; the list, forces and records are used as they were saved.
+  void restore();
   // One time step. Throws RunError on a numeric blow-up (non-finite or too fast).
   void advance();
 

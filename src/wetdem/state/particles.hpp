@@ -11,15 +11,15 @@ namespace wetdem {
 
 struct Particles {
   std::vector<std::uint32_t> id;
-  std::vector<Vec3> position;          // x [m]
-  std::vector<Vec3> velocity;          // v [m/s]
-  std::vector<Vec3> angular_velocity;  // w [rad/s]
-  std::vector<Vec3> force;             // F [N], from the last force pass
-  std::vector<Vec3> torque;            // T [N m]
-  std::vector<double> radius;          // r [m]
-  std::vector<double> inv_mass;        // 1/m [1/kg]
-  std::vector<double> inv_inertia;     // 1/(2/5 m r^2) [1/(kg m^2)]
-  std::vector<double> film_volume;     // V_f [m^3], liquid film on the particle
+  std::vector<Vec3> position;           // x [m]
+  std::vector<Vec3> velocity;           // v [m/s]
+  std::vector<Vec3> angular_velocity;   // w [rad/s]
+  std::vector<Vec3> force;              // F [N], from the last force pass
+  std::vector<Vec3> torque;             // T [N m]
+  std::vector<double> radius;           // r [m]
+  std::vector<double> inv_mass;         // 1/m [1/kg]
+  std::vector<double> inv_inertia;      // 1/(2/5 m r^2) [1/(kg m^2)]
+  std::vector<double> film_volume;      // V_f [m^3], liquid film on the particle
   std::vector<Vec3> position_at_build;  // x at the last neighbour-list build [m]
 
   std::size_t size() const { return id.size(); }

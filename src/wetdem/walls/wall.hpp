@@ -17,9 +17,9 @@ enum class WallShape : int { Plane = 0, CylinderInner = 1 };
 struct Wall {
   std::string name;
   WallShape shape = WallShape::Plane;
-  Vec3 point;         // plane: a point on it; cylinder: a point on the axis [m]
-  Vec3 normal;        // plane: unit normal into the domain; cylinder: unit axis [-]
-  double radius = 0;  // cylinder inner radius [m]
+  Vec3 point;             // plane: a point on it; cylinder: a point on the axis [m]
+  Vec3 normal;            // plane: unit normal into the domain; cylinder: unit axis [-]
+  double radius = 0;      // cylinder inner radius [m]
   Vec3 velocity;          // [m/s]
   Vec3 angular_velocity;  // [rad/s], about `point`
   // Liquid (thesis 2.4, 3.2.2): whether bridges form, and the wall bridge law: the effective

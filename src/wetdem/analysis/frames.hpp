@@ -1,0 +1,108 @@
+// frames.bin: the compact record of a run that `wetdem analyze` reads (SPEC section 5 needs, per
+// output time, every particle's position, velocity, radius and liquid content V_f + 1/2 sum V_b
+// (thesis 2.7.4), the drum's angular velocity for the flow speed (thesis Eq. 11), and the bridge
+// volumes for the PDF). One frame per output interval, appended and flushed, so a running run can
+// be analyzed too.
+//
+// Layout (little endian; docs/analysis.md has the table):
+//   file header, 32 bytes: "WDMFRAME", u32 version = 1, u32 header bytes = 32,
+//                          u32 value bytes (4 = float32, 8 = float64), u32 0x01020304, u64 0
+//   frame, repeated:
+//     header, 64 bytes: "FRAM", u32 64, u64 frame bytes (all of the frame), u64 step,
+//                       f64 time [s], f64 drum angular velocity [rad/s], f64 drum angle [rad],
+//                       u32 particles N, u32 bridges M, u32 walls, u32 0
+//     N particles, sorted by id: u32 id, value x, y, z [m], vx, vy, vz [m/s], radius [m],
+//                                liquid [m^3]
+//     M bridges with V_b > 0: u32 id a, u32 id b (a wall w: 0xFFFFFFFF - w), value V_b [m^3]
+//     trailer, 8 bytes: "ENDF", u32 N
+// A frame is self-delimiting (its length is in its header and its trailer repeats N), so a reader
+// stops cleanly at a truncated last frame, and a resumed run cuts the file back to a whole frame.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "wetdem/core/vec3.hpp"
+
+namespace wetdem {
+
+inline constexpr std::uint32_t frame_wall_id(std::size_t wall) {
+  return 0xFFFFFFFFu - static_cast<std::uint32_t>(wall);
+}
+inline constexpr bool frame_is_wall(std::uint32_t id) {
+  return id >= 0xFFFFFF00u;
+}
+
+struct Frame {
+  std::uint64_t step = 0;
+  double time = 0.0;                   // [s]
+  double drum_angular_velocity = 0.0;  // omega_z [rad/s], 0 before the drum starts
+  double drum_angle = 0.0;             // [rad]
+  std::uint32_t walls = 0;
+  std::vector<std::uint32_t> id;
+  std::vector<Vec3> position;  // [m]
+  std::vector<Vec3> velocity;  // [m/s]
+  std::vector<double> radius;  // [m]
+  std::vector<double> liquid;  // V_f + 1/2 sum V_b(particle) + sum V_b(wall) [m^3]
+  std::vector<std::uint32_t> bridge_a, bridge_b;
+  std::vector<double> bridge_volume;  // [m^3], only V_b > 0
+
+  std::size_t size() const { return id.size(); }
+};
+
+// Appends frames. A fresh writer truncates the file; with `append` it checks the file header and
+// cuts a partial last frame away first. Throws RunError when the file cannot be written.
+class FrameWriter {
+ public:
+  FrameWriter(const std::string& path, int value_bytes, bool append);
+  ~FrameWriter();
+  FrameWriter(const FrameWriter&) = delete;
+  FrameWriter& operator=(const FrameWriter&) = delete;
+  void write(const Frame& frame);
+
+ private:
+  std::string path_;
+  int value_bytes_ = 4;
+  std::FILE* file_ = nullptr;
+  std::string buffer_;
+};
+
+struct FrameInfo {
+  std::uint64_t offset = 0, bytes = 0, step = 0;
+  double time = 0.0, drum_angular_velocity = 0.0, drum_angle = 0.0;
+  std::uint32_t particles = 0, bridges = 0;
+};
+
+// Reads frames.bin: the index of the whole frames at open, then any frame on demand. A partial
+// last frame (a running or killed run) is left out and said in `note()`. Throws InputError when
+// the file is missing, is not a frame file, or has no whole frame.
+class FrameReader {
+ public:
+  explicit FrameReader(const std::string& path);
+  ~FrameReader();
+  FrameReader(const FrameReader&) = delete;
+  FrameReader& operator=(const FrameReader&) = delete;
+
+  const std::vector<FrameInfo>& index() const { return index_; }
+  std::size_t size() const { return index_.size(); }
+  int value_bytes() const { return value_bytes_; }
+  // Empty, or a sentence about a partial or damaged tail that was left out.
+  const std::string& note() const { return note_; }
+  Frame read(std::size_t k) const;
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  int value_bytes_ = 4;
+  std::vector<FrameInfo> index_;
+  std::string note_;
+};
+
+// Cuts frames.bin back to its first `frames` whole frames (or to the frames with step <= `step`);
+// returns the number of frames kept. For resumed runs.
+std::size_t truncate_frames(const std::string& path, std::size_t frames);
+std::size_t truncate_frames_after_step(const std::string& path, std::uint64_t step);
+
+}  // namespace wetdem

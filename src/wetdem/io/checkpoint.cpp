@@ -1,0 +1,298 @@
+#include "wetdem/io/checkpoint.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <type_traits>
+
+#include "wetdem/core/error.hpp"
+
+namespace wetdem {
+
+namespace {
+
+constexpr char magic[8] = {'W', 'E', 'T', 'D', 'E', 'M', 'C', 'P'};
+constexpr std::size_t header_size = 8 + 4 + 8 + 4;
+
+class Writer {
+ public:
+  std::string bytes;
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_arithmetic_v<T>);
+    bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void put(const Vec3& v) {
+    put(v.x);
+    put(v.y);
+    put(v.z);
+  }
+  void put(const std::string& s) {
+    put<std::uint64_t>(s.size());
+    bytes.append(s);
+  }
+  template <class T>
+  void put_vector(const std::vector<T>& v) {
+    put<std::uint64_t>(v.size());
+    for (const auto& x : v) put(x);
+  }
+  void put(const ContactRecord& r) {
+    put(r.history.sliding_spring);
+    put(r.history.rolling_spring);
+    put(r.bridge_volume);
+    put(r.rupture_distance);
+    put(r.was_in_contact);
+  }
+};
+
+class Reader {
+ public:
+  Reader(const std::string& b, std::size_t pos, const std::string& origin)
+      : bytes_(b), pos_(pos), origin_(origin) {}
+  template <class T>
+  void get(T& v) {
+    static_assert(std::is_arithmetic_v<T>);
+    need(sizeof v);
+    std::memcpy(&v, bytes_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+  }
+  void get(Vec3& v) {
+    get(v.x);
+    get(v.y);
+    get(v.z);
+  }
+  void get(std::string& s) {
+    std::uint64_t n;
+    get(n);
+    need(n);
+    s.assign(bytes_, pos_, n);
+    pos_ += n;
+  }
+  void get(ContactRecord& r) {
+    get(r.history.sliding_spring);
+    get(r.history.rolling_spring);
+    get(r.bridge_volume);
+    get(r.rupture_distance);
+    get(r.was_in_contact);
+  }
+  template <class T>
+  void get_vector(std::vector<T>& v, std::uint64_t expected = UINT64_MAX) {
+    std::uint64_t n;
+    get(n);
+    if (expected != UINT64_MAX && n != expected)
+      fail(fmt::format("an array has {} entries where {} were expected", n, expected));
+    need(n);  // every entry is at least one byte: guards against absurd sizes before allocating
+    v.resize(n);
+    for (auto& x : v) get(x);
+  }
+  [[noreturn]] void fail(const std::string& why) const {
+    throw RunError(fmt::format("checkpoint '{}' is unusable: {}", origin_, why));
+  }
+  bool at_end() const { return pos_ == bytes_.size(); }
+
+ private:
+  void need(std::uint64_t n) const {
+    if (n > bytes_.size() - pos_) fail("it ends early (truncated)");
+  }
+  const std::string& bytes_;
+  std::size_t pos_;
+  std::string origin_;
+};
+
+std::uint32_t crc(const char* data, std::size_t n) {
+  uLong c = crc32(0L, Z_NULL, 0);
+  while (n > 0) {
+    const auto chunk = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
+    c = crc32(c, reinterpret_cast<const Bytef*>(data), chunk);
+    data += chunk;
+    n -= chunk;
+  }
+  return static_cast<std::uint32_t>(c);
+}
+
+// Checks the header and checksum; returns the payload offset.
+std::size_t check_header(const std::string& b, const std::string& origin) {
+  Reader r(b, 0, origin);
+  if (b.size() < header_size || std::memcmp(b.data(), magic, 8) != 0)
+    r.fail("it is not a wetdem checkpoint (no WETDEMCP header)");
+  std::uint32_t version;
+  std::uint64_t size;
+  std::uint32_t sum;
+  std::memcpy(&version, b.data() + 8, 4);
+  std::memcpy(&size, b.data() + 12, 8);
+  std::memcpy(&sum, b.data() + 20, 4);
+  if (version != checkpoint_format_version)
+    r.fail(fmt::format("format version {} (this wetdem reads version {})", version,
+                       checkpoint_format_version));
+  if (size != b.size() - header_size)
+    r.fail(fmt::format("{} payload bytes where the header says {} (truncated or padded)",
+                       b.size() - header_size, size));
+  if (crc(b.data() + header_size, size) != sum) r.fail("the checksum does not match (corrupted)");
+  return header_size;
+}
+
+}  // namespace
+
+std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
+  Writer w;
+  w.put(meta.case_text);
+  w.put<std::uint64_t>(meta.file_sizes.size());
+  for (const auto& [name, size] : meta.file_sizes) {
+    w.put(name);
+    w.put(size);
+  }
+  w.put(meta.snapshot);
+  w.put(s.step);
+  w.put(s.time);
+  w.put(s.rebuilds);
+  w.put(s.initial_liquid);
+  const Particles& p = s.particles;
+  w.put_vector(p.id);
+  w.put_vector(p.position);
+  w.put_vector(p.velocity);
+  w.put_vector(p.angular_velocity);
+  w.put_vector(p.force);
+  w.put_vector(p.torque);
+  w.put_vector(p.radius);
+  w.put_vector(p.inv_mass);
+  w.put_vector(p.inv_inertia);
+  w.put_vector(p.film_volume);
+  w.put_vector(p.position_at_build);
+  w.put_vector(s.pairs.row_start);
+  w.put_vector(s.pairs.first);
+  w.put_vector(s.pairs.second);
+  w.put_vector(s.pairs.record);
+  w.put_vector(s.pairs.gap);
+  w.put<std::uint64_t>(s.wall_table.walls);
+  w.put_vector(s.wall_table.record);
+  w.put_vector(s.wall_table.gap);
+
+  std::string out(magic, 8);
+  const std::uint32_t version = checkpoint_format_version;
+  const std::uint64_t size = w.bytes.size();
+  const std::uint32_t sum = crc(w.bytes.data(), w.bytes.size());
+  out.append(reinterpret_cast<const char*>(&version), 4);
+  out.append(reinterpret_cast<const char*>(&size), 8);
+  out.append(reinterpret_cast<const char*>(&sum), 4);
+  out += w.bytes;
+  return out;
+}
+
+std::string checkpoint_case_text(const std::string& bytes, const std::string& origin) {
+  Reader r(bytes, check_header(bytes, origin), origin);
+  std::string text;
+  r.get(text);
+  return text;
+}
+
+void decode_checkpoint(const std::string& bytes, const std::string& origin, System& s,
+                       CheckpointMeta& meta) {
+  Reader r(bytes, check_header(bytes, origin), origin);
+  r.get(meta.case_text);
+  std::uint64_t files;
+  r.get(files);
+  meta.file_sizes.clear();
+  for (std::uint64_t k = 0; k < files; ++k) {
+    std::string name;
+    std::uint64_t size;
+    r.get(name);
+    r.get(size);
+    meta.file_sizes[name] = size;
+  }
+  r.get(meta.snapshot);
+  r.get(s.step);
+  r.get(s.time);
+  r.get(s.rebuilds);
+  r.get(s.initial_liquid);
+  Particles& p = s.particles;
+  r.get_vector(p.id);
+  const std::uint64_t n = p.id.size();
+  r.get_vector(p.position, n);
+  r.get_vector(p.velocity, n);
+  r.get_vector(p.angular_velocity, n);
+  r.get_vector(p.force, n);
+  r.get_vector(p.torque, n);
+  r.get_vector(p.radius, n);
+  r.get_vector(p.inv_mass, n);
+  r.get_vector(p.inv_inertia, n);
+  r.get_vector(p.film_volume, n);
+  r.get_vector(p.position_at_build, n);
+  PairTable& t = s.pairs;
+  r.get_vector(t.row_start, n + 1);
+  r.get_vector(t.first);
+  const std::uint64_t np = t.first.size();
+  r.get_vector(t.second, np);
+  std::vector<ContactRecord> records;
+  r.get_vector(records, np);
+  std::vector<double> gap;
+  r.get_vector(gap, np);
+  std::uint64_t walls;
+  r.get(walls);
+  std::vector<ContactRecord> wall_records;
+  r.get_vector(wall_records, n * walls);
+  std::vector<double> wall_gap;
+  r.get_vector(wall_gap, n * walls);
+  if (!r.at_end()) r.fail("there are bytes after the last section");
+  // consistency of the topology, so a crafted file cannot index out of bounds
+  if (t.row_start[0] != 0 || t.row_start[n] != np) r.fail("the pair rows do not add up");
+  for (std::uint64_t i = 0; i < n; ++i) {
+    if (t.row_start[i + 1] < t.row_start[i]) r.fail("the pair rows are not ascending");
+    for (std::uint64_t k = t.row_start[i]; k < t.row_start[i + 1]; ++k)
+      if (t.first[k] != i || t.second[k] <= i || t.second[k] >= n)
+        r.fail("a pair refers to a particle that does not exist");
+  }
+  t.finish_topology(n);
+  t.record = std::move(records);
+  t.gap = std::move(gap);
+  s.wall_table.resize(n, walls);
+  s.wall_table.record = std::move(wall_records);
+  s.wall_table.gap = std::move(wall_gap);
+}
+
+void write_checkpoint_file(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0)
+    throw RunError(fmt::format("cannot write checkpoint '{}': {}", tmp, std::strerror(errno)));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t k = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (k < 0) {
+      if (errno == EINTR) continue;
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw RunError(fmt::format("writing checkpoint '{}' failed: {}", path, why));
+    }
+    done += static_cast<std::size_t>(k);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    throw RunError(fmt::format("writing checkpoint '{}' failed: {}", path, std::strerror(errno)));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0)
+    throw RunError(fmt::format("cannot rename checkpoint to '{}': {}", path, std::strerror(errno)));
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RunError(fmt::format("cannot read '{}'", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace wetdem
