@@ -1,1 +1,2 @@
-
+add_executable(wetdem_bench wetdem_bench.cpp)
+target_link_libraries(wetdem_bench PRIVATE wetdem_core wetdem_warnings)

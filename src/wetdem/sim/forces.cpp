@@ -17,7 +17,7 @@ inline double lubrication_force(double viscosity, double r_star, double gap, dou
 }
 }  // namespace
 
-void System::compute_forces() {
+void System::pair_pass() {
   const std::size_t np = pairs.size();
   const auto& x = particles.position;
   const auto& v = particles.velocity;
@@ -79,11 +79,29 @@ void System::compute_forces() {
     pairs.event[k] = event;
   }
 
+}
+
+void System::compute_forces() {
+  pair_pass();
+  particle_pass(false);
+}
+
+System::KickResult System::particle_pass(bool kick) {
+  const auto& x = particles.position;
+  const auto& rad = particles.radius;
+  const LiquidModel& liq = model.liquid;
+  const bool wet = liq.enabled;
+  const double dt = model.dt;
+  const double half = 0.5 * dt;
+  auto& v = particles.velocity;
+  auto& w = particles.angular_velocity;
   const std::size_t n = particles.size();
   const std::size_t nw = model.walls.size();
   const ContactParams pw = model.particle_wall;
   const Vec3 g = model.gravity;
-#pragma omp parallel for schedule(static)
+  double vmax2 = 0.0;
+  bool finite = true;
+#pragma omp parallel for schedule(static) reduction(max : vmax2) reduction(&& : finite)
   for (std::size_t p = 0; p < n; ++p) {
     const double m = 1.0 / particles.inv_mass[p];
     Vec3 f = m * g;
@@ -143,7 +161,15 @@ void System::compute_forces() {
     }
     particles.force[p] = f;
     particles.torque[p] = t;
+    if (kick) {
+      // step 4: the second half kick, fused with the gather
+      v[p] += (half * particles.inv_mass[p]) * f;
+      w[p] += (half * particles.inv_inertia[p]) * t;
+      vmax2 = std::max(vmax2, norm2(v[p]));
+      finite = finite && is_finite(x[p]) && is_finite(v[p]) && is_finite(w[p]);
+    }
   }
+  return {vmax2, finite};
 }
 
 }  // namespace wetdem

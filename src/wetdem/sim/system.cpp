@@ -36,15 +36,6 @@ void System::update_walls(double t) {
   for (auto& w : model.walls) w.angular_velocity = {0.0, 0.0, omega};
 }
 
-double System::max_displacement2() const {
-  const std::size_t n = particles.size();
-  double m = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : m)
-  for (std::size_t i = 0; i < n; ++i)
-    m = std::max(m, norm2(particles.position[i] - particles.position_at_build[i]));
-  return m;
-}
-
 void System::rebuild_neighbors(bool sort) {
   const std::size_t n = particles.size();
   std::vector<std::uint32_t> order(n);
@@ -76,35 +67,29 @@ void System::advance() {
   const auto& im = particles.inv_mass;
   const auto& ii = particles.inv_inertia;
 
-  // 1. kick-drift
-#pragma omp parallel for schedule(static)
+  // 1. kick-drift, and the largest displacement since the last list build
+  double disp2 = 0.0;
+  const auto& xb = particles.position_at_build;
+#pragma omp parallel for schedule(static) reduction(max : disp2)
   for (std::size_t i = 0; i < n; ++i) {
     v[i] += (half * im[i]) * f[i];
     w[i] += (half * ii[i]) * t[i];
     x[i] += dt * v[i];
+    disp2 = std::max(disp2, norm2(x[i] - xb[i]));
   }
   // 2. neighbour update, when any particle moved half the skin since the last build
-  if (max_displacement2() > 0.25 * model.skin * model.skin) {
+  if (disp2 > 0.25 * model.skin * model.skin) {
     const bool sort = model.sort_interval > 0 &&
                       (rebuilds % static_cast<std::uint64_t>(model.sort_interval)) == 0;
     rebuild_neighbors(sort);
   }
-  // 3. forces at the new time
+  // 3. forces at the new time, 4. kick
   ++step;
   time = static_cast<double>(step) * dt;
   update_walls(time);
-  compute_forces();
-  // 4. kick
-  double vmax2 = 0.0;
-  bool finite = true;
-#pragma omp parallel for schedule(static) reduction(max : vmax2) reduction(&& : finite)
-  for (std::size_t i = 0; i < n; ++i) {
-    v[i] += (half * im[i]) * f[i];
-    w[i] += (half * ii[i]) * t[i];
-    vmax2 = std::max(vmax2, norm2(v[i]));
-    finite = finite && is_finite(x[i]) && is_finite(v[i]) && is_finite(w[i]);
-  }
-  if (!finite || !(vmax2 <= model.max_speed * model.max_speed)) check_blow_up();
+  pair_pass();
+  const KickResult k = particle_pass(true);
+  if (!k.finite || !(k.max_speed2 <= model.max_speed * model.max_speed)) check_blow_up();
   // 5. bridge stage
   if (model.liquid.enabled) bridge_stage();
 }

@@ -58,12 +58,21 @@ class System {
 
   // Stages, public for tests.
   void rebuild_neighbors(bool sort);
-  void compute_forces();
+  void compute_forces();  // pair pass + particle pass, no kick
+
+  struct KickResult {
+    double max_speed2 = 0.0;
+    bool finite = true;
+  };
+  // Step 3a: every pair's force and torques into the pair table.
+  void pair_pass();
+  // Step 3b (+ 4 when kick): walls, gravity and the fixed-order gather of the pair forces; with
+  // kick also the second half kick.
+  KickResult particle_pass(bool kick);
   void bridge_stage();
 
  private:
   void check_blow_up() const;
-  double max_displacement2() const;
   bool liquid_walls_ = false;
 };
 

@@ -1,0 +1,196 @@
+// wetdem_bench: the benchmark suite of docs/performance.md.
+//
+//   wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] [--max-particles N]
+//
+// 1. The dry and the wet default drum (thesis Table 1, 25 RPM; wet: case 4, beta 0.6, C_D 0.5)
+//    after settling and 0.05 s of rotation (t = 0.55 s). The settled states are simulated once
+//    and cached as checkpoints in DIR (default build/bench-cache). From that state, N steps are
+//    timed R times on 1 and on 2 threads; the median wall time gives ns per particle-step.
+// 2. --scaling: drums scaled up (same physics, diameter and length scaled, dense lattice beds)
+//    of about 1e4, 1e5 and 1e6 particles: ns per particle-step (2 threads) and bytes per particle.
+// Prints a table in Markdown, ready for docs/performance.md.
+#include <fmt/format.h>
+#include <omp.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "wetdem/io/checkpoint.hpp"
+#include "wetdem/sim/config.hpp"
+#include "wetdem/sim/setup.hpp"
+
+using namespace wetdem;
+namespace fs = std::filesystem;
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double resident_bytes() {
+  std::ifstream in("/proc/self/statm");
+  double pages = 0, resident = 0;
+  in >> pages >> resident;
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+double peak_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) * 1024.0;
+}
+
+Config drum_case(bool wet) {
+  Config c;
+  c.set("output.vtu_interval=0");
+  if (!wet) c.set("liquid.enabled=false");
+  return c;
+}
+
+// The drum state at t = 0.55 s, simulated once and cached.
+System settled_drum(bool wet, const std::string& cache) {
+  const Config c = drum_case(wet);
+  const fs::path file = fs::path(cache) / (wet ? "wet_settled.ckpt" : "dry_settled.ckpt");
+  System s;
+  s.model = build_model(c);
+  if (fs::exists(file)) {
+    CheckpointMeta meta;
+    decode_checkpoint(read_file(file.string()), file.string(), s, meta);
+    s.restore();
+    return s;
+  }
+  fmt::print(stderr, "settling the {} drum to t = 0.55 s (once; cached in {}) ...\n",
+             wet ? "wet" : "dry", cache);
+  s = build_system(c);
+  s.initialize();
+  const auto steps = static_cast<std::uint64_t>(std::llround(0.55 / s.model.dt));
+  while (s.step < steps) s.advance();
+  fs::create_directories(cache);
+  CheckpointMeta meta;
+  meta.case_text = c.to_string(false);
+  write_checkpoint_file(file.string(), encode_checkpoint(s, meta));
+  return s;
+}
+
+struct Timing {
+  double ns_per_particle_step = 0;
+};
+
+// Median of `repeats` timings of `steps` steps, each from the same start state.
+double time_steps(const System& start, int threads, std::uint64_t steps, int repeats) {
+  omp_set_num_threads(threads);
+  std::vector<double> ns;
+  for (int r = 0; r < repeats; ++r) {
+    System s = start;
+    const double t0 = now();
+    for (std::uint64_t k = 0; k < steps; ++k) s.advance();
+    const double t1 = now();
+    ns.push_back((t1 - t0) * 1e9 / (static_cast<double>(steps) * static_cast<double>(s.particles.size())));
+  }
+  std::sort(ns.begin(), ns.end());
+  return ns[ns.size() / 2];
+}
+
+void drum_table(const std::string& cache, std::uint64_t steps, int repeats) {
+  fmt::print("| case | particles | contacts/particle | bridges/particle | 1 thread ns/particle-step | "
+             "2 threads ns/particle-step | speed-up | peak memory |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|\n");
+  for (const bool wet : {false, true}) {
+    const System s = settled_drum(wet, cache);
+    const Diagnostics d = s.diagnostics();
+    const double n = static_cast<double>(s.particles.size());
+    const double t1 = time_steps(s, 1, steps, repeats);
+    const double t2 = time_steps(s, 2, steps, repeats);
+    fmt::print("| {} drum | {} | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {:.2f} | {:.0f} MB |\n",
+               wet ? "wet" : "dry", s.particles.size(), static_cast<double>(d.contacts) / n,
+               static_cast<double>(d.bridges) / n, t1, t2, t1 / t2, peak_bytes() / 1e6);
+    std::fflush(stdout);
+  }
+}
+
+// A drum scaled by `scale` in diameter and length with a dense bed: a simple cubic lattice of
+// touching spheres filling the lower part of the cross-section.
+System scaled_drum(double scale, bool wet) {
+  Config c = drum_case(wet);
+  const double r = 1.25e-3;
+  const double d = 0.121 * scale, l = 0.022 * scale;
+  c.set(fmt::format("drum.diameter={}", d));
+  c.set(fmt::format("drum.length={}", l));
+  c.set("drum.rotation_start=0");
+  System s;
+  s.model = build_model(c);
+  const double a = 2.0 * r * 0.9995;  // slightly overlapping: every lattice bond a contact
+  const double big_r = 0.5 * d;
+  const double fill_top = -big_r + 0.75 * big_r;  // bed up to a quarter of D above the bottom
+  std::uint32_t id = 0;
+  const double film = wet ? 6.54e-10 : 0.0;
+  for (double z = r * 1.01; z <= l - r * 1.01; z += a)
+    for (double y = -big_r + r * 1.01; y <= fill_top; y += a)
+      for (double x = -big_r + r; x <= big_r - r; x += a) {
+        if (std::sqrt(x * x + y * y) > big_r - r * 1.01) continue;
+        s.particles.add(id++, {x, y, z}, {}, {}, r, 2500.0, film);
+      }
+  return s;
+}
+
+void scaling_table(std::uint64_t steps, double max_particles) {
+  fmt::print("\n| drum scale | particles | 2 threads ns/particle-step | bytes/particle |\n");
+  fmt::print("|---|---|---|---|\n");
+  for (const double target : {6.0e3, 1.0e4, 1.0e5, 1.0e6}) {
+    if (target > max_particles) break;
+    // particles grow as scale^3 (diameter^2 x length); the default bed holds ~13000 lattice
+    // sites at scale 1 with this filling
+    const double scale = std::cbrt(target / 12800.0);
+    const double before = resident_bytes();
+    System s = scaled_drum(scale, true);
+    s.initialize();
+    const double bytes = (resident_bytes() - before) / static_cast<double>(s.particles.size());
+    omp_set_num_threads(2);
+    for (int k = 0; k < 20; ++k) s.advance();  // warm up
+    const double t = time_steps(s, 2, std::max<std::uint64_t>(10, steps / 10), 3);
+    fmt::print("| {:.3f} | {} | {:.1f} | {:.0f} |\n", scale, s.particles.size(), t, bytes);
+    std::fflush(stdout);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string cache = "build/bench-cache";
+  std::uint64_t steps = 2000;
+  int repeats = 3;
+  bool scaling = false;
+  double max_particles = 1.1e6;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        fmt::print(stderr, "wetdem_bench: {} needs a value\n", a);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--cache") cache = next();
+    else if (a == "--steps") steps = std::stoull(next());
+    else if (a == "--repeats") repeats = std::stoi(next());
+    else if (a == "--scaling") scaling = true;
+    else if (a == "--max-particles") max_particles = std::stod(next());
+    else {
+      fmt::print(stderr, "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
+                         "[--max-particles N]\n");
+      return 2;
+    }
+  }
+  drum_table(cache, steps, repeats);
+  if (scaling) scaling_table(steps, max_particles);
+  return 0;
+}
