@@ -70,7 +70,7 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
   }
 
   // each thread takes a contiguous block of particles; blocks are joined in order
-  const int threads = omp_get_max_threads();
+  const int threads = n >= 1024 ? omp_get_max_threads() : 1;
   std::vector<std::vector<std::uint32_t>> part(static_cast<std::size_t>(threads));
   std::vector<std::uint32_t> count(n, 0);
 #pragma omp parallel num_threads(threads)

@@ -28,7 +28,7 @@ void System::pair_pass() {
   const bool wet = liq.enabled;
   const double dt = model.dt;
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np >= parallel_threshold)
   for (std::size_t k = 0; k < np; ++k) {
     const std::uint32_t i = pairs.first[k], j = pairs.second[k];
     ContactRecord& rec = pairs.record[k];
@@ -101,7 +101,8 @@ System::KickResult System::particle_pass(bool kick) {
   const Vec3 g = model.gravity;
   double vmax2 = 0.0;
   bool finite = true;
-#pragma omp parallel for schedule(static) reduction(max : vmax2) reduction(&& : finite)
+#pragma omp parallel for schedule(static) reduction(max : vmax2) reduction(&& : finite) \
+    if (n >= parallel_threshold)
   for (std::size_t p = 0; p < n; ++p) {
     const double m = 1.0 / particles.inv_mass[p];
     Vec3 f = m * g;

@@ -70,7 +70,7 @@ void System::advance() {
   // 1. kick-drift, and the largest displacement since the last list build
   double disp2 = 0.0;
   const auto& xb = particles.position_at_build;
-#pragma omp parallel for schedule(static) reduction(max : disp2)
+#pragma omp parallel for schedule(static) reduction(max : disp2) if (n >= parallel_threshold)
   for (std::size_t i = 0; i < n; ++i) {
     v[i] += (half * im[i]) * f[i];
     w[i] += (half * ii[i]) * t[i];

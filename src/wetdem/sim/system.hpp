@@ -14,6 +14,10 @@
 
 namespace wetdem {
 
+// Loops over fewer items than this run on one thread: forking costs more than it saves, and the
+// results are the same bits either way.
+inline constexpr std::size_t parallel_threshold = 1024;
+
 struct Diagnostics {
   double time = 0;
   double kinetic_energy = 0;     // sum 1/2 m v^2 [J]
