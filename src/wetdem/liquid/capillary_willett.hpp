@@ -26,7 +26,9 @@ struct BridgeLaw {
   static BridgeLaw make(double surface_tension, double contact_angle_rad) {
     BridgeLaw b;
     b.contact_angle = contact_angle_rad;
-    b.force_per_radius = 2.0 * pi * surface_tension * std::cos(contact_angle_rad);
+    // cos(pi/2) is 6e-17 in floating point: a 90 degree angle has no capillary force at all
+    const double c = std::cos(contact_angle_rad);
+    b.force_per_radius = 2.0 * pi * surface_tension * (std::fabs(c) < 1e-12 ? 0.0 : c);
     b.rupture_factor = 1.0 + 0.5 * contact_angle_rad;
     return b;
   }

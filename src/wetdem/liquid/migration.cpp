@@ -20,6 +20,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
+#include "wetdem/core/error.hpp"
 #include "wetdem/sim/system.hpp"
 
 namespace wetdem {
@@ -114,6 +117,9 @@ void System::bridge_stage() {
     return share - taken;
   };
 
+#ifndef NDEBUG
+  const double liquid_before = liquid_total();
+#endif
   for (const Event& e : events) {
     if (!e.wall) {
       const std::uint32_t k = e.index;
@@ -179,6 +185,13 @@ void System::bridge_stage() {
       }
     }
   }
+#ifndef NDEBUG
+  // debug builds fail loudly when the bridge stage does not conserve liquid (SPEC section 3)
+  const double liquid_after = liquid_total();
+  if (std::fabs(liquid_after - liquid_before) > 1e-12 * std::max(liquid_before, 1e-300))
+    throw RunError(fmt::format("liquid not conserved in the bridge stage at step {}: {} -> {} m^3",
+                               step, liquid_before, liquid_after));
+#endif
 }
 
 }  // namespace wetdem

@@ -3,6 +3,7 @@
 // pair forces in a fixed order (walls in order, then the particle's pairs by ascending index).
 #include <cmath>
 
+#include "wetdem/core/constants.hpp"
 #include "wetdem/liquid/capillary_willett.hpp"
 #include "wetdem/sim/system.hpp"
 
@@ -13,7 +14,7 @@ namespace {
 // F = -6 pi mu_l r*^2 v_n / s along n, with s held at r*/100 and above.
 inline double lubrication_force(double viscosity, double r_star, double gap, double vn) {
   const double s = std::max(gap, 0.01 * r_star);
-  return -6.0 * 3.14159265358979323846 * viscosity * r_star * r_star * vn / s;
+  return -6.0 * pi * viscosity * r_star * r_star * vn / s;
 }
 }  // namespace
 

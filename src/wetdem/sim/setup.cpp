@@ -241,7 +241,17 @@ Model build_model(const Config& c) {
   // reference particle for the contact parameters: the mean radius
   const double density = c.get_float("particles.density");
   double r = c.get_float("particles.radius");
-  if (c.get_string("particles.radius_distribution") == "list") {
+  if (c.get_string("particles.source") == "file") {
+    // the contact parameters follow the particles of the list: their mean radius
+    std::filesystem::path file = c.get_string("particles.file");
+    if (file.empty())
+      throw InputError("particles.source = \"file\" needs particles.file = \"particles.csv\"");
+    if (file.is_relative()) file = std::filesystem::path(c.base_dir()) / file;
+    const ParticleList list = read_particle_csv(file.string());
+    r = 0.0;
+    for (const auto& row : list.rows) r += row.radius;
+    r /= static_cast<double>(list.rows.size());
+  } else if (c.get_string("particles.radius_distribution") == "list") {
     const auto& l = c.get_list("particles.radius_list");
     if (!l.empty()) {
       r = 0.0;
@@ -330,6 +340,7 @@ Model build_model(const Config& c) {
     back.point = {0, 0, m.drum.length};
     back.normal = {0, 0, -1};
     for (Wall* w : {&cyl, &front, &back}) {
+      w->turns_with_drum = true;
       w->bridge_force_factor = alpha;
       w->bridge_law = wall_law(alpha);
       m.walls.push_back(*w);
@@ -369,12 +380,13 @@ Model build_model(const Config& c) {
           ? std::sqrt(m.drum.angular_speed * m.drum.angular_speed * 2.0 * m.drum.radius / (2.0 * g))
           : 0.0;
   d.neighbour_range = m.skin;
-  const double cos_t = std::cos(liq.contact_angle);
+  const double cos_t = liq.pair_law.force_per_radius / (2.0 * pi * std::max(liq.surface_tension, 1e-300));
   d.v_max = liq.v_max(r);
   d.capillary_force_max = 2.0 * pi * r * liq.surface_tension * cos_t;
   d.rupture_distance_max = rupture_distance(liq.pair_law, d.v_max);
   d.bond = g > 0 ? 3.0 * liq.surface_tension * cos_t / (2.0 * r * r * density * g) : 0.0;
-  d.capillary_number = cos_t > 0 ? 2.0 * liq.viscosity / (liq.surface_tension * cos_t) : INFINITY;
+  d.capillary_number =
+      cos_t > 0 && liq.surface_tension > 0 ? 2.0 * liq.viscosity / (liq.surface_tension * cos_t) : INFINITY;
   return m;
 }
 

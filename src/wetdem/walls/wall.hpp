@@ -25,6 +25,7 @@ struct Wall {
   // Liquid (thesis 2.4, 3.2.2): whether bridges form, and the wall bridge law: the effective
   // angle cos(theta_w) = alpha cos(theta) / 2 gives F_max,wall = alpha 2 pi r_p gamma cos(theta)
   // with the sphere-plane radius 2 r_p, and sets the wall bridge's rupture distance.
+  bool turns_with_drum = false;  // a drum wall: its rotation follows the drum schedule
   bool bridges = false;
   double bridge_force_factor = 0.0;  // alpha [-]
   BridgeLaw bridge_law;
