@@ -4,7 +4,7 @@
 //
 // 1. The dry and the wet default drum (thesis Table 1, 25 RPM; wet: case 4, beta 0.6, C_D 0.5)
 //    after settling and 0.05 s of rotation (t = 0.55 s). The settled states are simulated once
-//    and cached as checkpoints in DIR (default build/bench-cache). From that state, N steps are
+//    and cached as checkpoints in DIR (default: bench-cache in the build directory). From that state, N steps are
 //    timed R times on 1 and on 2 threads; the median wall time gives ns per particle-step.
 // 2. --scaling: drums scaled up (same physics, diameter and length scaled, dense lattice beds)
 //    of about 1e4, 1e5 and 1e6 particles: ns per particle-step (2 threads) and bytes per particle.
@@ -100,16 +100,18 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
   return ns[ns.size() / 2];
 }
 
-void drum_table(const std::string& cache, std::uint64_t steps, int repeats) {
+void drum_table(const std::string& cache, std::uint64_t steps, int repeats, const std::string& only,
+                std::vector<int> threads) {
   fmt::print("| case | particles | contacts/particle | bridges/particle | 1 thread ns/particle-step | "
              "2 threads ns/particle-step | speed-up | peak memory |\n");
   fmt::print("|---|---|---|---|---|---|---|---|\n");
   for (const bool wet : {false, true}) {
+    if (!only.empty() && only != (wet ? "wet" : "dry")) continue;
     const System s = settled_drum(wet, cache);
     const Diagnostics d = s.diagnostics();
     const double n = static_cast<double>(s.particles.size());
-    const double t1 = time_steps(s, 1, steps, repeats);
-    const double t2 = time_steps(s, 2, steps, repeats);
+    const double t1 = time_steps(s, threads[0], steps, repeats);
+    const double t2 = threads.size() > 1 ? time_steps(s, threads[1], steps, repeats) : t1;
     fmt::print("| {} drum | {} | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {:.2f} | {:.0f} MB |\n",
                wet ? "wet" : "dry", s.particles.size(), static_cast<double>(d.contacts) / n,
                static_cast<double>(d.bridges) / n, t1, t2, t1 / t2, peak_bytes() / 1e6);
@@ -165,11 +167,14 @@ void scaling_table(std::uint64_t steps, double max_particles) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string cache = "build/bench-cache";
+  // default cache beside the build's bin/ directory
+  std::string cache = (fs::absolute(fs::path(argv[0])).parent_path().parent_path() / "bench-cache").string();
   std::uint64_t steps = 2000;
   int repeats = 3;
   bool scaling = false;
   double max_particles = 1.1e6;
+  std::string only;
+  std::vector<int> threads = {1, 2};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -184,13 +189,15 @@ int main(int argc, char** argv) {
     else if (a == "--repeats") repeats = std::stoi(next());
     else if (a == "--scaling") scaling = true;
     else if (a == "--max-particles") max_particles = std::stod(next());
+    else if (a == "--only") only = next();
+    else if (a == "--threads") threads = {std::stoi(next())};
     else {
       fmt::print(stderr, "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
-                         "[--max-particles N]\n");
+                         "[--max-particles N] [--only wet|dry] [--threads N]\n");
       return 2;
     }
   }
-  drum_table(cache, steps, repeats);
+  drum_table(cache, steps, repeats, only, threads);
   if (scaling) scaling_table(steps, max_particles);
   return 0;
 }

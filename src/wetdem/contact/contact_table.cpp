@@ -14,6 +14,7 @@ void PairTable::finish_topology(std::size_t n) {
   normal_force.assign(p, 0.0);
   capillary_force.assign(p, 0.0);
   event.assign(p, 0);
+  active.assign(p, 0);
   incidence_start.assign(n + 1, 0);
   for (std::size_t k = 0; k < p; ++k) {
     ++incidence_start[first[k] + 1];
@@ -23,8 +24,8 @@ void PairTable::finish_topology(std::size_t n) {
   incidence.resize(2 * p);
   std::vector<std::uint32_t> fill(incidence_start.begin(), incidence_start.end() - 1);
   for (std::size_t k = 0; k < p; ++k) {
-    incidence[fill[first[k]]++] = static_cast<std::uint32_t>(k);
-    incidence[fill[second[k]]++] = static_cast<std::uint32_t>(k);
+    incidence[fill[first[k]]++] = static_cast<std::uint32_t>(2 * k);
+    incidence[fill[second[k]]++] = static_cast<std::uint32_t>(2 * k + 1);
   }
 }
 
@@ -47,6 +48,7 @@ void WallTable::resize(std::size_t particles, std::size_t n_walls) {
   normal.assign(s, {});
   tangential_force.assign(s, {});
   event.assign(s, 0);
+  active.assign(s, 0);
 }
 
 void WallTable::permute(const std::vector<std::uint32_t>& order) {
@@ -64,6 +66,7 @@ void WallTable::permute(const std::vector<std::uint32_t>& order) {
   apply(normal);
   apply(tangential_force);
   apply(event);
+  apply(active);
 }
 
 void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand_start,

@@ -31,7 +31,8 @@ struct PairTable {
   std::vector<std::uint32_t> first;  // i < j, internal indices
   std::vector<std::uint32_t> second;
   std::vector<ContactRecord> record;
-  // pairs touching each particle, ascending pair index: the fixed gather order
+  // pairs touching each particle, ascending pair index: the fixed gather order. Each entry is
+  // 2 k + side: pair k, side 0 when the particle is `first`, 1 when it is `second`.
   std::vector<std::uint32_t> incidence_start;
   std::vector<std::uint32_t> incidence;
   // results of the last force pass
@@ -42,8 +43,11 @@ struct PairTable {
   std::vector<double> normal_force;     // f_n [N]
   std::vector<double> capillary_force;  // [N]
   std::vector<std::uint8_t> event;      // candidate for formation/rupture in the bridge stage
+  std::vector<std::uint8_t> active;     // has a force this step (touching or bridged); the
+                                        // force arrays of inactive pairs are stale
 
   std::size_t size() const { return first.size(); }
+  static std::uint32_t pair_of(std::uint32_t entry) { return entry >> 1; }
   // Sizes the per-pair arrays to first.size() and builds the incidence lists for n particles.
   void finish_topology(std::size_t n);
   // Index of pair (i, j), i < j, or -1.
@@ -60,6 +64,7 @@ struct WallTable {
   std::vector<Vec3> normal;  // n from the wall to the particle
   std::vector<Vec3> tangential_force;
   std::vector<std::uint8_t> event;
+  std::vector<std::uint8_t> active;  // touching or bridged this step; other slots are stale
 
   void resize(std::size_t particles, std::size_t n_walls);
   // Reorders with the particles: new slot block k holds old block order[k].

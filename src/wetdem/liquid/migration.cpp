@@ -80,7 +80,7 @@ void System::bridge_stage() {
                                 std::int64_t skip_wall, bool with_walls) {
     std::size_t count = 0;
     for (std::uint32_t q = pairs.incidence_start[p]; q < pairs.incidence_start[p + 1]; ++q) {
-      const std::uint32_t k = pairs.incidence[q];
+      const std::uint32_t k = PairTable::pair_of(pairs.incidence[q]);
       if (k != skip_pair && exists(pairs.record[k], count_empty)) ++count;
     }
     if (with_walls) {
@@ -95,7 +95,7 @@ void System::bridge_stage() {
     const double q_each = share / static_cast<double>(count);
     double taken = 0.0;
     for (std::uint32_t q = pairs.incidence_start[p]; q < pairs.incidence_start[p + 1]; ++q) {
-      const std::uint32_t k = pairs.incidence[q];
+      const std::uint32_t k = PairTable::pair_of(pairs.incidence[q]);
       ContactRecord& r = pairs.record[k];
       if (k == skip_pair || !exists(r, count_empty)) continue;
       const double add = std::min(q_each, std::max(0.0, pair_vmax(k) - r.bridge_volume));

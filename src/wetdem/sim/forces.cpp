@@ -1,6 +1,10 @@
 // The force pass (step 3): a contact-centric loop over the pair table that stores each pair's
 // force and torques, then a particle loop that adds gravity, the wall contacts and the gathered
 // pair forces in a fixed order (walls in order, then the particle's pairs by ascending index).
+//
+// Speed: most list pairs are neither touching nor bridged. They cost a distance and a flag; only
+// pairs with a force (`active`) store one, and the gather skips the rest. Dry records clear their
+// springs when the pair separates (SPEC 2, history lifetime); bridged ones keep them until rupture.
 #include <cmath>
 
 #include "wetdem/core/constants.hpp"
@@ -16,70 +20,82 @@ inline double lubrication_force(double viscosity, double r_star, double gap, dou
   const double s = std::max(gap, 0.01 * r_star);
   return -6.0 * pi * viscosity * r_star * r_star * vn / s;
 }
+
+inline bool has_history(const ContactHistory& h) {
+  return !(h.sliding_spring == Vec3{}) || !(h.rolling_spring == Vec3{});
+}
 }  // namespace
 
 void System::pair_pass() {
   const std::size_t np = pairs.size();
-  const auto& x = particles.position;
-  const auto& v = particles.velocity;
-  const auto& w = particles.angular_velocity;
-  const auto& rad = particles.radius;
+  const Vec3* x = particles.position.data();
+  const Vec3* v = particles.velocity.data();
+  const Vec3* w = particles.angular_velocity.data();
+  const double* rad = particles.radius.data();
+  const std::uint32_t* first = pairs.first.data();
+  const std::uint32_t* second = pairs.second.data();
+  ContactRecord* record = pairs.record.data();
+  double* gap_out = pairs.gap.data();
+  std::uint8_t* active = pairs.active.data();
+  std::uint8_t* event_out = pairs.event.data();
   const ContactParams pp = model.particle_particle;
   const LiquidModel& liq = model.liquid;
+  const BridgeLaw law = liq.pair_law;
   const bool wet = liq.enabled;
+  const bool lubrication = wet && liq.lubrication;
   const double dt = model.dt;
 
 #pragma omp parallel for schedule(static) if (np >= parallel_threshold)
   for (std::size_t k = 0; k < np; ++k) {
-    const std::uint32_t i = pairs.first[k], j = pairs.second[k];
-    ContactRecord& rec = pairs.record[k];
+    const std::uint32_t i = first[k], j = second[k];
+    ContactRecord& rec = record[k];
     const Vec3 d = x[i] - x[j];
     const double ri = rad[i], rj = rad[j];
     const double dist = std::sqrt(norm2(d));
     const double gap = dist - ri - rj;
+    gap_out[k] = gap;
+    if (!(gap < 0.0) && !rec.was_in_contact) {
+      // neither touching nor bridged: no force; a dry record ends here
+      if (has_history(rec.history)) rec.history = ContactHistory{};
+      active[k] = 0;
+      event_out[k] = 0;
+      continue;
+    }
+    const Vec3 n = (1.0 / dist) * d;
+    const double r_star = ri * rj / (ri + rj);
+    const double ai = ri + 0.5 * gap, aj = rj + 0.5 * gap;  // centre to contact point
+    const Vec3 vc = (v[i] - cross(w[i], ai * n)) - (v[j] + cross(w[j], aj * n));
     Vec3 f, ti, tj;
     double fn = 0.0, fcap = 0.0;
-    std::uint8_t event = 0;
-    if (gap < 0.0 || rec.was_in_contact) {
-      const Vec3 n = (1.0 / dist) * d;
-      const double r_star = ri * rj / (ri + rj);
-      const double ai = ri + 0.5 * gap, aj = rj + 0.5 * gap;  // centre to contact point
-      const Vec3 vc = (v[i] - cross(w[i], ai * n)) - (v[j] + cross(w[j], aj * n));
-      if (gap < 0.0) {
-        const Kinematics kin{n, -gap, vc, w[i] - w[j], r_star, dt};
-        const ContactForce cf = evaluate_contact(pp, kin, rec.history);
-        fn = cf.normal_force;
-        f = fn * n + cf.tangential_force;
-        const Vec3 c = cross(n, cf.tangential_force);
-        ti = -ai * c;
-        tj = -aj * c;
-        if (pp.rolling) {
-          const Vec3 tr = r_star * cross(n, cf.rolling_force);
-          ti -= tr;
-          tj += tr;
-        }
+    if (gap < 0.0) {
+      const Kinematics kin{n, -gap, vc, w[i] - w[j], r_star, dt};
+      const ContactForce cf = evaluate_contact(pp, kin, rec.history);
+      fn = cf.normal_force;
+      f = fn * n + cf.tangential_force;
+      const Vec3 c = cross(n, cf.tangential_force);
+      ti = -ai * c;
+      tj = -aj * c;
+      if (pp.rolling) {
+        const Vec3 tr = r_star * cross(n, cf.rolling_force);
+        ti -= tr;
+        tj += tr;
       }
-      if (wet && rec.bridge_volume > 0.0) {
-        fcap = capillary_force(liq.pair_law, bridge_pair_radius(ri, rj), gap, rec.bridge_volume);
-        double f_along_n = -fcap;
-        if (liq.lubrication && gap > 0.0)
-          f_along_n += lubrication_force(liq.viscosity, r_star, gap, dot(vc, n));
-        f += f_along_n * n;
-      }
-      if (wet) event = rec.was_in_contact ? (gap >= rec.rupture_distance) : (gap <= 0.0);
-    } else if (wet && gap <= 0.0) {
-      event = 1;
     }
-    if (gap >= 0.0 && !rec.was_in_contact) rec.history = ContactHistory{};
+    if (wet && rec.bridge_volume > 0.0) {
+      fcap = capillary_force(law, bridge_pair_radius(ri, rj), gap, rec.bridge_volume);
+      double f_along_n = -fcap;
+      if (lubrication && gap > 0.0)
+        f_along_n += lubrication_force(liq.viscosity, r_star, gap, dot(vc, n));
+      f += f_along_n * n;
+    }
+    event_out[k] = wet && (rec.was_in_contact ? (gap >= rec.rupture_distance) : true);
+    active[k] = 1;
     pairs.force[k] = f;
     pairs.torque_first[k] = ti;
     pairs.torque_second[k] = tj;
-    pairs.gap[k] = gap;
     pairs.normal_force[k] = fn;
     pairs.capillary_force[k] = fcap;
-    pairs.event[k] = event;
   }
-
 }
 
 void System::compute_forces() {
@@ -88,87 +104,102 @@ void System::compute_forces() {
 }
 
 System::KickResult System::particle_pass(bool kick) {
-  const auto& x = particles.position;
-  const auto& rad = particles.radius;
-  const LiquidModel& liq = model.liquid;
-  const bool wet = liq.enabled;
-  const double dt = model.dt;
-  const double half = 0.5 * dt;
-  auto& v = particles.velocity;
-  auto& w = particles.angular_velocity;
   const std::size_t n = particles.size();
   const std::size_t nw = model.walls.size();
+  const Wall* walls = model.walls.data();
   const ContactParams pw = model.particle_wall;
+  const LiquidModel& liq = model.liquid;
+  const bool wet = liq.enabled;
+  const bool lubrication = wet && liq.lubrication;
+  const double dt = model.dt;
+  const double half = 0.5 * dt;
   const Vec3 g = model.gravity;
+  const Vec3* x = particles.position.data();
+  const double* rad = particles.radius.data();
+  const double* inv_mass = particles.inv_mass.data();
+  const double* inv_inertia = particles.inv_inertia.data();
+  Vec3* v = particles.velocity.data();
+  Vec3* w = particles.angular_velocity.data();
+  const std::uint32_t* inc_start = pairs.incidence_start.data();
+  const std::uint32_t* incidence = pairs.incidence.data();
+  const std::uint8_t* pair_active = pairs.active.data();
+  const Vec3* pair_force = pairs.force.data();
+  const Vec3* torque_first = pairs.torque_first.data();
+  const Vec3* torque_second = pairs.torque_second.data();
+  WallTable& wt = wall_table;
+
   double vmax2 = 0.0;
   bool finite = true;
 #pragma omp parallel for schedule(static) reduction(max : vmax2) reduction(&& : finite) \
     if (n >= parallel_threshold)
   for (std::size_t p = 0; p < n; ++p) {
-    const double m = 1.0 / particles.inv_mass[p];
-    Vec3 f = m * g;
+    Vec3 f = (1.0 / inv_mass[p]) * g;
     Vec3 t;
     const Vec3 xp = x[p];
     const double rp = rad[p];
     for (std::size_t iw = 0; iw < nw; ++iw) {
-      const Wall& wall = model.walls[iw];
+      const Wall& wall = walls[iw];
       const std::size_t slot = p * nw + iw;
-      ContactRecord& rec = wall_table.record[slot];
+      ContactRecord& rec = wt.record[slot];
       double gap;
       Vec3 nrm;
+      if (!wall.gap(xp, rp, gap, nrm)) gap = INFINITY;
+      wt.gap[slot] = gap;
+      if (!(gap < 0.0) && !rec.was_in_contact) {
+        if (has_history(rec.history)) rec.history = ContactHistory{};
+        wt.active[slot] = 0;
+        wt.event[slot] = 0;
+        continue;
+      }
       double fn = 0.0, fcap = 0.0;
       Vec3 ft;
-      std::uint8_t event = 0;
-      if (!wall.gap(xp, rp, gap, nrm)) gap = INFINITY;
-      if (gap < 0.0 || rec.was_in_contact) {
-        const double a = rp + 0.5 * gap;
-        const Vec3 arm = -a * nrm;
-        const Vec3 vc = v[p] + cross(w[p], arm) - wall.surface_velocity(xp + arm);
-        if (gap < 0.0) {
-          const Kinematics kin{nrm, -gap, vc, w[p], rp, dt};
-          const ContactForce cf = evaluate_contact(pw, kin, rec.history);
-          fn = cf.normal_force;
-          ft = cf.tangential_force;
-          f += fn * nrm + ft;
-          t += cross(arm, ft);
-          if (pw.rolling) t -= rp * cross(nrm, cf.rolling_force);
-        }
-        if (wet && rec.bridge_volume > 0.0) {
-          fcap = capillary_force(wall.bridge_law, 2.0 * rp, gap, rec.bridge_volume);
-          double f_along_n = -fcap;
-          if (liq.lubrication && gap > 0.0)
-            f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
-          f += f_along_n * nrm;
-        }
-        if (wet && wall.bridges)
-          event = rec.was_in_contact ? (gap >= rec.rupture_distance) : (gap <= 0.0);
+      const double a = rp + 0.5 * gap;
+      const Vec3 arm = -a * nrm;
+      const Vec3 vc = v[p] + cross(w[p], arm) - wall.surface_velocity(xp + arm);
+      if (gap < 0.0) {
+        const Kinematics kin{nrm, -gap, vc, w[p], rp, dt};
+        const ContactForce cf = evaluate_contact(pw, kin, rec.history);
+        fn = cf.normal_force;
+        ft = cf.tangential_force;
+        f += fn * nrm + ft;
+        t += cross(arm, ft);
+        if (pw.rolling) t -= rp * cross(nrm, cf.rolling_force);
       }
-      if (gap >= 0.0 && !rec.was_in_contact) rec.history = ContactHistory{};
-      wall_table.gap[slot] = gap;
-      wall_table.normal[slot] = nrm;
-      wall_table.normal_force[slot] = fn;
-      wall_table.capillary_force[slot] = fcap;
-      wall_table.tangential_force[slot] = ft;
-      wall_table.event[slot] = event;
+      if (wet && rec.bridge_volume > 0.0) {
+        fcap = capillary_force(wall.bridge_law, 2.0 * rp, gap, rec.bridge_volume);
+        double f_along_n = -fcap;
+        if (lubrication && gap > 0.0)
+          f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
+        f += f_along_n * nrm;
+      }
+      wt.event[slot] =
+          wet && wall.bridges && (rec.was_in_contact ? (gap >= rec.rupture_distance) : true);
+      wt.active[slot] = 1;
+      wt.normal[slot] = nrm;
+      wt.normal_force[slot] = fn;
+      wt.capillary_force[slot] = fcap;
+      wt.tangential_force[slot] = ft;
     }
-    for (std::uint32_t q = pairs.incidence_start[p]; q < pairs.incidence_start[p + 1]; ++q) {
-      const std::uint32_t k = pairs.incidence[q];
-      if (pairs.first[k] == p) {
-        f += pairs.force[k];
-        t += pairs.torque_first[k];
+    for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
+      const std::uint32_t e = incidence[q];
+      const std::uint32_t k = e >> 1;
+      if (!pair_active[k]) continue;
+      if (e & 1u) {
+        f -= pair_force[k];
+        t += torque_second[k];
       } else {
-        f -= pairs.force[k];
-        t += pairs.torque_second[k];
+        f += pair_force[k];
+        t += torque_first[k];
       }
     }
     particles.force[p] = f;
     particles.torque[p] = t;
     if (kick) {
       // step 4: the second half kick, fused with the gather
-      v[p] += (half * particles.inv_mass[p]) * f;
-      w[p] += (half * particles.inv_inertia[p]) * t;
+      v[p] += (half * inv_mass[p]) * f;
+      w[p] += (half * inv_inertia[p]) * t;
       vmax2 = std::max(vmax2, norm2(v[p]));
-      finite = finite && is_finite(x[p]) && is_finite(v[p]) && is_finite(w[p]);
+      finite = finite && is_finite(xp) && is_finite(v[p]) && is_finite(w[p]);
     }
   }
   return {vmax2, finite};
