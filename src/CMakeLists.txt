@@ -1,4 +1,12 @@
 add_library(wetdem_core STATIC
+  wetdem/analysis/analyze.cpp
+  wetdem/analysis/fields.cpp
+  wetdem/analysis/frames.cpp
+  wetdem/analysis/maps.cpp
+  wetdem/analysis/options.cpp
+  wetdem/analysis/pdf.cpp
+  wetdem/analysis/recorder.cpp
+  wetdem/analysis/repose.cpp
   wetdem/contact/contact_table.cpp
   wetdem/io/checkpoint.cpp
   wetdem/io/particle_csv.cpp
@@ -14,6 +22,13 @@ add_library(wetdem_core STATIC
   wetdem/state/particles.cpp
 )
 target_include_directories(wetdem_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+# the figures script of `wetdem analyze`, built into the binary
+set(WETDEM_FIGURES_SCRIPT ${PROJECT_SOURCE_DIR}/scripts/wetdem_figures.py)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${WETDEM_FIGURES_SCRIPT})
+file(READ ${WETDEM_FIGURES_SCRIPT} WETDEM_FIGURES_PY)
+configure_file(wetdem/analysis/figures_script.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/wetdem_figures_script.hpp @ONLY)
+target_include_directories(wetdem_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(wetdem_core
   PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::TOMLPP ZLIB::ZLIB wetdem_warnings)

@@ -15,3 +15,26 @@ target_compile_definitions(wetdem_tests PRIVATE
   WETDEM_BINARY="$<TARGET_FILE:wetdem>")
 add_dependencies(wetdem_tests wetdem)
 gtest_discover_tests(wetdem_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# docs/case-file.md's key table must match `wetdem config` (regenerate with
+# python3 scripts/gen_case_docs.py --wetdem <build>/bin/wetdem).
+add_test(NAME docs_case_file_current
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/gen_case_docs.py --check
+          --wetdem $<TARGET_FILE:wetdem> --doc ${PROJECT_SOURCE_DIR}/docs/case-file.md)
+
+# Every case file in cases/ must stay valid: `wetdem info` reads, validates and sets it up.
+file(GLOB_RECURSE WETDEM_CASE_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/*.toml)
+foreach(case_file ${WETDEM_CASE_FILES})
+  file(RELATIVE_PATH case_name ${PROJECT_SOURCE_DIR}/cases ${case_file})
+  string(REGEX REPLACE "[/.]" "_" case_name "${case_name}")
+  add_test(NAME case_info_${case_name} COMMAND $<TARGET_FILE:wetdem> info ${case_file})
+  set_tests_properties(case_info_${case_name} PROPERTIES TIMEOUT 60)
+endforeach()
+
+# The entry functions of the fuzz targets (tests/fuzz), without libFuzzer: test_fuzz_corpus.cpp
+# replays every corpus file through them.
+target_sources(wetdem_tests PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_case_file.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_particle_csv.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_checkpoint.cpp)
+target_link_libraries(wetdem_tests PRIVATE ZLIB::ZLIB)

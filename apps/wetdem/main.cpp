@@ -2,6 +2,7 @@
 //   wetdem run [CASE.toml] [--out DIR] [--set key=value ...] [--threads N]
 //   wetdem info [CASE.toml] [--json] [--set key=value ...]
 //   wetdem config
+//   wetdem analyze DIR [--no-figures] [--python PATH]
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
@@ -9,12 +10,24 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "wetdem/analysis/analyze.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/sim/config.hpp"
 #include "wetdem/sim/run.hpp"
 #include "wetdem/sim/setup.hpp"
 
 namespace {
+
+int analyze(const std::string& dir, const wetdem::AnalyzeOptions& o) {
+  const wetdem::AnalyzeResult r = wetdem::analyze_run(dir, o);
+  if (!o.progress)
+    for (const auto& n : r.notes) std::cout << "note: " << n << "\n";
+  std::cout << fmt::format(
+      "angle of repose {:.2f} +- {:.2f} deg; summary {}/summary.json, data and "
+      "figures in {}/analysis ({:.1f} s)\n",
+      r.angle_mean, r.angle_std, dir, dir, r.seconds);
+  return 0;
+}
 
 wetdem::Config load(const std::string& case_file, const std::vector<std::string>& sets) {
   wetdem::Config c = case_file.empty() ? wetdem::Config() : wetdem::Config::from_file(case_file);
@@ -59,12 +72,15 @@ int info(const wetdem::Config& c, bool json) {
       "particle-particle    k = {:.6g} N/m, gamma = {:.6g} kg/s, t_c = {:.6g} s\n"
       "particle-wall        k = {:.6g} N/m, gamma = {:.6g} kg/s, t_c = {:.6g} s\n"
       "time step            dt = {:.6g} s = {:.3f} t_c\n"
-      "Froude number        Fr = {:.4f}\n"
-      "expected fill height {:.4g} m above the drum's lowest point\n"
       "neighbour range      skin {:.4g} m beyond contact (bridges carried to their rupture)\n",
       s.particles.size(), d.particle_mass, d.particle_radius, d.stiffness_pp, d.damping_pp,
       d.collision_time_pp, d.stiffness_pw, d.damping_pw, d.collision_time_pw, m.dt, d.dt_over_tc,
-      d.froude, d.fill_height, d.neighbour_range);
+      d.neighbour_range);
+  if (m.drum.enabled)
+    std::cout << fmt::format(
+        "Froude number        Fr = {:.4f}\n"
+        "expected fill height {:.4g} m above the drum's lowest point\n",
+        d.froude, d.fill_height);
   if (m.liquid.enabled)
     std::cout << fmt::format(
         "maximum bridge volume V_max = {:.6g} m^3 ({:.4g} nl)\n"
@@ -96,6 +112,10 @@ int main(int argc, char** argv) {
   run->add_option("--threads,-t", threads, "threads (default: all cores)")
       ->check(CLI::Range(0, 1024));
   run->add_flag("--no-progress", no_progress, "no progress output");
+  bool no_analyze = false;
+  run->add_flag(
+      "--no-analyze", no_analyze,
+      "do not analyze the run directory at the end (analysis.at_end; wetdem analyze DIR)");
   std::string resume_dir;
   run->add_option("--resume", resume_dir,
                   "continue the run in DIR from its newest valid checkpoint (--set may change "
@@ -108,11 +128,29 @@ int main(int argc, char** argv) {
 
   app.add_subcommand("config", "print the default case file with every key documented");
 
+  std::string analyze_dir;
+  wetdem::AnalyzeOptions analyze_opt;
+  bool no_figures = false;
+  auto* ana = app.add_subcommand(
+      "analyze",
+      "the thesis' analysis of a run directory: angle of repose, maps, bridge PDF, "
+      "summary.json, figures");
+  ana->add_option("dir", analyze_dir, "run directory (wetdem run --out DIR)")->required();
+  ana->add_flag("--no-figures", no_figures, "write the data only, no PNG figures");
+  ana->add_option("--python", analyze_opt.python, "Python 3 with matplotlib for the figures")
+      ->capture_default_str();
+  ana->add_flag("--no-progress", no_progress, "no progress output");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (app.got_subcommand("config")) {
       std::cout << wetdem::Config().to_string(true);
       return 0;
+    }
+    if (app.got_subcommand("analyze")) {
+      analyze_opt.figures = !no_figures;
+      analyze_opt.progress = !no_progress;
+      return analyze(analyze_dir, analyze_opt);
     }
     wetdem::RunOptions opt;
     opt.threads = threads;
@@ -133,7 +171,20 @@ int main(int argc, char** argv) {
       opt.out_dir = out_dir;
       result = wetdem::run_case(c, opt);
     }
-    return result.interrupted_by != 0 ? 128 + result.interrupted_by : 0;
+    if (result.interrupted_by != 0) return 128 + result.interrupted_by;
+    if (!no_analyze && wetdem::analysis_at_end(opt.out_dir)) {
+      try {
+        analyze_opt.progress = !no_progress;
+        analyze(opt.out_dir, analyze_opt);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr,
+                     "wetdem: the run finished, but its analysis failed: %s\n(rerun it with: "
+                     "wetdem analyze %s)\n",
+                     e.what(), opt.out_dir.c_str());
+        return 5;
+      }
+    }
+    return 0;
   } catch (const wetdem::InputError& e) {
     std::fprintf(stderr, "wetdem: error: %s\n", e.what());
     return 2;

@@ -36,17 +36,25 @@ T get(const char* p) {
   return v;
 }
 
-std::size_t particle_bytes(int vb) { return 4 + 8 * static_cast<std::size_t>(vb); }
-std::size_t bridge_bytes(int vb) { return 8 + static_cast<std::size_t>(vb); }
+std::size_t particle_bytes(int vb) {
+  return 4 + 8 * static_cast<std::size_t>(vb);
+}
+std::size_t bridge_bytes(int vb) {
+  return 8 + static_cast<std::size_t>(vb);
+}
 
 void put_value(std::string& b, double v, int vb) {
-  if (vb == 4) put(b, static_cast<float>(v));
-  else put(b, v);
+  if (vb == 4)
+    put(b, static_cast<float>(v));
+  else
+    put(b, v);
 }
 double get_value(const char*& p, int vb) {
   double v;
-  if (vb == 4) v = static_cast<double>(get<float>(p));
-  else v = get<double>(p);
+  if (vb == 4)
+    v = static_cast<double>(get<float>(p));
+  else
+    v = get<double>(p);
   p += vb;
   return v;
 }
@@ -64,7 +72,8 @@ std::string file_header(int vb) {
 // Checks the file header; returns the value bytes. Throws InputError naming the file.
 int read_file_header(std::FILE* f, const std::string& path) {
   char h[file_header_bytes];
-  if (std::fseek(f, 0, SEEK_SET) != 0 || std::fread(h, 1, file_header_bytes, f) != file_header_bytes)
+  if (std::fseek(f, 0, SEEK_SET) != 0 ||
+      std::fread(h, 1, file_header_bytes, f) != file_header_bytes)
     throw InputError(fmt::format("'{}' is too short to be a wetdem frame file", path));
   if (std::memcmp(h, file_magic, 8) != 0)
     throw InputError(fmt::format("'{}' is not a wetdem frame file (no WDMFRAME header)", path));
@@ -90,7 +99,8 @@ void scan(std::FILE* f, std::uint64_t file_size, int vb, std::vector<FrameInfo>&
     if (left < frame_header_bytes + trailer_bytes ||
         std::fseek(f, static_cast<long>(off), SEEK_SET) != 0 ||
         std::fread(h, 1, frame_header_bytes, f) != frame_header_bytes) {
-      note = fmt::format("the last {} bytes (a frame being written, or cut off) were left out", left);
+      note =
+          fmt::format("the last {} bytes (a frame being written, or cut off) were left out", left);
       return;
     }
     FrameInfo fi;
@@ -106,13 +116,15 @@ void scan(std::FILE* f, std::uint64_t file_size, int vb, std::vector<FrameInfo>&
                                  fi.bridges * bridge_bytes(vb) + trailer_bytes;
     if (std::memcmp(h, frame_tag, 4) != 0 || get<std::uint32_t>(h + 4) != frame_header_bytes ||
         fi.bytes != expect) {
-      note = fmt::format("frame {} at byte {} is damaged; it and the {} bytes after it were left out",
-                         index.size(), off, left);
+      note =
+          fmt::format("frame {} at byte {} is damaged; it and the {} bytes after it were left out",
+                      index.size(), off, left);
       return;
     }
     if (fi.bytes > left) {
-      note = fmt::format("the last frame (t = {} s) is incomplete ({} of {} bytes) and was left out",
-                         fi.time, left, fi.bytes);
+      note =
+          fmt::format("the last frame (t = {} s) is incomplete ({} of {} bytes) and was left out",
+                      fi.time, left, fi.bytes);
       return;
     }
     char t[trailer_bytes];
@@ -154,7 +166,8 @@ std::size_t cut(const std::string& path, std::size_t keep_frames, std::uint64_t 
   } else {
     keep = std::min(keep_frames, index.size());
   }
-  const std::uint64_t end = keep == 0 ? file_header_bytes : index[keep - 1].offset + index[keep - 1].bytes;
+  const std::uint64_t end =
+      keep == 0 ? file_header_bytes : index[keep - 1].offset + index[keep - 1].bytes;
   std::error_code ec;
   std::filesystem::resize_file(path, end, ec);
   if (ec) throw RunError(fmt::format("cannot truncate '{}': {}", path, ec.message()));
@@ -178,9 +191,10 @@ FrameWriter::FrameWriter(const std::string& path, int value_bytes, bool append)
       std::fclose(f);
     }
     if (vb != value_bytes_)
-      throw RunError(fmt::format("cannot append to '{}': it holds {}-byte values, the case asks "
-                                 "for {}-byte values (analysis.frame_precision)",
-                                 path, vb, value_bytes_));
+      throw RunError(
+          fmt::format("cannot append to '{}': it holds {}-byte values, the case asks "
+                      "for {}-byte values (analysis.frame_precision)",
+                      path, vb, value_bytes_));
     cut(path, static_cast<std::size_t>(-1), 0, false);  // drop a partial last frame
     file_ = std::fopen(path.c_str(), "ab");
   } else {
@@ -256,8 +270,8 @@ FrameReader::FrameReader(const std::string& path) : path_(path) {
   if (index_.empty()) {
     std::fclose(file_);
     file_ = nullptr;
-    throw InputError(fmt::format("'{}' holds no whole frame yet{}{}", path,
-                                 note_.empty() ? "" : ": ", note_));
+    throw InputError(
+        fmt::format("'{}' holds no whole frame yet{}{}", path, note_.empty() ? "" : ": ", note_));
   }
 }
 

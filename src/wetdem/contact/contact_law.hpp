@@ -82,8 +82,10 @@ inline Vec3 spring_dashpot_slider(Vec3& spring, const Vec3& v, double k, double 
 }
 }  // namespace detail
 
-inline ContactForce evaluate_contact(const ContactParams& p, const Kinematics& kin,
-                                     ContactHistory& history) {
+// Inlined into the force loops: the call and its by-memory arguments cost more than the law.
+[[gnu::always_inline]] inline ContactForce evaluate_contact(const ContactParams& p,
+                                                            const Kinematics& kin,
+                                                            ContactHistory& history) {
   const Vec3& n = kin.normal;
   ContactForce out;
   const double vn = dot(kin.contact_velocity, n);

@@ -44,7 +44,7 @@ struct PairTable {
   std::vector<double> capillary_force;  // [N]
   std::vector<std::uint8_t> event;      // candidate for formation/rupture in the bridge stage
   std::vector<std::uint8_t> active;     // has a force this step (touching or bridged); the
-                                        // force arrays of inactive pairs are stale
+                                        // force arrays of inactive pairs hold zeros
 
   std::size_t size() const { return first.size(); }
   static std::uint32_t pair_of(std::uint32_t entry) { return entry >> 1; }
@@ -64,7 +64,7 @@ struct WallTable {
   std::vector<Vec3> normal;  // n from the wall to the particle
   std::vector<Vec3> tangential_force;
   std::vector<std::uint8_t> event;
-  std::vector<std::uint8_t> active;  // touching or bridged this step; other slots are stale
+  std::vector<std::uint8_t> active;  // touching or bridged this step; other slots hold zeros
 
   void resize(std::size_t particles, std::size_t n_walls);
   // Reorders with the particles: new slot block k holds old block order[k].

@@ -28,11 +28,6 @@
 namespace wetdem {
 
 namespace {
-struct Event {
-  std::uint64_t key_a, key_b;
-  std::uint32_t index;  // pair index, or particle * walls + wall
-  bool wall;
-};
 
 inline bool exists(const ContactRecord& r, bool count_empty) {
   return r.bridge_volume > 0.0 || (count_empty && r.was_in_contact);
@@ -46,9 +41,12 @@ void System::bridge_stage() {
   const auto& rad = particles.radius;
   const auto& id = particles.id;
 
-  std::vector<Event> events;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!pairs.event[k]) continue;
+  std::vector<BridgeEvent>& events = events_;  // kept between steps: no allocation per step
+  events.clear();
+  const std::uint8_t* flag = pairs.event.data();
+  const std::size_t np = pairs.size();
+  for (std::size_t k = 0; k < np; ++k) {
+    if (!flag[k]) continue;
     const std::uint64_t a = id[pairs.first[k]], b = id[pairs.second[k]];
     events.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
   }
@@ -60,7 +58,7 @@ void System::bridge_stage() {
     }
   }
   if (events.empty()) return;
-  std::sort(events.begin(), events.end(), [](const Event& x, const Event& y) {
+  std::sort(events.begin(), events.end(), [](const BridgeEvent& x, const BridgeEvent& y) {
     return x.key_a != y.key_a ? x.key_a < y.key_a : x.key_b < y.key_b;
   });
 
@@ -120,7 +118,7 @@ void System::bridge_stage() {
 #ifndef NDEBUG
   const double liquid_before = liquid_total();
 #endif
-  for (const Event& e : events) {
+  for (const BridgeEvent& e : events) {
     if (!e.wall) {
       const std::uint32_t k = e.index;
       ContactRecord& r = pairs.record[k];

@@ -27,7 +27,24 @@ KeySpec make_spec(std::string key, KeyType type, ConfigValue def, std::string un
   return s;
 }
 
+// A value as the user wrote it, for messages. Arrays and tables are joined here: toml++ 3.3's
+// formatter converts a negative log10 to size_t when it lays out an array of numbers below 1
+// (undefined behaviour, found by fuzz_case_file).
 std::string show(const toml::node& node) {
+  if (const auto* a = node.as_array()) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) out += (i ? ", " : "") + show(*a->get(i));
+    return out + "]";
+  }
+  if (const auto* t = node.as_table()) {
+    std::string out = "{";
+    bool first = true;
+    for (const auto& [k, v] : *t) {
+      out += (first ? " " : ", ") + std::string(k.str()) + " = " + show(v);
+      first = false;
+    }
+    return out + (first ? "}" : " }");
+  }
   return node.visit([](auto&& n) {
     std::ostringstream os;
     os << n;
@@ -208,6 +225,60 @@ std::vector<KeySpec> build_schema() {
   add(integer("neighbor.sort_interval", 20, "-",
               "re-sort particles along a space-filling curve every n list rebuilds; 0 = never", 0,
               1e9));
+  // --- analysis (thesis 2.7; docs/analysis.md)
+  add(integer("analysis.repose_bins", 20, "-",
+              "angle of repose: horizontal bins over the bed, highest bed particle in each", 3,
+              1000));
+  add(num("analysis.repose_fit_from", 0.1, "-",
+          "angle of repose: the line is fitted through the bins whose centres lie between "
+          "repose_fit_from and repose_fit_to of the surface's extent, counted from its upper end",
+          0, 1, false, true));
+  add(num("analysis.repose_fit_to", 0.6, "-", "angle of repose: end of the fit window (see above)",
+          0, 1, true));
+  add(num("analysis.repose_max_gap", 4.0, "-",
+          "angle of repose: a particle more than this many radii above the next lower one in its "
+          "bin is not bed surface (in flight, or stuck to the wall)",
+          0, 1000, true));
+  add(num("analysis.mean_window", 6.0, "s",
+          "mean and std of the angle of repose over the last ... seconds (after the drum starts)",
+          0, inf, true));
+  add(num("analysis.temperature_radius", 3.0, "-",
+          "granular temperature (Eq. 12): neighbours within this many particle radii", 0, 100,
+          true));
+  add(num("analysis.strain_radius", 3.0, "-",
+          "strain rate (Eq. 13): search radius r_s in particle radii", 0, 100, true));
+  add(num("analysis.cell_size", 1e-3, "m", "grid spacing of the 2D maps", 0, inf, true));
+  add(num("analysis.cg_width", 1.0, "-",
+          "coarse-graining: standard deviation w of the Gaussian, in particle radii", 0, 100,
+          true));
+  add(num("analysis.cg_cutoff", 3.0, "-", "coarse-graining: the Gaussian is cut off at ... w", 1,
+          10));
+  add(num("analysis.map_window", 0.3, "s", "maps are averaged over the frames of this window", 0,
+          inf, true));
+  add(num("analysis.map_end", 0.0, "s", "end time of the map window; 0 = the last frame", 0, inf));
+  add(num("analysis.map_min_solid_fraction", 0.05, "-",
+          "map averages are NaN where the solid fraction is below this (outside the bed)", 0, 1));
+  add(integer("analysis.pdf_bins", 50, "-", "bins of the bridge-volume PDF", 1, 100000));
+  add(num("analysis.pdf_window", 6.0, "s",
+          "the bridge-volume PDF pools the frames of the last ... seconds (after the drum starts)",
+          0, inf, true));
+  add(integer("analysis.pdf_stride", 10, "-", "... taking every n-th frame of that window", 1,
+              1e9));
+  add(list("analysis.pdf_times", {}, "s",
+           "pool the frames nearest to these times instead; empty = pdf_window and pdf_stride", 0,
+           inf));
+  add(boolean("analysis.pdf_wall_bridges", false, "pool wall bridges into the PDF too"));
+  add(boolean("analysis.save_frames", true,
+              "save a frame (positions, velocities, radii, liquid, bridges) to frames.bin at every "
+              "output interval, for `wetdem analyze`"));
+  add(choice("analysis.frame_precision", "float32", {"float32", "float64"},
+             "value type of frames.bin (float32: half the size, ~7 significant digits)"));
+  add(boolean("analysis.vtu_fields", true,
+              "add flow_speed, flow_velocity, granular_temperature, strain_rate to the VTU "
+              "snapshots"));
+  add(boolean(
+      "analysis.at_end", true,
+      "`wetdem run` runs `wetdem analyze` on its directory at the end (--no-analyze: not)"));
   return s;
 }
 
@@ -402,7 +473,8 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
         if (!wt) throw InputError(fmt::format("{}: each [[wall]] must be a table", origin));
         WallSpec w;
         w.name = fmt::format("wall{}", walls_.size());
-        for (const auto& [wk, wv] : *wt) {
+        for (const auto& [wk, wv_entry] : *wt) {
+          const toml::node& wv = wv_entry;  // clang < 16 cannot capture a structured binding
           const std::string k(wk.str());
           const std::string loc = where(wv, origin);
           auto get_num = [&](double lo, double hi) {

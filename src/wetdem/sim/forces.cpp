@@ -3,7 +3,7 @@
 // pair forces in a fixed order (walls in order, then the particle's pairs by ascending index).
 //
 // Speed: most list pairs are neither touching nor bridged. They cost a distance and a flag; only
-// pairs with a force (`active`) store one, and the gather skips the rest. Dry records clear their
+// pairs with a force (`active`) store one (the others hold zeros), and the gather skips the rest. Dry records clear their
 // springs when the pair separates (SPEC 2, history lifetime); bridged ones keep them until rupture.
 #include <cmath>
 
@@ -57,7 +57,14 @@ void System::pair_pass() {
     if (!(gap < 0.0) && !rec.was_in_contact) {
       // neither touching nor bridged: no force; a dry record ends here
       if (has_history(rec.history)) rec.history = ContactHistory{};
-      active[k] = 0;
+      if (active[k]) {  // just ended: its force is zero from now on
+        active[k] = 0;
+        pairs.force[k] = {};
+        pairs.torque_first[k] = {};
+        pairs.torque_second[k] = {};
+        pairs.normal_force[k] = 0.0;
+        pairs.capillary_force[k] = 0.0;
+      }
       event_out[k] = 0;
       continue;
     }
@@ -82,7 +89,7 @@ void System::pair_pass() {
       }
     }
     if (wet && rec.bridge_volume > 0.0) {
-      fcap = capillary_force(law, bridge_pair_radius(ri, rj), gap, rec.bridge_volume);
+      fcap = capillary_force(law, 2.0 * r_star, gap, rec.bridge_volume);  // pair radius 2 r*
       double f_along_n = -fcap;
       if (lubrication && gap > 0.0)
         f_along_n += lubrication_force(liq.viscosity, r_star, gap, dot(vc, n));
@@ -147,7 +154,12 @@ System::KickResult System::particle_pass(bool kick) {
       wt.gap[slot] = gap;
       if (!(gap < 0.0) && !rec.was_in_contact) {
         if (has_history(rec.history)) rec.history = ContactHistory{};
-        wt.active[slot] = 0;
+        if (wt.active[slot]) {  // just ended: its force is zero from now on
+          wt.active[slot] = 0;
+          wt.normal_force[slot] = 0.0;
+          wt.capillary_force[slot] = 0.0;
+          wt.tangential_force[slot] = {};
+        }
         wt.event[slot] = 0;
         continue;
       }

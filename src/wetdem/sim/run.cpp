@@ -14,6 +14,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "wetdem/analysis/recorder.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/snapshot.hpp"
@@ -112,7 +113,8 @@ double expected_output_bytes(const System& s, std::uint64_t steps) {
   const double snaps = m.output.vtu_interval > 0 ? t / m.output.vtu_interval + 1 : 0;
   const double per_snap = n * 140.0 + (m.output.contacts ? n * 3.0 * 150.0 : 0.0);
   const double checkpoint = n * 700.0;
-  return rows * 400.0 + snaps * per_snap + 3 * checkpoint;
+  const double frames = rows * n * 40.0;  // analysis frames (float32 by default)
+  return rows * 400.0 + snaps * per_snap + 3 * checkpoint + frames;
 }
 
 std::vector<fs::path> list_checkpoints(const fs::path& dir) {
@@ -129,7 +131,7 @@ std::vector<fs::path> list_checkpoints(const fs::path& dir) {
   return out;
 }
 
-const char* const append_only_files[] = {"timeseries.csv"};
+const char* const append_only_files[] = {"timeseries.csv", "frames.bin"};
 
 class Runner {
  public:
@@ -152,6 +154,7 @@ class Runner {
     for (const auto& old : list_checkpoints(dir_)) fs::remove(old);
     write_case();
     sys_.initialize();
+    analysis_ = std::make_unique<AnalysisRecorder>(dir_.string(), config_);
     ts_.open((dir_ / "timeseries.csv").string(), std::ios::trunc);
     ts_ << timeseries_header(m.liquid.enabled);
     pvd_particles_ = PvdSeries((dir_ / "particles.pvd").string());
@@ -177,6 +180,7 @@ class Runner {
       fs::resize_file(f, size);
     }
     snapshot_ = meta.snapshot;
+    analysis_ = std::make_unique<AnalysisRecorder>(dir_.string(), config_, true);
     ts_.open((dir_ / "timeseries.csv").string(), std::ios::app);
     pvd_particles_ = PvdSeries((dir_ / "particles.pvd").string());
     pvd_contacts_ = PvdSeries((dir_ / "contacts.pvd").string());
@@ -281,7 +285,7 @@ class Runner {
   void write_outputs() {
     const Model& m = sys_.model;
     const Diagnostics d = sys_.diagnostics();
-    ts_ << timeseries_row(d, m.drum.angle(sys_.time), m.liquid.enabled);
+    ts_ << timeseries_row(d, m.drum.angle(sys_.time), m.liquid.enabled, analysis_->record(sys_));
     ts_.flush();
     if (!ts_)
       throw RunError(
@@ -292,7 +296,7 @@ class Runner {
             : 0;
     if (vtu_every && sys_.step % vtu_every == 0) {
       const std::string pname = fmt::format("snapshots/particles_{:06}.vtu", snapshot_);
-      write_vtu((dir_ / pname).string(), particle_mesh(sys_));
+      write_vtu((dir_ / pname).string(), analysis_->particle_mesh(sys_));
       pvd_particles_.add(sys_.time, pname);
       if (m.output.contacts) {
         const std::string cname = fmt::format("snapshots/contacts_{:06}.vtu", snapshot_);
@@ -367,6 +371,7 @@ class Runner {
   Log log_;
   std::ofstream ts_;
   PvdSeries pvd_particles_, pvd_contacts_;
+  std::unique_ptr<AnalysisRecorder> analysis_;  // angle of repose, frames.bin, VTU fields
   std::uint64_t snapshot_ = 0;
   std::string case_text_;
   std::string last_checkpoint_;
@@ -376,6 +381,9 @@ class Runner {
 }  // namespace
 
 bool resume_may_change(const std::string& key) {
+  if (key.rfind("analysis.", 0) == 0)  // analysis settings, but not what the run records
+    return key != "analysis.save_frames" && key != "analysis.frame_precision" &&
+           key != "analysis.vtu_fields";
   return key == "simulation.end_time" || key.rfind("checkpoint.", 0) == 0 ||
          key == "output.progress_interval";
 }
@@ -384,17 +392,18 @@ std::string timeseries_header(bool liquid) {
   std::string h =
       "time,kinetic_energy,contacts,rotational_energy,wall_contacts,pairs,max_speed,drum_angle";
   if (liquid) h += ",film_volume,bridge_volume,liquid_total,liquid_error,bridges,empty_contacts";
-  return h + "\n";
+  return h + ",angle_of_repose\n";
 }
 
-std::string timeseries_row(const Diagnostics& d, double drum_angle, bool liquid) {
+std::string timeseries_row(const Diagnostics& d, double drum_angle, bool liquid,
+                           double angle_of_repose) {
   std::string r =
       fmt::format("{},{},{},{},{},{},{},{}", d.time, d.kinetic_energy, d.contacts,
                   d.rotational_energy, d.wall_contacts, d.pairs, d.max_speed, drum_angle);
   if (liquid)
     r += fmt::format(",{},{},{},{},{},{}", d.film_volume, d.bridge_volume, d.liquid_total,
                      d.liquid_error, d.bridges, d.empty_contacts);
-  return r + "\n";
+  return r + fmt::format(",{}\n", angle_of_repose);
 }
 
 RunResult run_case(const Config& config, const RunOptions& opt) {
@@ -433,7 +442,8 @@ RunResult resume_run(const RunOptions& opt) {
         if (!resume_may_change(key))
           throw InputError(fmt::format(
               "--set {} cannot be used with --resume: it would change the run; allowed on "
-              "resume: simulation.end_time, output.progress_interval, checkpoint.*",
+              "resume: simulation.end_time, output.progress_interval, checkpoint.*, analysis.* "
+              "(except save_frames, frame_precision, vtu_fields)",
               key));
         config.set(s);
       }

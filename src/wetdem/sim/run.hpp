@@ -3,6 +3,7 @@
 // however it is split by checkpoints and resumes.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,9 @@ RunResult resume_run(const RunOptions& options);
 
 // The header and one row of timeseries.csv.
 std::string timeseries_header(bool liquid);
-std::string timeseries_row(const Diagnostics& d, double drum_angle, bool liquid);
+// angle_of_repose [deg] (thesis 2.7.1) is the last column, NaN when there is no surface.
+std::string timeseries_row(const Diagnostics& d, double drum_angle, bool liquid,
+                           double angle_of_repose = std::numeric_limits<double>::quiet_NaN());
 
 // Keys that may change on resume: they do not change the trajectory.
 bool resume_may_change(const std::string& key);

@@ -30,10 +30,11 @@ struct Diagnostics {
   std::int64_t bridges = 0, empty_contacts = 0;
 };
 
-struct BlowUp {
-  bool happened = false;
-  std::uint32_t particle = 0;
-  std::string what;
+// A formation or rupture candidate of the bridge stage, ordered by the ids of its two bodies.
+struct BridgeEvent {
+  std::uint64_t key_a, key_b;
+  std::uint32_t index;  // pair index, or particle * walls + wall
+  bool wall;
 };
 
 class System {
@@ -78,6 +79,7 @@ class System {
  private:
   void check_blow_up() const;
   bool liquid_walls_ = false;
+  std::vector<BridgeEvent> events_;  // bridge-stage scratch
 };
 
 }  // namespace wetdem

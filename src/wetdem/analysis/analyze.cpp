@@ -1,0 +1,533 @@
+// `wetdem analyze`: thesis 2.7 (angle of repose, Eq. 11-13, liquid distribution), the bridge PDF
+// and the summary; see analyze.hpp. The figures script is scripts/wetdem_figures.py, built into
+// the binary (wetdem_figures_script.hpp is generated from it by CMake) and written next to the
+// data, so a user can rerun or edit it.
+#include "wetdem/analysis/analyze.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "wetdem/analysis/fields.hpp"
+#include "wetdem/analysis/frames.hpp"
+#include "wetdem/analysis/maps.hpp"
+#include "wetdem/analysis/options.hpp"
+#include "wetdem/analysis/pdf.hpp"
+#include "wetdem/analysis/recorder.hpp"
+#include "wetdem/analysis/repose.hpp"
+#include "wetdem/core/constants.hpp"
+#include "wetdem/core/error.hpp"
+#include "wetdem/io/vtu.hpp"
+#include "wetdem/sim/config.hpp"
+#include "wetdem/sim/setup.hpp"
+#include "wetdem_figures_script.hpp"
+
+namespace fs = std::filesystem;
+
+namespace wetdem {
+
+namespace {
+
+const double nan = std::numeric_limits<double>::quiet_NaN();
+
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  int column(const std::string& name) const {
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (columns[k] == name) return static_cast<int>(k);
+    return -1;
+  }
+};
+
+// A CSV of numbers with one header line; rows with the wrong number of fields (a row being
+// written) are skipped.
+Table read_csv(const fs::path& path) {
+  Table t;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return t;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) t.columns.push_back(c);
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    const char* p = line.c_str();
+    while (*p) {
+      char* end = nullptr;
+      const double v = std::strtod(p, &end);
+      if (end == p) break;
+      row.push_back(v);
+      p = end;
+      if (*p == ',')
+        ++p;
+      else
+        break;
+    }
+    if (row.size() == t.columns.size()) t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+double mean_of(const std::vector<double>& v) {
+  if (v.empty()) return nan;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+double std_of(const std::vector<double>& v) {
+  if (v.size() < 2) return v.empty() ? nan : 0.0;
+  const double m = mean_of(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+Vec3 up_of(const Model& m) {
+  const Vec3 g{m.gravity.x, m.gravity.y, 0.0};
+  return norm(g) > 0 ? (-1.0 / norm(g)) * g : Vec3{0.0, 1.0, 0.0};
+}
+
+void write_text(const fs::path& p, const std::string& s) {
+  write_file_atomic(p.string(), s);
+}
+
+std::string pdf_csv(const Histogram& h, double v_max, const std::string& what) {
+  std::string s = fmt::format(
+      "# wetdem bridge-volume PDF ({}): {} bridges pooled, V_max = {} m^3; density in 1/m^3, "
+      "density_vmax = density * V_max is the PDF of V_b/V_max\n"
+      "volume_lo,volume_hi,volume,volume_over_vmax,density,density_vmax,count\n",
+      what, h.inside, v_max);
+  for (std::size_t k = 0; k < h.density.size(); ++k) {
+    const double lo = h.edges[k], hi = h.edges[k + 1];
+    const double c = what == "log bins" ? std::sqrt(lo * hi) : 0.5 * (lo + hi);
+    s += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{}\n", lo, hi, c, c / v_max,
+                     h.density[k], h.density[k] * v_max, h.counts[k]);
+  }
+  return s;
+}
+
+}  // namespace
+
+bool analysis_at_end(const std::string& dir) {
+  const fs::path c = fs::path(dir) / "case.toml";
+  if (!fs::exists(c)) return false;
+  return Config::from_file(c.string()).get_bool("analysis.at_end");
+}
+
+AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
+  using clock = std::chrono::steady_clock;
+  const auto t_start = clock::now();
+  AnalyzeResult res;
+  auto say = [&](const std::string& s) {
+    if (ao.progress) std::fprintf(stderr, "analyze: %s\n", s.c_str());
+  };
+  auto note = [&](const std::string& s) {
+    res.notes.push_back(s);
+    say("note: " + s);
+  };
+
+  const fs::path dir(dir_s);
+  if (!fs::is_directory(dir))
+    throw InputError(
+        fmt::format("'{}' is not a directory; give the output directory of a wetdem "
+                    "run (wetdem run --out DIR)",
+                    dir_s));
+  const fs::path case_path = dir / "case.toml";
+  if (!fs::exists(case_path))
+    throw InputError(
+        fmt::format("'{}' is not a wetdem run directory: it has no case.toml (every "
+                    "run writes it before its first step)",
+                    dir_s));
+  const Config config = Config::from_file(case_path.string());
+  const AnalysisOptions o = analysis_options(config);
+  const Model model = build_model(config);
+  const FrameReader frames((dir / "frames.bin").string());
+  if (!frames.note().empty()) note("frames.bin: " + frames.note());
+  const auto& index = frames.index();
+  const fs::path out = dir / "analysis";
+  std::error_code ec;
+  fs::create_directories(out / "figures", ec);
+  if (ec)
+    throw InputError(
+        fmt::format("cannot create '{}': {}", (out / "figures").string(), ec.message()));
+
+  const double t_rot = model.drum.enabled ? model.drum.rotation_start : 0.0;
+  const double t_last = index.back().time;
+  const int rot_sign = !model.drum.enabled || model.drum.angular_speed == 0.0
+                           ? 0
+                           : (model.drum.angular_speed > 0 ? 1 : -1);
+  const Vec3 up = up_of(model);
+
+  // --- 1. angle of repose of every frame
+  say(fmt::format("{} frames, t = {} ... {} s", index.size(), index.front().time, t_last));
+  std::vector<double> angle(index.size(), nan);
+  double r_p = 0.0;
+  std::size_t particles = 0;
+  ReposeResult last_surface;
+  {
+    std::string csv =
+        "time,angle_of_repose,slope,intercept,surface_points,fitted_points,in_mean_window\n";
+    const double from = std::max(t_last - o.mean_window, t_rot);
+    std::vector<double> window;
+    for (std::size_t k = 0; k < index.size(); ++k) {
+      const Frame f = frames.read(k);
+      if (k == 0) {
+        // the case's radius when the frame agrees with it (frames may hold float32 radii)
+        r_p = mean_radius(f.radius);
+        const double nominal = model.derived.particle_radius;
+        if (nominal > 0 && std::fabs(r_p - nominal) <= 1e-6 * nominal) r_p = nominal;
+        particles = f.size();
+      }
+      const ReposeResult r = angle_of_repose(f.position, r_p, rot_sign, o.repose, up);
+      angle[k] = r.angle;
+      const bool in = f.time > t_rot + 1e-12 && f.time >= from - 1e-12 && std::isfinite(r.angle);
+      if (in) window.push_back(r.angle);
+      int fitted = 0;
+      for (const auto& p : r.surface) fitted += p.fitted ? 1 : 0;
+      csv += fmt::format("{},{},{},{},{},{},{}\n", f.time, r.angle, r.slope, r.intercept,
+                         r.surface.size(), fitted, in ? 1 : 0);
+      if (k + 1 == index.size()) last_surface = r;
+    }
+    write_text(out / "angle_of_repose.csv", csv);
+    std::string surf = fmt::format(
+        "# surface points of the last frame (t = {} s); fit v = {} + {} u; u horizontal, v up [m]\n"
+        "bin,u,v,fitted\n",
+        t_last, last_surface.intercept, last_surface.slope);
+    for (const auto& p : last_surface.surface)
+      surf += fmt::format("{},{},{},{}\n", p.bin, p.u, p.v, p.fitted ? 1 : 0);
+    write_text(out / "surface.csv", surf);
+    res.angle_mean = mean_of(window);
+    res.angle_std = std_of(window);
+    const double span = t_last - t_rot;
+    if (model.drum.enabled && span < o.mean_window - 1e-9)
+      note(fmt::format(
+          "the run has only {:.3g} s after the drum started (t_rot = {} s), less than "
+          "analysis.mean_window = {} s: the angle's mean and std are over those {:.3g} "
+          "s ({} frames), start-up transient included",
+          std::max(span, 0.0), t_rot, o.mean_window, std::max(span, 0.0), window.size()));
+    if (window.empty()) note("no frame after the drum started: the angle of repose has no mean");
+  }
+  const double mean_from = std::max(t_last - o.mean_window, t_rot);
+
+  // --- 2. coarse-grained maps over the map window
+  const double w = o.cg_width * r_p;
+  const double length = model.drum.enabled ? model.drum.length : 0.0;
+  Maps maps;
+  double liquid_in_window = 0.0;
+  {
+    const double t_end = o.map_end > 0.0 ? std::min(o.map_end, t_last) : t_last;
+    std::vector<std::size_t> sel;
+    for (std::size_t k = 0; k < index.size(); ++k)
+      if (index[k].time <= t_end + 1e-9 && index[k].time > t_end - o.map_window + 1e-9)
+        sel.push_back(k);
+    if (sel.empty()) {
+      std::size_t best = 0;
+      for (std::size_t k = 0; k < index.size(); ++k)
+        if (std::fabs(index[k].time - t_end) < std::fabs(index[best].time - t_end)) best = k;
+      sel.push_back(best);
+    }
+    if (sel.size() < 2 && index.size() > 1)
+      note(fmt::format("the map window (analysis.map_window = {} s) holds {} frame(s)",
+                       o.map_window, sel.size()));
+    std::vector<Frame> fs_sel;
+    fs_sel.reserve(sel.size());
+    for (auto k : sel) fs_sel.push_back(frames.read(k));
+    MapGrid grid;
+    double L = length;
+    if (model.drum.enabled) {
+      grid = MapGrid::around_drum(model.drum.radius, o.cell_size, o.cg_cutoff * w, 0.5 * L);
+    } else {
+      double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, z0 = INFINITY,
+             z1 = -INFINITY;
+      for (const auto& f : fs_sel)
+        for (const auto& x : f.position) {
+          x0 = std::min(x0, x.x), x1 = std::max(x1, x.x);
+          y0 = std::min(y0, x.y), y1 = std::max(y1, x.y);
+          z0 = std::min(z0, x.z), z1 = std::max(z1, x.z);
+        }
+      const double reach = o.cg_cutoff * w + o.cell_size;
+      grid.h = o.cell_size;
+      grid.x0 = x0 - reach;
+      grid.y0 = y0 - reach;
+      grid.nx = static_cast<int>(std::ceil((x1 - x0 + 2 * reach) / o.cell_size)) + 1;
+      grid.ny = static_cast<int>(std::ceil((y1 - y0 + 2 * reach) / o.cell_size)) + 1;
+      L = z1 - z0 + 2.0 * r_p;
+      grid.z = 0.5 * (z0 + z1);
+    }
+    MapAccumulator acc(grid, w, o.cg_cutoff, L);
+    for (std::size_t s = 0; s < fs_sel.size(); ++s) {
+      const Frame& f = fs_sel[s];
+      const bool last = s + 1 == fs_sel.size();
+      const ParticleAnalysis a =
+          particle_analysis(f.position, f.velocity, f.drum_angular_velocity, r_p,
+                            o.temperature_radius, o.strain_radius, last);
+      acc.add_frame(f.position, f.radius, a.flow_velocity, a.flow_speed, f.liquid, a.strain_rate,
+                    f.time);
+      if (last) acc.set_temperature(f.position, a.granular_temperature, f.time);
+      for (double v : f.liquid) liquid_in_window += v;
+    }
+    liquid_in_window /= static_cast<double>(fs_sel.size());
+    maps = acc.finish(o.map_min_solid_fraction);
+    write_vti((out / "maps.vti").string(), maps);
+    write_map_csv((out / "maps.csv").string(), maps);
+    say(fmt::format("maps: {} x {} nodes of {} mm, {} frames t = {} ... {} s", grid.nx, grid.ny,
+                    1e3 * grid.h, maps.frames, maps.time_from, maps.time_to));
+  }
+
+  // --- 3. bridge-volume PDF
+  const double v_max = model.liquid.v_max(r_p);
+  nlohmann::ordered_json bridges_json;
+  if (!model.liquid.enabled) {
+    note("a dry run: no bridge-volume PDF");
+  } else {
+    std::vector<std::size_t> sel;
+    if (!o.pdf_times.empty()) {
+      for (double t : o.pdf_times) {
+        std::size_t best = 0;
+        for (std::size_t k = 0; k < index.size(); ++k)
+          if (std::fabs(index[k].time - t) < std::fabs(index[best].time - t)) best = k;
+        if (std::find(sel.begin(), sel.end(), best) == sel.end()) sel.push_back(best);
+      }
+      std::sort(sel.begin(), sel.end());
+    } else {
+      const double from = std::max(t_last - o.pdf_window, t_rot);
+      const auto stride = static_cast<std::size_t>(std::max(1, o.pdf_stride));
+      for (std::size_t k = index.size(); k-- > 0;) {
+        if (index[k].time < from - 1e-12 || (model.drum.enabled && index[k].time <= t_rot)) break;
+        if ((index.size() - 1 - k) % stride == 0) sel.push_back(k);
+      }
+      if (sel.empty()) sel.push_back(index.size() - 1);
+      std::reverse(sel.begin(), sel.end());
+    }
+    std::vector<double> volumes;
+    double wall_count = 0, sum_b = 0, sum_liquid = 0;
+    for (auto k : sel) {
+      const Frame f = frames.read(k);
+      for (std::size_t b = 0; b < f.bridge_volume.size(); ++b) {
+        const bool wall = frame_is_wall(f.bridge_b[b]);
+        wall_count += wall ? 1.0 : 0.0;
+        sum_b += f.bridge_volume[b];
+        if (!wall || o.pdf_wall_bridges) volumes.push_back(f.bridge_volume[b]);
+      }
+      for (double v : f.liquid) sum_liquid += v;
+    }
+    const double nf = static_cast<double>(sel.size());
+    bridges_json["frames_pooled"] = sel.size();
+    bridges_json["pooled_from"] = index[sel.front()].time;
+    bridges_json["pooled_to"] = index[sel.back()].time;
+    bridges_json["wall_bridges_in_pdf"] = o.pdf_wall_bridges;
+    bridges_json["v_max"] = v_max;
+    bridges_json["bridges_in_pdf_per_frame"] = static_cast<double>(volumes.size()) / nf;
+    bridges_json["wall_bridges_per_frame"] = wall_count / nf;
+    bridges_json["liquid_in_bridges_fraction"] = sum_liquid > 0 ? sum_b / sum_liquid : nan;
+    if (volumes.empty()) {
+      note("no bridges in the frames pooled for the PDF");
+    } else {
+      std::vector<double> sorted = volumes;
+      std::sort(sorted.begin(), sorted.end());
+      const double vmin = sorted.front(), vmaxo = sorted.back();
+      double at_max = 0;
+      for (double v : volumes) at_max += v >= v_max * (1.0 - 1e-6) ? 1.0 : 0.0;
+      bridges_json["mean_volume"] = mean_of(volumes);
+      bridges_json["mean_volume_over_vmax"] = mean_of(volumes) / v_max;
+      bridges_json["median_volume_over_vmax"] = sorted[sorted.size() / 2] / v_max;
+      bridges_json["std_volume_over_vmax"] = std_of(volumes) / v_max;
+      bridges_json["min_volume"] = vmin;
+      bridges_json["max_volume"] = vmaxo;
+      bridges_json["fraction_at_vmax"] = at_max / static_cast<double>(volumes.size());
+      const Histogram lin =
+          density_histogram(volumes, linear_edges(0.0, std::max(v_max, vmaxo), o.pdf_bins));
+      const double lo = vmin * (1.0 - 1e-9), hi = std::max(v_max, vmaxo) * (1.0 + 1e-9);
+      const Histogram lg =
+          density_histogram(volumes, log_edges(lo, std::max(hi, lo * 1.0001), o.pdf_bins));
+      write_text(out / "bridge_pdf.csv", pdf_csv(lin, v_max, "linear bins"));
+      write_text(out / "bridge_pdf_log.csv", pdf_csv(lg, v_max, "log bins"));
+      bridges_json["pdf_integral_linear"] = lin.integral();
+      bridges_json["pdf_integral_log"] = lg.integral();
+      say(fmt::format("bridge PDF: {} volumes from {} frames", volumes.size(), sel.size()));
+    }
+  }
+
+  // --- 4. time series and run.json
+  const Table ts = read_csv(dir / "timeseries.csv");
+  double liquid_error_max = nan;
+  nlohmann::ordered_json means;
+  if (ts.rows.empty()) {
+    note("timeseries.csv is missing or empty");
+  } else {
+    const int ct = ts.column("time");
+    if (const int ce = ts.column("liquid_error"); ce >= 0) {
+      liquid_error_max = 0.0;
+      for (const auto& r : ts.rows)
+        liquid_error_max = std::max(liquid_error_max, std::fabs(r[static_cast<std::size_t>(ce)]));
+    }
+    for (const char* name : {"kinetic_energy", "contacts", "wall_contacts", "bridges",
+                             "empty_contacts", "bridge_volume", "film_volume"}) {
+      const int c = ts.column(name);
+      if (c < 0 || ct < 0) continue;
+      std::vector<double> v;
+      for (const auto& r : ts.rows)
+        if (r[static_cast<std::size_t>(ct)] >= mean_from - 1e-12)
+          v.push_back(r[static_cast<std::size_t>(c)]);
+      means[name] = mean_of(v);
+    }
+  }
+  nlohmann::json run_json;
+  if (fs::exists(dir / "run.json")) {
+    try {
+      std::ifstream in(dir / "run.json");
+      run_json = nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+      note(fmt::format("run.json cannot be read ({}): no run time in the summary", e.what()));
+    }
+  } else {
+    note(
+        "run.json is missing (the run is still going, or stopped before its end): no run time in "
+        "the summary");
+  }
+  auto run_value = [&](const char* key) {
+    return run_json.is_object() && run_json.contains(key) && run_json[key].is_number()
+               ? run_json[key].get<double>()
+               : nan;
+  };
+
+  // --- 5. summary.json
+  const MapField* liq_map = maps.find("liquid");
+  double liquid_map_integral = 0.0;
+  if (liq_map)
+    for (double v : liq_map->data) liquid_map_integral += v;
+  liquid_map_integral *= maps.grid.h * maps.grid.h * (model.drum.enabled ? length : 1.0);
+  const MapField* speed_map = maps.find("flow_speed");
+  double max_speed = 0.0;
+  if (speed_map)
+    for (double v : speed_map->data)
+      if (std::isfinite(v)) max_speed = std::max(max_speed, v);
+
+  nlohmann::ordered_json j;
+  j["wetdem_version"] = "0.1.0";
+  j["run_directory"] = fs::absolute(dir).string();
+  nlohmann::ordered_json cs;
+  cs["particles"] = particles;
+  cs["particle_radius"] = r_p;
+  cs["particle_density"] = config.get_float("particles.density");
+  cs["time_step"] = model.dt;
+  cs["end_time"] = model.end_time;
+  cs["drum"] = model.drum.enabled;
+  if (model.drum.enabled) {
+    cs["drum_diameter"] = 2.0 * model.drum.radius;
+    cs["drum_length"] = model.drum.length;
+    cs["drum_rpm"] = config.get_float("drum.rpm");
+    cs["rotation_start"] = model.drum.rotation_start;
+    cs["cylinder_bridges"] = config.get_bool("drum.cylinder_bridges");
+    cs["bridge_force_factor"] = config.get_float("drum.bridge_force_factor");
+  }
+  cs["friction_particle_particle"] = config.get_float("particle_particle.friction_static");
+  cs["friction_particle_wall"] = config.get_float("particle_wall.friction_static");
+  cs["liquid"] = model.liquid.enabled;
+  if (model.liquid.enabled) {
+    cs["liquid_total_volume"] = config.get_float("liquid.total_volume");
+    cs["surface_tension"] = model.liquid.surface_tension;
+    cs["contact_angle_deg"] = config.get_float("liquid.contact_angle");
+    cs["beta"] = model.liquid.beta;
+    cs["v_max"] = v_max;
+    cs["distribution_coefficient"] = model.liquid.distribution_coefficient;
+    cs["count_empty_contacts"] = model.liquid.count_empty_contacts;
+  }
+  j["case"] = cs;
+  j["froude"] = model.derived.froude;
+  j["bond"] = model.liquid.enabled ? model.derived.bond : 0.0;
+  j["capillary_force_max"] = model.liquid.enabled ? model.derived.capillary_force_max : 0.0;
+  j["capillary_number"] = model.derived.capillary_number;
+  j["frames"] = index.size();
+  j["time_first"] = index.front().time;
+  j["time_last"] = t_last;
+  j["angle_of_repose_mean"] = res.angle_mean;
+  j["angle_of_repose_std"] = res.angle_std;
+  j["angle_of_repose_last"] = angle.back();
+  j["angle_of_repose_window"] = {mean_from, t_last};
+  j["angle_of_repose_method"] = {{"bins", o.repose.bins},
+                                 {"fit_from", o.repose.fit_from},
+                                 {"fit_to", o.repose.fit_to},
+                                 {"max_gap_radii", o.repose.max_gap}};
+  j["liquid_error_max"] = liquid_error_max;
+  j["means_over_window"] = means;
+  j["bridges"] = bridges_json;
+  j["maps"] = {{"window", {maps.time_from, maps.time_to}},
+               {"frames", maps.frames},
+               {"cell_size", maps.grid.h},
+               {"cg_width", w},
+               {"temperature_time", maps.temperature_time},
+               {"flow_speed_max", max_speed},
+               {"liquid_map_integral", liquid_map_integral},
+               {"liquid_total_mean", liquid_in_window}};
+  const double run_wall = run_value("wall_seconds");
+  j["run_wall_seconds"] = run_wall;
+  j["ns_per_particle_step"] = run_value("ns_per_particle_step");
+  j["run_steps"] = run_value("steps");
+  j["run_threads"] = run_value("threads");
+
+  j["figures"] = nlohmann::json::array();
+  j["notes"] = res.notes;
+  write_text(dir / "summary.json", j.dump(2) + "\n");  // the figures script reads it
+
+  // --- 6. figures
+  std::vector<std::string> figures;
+  const fs::path script = out / "figures.py";
+  write_text(script, wetdem_figures_script);
+  if (!ao.figures) {
+    note(fmt::format("figures not drawn (--no-figures); draw them with: {} {} {}", ao.python,
+                     script.string(), dir.string()));
+  } else if (!fs::exists(ao.python) ||
+             std::system((shell_quote(ao.python) + " -c 'import matplotlib, numpy' >/dev/null 2>&1")
+                             .c_str()) != 0) {
+    note(
+        fmt::format("figures not drawn: {} with matplotlib and numpy was not found (Debian: apt "
+                    "install python3-matplotlib); the data are written, draw them later with: "
+                    "{} {} {}",
+                    ao.python, ao.python, script.string(), dir.string()));
+  } else {
+    say("drawing figures");
+    const std::string cmd = shell_quote(ao.python) + " " + shell_quote(script.string()) + " " +
+                            shell_quote(dir.string()) + " 1>&2";
+    if (std::system(cmd.c_str()) != 0) {
+      note(fmt::format("the figures script failed; rerun it to see why: {} {} {}", ao.python,
+                       script.string(), dir.string()));
+    } else {
+      res.figures_made = true;
+      for (const auto& e : fs::directory_iterator(out / "figures"))
+        if (e.path().extension() == ".png")
+          figures.push_back("analysis/figures/" + e.path().filename().string());
+      std::sort(figures.begin(), figures.end());
+    }
+  }
+  j["figures"] = figures;
+  res.seconds = std::chrono::duration<double>(clock::now() - t_start).count();
+  j["analysis_seconds"] = res.seconds;
+  j["analysis_fraction_of_run"] = run_wall > 0 ? res.seconds / run_wall : nan;
+  j["notes"] = res.notes;
+  write_text(dir / "summary.json", j.dump(2) + "\n");
+  say(fmt::format("done in {:.1f} s{}; summary in {}", res.seconds,
+                  run_wall > 0 ? fmt::format(" ({:.1f} % of the run's {:.0f} s)",
+                                             100 * res.seconds / run_wall, run_wall)
+                               : std::string(),
+                  (dir / "summary.json").string()));
+  return res;
+}
+
+}  // namespace wetdem

@@ -1,0 +1,179 @@
+// Long runs of wet drums: the tests here cost most of the suite's time.
+//  * Liquid conservation (SPEC.md section 3 "Conservation"): sum V_f + sum V_b stays at its
+//    initial value to 1e-12 relative at every output (0.01 s) and every 100 steps in between,
+//    over 0.25 s of a wet drum whose rotation starts at 0.05 s (0.2 s of rotation): the default
+//    liquid (beta = 0.6, C_D = 0.5), and beta = 0.03 with C_D = 1, and beta = 2 with C_D = 0.
+//    The drum is smaller than the thesis' (D = 50 mm, 1200 beads, same film per bead as Table 1)
+//    to keep the suite's time down; the liquid model is the same. These runs use one OpenMP
+//    thread: they test conservation, not threading, and on a loaded machine spinning OpenMP
+//    threads made them 50x slower (see the determinism test for threads).
+//  * Determinism: the same wet case run twice, and on 1, 2 and 3 OpenMP threads, gives bitwise
+//    identical state (positions, velocities, spins, films, every contact record) after 3000 steps
+//    of a wet drum bed that has fallen and started to settle (1500 beads, so that the loops run
+//    in parallel: the engine runs loops under 1024 items on one thread).
+// Expected values: exact invariants (no numbers from the code).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <chrono>
+#include <cstring>
+#include <iostream>
+
+#include "scene.hpp"
+
+using namespace wetdem;
+using namespace wetdem::test;
+
+namespace {
+
+constexpr int small_drum_particles = 1200;
+constexpr double small_drum_diameter = 0.05;  // [m], the bed fills about 40 %
+
+Config small_wet_drum(int particles, const std::vector<std::string>& sets, double diameter = 0.05) {
+  Config c;
+  c.set(fmt::format("drum.diameter={}", diameter));
+  c.set(fmt::format("particles.count={}", particles));
+  // the film per bead of Table 1: 4 ml / 6112
+  c.set(fmt::format("liquid.total_volume={:.17g}", 4e-6 * particles / 6112.0));
+  for (const auto& s : sets) c.set(s);
+  return c;
+}
+
+void check_conservation(const std::vector<std::string>& sets) {
+  const auto start = std::chrono::steady_clock::now();
+  struct OneThread {
+    int before = omp_get_max_threads();
+    OneThread() { omp_set_num_threads(1); }
+    ~OneThread() { omp_set_num_threads(before); }
+  } one_thread;
+  std::vector<std::string> all = sets;
+  all.push_back("drum.rotation_start=0.05");
+  System s = build_system(small_wet_drum(small_drum_particles, all, small_drum_diameter));
+  s.initialize();
+  const double v0 = s.liquid_total();
+  ASSERT_GT(v0, 0.0);
+  const auto steps_per_output = static_cast<std::uint64_t>(std::llround(0.01 / s.model.dt));
+  const auto end = static_cast<std::uint64_t>(std::llround(0.25 / s.model.dt));
+  double worst = 0.0;
+  std::int64_t most_bridges = 0;
+  double last_film = INFINITY;
+  bool film_rose = false;
+  while (s.step < end) {
+    s.advance();
+    if (s.step % 100 == 0) {
+      const double err = std::fabs(s.liquid_total() - v0) / v0;
+      worst = std::max(worst, err);
+      ASSERT_LE(err, 1e-12) << "liquid drifted at t = " << s.time << " s";
+    }
+    if (s.step % steps_per_output == 0) {
+      const Diagnostics d = s.diagnostics();
+      ASSERT_LE(std::fabs(d.liquid_error), 1e-12) << "t = " << s.time;
+      most_bridges = std::max(most_bridges, d.bridges);
+      film_rose = film_rose || d.film_volume > last_film;
+      last_film = d.film_volume;
+    }
+  }
+  const Diagnostics d = s.diagnostics();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << "[ drum run ] " << small_drum_particles << " beads, " << s.step << " steps, "
+            << seconds << " s wall, worst liquid drift " << worst << ", bridges " << d.bridges
+            << ", empty contacts " << d.empty_contacts << ", film " << d.film_volume / v0
+            << " of the liquid\n";
+  // the test means something: bridges formed, and liquid went back to films (ruptures)
+  EXPECT_GT(most_bridges, small_drum_particles);
+  EXPECT_GT(d.bridge_volume, 0.0);
+  EXPECT_TRUE(film_rose) << "no rupture gave liquid back to a film between two outputs";
+  // the drum turned 0.2 s at 25 RPM
+  EXPECT_NEAR(s.model.drum.angle(s.time), 0.2 * 25 * 2 * pi / 60, 1e-9);
+  // end plates (bridges = false) never hold liquid
+  const std::size_t nw = s.model.walls.size();
+  ASSERT_EQ(nw, 3u);
+  for (std::size_t p = 0; p < s.particles.size(); ++p)
+    for (std::size_t w = 1; w < 3; ++w) {
+      ASSERT_EQ(s.wall_table.record[p * nw + w].bridge_volume, 0.0);
+      ASSERT_FALSE(s.wall_table.record[p * nw + w].was_in_contact);
+    }
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+bool same_records(const std::vector<ContactRecord>& a, const std::vector<ContactRecord>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const ContactRecord &x = a[k], &y = b[k];
+    if (std::memcmp(&x.history, &y.history, sizeof(ContactHistory)) != 0 ||
+        std::memcmp(&x.bridge_volume, &y.bridge_volume, sizeof(double)) != 0 ||
+        x.was_in_contact != y.was_in_contact)
+      return false;
+  }
+  return true;
+}
+
+// The bed of a small wet drum after it has fallen and started to settle (t = 0.08 s).
+const System& settling_bed() {
+  static const System bed = [] {
+    System s = build_system(small_wet_drum(1500, {"drum.rotation_start=0.0"}));
+    s.initialize();
+    while (s.time < 0.08) s.advance();
+    return s;
+  }();
+  return bed;
+}
+
+// 3000 more steps of the settling bed on `threads` threads.
+System determinism_run(int threads) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  System s = settling_bed();
+  for (int step = 0; step < 3000; ++step) s.advance();
+  omp_set_num_threads(before);
+  return s;
+}
+
+void expect_identical(const System& a, const System& b, const std::string& what) {
+  EXPECT_EQ(a.step, b.step) << what;
+  EXPECT_TRUE(a.particles.id == b.particles.id) << what << ": internal order";
+  EXPECT_TRUE(same_bits(a.particles.position, b.particles.position)) << what << ": positions";
+  EXPECT_TRUE(same_bits(a.particles.velocity, b.particles.velocity)) << what << ": velocities";
+  EXPECT_TRUE(same_bits(a.particles.angular_velocity, b.particles.angular_velocity))
+      << what << ": angular velocities";
+  EXPECT_TRUE(same_bits(a.particles.film_volume, b.particles.film_volume)) << what << ": films";
+  EXPECT_TRUE(a.pairs.first == b.pairs.first && a.pairs.second == b.pairs.second)
+      << what << ": pair list";
+  EXPECT_TRUE(same_records(a.pairs.record, b.pairs.record)) << what << ": pair records";
+  EXPECT_TRUE(same_records(a.wall_table.record, b.wall_table.record)) << what << ": wall records";
+}
+
+}  // namespace
+
+TEST(DrumRuns, LiquidConservedDefaultBetaAndDistribution) {
+  check_conservation({});
+}
+
+TEST(DrumRuns, LiquidConservedSmallBetaFullDistribution) {
+  check_conservation({"liquid.beta=0.03", "liquid.distribution_coefficient=1.0"});
+}
+
+TEST(DrumRuns, LiquidConservedLargeBetaNoDistribution) {
+  check_conservation({"liquid.beta=2.0", "liquid.distribution_coefficient=0.0"});
+}
+
+TEST(DrumRuns, DeterministicRepeatAndThreadCounts) {
+  const System one = determinism_run(1);
+  const Diagnostics d = settling_bed().diagnostics();
+  std::cout << "[ determinism ] at t = " << d.time << " s: contacts " << d.contacts << ", bridges "
+            << d.bridges << ", empty contacts " << d.empty_contacts << ", pairs " << d.pairs
+            << "\n";
+  ASSERT_GT(d.contacts, 300) << "the bed has not started to settle: a weak test";
+  ASSERT_GT(d.bridges, 1000);
+  ASSERT_GT(d.pairs, 1024) << "the pair loop would run on one thread";
+  EXPECT_GT(one.rebuilds, settling_bed().rebuilds) << "no list rebuild in the compared steps";
+  expect_identical(one, determinism_run(1), "1 thread, run twice");
+  expect_identical(one, determinism_run(2), "1 vs 2 threads");
+  expect_identical(one, determinism_run(3), "1 vs 3 threads");
+}

@@ -1,0 +1,78 @@
+// The `wetdem` command end to end (issue 2 "Done when"): `wetdem info --json` prints the derived
+// numbers of the built-in case (N = 6112, k_pp = 1.449e6 N/m, t_c,pp = 8.35e-6 s,
+// t_c,pw = 1.49e-5 s; issue 3: v_max = 1.172e-9 m^3, film_volume_initial = 6.545e-10 m^3,
+// capillary_force_max = 1.424e-4 N, bond = 0.71), and bad input exits non-zero with a message that
+// names the key, the value and the allowed range (or the nearest valid key).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(WETDEM_BINARY) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+void expect_has(const std::string& text, const std::vector<std::string>& parts) {
+  for (const auto& s : parts)
+    EXPECT_NE(text.find(s), std::string::npos) << "'" << s << "' not in: " << text;
+}
+
+}  // namespace
+
+TEST(Cli, InfoJsonOfTheBuiltInCase) {
+  const Result r = run("info --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << r.output;
+  for (const char* key :
+       {"particles", "particle_mass", "stiffness_pp", "damping_pp", "collision_time_pp",
+        "stiffness_pw", "collision_time_pw", "dt_over_tc", "froude", "fill_height", "v_max",
+        "film_volume_initial", "capillary_force_max", "rupture_distance_max", "bond",
+        "capillary_number"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j.value("particles", 0), 6112);
+  EXPECT_NEAR(j.value("stiffness_pp", 0.0), 1.449e6, 0.001e6);
+  EXPECT_NEAR(j.value("collision_time_pp", 0.0), 8.35e-6, 0.01e-6);
+  EXPECT_NEAR(j.value("collision_time_pw", 0.0), 1.49e-5, 0.01e-5);
+  EXPECT_NEAR(j.value("v_max", 0.0), 1.172e-9, 0.001e-9);
+  EXPECT_NEAR(j.value("film_volume_initial", 0.0), 6.545e-10, 0.001e-10);
+  EXPECT_NEAR(j.value("capillary_force_max", 0.0), 1.424e-4, 0.001e-4);
+  EXPECT_NEAR(j.value("bond", 0.0), 0.71, 0.005);
+}
+
+TEST(Cli, UnknownKeyExitsNonZeroWithNearestKey) {
+  const Result r = run("info --set drum.rmp=45");
+  EXPECT_NE(r.status, 0);
+  expect_has(r.output, {"drum.rmp", "drum.rpm"});
+}
+
+TEST(Cli, NegativeRadiusExitsNonZeroNamingKeyValueRange) {
+  const Result r = run("info --set particles.radius=-0.001");
+  EXPECT_NE(r.status, 0);
+  expect_has(r.output, {"particles.radius", "-0.001", "(0, 1]"});
+}
+
+TEST(Cli, TimeStepAtHalfCollisionTimeExitsNonZero) {
+  const Result r = run("info --set simulation.time_step=5e-6");
+  EXPECT_NE(r.status, 0);
+  expect_has(r.output, {"simulation.time_step", "5e-06", "t_c/2"});
+}

@@ -1,0 +1,135 @@
+// `wetdem run` + `wetdem analyze` end to end on a small wet drum: the angle_of_repose column,
+// frames.bin, the VTU fields, summary.json with its keys, the maps and PDFs; `--no-analyze`;
+// the errors for a missing or partial run directory.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "wetdem/analysis/frames.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+int sh(const std::string& cmd) {
+  return WEXITSTATUS(std::system(cmd.c_str()));
+}
+
+fs::path scratch(const std::string& name) {
+  return fs::temp_directory_path() / (name + "_" + std::to_string(getpid()));
+}
+
+// One small run per test process (ctest runs every test in its own process), removed at exit.
+struct SmallRun {
+  fs::path dir;
+  ~SmallRun() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    fs::remove(dir.string() + ".log", ec);
+    fs::remove(dir.string() + ".analyze.log", ec);
+  }
+};
+
+const fs::path& small_run() {
+  static const SmallRun run{[] {
+    const fs::path d = scratch("wetdem_test_analysis_run");
+    fs::remove_all(d);
+    const std::string cmd =
+        std::string(WETDEM_BINARY) + " run --out " + d.string() +
+        " --no-progress --no-analyze -t 1 -s particles.total_mass=0.006 -s "
+        "liquid.total_volume=2e-7 -s simulation.end_time=0.12 -s drum.rotation_start=0.04 -s "
+        "output.vtu_interval=0.06 > " +
+        (d.string() + ".log") + " 2>&1";
+    EXPECT_EQ(sh(cmd), 0) << slurp(d.string() + ".log");
+    return d;
+  }()};
+  return run.dir;
+}
+}  // namespace
+
+TEST(AnalysisRun, RunSavesFramesTheAngleColumnAndVtuFields) {
+  const fs::path& d = small_run();
+  EXPECT_FALSE(fs::exists(d / "summary.json"));  // --no-analyze
+  const std::string ts = slurp(d / "timeseries.csv");
+  const std::string header = ts.substr(0, ts.find('\n'));
+  EXPECT_EQ(header.substr(header.rfind(',') + 1), "angle_of_repose");
+  const wetdem::FrameReader frames((d / "frames.bin").string());
+  EXPECT_EQ(frames.size(), 13u);  // t = 0, 0.01, ..., 0.12
+  EXPECT_NEAR(frames.index().back().time, 0.12, 1e-9);
+  EXPECT_GT(frames.index().back().drum_angular_velocity, 2.6);
+  EXPECT_EQ(frames.index().front().drum_angular_velocity, 0.0);
+  const std::string vtu = slurp(d / "snapshots" / "particles_000001.vtu");
+  for (const char* f : {"flow_speed", "flow_velocity", "granular_temperature", "strain_rate"})
+    EXPECT_NE(vtu.find(std::string("Name=\"") + f + "\""), std::string::npos) << f;
+}
+
+TEST(AnalysisRun, AnalyzeWritesSummaryMapsAndPdfs) {
+  const fs::path& d = small_run();
+  const std::string log = d.string() + ".analyze.log";
+  ASSERT_EQ(sh(std::string(WETDEM_BINARY) + " analyze " + d.string() + " --no-figures > " + log +
+               " 2>&1"),
+            0)
+      << slurp(log);
+  EXPECT_NE(slurp(log).find("less than analysis.mean_window"), std::string::npos);  // says so
+  const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
+  for (const char* k : {"angle_of_repose_mean", "angle_of_repose_std", "liquid_error_max",
+                        "ns_per_particle_step", "froude", "bond", "bridges", "case", "maps"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_TRUE(j["angle_of_repose_mean"].is_number());
+  EXPECT_TRUE(j["ns_per_particle_step"].is_number());
+  EXPECT_LT(j["liquid_error_max"].get<double>(), 1e-10);
+  EXPECT_NEAR(j["froude"].get<double>(), 0.206, 0.001);
+  const double total = j["maps"]["liquid_total_mean"].get<double>();
+  EXPECT_NEAR(j["maps"]["liquid_map_integral"].get<double>(), total, 0.01 * total);
+  EXPECT_NEAR(j["bridges"]["pdf_integral_linear"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(j["bridges"]["pdf_integral_log"].get<double>(), 1.0, 1e-9);
+  for (const char* f : {"angle_of_repose.csv", "surface.csv", "maps.vti", "maps.csv",
+                        "bridge_pdf.csv", "bridge_pdf_log.csv", "figures.py"})
+    EXPECT_TRUE(fs::exists(d / "analysis" / f)) << f;
+  EXPECT_EQ(slurp(d / "analysis" / "maps.vti").rfind("<?xml", 0), 0u);
+}
+
+TEST(AnalysisRun, MissingOrPartialRunDirectoriesAreNamed) {
+  const fs::path base = scratch("wetdem_test_analysis_bad");
+  fs::remove_all(base);
+  const std::string log = base.string() + ".log";
+  const std::string bin = WETDEM_BINARY;
+  EXPECT_EQ(sh(bin + " analyze " + base.string() + " > " + log + " 2>&1"), 2);
+  EXPECT_NE(slurp(log).find("is not a directory"), std::string::npos) << slurp(log);
+  fs::create_directories(base);
+  EXPECT_EQ(sh(bin + " analyze " + base.string() + " > " + log + " 2>&1"), 2);
+  EXPECT_NE(slurp(log).find("has no case.toml"), std::string::npos) << slurp(log);
+  fs::copy_file(small_run() / "case.toml", base / "case.toml");
+  EXPECT_EQ(sh(bin + " analyze " + base.string() + " > " + log + " 2>&1"), 2);
+  EXPECT_NE(slurp(log).find("frames.bin' is missing"), std::string::npos) << slurp(log);
+  // a run killed while writing: half of the last frame is there
+  const std::string frames = slurp(small_run() / "frames.bin");
+  const wetdem::FrameReader r((small_run() / "frames.bin").string());
+  const auto& last = r.index().back();
+  {
+    std::ofstream out(base / "frames.bin", std::ios::binary);
+    out.write(frames.data(), static_cast<std::streamsize>(last.offset + last.bytes / 2));
+  }
+  fs::copy_file(small_run() / "timeseries.csv", base / "timeseries.csv");
+  EXPECT_EQ(sh(bin + " analyze " + base.string() + " --no-figures > " + log + " 2>&1"), 0)
+      << slurp(log);
+  const std::string out = slurp(log);
+  EXPECT_NE(out.find("incomplete"), std::string::npos) << out;
+  EXPECT_NE(out.find("run.json is missing"), std::string::npos) << out;
+  const auto j = nlohmann::json::parse(slurp(base / "summary.json"));
+  EXPECT_EQ(j["frames"].get<int>(), static_cast<int>(r.size()) - 1);
+  EXPECT_TRUE(j["ns_per_particle_step"].is_null());
+  fs::remove_all(base);
+  fs::remove(log);
+}

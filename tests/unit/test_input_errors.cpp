@@ -1,0 +1,127 @@
+// Hostile input: every bad case file or particle list is refused with an InputError whose message
+// a user can act on (SPEC.md / STYLE.md point 7): an unknown key names the nearest valid key; an
+// out-of-range value names the key, the value and the allowed range; a bad particle list (NaN,
+// duplicate id, overlapping particles, negative radius, a particle inside a wall) names the file,
+// the line or the particles. The expected fragments are the keys and values given here.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "physics/scene.hpp"
+#include "wetdem/core/error.hpp"
+#include "wetdem/io/particle_csv.hpp"
+
+using namespace wetdem;
+using namespace wetdem::test;
+
+namespace {
+
+// The message of the InputError `f` throws ("" and a failure if none).
+template <class F>
+std::string input_error(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not an InputError: " << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "no error";
+  return "";
+}
+
+void expect_has(const std::string& message, const std::vector<std::string>& parts) {
+  for (const auto& p : parts)
+    EXPECT_NE(message.find(p), std::string::npos) << "'" << p << "' not in: " << message;
+}
+
+const char* header = "id,x,y,z,vx,vy,vz,wx,wy,wz,radius\n";
+
+// Writes a particle list and a case file using it into a fresh temp directory; returns the case.
+Config scene_with_list(const std::string& name, const std::string& csv) {
+  const auto dir = std::filesystem::temp_directory_path() / ("wetdem_test_" + name);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "particles.csv") << csv;
+  std::ofstream(dir / "case.toml") << "[drum]\nenabled = false\n[particles]\nsource = \"file\"\n"
+                                      "file = \"particles.csv\"\n"
+                                   << plane_wall("floor", {0, 0, 0}, {0, 1, 0}, false);
+  return Config::from_file((dir / "case.toml").string());
+}
+
+}  // namespace
+
+TEST(InputErrors, UnknownKeySuggestsNearest) {
+  expect_has(input_error([] { Config::from_string("[drum]\nrmp = 25\n"); }),
+             {"drum.rmp", "drum.rpm"});
+  expect_has(input_error([] { Config::from_string("[liquid]\nbeta_ = 0.6\n"); }),
+             {"liquid.beta_", "liquid.beta"});
+  expect_has(input_error([] { Config().set("liquid.distribution_coeff=0.5"); }),
+             {"liquid.distribution_coeff", "liquid.distribution_coefficient"});
+  expect_has(input_error([] { Config::from_string("[liquids]\nbeta = 0.6\n"); }),
+             {"liquids.beta", "liquid.beta"});
+}
+
+TEST(InputErrors, OutOfRangeNamesKeyValueAndRange) {
+  expect_has(input_error([] { Config::from_string("[liquid]\nbeta = -0.1\n"); }),
+             {"liquid.beta", "-0.1", "(0, 100]"});
+  expect_has(input_error([] { Config::from_string("[liquid]\ndistribution_coefficient = 1.5\n"); }),
+             {"liquid.distribution_coefficient", "1.5", "[0, 1]"});
+  expect_has(input_error([] { Config::from_string("[particles]\nradius = -1.25e-3\n"); }),
+             {"particles.radius", "-0.00125", "(0, 1]"});
+  expect_has(input_error([] { Config().set("liquid.contact_angle=120"); }),
+             {"liquid.contact_angle", "120", "[0, 90]"});
+  expect_has(input_error([] { Config().set("simulation.time_step=0"); }),
+             {"simulation.time_step", "(0,"});
+  // wrong type
+  expect_has(input_error([] { Config::from_string("[drum]\nrpm = \"fast\"\n"); }),
+             {"drum.rpm", "fast", "number"});
+}
+
+TEST(InputErrors, ParticleListWithNaN) {
+  expect_has(input_error([] {
+               parse_particle_csv(std::string(header) +
+                                      "0,0,0.00125,0,0,0,0,0,0,0,0.00125\n"
+                                      "1,nan,0.00125,0,0,0,0,0,0,0,0.00125\n",
+                                  "p.csv");
+             }),
+             {"p.csv:3", "'x'", "nan", "finite"});
+}
+
+TEST(InputErrors, ParticleListWithDuplicateId) {
+  expect_has(input_error([] {
+               parse_particle_csv(std::string(header) +
+                                      "7,0,0.00125,0,0,0,0,0,0,0,0.00125\n"
+                                      "7,0.01,0.00125,0,0,0,0,0,0,0,0.00125\n",
+                                  "p.csv");
+             }),
+             {"p.csv:3", "id 7", "twice"});
+}
+
+TEST(InputErrors, ParticleListWithNegativeRadius) {
+  expect_has(input_error([] {
+               parse_particle_csv(std::string(header) + "0,0,0.00125,0,0,0,0,0,0,0,-0.00125\n",
+                                  "p.csv");
+             }),
+             {"p.csv:2", "radius", "-0.00125"});
+}
+
+TEST(InputErrors, ParticleListWithOverlappingParticles) {
+  // centres 1 mm apart, radii 1.25 mm: overlap 1.5 mm
+  const Config c = scene_with_list("overlap", std::string(header) +
+                                                  "3,0,0.002,0,0,0,0,0,0,0,0.00125\n"
+                                                  "5,0.001,0.002,0,0,0,0,0,0,0,0.00125\n");
+  expect_has(input_error([&] { build_system(c); }), {"particles 3 and 5", "overlap"});
+  // touching within 10 % of r* is accepted
+  const Config ok = scene_with_list("touching", std::string(header) +
+                                                    "3,0,0.002,0,0,0,0,0,0,0,0.00125\n"
+                                                    "5,0.00249,0.002,0,0,0,0,0,0,0,0.00125\n");
+  EXPECT_EQ(build_system(ok).particles.size(), 2u);
+}
+
+TEST(InputErrors, ParticleInsideAWall) {
+  const Config c =
+      scene_with_list("in_wall", std::string(header) + "4,0,0.0005,0,0,0,0,0,0,0,0.00125\n");
+  expect_has(input_error([&] { build_system(c); }), {"particle 4", "floor"});
+}
