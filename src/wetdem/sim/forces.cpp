@@ -71,7 +71,8 @@ void System::pair_pass() {
     const Vec3 n = (1.0 / dist) * d;
     const double r_star = ri * rj / (ri + rj);
     const double ai = ri + 0.5 * gap, aj = rj + 0.5 * gap;  // centre to contact point
-    const Vec3 vc = (v[i] - cross(w[i], ai * n)) - (v[j] + cross(w[j], aj * n));
+    // contact-point velocity of i relative to j: (v_i + w_i x (-a_i n)) - (v_j + w_j x (a_j n))
+    const Vec3 vc = (v[i] - v[j]) - cross(ai * w[i] + aj * w[j], n);
     Vec3 f, ti, tj;
     double fn = 0.0, fcap = 0.0;
     if (gap < 0.0) {
