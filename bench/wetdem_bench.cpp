@@ -63,10 +63,14 @@ System settled_drum(bool wet, const std::string& cache) {
   System s;
   s.model = build_model(c);
   if (fs::exists(file)) {
-    CheckpointMeta meta;
-    decode_checkpoint(read_file(file.string()), file.string(), s, meta);
-    s.restore();
-    return s;
+    try {
+      CheckpointMeta meta;
+      decode_checkpoint(read_file(file.string()), file.string(), s, meta);
+      s.restore();
+      return s;
+    } catch (const std::exception& e) {  // an older format: settle again
+      fmt::print(stderr, "{}\n", e.what());
+    }
   }
   fmt::print(stderr, "settling the {} drum to t = 0.55 s (once; cached in {}) ...\n",
              wet ? "wet" : "dry", cache);

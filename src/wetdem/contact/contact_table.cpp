@@ -125,6 +125,7 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
       }
       table.record[k] = r;
       table.gap[k] = old.gap[static_cast<std::size_t>(ok)];
+      table.active[k] = old.active[static_cast<std::size_t>(ok)];
     } else {
       table.gap[k] = 1.0;  // unknown: not touching
     }

@@ -6,6 +6,7 @@
 #include <zlib.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -106,6 +107,20 @@ class Reader {
   std::string origin_;
 };
 
+constexpr std::uint64_t max_walls = 1u << 16;
+
+bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+bool positive(double x) {
+  return std::isfinite(x) && x > 0.0;
+}
+bool usable(const ContactRecord& c) {
+  return finite(c.history.sliding_spring) && finite(c.history.rolling_spring) &&
+         std::isfinite(c.bridge_volume) && c.bridge_volume >= 0.0 &&
+         std::isfinite(c.rupture_distance) && c.rupture_distance >= 0.0 && c.was_in_contact <= 1;
+}
+
 std::uint32_t crc(const char* data, std::size_t n) {
   uLong c = crc32(0L, Z_NULL, 0);
   while (n > 0) {
@@ -170,9 +185,11 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put_vector(s.pairs.second);
   w.put_vector(s.pairs.record);
   w.put_vector(s.pairs.gap);
+  w.put_vector(s.pairs.active);
   w.put<std::uint64_t>(s.wall_table.walls);
   w.put_vector(s.wall_table.record);
   w.put_vector(s.wall_table.gap);
+  w.put_vector(s.wall_table.active);
 
   std::string out(magic, 8);
   const std::uint32_t version = checkpoint_format_version;
@@ -233,27 +250,61 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   r.get_vector(records, np);
   std::vector<double> gap;
   r.get_vector(gap, np);
+  std::vector<std::uint8_t> active;
+  r.get_vector(active, np);
   std::uint64_t walls;
   r.get(walls);
+  if (walls > max_walls) r.fail(fmt::format("it lists {} walls (at most {})", walls, max_walls));
   std::vector<ContactRecord> wall_records;
   r.get_vector(wall_records, n * walls);
   std::vector<double> wall_gap;
   r.get_vector(wall_gap, n * walls);
+  std::vector<std::uint8_t> wall_active;
+  r.get_vector(wall_active, n * walls);
   if (!r.at_end()) r.fail("there are bytes after the last section");
   // consistency of the topology, so a crafted file cannot index out of bounds
   if (t.row_start[0] != 0 || t.row_start[n] != np) r.fail("the pair rows do not add up");
-  for (std::uint64_t i = 0; i < n; ++i) {
+  // all rows first: a row past the end followed by a descending one was read out of bounds
+  // (found by fuzz_checkpoint)
+  for (std::uint64_t i = 0; i < n; ++i)
     if (t.row_start[i + 1] < t.row_start[i]) r.fail("the pair rows are not ascending");
+  for (std::uint64_t i = 0; i < n; ++i) {
     for (std::uint64_t k = t.row_start[i]; k < t.row_start[i + 1]; ++k)
       if (t.first[k] != i || t.second[k] <= i || t.second[k] >= n)
         r.fail("a pair refers to a particle that does not exist");
   }
+  // values the time loop can use: a crafted file with a correct checksum is refused here too
+  if (!std::isfinite(s.time) || s.time < 0.0)
+    r.fail(fmt::format("the time {} s is not a time of a run", s.time));
+  if (!std::isfinite(s.initial_liquid) || s.initial_liquid < 0.0)
+    r.fail(fmt::format("the initial liquid {} m^3 is not a volume", s.initial_liquid));
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const bool ok = finite(p.position[i]) && finite(p.velocity[i]) &&
+                    finite(p.angular_velocity[i]) && finite(p.force[i]) && finite(p.torque[i]) &&
+                    finite(p.position_at_build[i]) && positive(p.radius[i]) &&
+                    positive(p.inv_mass[i]) && positive(p.inv_inertia[i]) &&
+                    std::isfinite(p.film_volume[i]) && p.film_volume[i] >= 0.0;
+    if (!ok) r.fail(fmt::format("particle {} has a non-finite or impossible value", p.id[i]));
+  }
+  for (const auto& c : records)
+    if (!usable(c)) r.fail("a contact record has a non-finite or impossible value");
+  for (const auto& c : wall_records)
+    if (!usable(c)) r.fail("a particle-wall record has a non-finite or impossible value");
+  for (const double g : gap)
+    if (std::isnan(g)) r.fail("a pair gap is not a number");
+  for (const double g : wall_gap)
+    if (std::isnan(g)) r.fail("a particle-wall gap is not a number");
+  for (const auto& flags : {&active, &wall_active})
+    for (const std::uint8_t a : *flags)
+      if (a > 1) r.fail("an active flag is neither 0 nor 1");
   t.finish_topology(n);
   t.record = std::move(records);
   t.gap = std::move(gap);
+  t.active = std::move(active);
   s.wall_table.resize(n, walls);
   s.wall_table.record = std::move(wall_records);
   s.wall_table.gap = std::move(wall_gap);
+  s.wall_table.active = std::move(wall_active);
 }
 
 void write_checkpoint_file(const std::string& path, const std::string& bytes) {

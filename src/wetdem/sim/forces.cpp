@@ -3,7 +3,9 @@
 // pair forces in a fixed order (walls in order, then the particle's pairs by ascending index).
 //
 // Speed: most list pairs are neither touching nor bridged. They cost a distance and a flag; only
-// pairs with a force (`active`) store one (the others hold zeros), and the gather skips the rest. Dry records clear their
+// pairs with a force (`active`) store one (the others hold zeros), and the gather skips the rest.
+// Invariant: a record that is not active holds no spring (cleared when it stops being active), so
+// `active` is part of the state: carried across list rebuilds and kept in checkpoints. Dry records clear their
 // springs when the pair separates (SPEC 2, history lifetime); bridged ones keep them until rupture.
 #include <cmath>
 
@@ -21,9 +23,6 @@ inline double lubrication_force(double viscosity, double r_star, double gap, dou
   return -6.0 * pi * viscosity * r_star * r_star * vn / s;
 }
 
-inline bool has_history(const ContactHistory& h) {
-  return !(h.sliding_spring == Vec3{}) || !(h.rolling_spring == Vec3{});
-}
 }  // namespace
 
 void System::pair_pass() {
@@ -56,8 +55,8 @@ void System::pair_pass() {
     gap_out[k] = gap;
     if (!(gap < 0.0) && !rec.was_in_contact) {
       // neither touching nor bridged: no force; a dry record ends here
-      if (has_history(rec.history)) rec.history = ContactHistory{};
-      if (active[k]) {  // just ended: its force is zero from now on
+      if (active[k]) {  // just ended: a dry record ends here, its force is zero from now on
+        rec.history = ContactHistory{};
         active[k] = 0;
         pairs.force[k] = {};
         pairs.torque_first[k] = {};
@@ -154,8 +153,8 @@ System::KickResult System::particle_pass(bool kick) {
       if (!wall.gap(xp, rp, gap, nrm)) gap = INFINITY;
       wt.gap[slot] = gap;
       if (!(gap < 0.0) && !rec.was_in_contact) {
-        if (has_history(rec.history)) rec.history = ContactHistory{};
-        if (wt.active[slot]) {  // just ended: its force is zero from now on
+        if (wt.active[slot]) {  // just ended: a dry record ends here, its force is zero now
+          rec.history = ContactHistory{};
           wt.active[slot] = 0;
           wt.normal_force[slot] = 0.0;
           wt.capillary_force[slot] = 0.0;
