@@ -56,7 +56,8 @@ void check_conservation(const std::vector<std::string>& sets) {
   const auto end = static_cast<std::uint64_t>(std::llround(0.25 / s.model.dt));
   double worst = 0.0;
   std::int64_t most_bridges = 0;
-  double last_film = INFINITY;
+  // films only grow through ruptures (formation only draws on them): watch every bead's film
+  std::vector<double> last_film(s.particles.size() + 1, INFINITY);
   bool film_rose = false;
   while (s.step < end) {
     s.advance();
@@ -69,8 +70,12 @@ void check_conservation(const std::vector<std::string>& sets) {
       const Diagnostics d = s.diagnostics();
       ASSERT_LE(std::fabs(d.liquid_error), 1e-12) << "t = " << s.time;
       most_bridges = std::max(most_bridges, d.bridges);
-      film_rose = film_rose || d.film_volume > last_film;
-      last_film = d.film_volume;
+      for (std::size_t p = 0; p < s.particles.size(); ++p) {
+        const std::uint32_t id = s.particles.id[p];
+        if (id >= last_film.size()) last_film.resize(id + 1, INFINITY);
+        film_rose = film_rose || s.particles.film_volume[p] > last_film[id];
+        last_film[id] = s.particles.film_volume[p];
+      }
     }
   }
   const Diagnostics d = s.diagnostics();
@@ -83,7 +88,7 @@ void check_conservation(const std::vector<std::string>& sets) {
   // the test means something: bridges formed, and liquid went back to films (ruptures)
   EXPECT_GT(most_bridges, small_drum_particles);
   EXPECT_GT(d.bridge_volume, 0.0);
-  EXPECT_TRUE(film_rose) << "no rupture gave liquid back to a film between two outputs";
+  EXPECT_TRUE(film_rose) << "no rupture gave liquid back to a bead's film between two outputs";
   // the drum turned 0.2 s at 25 RPM
   EXPECT_NEAR(s.model.drum.angle(s.time), 0.2 * 25 * 2 * pi / 60, 1e-9);
   // end plates (bridges = false) never hold liquid

@@ -47,16 +47,17 @@ void System::pair_pass() {
 #pragma omp parallel for schedule(static) if (np >= parallel_threshold)
   for (std::size_t k = 0; k < np; ++k) {
     const std::uint32_t i = first[k], j = second[k];
-    ContactRecord& rec = record[k];
     const Vec3 d = x[i] - x[j];
     const double ri = rad[i], rj = rad[j];
     const double dist = std::sqrt(norm2(d));
     const double gap = dist - ri - rj;
     gap_out[k] = gap;
-    if (!(gap < 0.0) && !rec.was_in_contact) {
+    // was_in_contact implies active (since the last pass): the record of an inactive pair that
+    // does not touch is not even read
+    if (!(gap < 0.0) && (!active[k] || !record[k].was_in_contact)) {
       // neither touching nor bridged: no force; a dry record ends here
       if (active[k]) {  // just ended: a dry record ends here, its force is zero from now on
-        rec.history = ContactHistory{};
+        record[k].history = ContactHistory{};
         active[k] = 0;
         pairs.force[k] = {};
         pairs.torque_first[k] = {};
@@ -67,6 +68,7 @@ void System::pair_pass() {
       event_out[k] = 0;
       continue;
     }
+    ContactRecord& rec = record[k];
     const Vec3 n = (1.0 / dist) * d;
     const double r_star = ri * rj / (ri + rj);
     const double ai = ri + 0.5 * gap, aj = rj + 0.5 * gap;  // centre to contact point
@@ -147,14 +149,13 @@ System::KickResult System::particle_pass(bool kick) {
     for (std::size_t iw = 0; iw < nw; ++iw) {
       const Wall& wall = walls[iw];
       const std::size_t slot = p * nw + iw;
-      ContactRecord& rec = wt.record[slot];
       double gap;
       Vec3 nrm;
       if (!wall.gap(xp, rp, gap, nrm)) gap = INFINITY;
       wt.gap[slot] = gap;
-      if (!(gap < 0.0) && !rec.was_in_contact) {
+      if (!(gap < 0.0) && (!wt.active[slot] || !wt.record[slot].was_in_contact)) {
         if (wt.active[slot]) {  // just ended: a dry record ends here, its force is zero now
-          rec.history = ContactHistory{};
+          wt.record[slot].history = ContactHistory{};
           wt.active[slot] = 0;
           wt.normal_force[slot] = 0.0;
           wt.capillary_force[slot] = 0.0;
@@ -163,6 +164,7 @@ System::KickResult System::particle_pass(bool kick) {
         wt.event[slot] = 0;
         continue;
       }
+      ContactRecord& rec = wt.record[slot];
       double fn = 0.0, fcap = 0.0;
       Vec3 ft;
       const double a = rp + 0.5 * gap;
