@@ -151,11 +151,11 @@ System scaled_drum(double scale, bool wet) {
 void scaling_table(std::uint64_t steps, double max_particles) {
   fmt::print("\n| drum scale | particles | 2 threads ns/particle-step | bytes/particle |\n");
   fmt::print("|---|---|---|---|\n");
-  for (const double target : {6.0e3, 1.0e4, 1.0e5, 1.0e6}) {
+  for (const double target : {6.1e3, 1.0e4, 1.0e5, 1.0e6}) {
     if (target > max_particles) break;
-    // particles grow as scale^3 (diameter^2 x length); the default bed holds ~13000 lattice
-    // sites at scale 1 with this filling
-    const double scale = std::cbrt(target / 12800.0);
+    // particles grow as scale^3 (diameter^2 x length); this lattice bed holds ~4490 particles
+    // at scale 1 (the thesis drum)
+    const double scale = std::cbrt(target / 4490.0);
     const double before = resident_bytes();
     System s = scaled_drum(scale, true);
     s.initialize();

@@ -45,7 +45,6 @@ void WallTable::resize(std::size_t particles, std::size_t n_walls) {
   gap.assign(s, 0.0);
   normal_force.assign(s, 0.0);
   capillary_force.assign(s, 0.0);
-  normal.assign(s, {});
   tangential_force.assign(s, {});
   event.assign(s, 0);
   active.assign(s, 0);
@@ -63,7 +62,6 @@ void WallTable::permute(const std::vector<std::uint32_t>& order) {
   apply(gap);
   apply(normal_force);
   apply(capillary_force);
-  apply(normal);
   apply(tangential_force);
   apply(event);
   apply(active);
@@ -97,6 +95,8 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
   table.row_start.assign(n + 1, 0);
   table.first.clear();
   table.second.clear();
+  table.first.reserve(cand_partner.size() + extra.size());  // no capacity slack in the table
+  table.second.reserve(cand_partner.size() + extra.size());
   std::vector<std::uint32_t> row;
   for (std::size_t i = 0; i < n; ++i) {
     row.assign(cand_partner.begin() + cand_start[i], cand_partner.begin() + cand_start[i + 1]);

@@ -61,7 +61,6 @@ struct WallTable {
   std::vector<double> gap;
   std::vector<double> normal_force;
   std::vector<double> capillary_force;
-  std::vector<Vec3> normal;  // n from the wall to the particle
   std::vector<Vec3> tangential_force;
   std::vector<std::uint8_t> event;
   std::vector<std::uint8_t> active;  // touching or bridged this step; other slots hold zeros

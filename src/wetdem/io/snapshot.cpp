@@ -116,7 +116,9 @@ VtuMesh contact_mesh(const System& s) {
     const double gap = s.wall_table.gap[slot];
     if (!(gap < 0.0) && !r.was_in_contact) continue;
     const std::size_t i = slot / nw;
-    const Vec3 n = s.wall_table.normal[slot];
+    Vec3 n;
+    double unused_gap;
+    s.model.walls[slot % nw].gap(p.position[i], p.radius[i], unused_gap, n);
     line(p.position[i], p.position[i] - (p.radius[i] + gap) * n);
     a.push_back(p.id[i]);
     b.push_back(-1.0 - static_cast<double>(slot % nw));

@@ -189,7 +189,6 @@ System::KickResult System::particle_pass(bool kick) {
       wt.event[slot] =
           wet && wall.bridges && (rec.was_in_contact ? (gap >= rec.rupture_distance) : true);
       wt.active[slot] = 1;
-      wt.normal[slot] = nrm;
       wt.normal_force[slot] = fn;
       wt.capillary_force[slot] = fcap;
       wt.tangential_force[slot] = ft;
