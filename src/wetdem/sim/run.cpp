@@ -9,6 +9,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -151,6 +152,7 @@ class Runner {
         m.derived.dt_over_tc, m.end_time, steps_total(), omp_get_max_threads());
     if (!opt_.command_line.empty()) log_.file_only("command: " + opt_.command_line);
     for (const auto& w : m.warnings) log_("warning: {}", w);
+    warn_if_busy();
     for (const auto& old : list_checkpoints(dir_)) fs::remove(old);
     write_case();
     sys_.initialize();
@@ -266,6 +268,21 @@ class Runner {
   }
 
  private:
+  // OpenMP threads spin at every barrier: on cores that other busy processes share, a run on
+  // several threads can be many times slower than on one. Say so when it is likely.
+  void warn_if_busy() {
+    const int threads = omp_get_max_threads();
+    if (threads < 2 || std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+    std::ifstream in("/proc/loadavg");
+    double load = 0.0;
+    if (!(in >> load)) return;
+    const long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    if (cores > 0 && load >= static_cast<double>(cores))
+      log_("warning: the machine is busy (load {:.1f} on {} cores); {} threads may wait for each "
+           "other. Use --threads 1 or set OMP_WAIT_POLICY=passive for this run",
+           load, cores, threads);
+  }
+
   std::uint64_t steps_total() const {
     return static_cast<std::uint64_t>(std::llround(sys_.model.end_time / sys_.model.dt));
   }
