@@ -111,7 +111,7 @@ bool same_records(const std::vector<ContactRecord>& a, const std::vector<Contact
   if (a.size() != b.size()) return false;
   for (std::size_t k = 0; k < a.size(); ++k) {
     const ContactRecord &x = a[k], &y = b[k];
-    if (std::memcmp(&x.history, &y.history, sizeof(ContactHistory)) != 0 ||
+    if (std::memcmp(&x.sliding_spring, &y.sliding_spring, sizeof(Vec3)) != 0 ||
         std::memcmp(&x.bridge_volume, &y.bridge_volume, sizeof(double)) != 0 ||
         x.was_in_contact != y.was_in_contact)
       return false;

@@ -135,9 +135,9 @@ TEST(NeighborList, ContactHistorySurvivesRebuildAndResort) {
   const std::int64_t k = pair_of(s, 0, 1);
   ASSERT_GE(k, 0);
   ASSERT_LT(s.pairs.gap[static_cast<std::size_t>(k)], 0.0);
-  ASSERT_GT(norm(s.pairs.record[static_cast<std::size_t>(k)].history.sliding_spring), 0.0);
+  ASSERT_GT(norm(s.pairs.record[static_cast<std::size_t>(k)].sliding_spring), 0.0);
   ASSERT_LT(s.wall_table.gap[wall_slot(s, 1, 0)], 0.0);
-  ASSERT_GT(norm(s.wall_table.record[wall_slot(s, 1, 0)].history.sliding_spring), 0.0);
+  ASSERT_GT(norm(s.wall_table.record[wall_slot(s, 1, 0)].sliding_spring), 0.0);
 
   System same = s;
   s.rebuild_neighbors(true);

@@ -15,6 +15,7 @@ void PairTable::finish_topology(std::size_t n) {
   capillary_force.assign(p, 0.0);
   event.assign(p, 0);
   active.assign(p, 0);
+  rolling_spring.assign(rolling ? p : 0, {});
   incidence_start.assign(n + 1, 0);
   for (std::size_t k = 0; k < p; ++k) {
     ++incidence_start[first[k] + 1];
@@ -48,6 +49,7 @@ void WallTable::resize(std::size_t particles, std::size_t n_walls) {
   tangential_force.assign(s, {});
   event.assign(s, 0);
   active.assign(s, 0);
+  rolling_spring.assign(rolling ? s : 0, {});
 }
 
 void WallTable::permute(const std::vector<std::uint32_t>& order) {
@@ -65,6 +67,7 @@ void WallTable::permute(const std::vector<std::uint32_t>& order) {
   apply(tangential_force);
   apply(event);
   apply(active);
+  if (rolling) apply(rolling_spring);
 }
 
 void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand_start,
@@ -92,6 +95,7 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
     }
   }
 
+  table.rolling = old.rolling;
   table.row_start.assign(n + 1, 0);
   table.first.clear();
   table.second.clear();
@@ -121,11 +125,12 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
       if (oa > ob) {
         // the pair's roles swapped: the sliding spring is "first relative to second" and turns
         // over; the rolling displacement -r* (w_i - w_j) x n is symmetric and stays
-        r.history.sliding_spring = -r.history.sliding_spring;
+        r.sliding_spring = -r.sliding_spring;
       }
       table.record[k] = r;
       table.gap[k] = old.gap[static_cast<std::size_t>(ok)];
       table.active[k] = old.active[static_cast<std::size_t>(ok)];
+      if (table.rolling) table.rolling_spring[k] = old.rolling_spring[static_cast<std::size_t>(ok)];
     } else {
       table.gap[k] = 1.0;  // unknown: not touching
     }

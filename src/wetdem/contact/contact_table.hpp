@@ -1,7 +1,7 @@
 // The persistent contact table (SPEC section 2 "History lifetime", section 3 "State").
 //
 // One record per particle pair in the Verlet list (CSR rows by the smaller particle index) and one
-// per particle-wall pair. A record carries the typed history of the contact: sliding and rolling
+// per particle-wall pair. A record carries the typed history of the contact: sliding (and rolling)
 // springs, the bridge volume V_b and `was_in_contact`. Records with `was_in_contact` (a bridge or
 // an empty contact) are carried across list rebuilds however far the pair has moved apart, until
 // the bridge stage ruptures them; so the list itself only has to reach the skin, and dry runs pay
@@ -18,7 +18,7 @@
 namespace wetdem {
 
 struct ContactRecord {
-  ContactHistory history;
+  Vec3 sliding_spring;            // xi [m] (the rolling spring lives beside, see rolling_spring)
   double bridge_volume = 0.0;     // V_b [m^3]
   double rupture_distance = 0.0;  // S_c(V_b) [m], kept in step with V_b
   std::uint8_t was_in_contact = 0;
@@ -45,6 +45,10 @@ struct PairTable {
   std::vector<std::uint8_t> event;      // candidate for formation/rupture in the bridge stage
   std::vector<std::uint8_t> active;     // has a force this step (touching or bridged); the
                                         // force arrays of inactive pairs hold zeros
+  // Rolling springs xi_r [m], one per pair, only when rolling resistance is on (else empty): most
+  // runs have none, and 24 bytes a record is a fifth of the table.
+  bool rolling = false;
+  std::vector<Vec3> rolling_spring;
 
   std::size_t size() const { return first.size(); }
   static std::uint32_t pair_of(std::uint32_t entry) { return entry >> 1; }
@@ -64,6 +68,8 @@ struct WallTable {
   std::vector<Vec3> tangential_force;
   std::vector<std::uint8_t> event;
   std::vector<std::uint8_t> active;  // touching or bridged this step; other slots hold zeros
+  bool rolling = false;              // rolling springs kept (rolling resistance on)
+  std::vector<Vec3> rolling_spring;  // per slot when rolling, else empty
 
   void resize(std::size_t particles, std::size_t n_walls);
   // Reorders with the particles: new slot block k holds old block order[k].

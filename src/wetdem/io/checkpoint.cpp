@@ -45,8 +45,7 @@ class Writer {
     for (const auto& x : v) put(x);
   }
   void put(const ContactRecord& r) {
-    put(r.history.sliding_spring);
-    put(r.history.rolling_spring);
+    put(r.sliding_spring);
     put(r.bridge_volume);
     put(r.rupture_distance);
     put(r.was_in_contact);
@@ -77,8 +76,7 @@ class Reader {
     pos_ += n;
   }
   void get(ContactRecord& r) {
-    get(r.history.sliding_spring);
-    get(r.history.rolling_spring);
+    get(r.sliding_spring);
     get(r.bridge_volume);
     get(r.rupture_distance);
     get(r.was_in_contact);
@@ -116,7 +114,7 @@ bool positive(double x) {
   return std::isfinite(x) && x > 0.0;
 }
 bool usable(const ContactRecord& c) {
-  return finite(c.history.sliding_spring) && finite(c.history.rolling_spring) &&
+  return finite(c.sliding_spring) &&
          std::isfinite(c.bridge_volume) && c.bridge_volume >= 0.0 &&
          std::isfinite(c.rupture_distance) && c.rupture_distance >= 0.0 && c.was_in_contact <= 1;
 }
@@ -190,6 +188,8 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put_vector(s.wall_table.record);
   w.put_vector(s.wall_table.gap);
   w.put_vector(s.wall_table.active);
+  w.put_vector(s.pairs.rolling_spring);       // empty without rolling resistance
+  w.put_vector(s.wall_table.rolling_spring);
 
   std::string out(magic, 8);
   const std::uint32_t version = checkpoint_format_version;
@@ -261,6 +261,16 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   r.get_vector(wall_gap, n * walls);
   std::vector<std::uint8_t> wall_active;
   r.get_vector(wall_active, n * walls);
+  std::vector<Vec3> rolling, wall_rolling;
+  r.get_vector(rolling);
+  r.get_vector(wall_rolling);
+  if (!rolling.empty() && rolling.size() != np)
+    r.fail("the rolling springs do not match the pairs");
+  if (!wall_rolling.empty() && wall_rolling.size() != n * walls)
+    r.fail("the particle-wall rolling springs do not match the records");
+  for (const auto* springs : {&rolling, &wall_rolling})
+    for (const Vec3& v : *springs)
+      if (!finite(v)) r.fail("a rolling spring is not finite");
   if (!r.at_end()) r.fail("there are bytes after the last section");
   // consistency of the topology, so a crafted file cannot index out of bounds
   if (t.row_start[0] != 0 || t.row_start[n] != np) r.fail("the pair rows do not add up");
@@ -305,6 +315,10 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   s.wall_table.record = std::move(wall_records);
   s.wall_table.gap = std::move(wall_gap);
   s.wall_table.active = std::move(wall_active);
+  t.rolling = !rolling.empty();
+  t.rolling_spring = std::move(rolling);
+  s.wall_table.rolling = !wall_rolling.empty();
+  s.wall_table.rolling_spring = std::move(wall_rolling);
 }
 
 void write_checkpoint_file(const std::string& path, const std::string& bytes) {

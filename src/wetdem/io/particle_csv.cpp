@@ -8,12 +8,14 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "wetdem/core/error.hpp"
 
 namespace wetdem {
 
 namespace {
+constexpr double max_coordinate = 1e6;  // [m]
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
   if (b == std::string::npos) return "";
@@ -95,6 +97,14 @@ ParticleList parse_particle_csv(const std::string& text, const std::string& orig
     if (!ids.insert(r.id).second)
       throw InputError(fmt::format("{}:{}: id {} appears twice", origin, line_no, r.id));
     r.position = {value("x", 0), value("y", 0), value("z", 0)};
+    // far beyond any scene, and the neighbour grid cannot span it (a list spanning +-1e308 m
+    // made the linked-cell grid loop forever)
+    for (const auto& [name, x] : {std::pair<const char*, double>{"x", r.position.x},
+                                  {"y", r.position.y},
+                                  {"z", r.position.z}})
+      if (std::fabs(x) > max_coordinate)
+        throw InputError(fmt::format("{}:{}: {} = {} m is outside [-{:g}, {:g}] m", origin, line_no,
+                                     name, x, max_coordinate, max_coordinate));
     r.velocity = {value("vx", 0), value("vy", 0), value("vz", 0)};
     r.angular_velocity = {value("wx", 0), value("wy", 0), value("wz", 0)};
     r.radius = value("radius", 0);

@@ -146,7 +146,8 @@ void System::bridge_stage() {
         if (!(gap >= r.rupture_distance)) continue;
         const double vb = r.bridge_volume;
         r.was_in_contact = 0;
-        r.history = ContactHistory{};
+        r.sliding_spring = {};
+        if (pairs.rolling) pairs.rolling_spring[k] = {};
         if (vb > 0.0) {
           const double h = 0.5 * vb;
           for (const std::uint32_t p : {i, j}) {
@@ -174,7 +175,8 @@ void System::bridge_stage() {
         if (!(gap >= r.rupture_distance)) continue;
         const double vb = r.bridge_volume;
         r.was_in_contact = 0;
-        r.history = ContactHistory{};
+        r.sliding_spring = {};
+        if (wall_table.rolling) wall_table.rolling_spring[s] = {};
         if (vb > 0.0) {
           const double rest = share_over_bridges(p, cd * vb, -1, s, true);
           film[p] += (1.0 - cd) * vb + rest;

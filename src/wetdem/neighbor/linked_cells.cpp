@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "wetdem/core/error.hpp"
+
 namespace wetdem {
 
 int CellGrid::cell_of(const Vec3& x, int c[3]) const {
@@ -41,6 +43,11 @@ CellGrid make_grid(const std::vector<Vec3>& position, double min_cell) {
       break;
     }
     cell *= 1.5;
+    // positions spanning more than the largest double (or NaN) never fit: stop, do not loop
+    if (!std::isfinite(cell))
+      throw RunError(
+          "the particle positions span no finite box (a coordinate is non-finite or "
+          "beyond 1e307 m); the neighbour grid cannot be built");
   }
   g.cell = cell;
   return g;

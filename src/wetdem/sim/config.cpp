@@ -4,6 +4,7 @@
 
 #include <toml++/toml.h>
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -359,6 +360,107 @@ std::string format_value(const ConfigValue& v) {
   return std::visit(V{}, v);
 }
 
+// toml++ 3.3 reaches __builtin_unreachable (undefined behaviour) when it asks whether a non-ASCII
+// character such as U+00B0 or U+0422 is whitespace, which it does outside strings and comments,
+// in keys and in multi-line strings (found by fuzz_case_file; fixed upstream in 3.4). Before
+// parsing, non-ASCII text is therefore refused outside comments and single-line strings, and
+// inside single-line strings written as \u escapes (a literal '...' string becomes the equal
+// "..." string), so the parser only ever sees ASCII outside comments. Same values, no UB.
+std::string toml_safe_text(const std::string& text, const std::string& origin) {
+  bool ascii = true;
+  for (const char ch : text) ascii = ascii && static_cast<unsigned char>(ch) < 0x80;
+  if (ascii) return text;
+  std::size_t line = 1;
+  auto refuse = [&](const std::string& why) {
+    throw InputError(fmt::format("{}:{}: not a valid case file: {}", origin, line, why));
+  };
+  // decodes one UTF-8 sequence at i (i advanced past it); refuses invalid ones
+  auto code_point = [&](std::size_t& i) {
+    const auto b = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+    const unsigned c0 = b(i);
+    const std::size_t len = c0 >= 0xF0 ? 4 : c0 >= 0xE0 ? 3 : c0 >= 0xC0 ? 2 : 0;
+    if (len == 0 || c0 >= 0xF8 || i + len > text.size()) refuse("it is not valid UTF-8");
+    char32_t cp = c0 & (0x7Fu >> len);
+    for (std::size_t k = 1; k < len; ++k) {
+      if ((b(i + k) & 0xC0) != 0x80) refuse("it is not valid UTF-8");
+      cp = (cp << 6) | (b(i + k) & 0x3Fu);
+    }
+    i += len;
+    return cp;
+  };
+  auto escaped = [&](char32_t cp) {
+    return cp > 0xFFFF ? fmt::format("\\U{:08X}", static_cast<std::uint32_t>(cp))
+                       : fmt::format("\\u{:04X}", static_cast<std::uint32_t>(cp));
+  };
+  const char* where_allowed =
+      "characters beyond ASCII are allowed only in comments and in single-line strings";
+  std::string out;
+  out.reserve(text.size() + 64);
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const char ch = text[i];
+    if (ch == '\n') ++line;
+    if (ch == '#') {  // a comment: verbatim to the end of the line
+      const std::size_t e = std::min(text.find('\n', i), text.size());
+      out.append(text, i, e - i);
+      i = e;
+    } else if (ch == '"' || ch == '\'') {
+      const std::string quote(3, ch);
+      if (text.compare(i, 3, quote) == 0) {  // multi-line string: ASCII only
+        const std::size_t e = text.find(quote, i + 3);
+        const std::size_t end = e == std::string::npos ? text.size() : e + 3;
+        for (std::size_t k = i; k < end; ++k) {
+          if (static_cast<unsigned char>(text[k]) >= 0x80) refuse(where_allowed);
+          if (text[k] == '\n') ++line;
+        }
+        out.append(text, i, end - i);
+        i = end;
+        continue;
+      }
+      std::string body;
+      bool changed = false;
+      std::size_t k = i + 1;
+      while (k < text.size() && text[k] != ch && text[k] != '\n') {
+        const char c = text[k];
+        if (static_cast<unsigned char>(c) >= 0x80) {
+          body += escaped(code_point(k));
+          changed = true;
+          continue;
+        }
+        if (ch == '\'' && (c == '\\' || c == '"')) {
+          body += '\\';  // only used if the literal string is rewritten as a basic one
+          body += c;
+        } else if (ch == '"' && c == '\\' && k + 1 < text.size()) {
+          if (static_cast<unsigned char>(text[k + 1]) >= 0x80)
+            refuse("a backslash before a non-ASCII character is not an escape sequence");
+          body += c;
+          body += text[++k];
+        } else {
+          body += c;
+        }
+        ++k;
+      }
+      if (ch == '\'' && !changed) {
+        out.append(text, i, k - i);
+      } else {
+        out += '"';
+        out += body;
+      }
+      if (k < text.size() && text[k] == ch) {
+        out += '"';
+        if (ch == '\'' && !changed) out.back() = '\'';
+        ++k;
+      }
+      i = k;
+    } else {
+      if (static_cast<unsigned char>(ch) >= 0x80) refuse(where_allowed);
+      out += ch;
+      ++i;
+    }
+  }
+  return out;
+}
+
 std::string where(const toml::node& node, const std::string& origin) {
   const auto& src = node.source();
   if (src.begin.line == 0) return origin;
@@ -422,7 +524,7 @@ Config Config::from_string(const std::string& text, const std::string& origin) {
   Config c;
   toml::table table;
   try {
-    table = toml::parse(std::string_view(text), std::string_view(origin));
+    table = toml::parse(std::string_view(toml_safe_text(text, origin)), std::string_view(origin));
   } catch (const toml::parse_error& e) {
     throw InputError(fmt::format("{}:{}:{}: not a valid TOML case file: {}", origin,
                                  e.source().begin.line, e.source().begin.column, e.description()));
@@ -437,24 +539,33 @@ void Config::set(const std::string& assignment) {
     throw InputError(fmt::format("--set '{}': expected key=value, e.g. drum.rpm=45", assignment));
   std::string key = assignment.substr(0, eq);
   std::string value = assignment.substr(eq + 1);
-  key.erase(std::remove_if(key.begin(), key.end(), ::isspace), key.end());
+  key.erase(std::remove_if(key.begin(), key.end(),
+                           [](char ch) { return std::isspace(static_cast<unsigned char>(ch)); }),
+            key.end());
   if (!find_key(key))
     throw InputError(
         fmt::format("--set: unknown key '{}'; did you mean '{}'?", key, nearest_key(key)));
   toml::table table;
+  bool parsed = false;
   try {
-    table = toml::parse(std::string_view(key + " = " + value), std::string_view("--set"));
+    table = toml::parse(std::string_view(toml_safe_text(key + " = " + value, "--set")),
+                        std::string_view("--set"));
+    parsed = true;
   } catch (const toml::parse_error&) {
-    // a bare word: take it as a string
-    toml::table t;
+  } catch (const InputError&) {
+  }
+  if (!parsed) {
+    // a bare word: take it as a string, without the blanks around it
+    const auto b = value.find_first_not_of(" \t");
+    value = b == std::string::npos ? "" : value.substr(b, value.find_last_not_of(" \t") - b + 1);
     try {
-      t = toml::parse(std::string_view(key + " = " + format_value(ConfigValue{value})),
-                      std::string_view("--set"));
+      table = toml::parse(
+          std::string_view(toml_safe_text(key + " = " + format_value(ConfigValue{value}), "--set")),
+          std::string_view("--set"));
     } catch (const toml::parse_error& e) {
       throw InputError(
           fmt::format("--set '{}': cannot read the value: {}", assignment, e.description()));
     }
-    table = std::move(t);
   }
   merge_toml(&table, "--set " + key);
 }

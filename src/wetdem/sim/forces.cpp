@@ -57,7 +57,8 @@ void System::pair_pass() {
     if (!(gap < 0.0) && (!active[k] || !record[k].was_in_contact)) {
       // neither touching nor bridged: no force; a dry record ends here
       if (active[k]) {  // just ended: a dry record ends here, its force is zero from now on
-        record[k].history = ContactHistory{};
+        record[k].sliding_spring = {};
+        if (pp.rolling) pairs.rolling_spring[k] = {};
         active[k] = 0;
         pairs.force[k] = {};
         pairs.torque_first[k] = {};
@@ -78,7 +79,10 @@ void System::pair_pass() {
     double fn = 0.0, fcap = 0.0;
     if (gap < 0.0) {
       const Kinematics kin{n, -gap, vc, w[i] - w[j], r_star, dt};
-      const ContactForce cf = evaluate_contact(pp, kin, rec.history);
+      ContactHistory h{rec.sliding_spring, pp.rolling ? pairs.rolling_spring[k] : Vec3{}};
+      const ContactForce cf = evaluate_contact(pp, kin, h);
+      rec.sliding_spring = h.sliding_spring;
+      if (pp.rolling) pairs.rolling_spring[k] = h.rolling_spring;
       fn = cf.normal_force;
       f = fn * n + cf.tangential_force;
       const Vec3 c = cross(n, cf.tangential_force);
@@ -155,7 +159,8 @@ System::KickResult System::particle_pass(bool kick) {
       wt.gap[slot] = gap;
       if (!(gap < 0.0) && (!wt.active[slot] || !wt.record[slot].was_in_contact)) {
         if (wt.active[slot]) {  // just ended: a dry record ends here, its force is zero now
-          wt.record[slot].history = ContactHistory{};
+          wt.record[slot].sliding_spring = {};
+          if (pw.rolling) wt.rolling_spring[slot] = {};
           wt.active[slot] = 0;
           wt.normal_force[slot] = 0.0;
           wt.capillary_force[slot] = 0.0;
@@ -172,7 +177,10 @@ System::KickResult System::particle_pass(bool kick) {
       const Vec3 vc = v[p] + cross(w[p], arm) - wall.surface_velocity(xp + arm);
       if (gap < 0.0) {
         const Kinematics kin{nrm, -gap, vc, w[p], rp, dt};
-        const ContactForce cf = evaluate_contact(pw, kin, rec.history);
+        ContactHistory h{rec.sliding_spring, pw.rolling ? wt.rolling_spring[slot] : Vec3{}};
+        const ContactForce cf = evaluate_contact(pw, kin, h);
+        rec.sliding_spring = h.sliding_spring;
+        if (pw.rolling) wt.rolling_spring[slot] = h.rolling_spring;
         fn = cf.normal_force;
         ft = cf.tangential_force;
         f += fn * nrm + ft;

@@ -12,6 +12,8 @@
 namespace wetdem {
 
 void System::initialize() {
+  pairs.rolling = model.particle_particle.rolling;
+  wall_table.rolling = model.particle_wall.rolling;
   wall_table.resize(particles.size(), model.walls.size());
   liquid_walls_ = false;
   for (const auto& w : model.walls) liquid_walls_ = liquid_walls_ || w.bridges;
@@ -27,6 +29,16 @@ void System::restore() {
                                model.walls.size()));
   liquid_walls_ = false;
   for (const auto& w : model.walls) liquid_walls_ = liquid_walls_ || w.bridges;
+  // a checkpoint holds rolling springs exactly when its case has rolling resistance
+  const bool pp_springs = !pairs.rolling_spring.empty(), pw_springs = !wall_table.rolling_spring.empty();
+  if ((pp_springs && !model.particle_particle.rolling) || (pw_springs && !model.particle_wall.rolling))
+    throw RunError("the checkpoint has rolling springs but its case no rolling resistance");
+  pairs.rolling = model.particle_particle.rolling;
+  wall_table.rolling = model.particle_wall.rolling;
+  if (pairs.rolling && pairs.rolling_spring.size() != pairs.size())
+    throw RunError("the checkpoint lacks the rolling springs of its case");
+  if (wall_table.rolling && wall_table.rolling_spring.size() != wall_table.record.size())
+    throw RunError("the checkpoint lacks the particle-wall rolling springs of its case");
   update_walls(time);
 }
 

@@ -1,0 +1,218 @@
+// The checkpoint reader on damaged and crafted files (issue 6: "a truncated or altered checkpoint
+// is refused with a clear message, never read as garbage"). The fixture is a real checkpoint of a
+// settled wet drum of 40 particles (tests/fuzz/corpus/checkpoint/wet_drum_40.bin: contacts,
+// bridges, wall records). Every damage must give a RunError "checkpoint '...' is unusable: <why>".
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "wetdem/core/error.hpp"
+#include "wetdem/io/checkpoint.hpp"
+#include "wetdem/sim/config.hpp"
+#include "wetdem/sim/setup.hpp"
+
+using namespace wetdem;
+
+namespace {
+
+constexpr std::size_t header = 24;
+
+std::string fixture() {
+  std::ifstream in(std::string(WETDEM_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/wet_drum_40.bin",
+                   std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The header's size and checksum made to match the payload again (a crafted file).
+std::string reseal(std::string b) {
+  const std::uint64_t n = b.size() - header;
+  const auto sum = static_cast<std::uint32_t>(
+      crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(b.data() + header),
+            static_cast<uInt>(n)));
+  std::memcpy(b.data() + 12, &n, 8);
+  std::memcpy(b.data() + 20, &sum, 4);
+  return b;
+}
+
+System decoded(const std::string& bytes, CheckpointMeta& meta) {
+  System s;
+  s.model = build_model(Config::from_string(checkpoint_case_text(bytes, "ck.bin"), "ck.bin"));
+  decode_checkpoint(bytes, "ck.bin", s, meta);
+  return s;
+}
+
+// The message of the RunError decoding `bytes` throws.
+std::string refusal(const std::string& bytes) {
+  try {
+    CheckpointMeta meta;
+    System s;
+    s.model = build_model(Config());
+    decode_checkpoint(bytes, "ck.bin", s, meta);
+  } catch (const RunError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not a RunError: " << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "accepted";
+  return "";
+}
+
+void expect_refused(const std::string& bytes, const std::string& why) {
+  const std::string m = refusal(bytes);
+  EXPECT_EQ(m.rfind("checkpoint 'ck.bin' is unusable: ", 0), 0u) << m;
+  EXPECT_NE(m.find(why), std::string::npos) << "'" << why << "' not in: " << m;
+}
+
+}  // namespace
+
+TEST(CheckpointFormat, RealCheckpointDecodesAndEncodesToTheSameBytes) {
+  const std::string bytes = fixture();
+  ASSERT_GT(bytes.size(), 10000u);
+  CheckpointMeta meta;
+  System s = decoded(bytes, meta);
+  EXPECT_EQ(s.particles.size(), 40u);
+  EXPECT_EQ(s.step, 60000u);
+  std::size_t bridges = 0, touching = 0;
+  for (const auto& r : s.pairs.record) {
+    bridges += r.bridge_volume > 0;
+    touching += r.was_in_contact;
+  }
+  EXPECT_GT(bridges, 0u);
+  EXPECT_GT(touching, 0u);
+  EXPECT_TRUE(encode_checkpoint(s, meta) == bytes);
+}
+
+TEST(CheckpointFormat, BadMagicIsRefused) {
+  std::string b = fixture();
+  b[3] = 'x';
+  expect_refused(b, "not a wetdem checkpoint");
+  expect_refused("", "not a wetdem checkpoint");
+  expect_refused("WETDEMCP", "not a wetdem checkpoint");
+}
+
+TEST(CheckpointFormat, WrongVersionIsRefused) {
+  std::string b = fixture();
+  const std::uint32_t v = checkpoint_format_version + 1;
+  std::memcpy(b.data() + 8, &v, 4);
+  expect_refused(b, "format version " + std::to_string(v) + " (this wetdem reads version " +
+                        std::to_string(checkpoint_format_version) + ")");
+}
+
+TEST(CheckpointFormat, EveryTruncationIsRefused) {
+  const std::string b = fixture();
+  expect_refused(b.substr(0, b.size() / 2), "truncated");
+  for (std::size_t n = 0; n < b.size(); n += (n < 64 ? 1 : 97)) {
+    const std::string m = refusal(b.substr(0, n));
+    EXPECT_EQ(m.rfind("checkpoint 'ck.bin' is unusable: ", 0), 0u) << n << ": " << m;
+  }
+  expect_refused(b + "x", "padded");
+}
+
+TEST(CheckpointFormat, FlippedBytesAreRefusedByTheChecksum) {
+  const std::string b = fixture();
+  for (std::size_t at = header; at < b.size(); at += 131) {
+    std::string d = b;
+    d[at] = static_cast<char>(d[at] ^ 0x01);
+    expect_refused(d, "the checksum does not match (corrupted)");
+  }
+  std::string d = b;
+  d[20] = static_cast<char>(d[20] ^ 0x80);  // the stored checksum itself
+  expect_refused(d, "checksum does not match");
+}
+
+TEST(CheckpointFormat, BadTopologyWithACorrectChecksumIsRefused) {
+  const std::string bytes = fixture();
+  CheckpointMeta meta;
+  const System good = decoded(bytes, meta);
+  ASSERT_GT(good.pairs.first.size(), 2u);
+  const auto n = static_cast<std::uint32_t>(good.particles.size());
+  {  // a pair with a particle that does not exist
+    System s = good;
+    s.pairs.second[1] = n + 3;
+    expect_refused(encode_checkpoint(s, meta), "a pair refers to a particle that does not exist");
+  }
+  {  // a pair listed under the wrong particle
+    System s = good;
+    s.pairs.first[0] = s.pairs.first[0] + 1;
+    expect_refused(encode_checkpoint(s, meta), "a pair refers to a particle that does not exist");
+  }
+  {  // pair rows that do not add up to the pair count
+    System s = good;
+    s.pairs.row_start[n] -= 1;
+    expect_refused(encode_checkpoint(s, meta), "the pair rows do not add up");
+  }
+  {  // rows that go backwards
+    System s = good;
+    std::size_t i = 1;
+    while (i < n && s.pairs.row_start[i] == 0) ++i;
+    s.pairs.row_start[i - 1] = s.pairs.row_start[i] + 1;
+    expect_refused(encode_checkpoint(s, meta), "");
+  }
+  {  // a row past the end, then one going back (read out of bounds before; fuzz_checkpoint)
+    System s = good;
+    s.pairs.row_start[1] = static_cast<std::uint32_t>(s.pairs.first.size() + 50);
+    expect_refused(encode_checkpoint(s, meta), "the pair rows are not ascending");
+  }
+  {  // a particle array of another length
+    System s = good;
+    s.particles.radius.pop_back();
+    expect_refused(encode_checkpoint(s, meta), "an array has 39 entries where 40 were expected");
+  }
+  {  // wall records for another number of walls
+    System s = good;
+    s.wall_table.walls = 4;
+    expect_refused(encode_checkpoint(s, meta), "entries where 160 were expected");
+  }
+  {  // bytes after the last section
+    expect_refused(reseal(bytes + std::string(8, '\0')), "bytes after the last section");
+  }
+  {  // an absurd array size: refused before anything is allocated
+    std::string b = bytes;
+    std::uint64_t len;  // the case text comes first: u64 length, then the text
+    std::memcpy(&len, b.data() + header, 8);
+    const std::uint64_t huge = std::uint64_t(1) << 62;
+    std::memcpy(b.data() + header, &huge, 8);
+    expect_refused(reseal(b), "truncated");
+  }
+}
+
+TEST(CheckpointFormat, NonFiniteOrImpossibleStateWithACorrectChecksumIsRefused) {
+  const std::string bytes = fixture();
+  CheckpointMeta meta;
+  const System good = decoded(bytes, meta);
+  {
+    System s = good;
+    s.particles.position[7].y = std::nan("");
+    expect_refused(encode_checkpoint(s, meta), "particle");
+  }
+  {
+    System s = good;
+    s.particles.velocity[3].x = INFINITY;
+    expect_refused(encode_checkpoint(s, meta), "particle");
+  }
+  {
+    System s = good;
+    s.particles.radius[2] = -1e-3;
+    expect_refused(encode_checkpoint(s, meta), "particle");
+  }
+  {
+    System s = good;
+    s.particles.film_volume[5] = -1e-12;
+    expect_refused(encode_checkpoint(s, meta), "particle");
+  }
+  {
+    System s = good;
+    s.pairs.record[0].bridge_volume = std::nan("");
+    expect_refused(encode_checkpoint(s, meta), "contact");
+  }
+  {
+    System s = good;
+    s.time = -1.0;
+    expect_refused(encode_checkpoint(s, meta), "time");
+  }
+}
