@@ -149,8 +149,9 @@ System scaled_drum(double scale, bool wet) {
 }
 
 void scaling_table(std::uint64_t steps, double max_particles) {
-  fmt::print("\n| drum scale | particles | 2 threads ns/particle-step | bytes/particle |\n");
-  fmt::print("|---|---|---|---|\n");
+  fmt::print("\n| drum scale | particles | 2 threads ns/particle-step | state bytes/particle | "
+             "resident bytes/particle |\n");
+  fmt::print("|---|---|---|---|---|\n");
   for (const double target : {6.1e3, 1.0e4, 1.0e5, 1.0e6}) {
     if (target > max_particles) break;
     // particles grow as scale^3 (diameter^2 x length); this lattice bed holds ~4490 particles
@@ -163,7 +164,9 @@ void scaling_table(std::uint64_t steps, double max_particles) {
     omp_set_num_threads(2);
     for (int k = 0; k < 20; ++k) s.advance();  // warm up
     const double t = time_steps(s, 2, std::max<std::uint64_t>(10, steps / 10), 3);
-    fmt::print("| {:.3f} | {} | {:.1f} | {:.0f} |\n", scale, s.particles.size(), t, bytes);
+    const double state = static_cast<double>(s.memory_bytes()) / static_cast<double>(s.particles.size());
+    fmt::print("| {:.3f} | {} | {:.1f} | {:.0f} | {:.0f} |\n", scale, s.particles.size(), t, state,
+               bytes);
     std::fflush(stdout);
   }
 }

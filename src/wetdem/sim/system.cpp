@@ -144,6 +144,32 @@ double System::liquid_total() const {
   return film + bridge;
 }
 
+namespace {
+template <class T>
+std::size_t bytes_of(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+}  // namespace
+
+std::size_t System::memory_bytes() const {
+  const Particles& p = particles;
+  std::size_t b = bytes_of(p.id) + bytes_of(p.position) + bytes_of(p.velocity) +
+                  bytes_of(p.angular_velocity) + bytes_of(p.force) + bytes_of(p.torque) +
+                  bytes_of(p.radius) + bytes_of(p.inv_mass) + bytes_of(p.inv_inertia) +
+                  bytes_of(p.film_volume) + bytes_of(p.position_at_build);
+  const PairTable& t = pairs;
+  b += bytes_of(t.row_start) + bytes_of(t.first) + bytes_of(t.second) + bytes_of(t.record) +
+       bytes_of(t.incidence_start) + bytes_of(t.incidence) + bytes_of(t.force) +
+       bytes_of(t.torque_first) + bytes_of(t.torque_second) + bytes_of(t.gap) +
+       bytes_of(t.normal_force) + bytes_of(t.capillary_force) + bytes_of(t.event) +
+       bytes_of(t.active) + bytes_of(t.rolling_spring);
+  const WallTable& w = wall_table;
+  b += bytes_of(w.record) + bytes_of(w.gap) + bytes_of(w.normal_force) +
+       bytes_of(w.capillary_force) + bytes_of(w.tangential_force) + bytes_of(w.event) +
+       bytes_of(w.active) + bytes_of(w.rolling_spring) + bytes_of(events_);
+  return b;
+}
+
 Diagnostics System::diagnostics() const {
   Diagnostics d;
   d.time = time;

@@ -57,6 +57,8 @@ class System {
   void advance();
 
   Diagnostics diagnostics() const;
+  // Bytes held by the state arrays (particles, pair and wall tables), by their capacities.
+  std::size_t memory_bytes() const;
   double liquid_total() const;
   // Sets the wall surface velocities for time t (drum at rest before t_rot).
   void update_walls(double t);
