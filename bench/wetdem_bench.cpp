@@ -4,8 +4,9 @@
 //
 // 1. The dry and the wet default drum (thesis Table 1, 25 RPM; wet: case 4, beta 0.6, C_D 0.5)
 //    after settling and 0.05 s of rotation (t = 0.55 s). The settled states are simulated once
-//    and cached as checkpoints in DIR (default: bench-cache in the build directory). From that state, N steps are
-//    timed R times on 1 and on 2 threads; the median wall time gives ns per particle-step.
+//    and cached as checkpoints in DIR (default: bench-cache in the build directory). From that
+//    state, N steps are timed R times on 1 and on 2 threads; the median wall time gives ns per
+//    particle-step.
 // 2. --scaling: drums scaled up (same physics, diameter and length scaled, dense lattice beds)
 //    of about 1e4, 1e5 and 1e6 particles: ns per particle-step (2 threads) and bytes per particle.
 // Prints a table in Markdown, ready for docs/performance.md.
@@ -98,7 +99,8 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
     const double t0 = now();
     for (std::uint64_t k = 0; k < steps; ++k) s.advance();
     const double t1 = now();
-    ns.push_back((t1 - t0) * 1e9 / (static_cast<double>(steps) * static_cast<double>(s.particles.size())));
+    ns.push_back((t1 - t0) * 1e9 /
+                 (static_cast<double>(steps) * static_cast<double>(s.particles.size())));
   }
   std::sort(ns.begin(), ns.end());
   return ns[ns.size() / 2];
@@ -106,8 +108,9 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
 
 void drum_table(const std::string& cache, std::uint64_t steps, int repeats, const std::string& only,
                 std::vector<int> threads) {
-  fmt::print("| case | particles | contacts/particle | bridges/particle | 1 thread ns/particle-step | "
-             "2 threads ns/particle-step | speed-up | peak memory |\n");
+  fmt::print(
+      "| case | particles | contacts/particle | bridges/particle | 1 thread ns/particle-step | "
+      "2 threads ns/particle-step | speed-up | peak memory |\n");
   fmt::print("|---|---|---|---|---|---|---|---|\n");
   for (const bool wet : {false, true}) {
     if (!only.empty() && only != (wet ? "wet" : "dry")) continue;
@@ -149,8 +152,9 @@ System scaled_drum(double scale, bool wet) {
 }
 
 void scaling_table(std::uint64_t steps, double max_particles) {
-  fmt::print("\n| drum scale | particles | 2 threads ns/particle-step | state bytes/particle | "
-             "resident bytes/particle |\n");
+  fmt::print(
+      "\n| drum scale | particles | 2 threads ns/particle-step | state bytes/particle | "
+      "resident bytes/particle |\n");
   fmt::print("|---|---|---|---|---|\n");
   for (const double target : {6.1e3, 1.0e4, 1.0e5, 1.0e6}) {
     if (target > max_particles) break;
@@ -164,7 +168,8 @@ void scaling_table(std::uint64_t steps, double max_particles) {
     omp_set_num_threads(2);
     for (int k = 0; k < 20; ++k) s.advance();  // warm up
     const double t = time_steps(s, 2, std::max<std::uint64_t>(10, steps / 10), 3);
-    const double state = static_cast<double>(s.memory_bytes()) / static_cast<double>(s.particles.size());
+    const double state =
+        static_cast<double>(s.memory_bytes()) / static_cast<double>(s.particles.size());
     fmt::print("| {:.3f} | {} | {:.1f} | {:.0f} | {:.0f} |\n", scale, s.particles.size(), t, state,
                bytes);
     std::fflush(stdout);
@@ -175,7 +180,8 @@ void scaling_table(std::uint64_t steps, double max_particles) {
 
 int main(int argc, char** argv) {
   // default cache beside the build's bin/ directory
-  std::string cache = (fs::absolute(fs::path(argv[0])).parent_path().parent_path() / "bench-cache").string();
+  std::string cache =
+      (fs::absolute(fs::path(argv[0])).parent_path().parent_path() / "bench-cache").string();
   std::uint64_t steps = 2000;
   int repeats = 3;
   bool scaling = false;
@@ -191,16 +197,24 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--cache") cache = next();
-    else if (a == "--steps") steps = std::stoull(next());
-    else if (a == "--repeats") repeats = std::stoi(next());
-    else if (a == "--scaling") scaling = true;
-    else if (a == "--max-particles") max_particles = std::stod(next());
-    else if (a == "--only") only = next();
-    else if (a == "--threads") threads = {std::stoi(next())};
+    if (a == "--cache")
+      cache = next();
+    else if (a == "--steps")
+      steps = std::stoull(next());
+    else if (a == "--repeats")
+      repeats = std::stoi(next());
+    else if (a == "--scaling")
+      scaling = true;
+    else if (a == "--max-particles")
+      max_particles = std::stod(next());
+    else if (a == "--only")
+      only = next();
+    else if (a == "--threads")
+      threads = {std::stoi(next())};
     else {
-      fmt::print(stderr, "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
-                         "[--max-particles N] [--only wet|dry] [--threads N]\n");
+      fmt::print(stderr,
+                 "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
+                 "[--max-particles N] [--only wet|dry] [--threads N]\n");
       return 2;
     }
   }

@@ -21,6 +21,8 @@
 #include <thread>
 #include <vector>
 
+#include "support/messages.hpp"
+
 namespace wetdem::test {
 
 namespace fs = std::filesystem;
@@ -164,11 +166,6 @@ inline void expect_same_run(const fs::path& a, const fs::path& b) {
   ASSERT_FALSE(cb.empty());
   EXPECT_EQ(ca.filename(), cb.filename());
   EXPECT_TRUE(read_bytes(ca) == read_bytes(cb)) << "final checkpoints differ: " << ca << " " << cb;
-}
-
-inline void expect_has(const std::string& text, const std::vector<std::string>& parts) {
-  for (const auto& s : parts)
-    EXPECT_NE(text.find(s), std::string::npos) << "'" << s << "' not in:\n" << text;
 }
 
 }  // namespace wetdem::test

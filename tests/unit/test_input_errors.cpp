@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "physics/scene.hpp"
+#include "support/messages.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/particle_csv.hpp"
 
@@ -16,26 +17,6 @@ using namespace wetdem;
 using namespace wetdem::test;
 
 namespace {
-
-// The message of the InputError `f` throws ("" and a failure if none).
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not an InputError: " << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "no error";
-  return "";
-}
-
-void expect_has(const std::string& message, const std::vector<std::string>& parts) {
-  for (const auto& p : parts)
-    EXPECT_NE(message.find(p), std::string::npos) << "'" << p << "' not in: " << message;
-}
 
 const char* header = "id,x,y,z,vx,vy,vz,wx,wy,wz,radius\n";
 

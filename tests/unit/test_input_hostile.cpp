@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "support/messages.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/particle_csv.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
@@ -18,27 +19,9 @@
 #include "wetdem/sim/setup.hpp"
 
 using namespace wetdem;
+using namespace wetdem::test;
 
 namespace {
-
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not an InputError: " << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "no error";
-  return "";
-}
-
-void expect_has(const std::string& message, const std::vector<std::string>& parts) {
-  for (const auto& p : parts)
-    EXPECT_NE(message.find(p), std::string::npos) << "'" << p << "' not in: " << message;
-}
 
 // "[section]\nname = value\n" for a schema key
 std::string toml_of(const std::string& key, const std::string& value) {

@@ -114,8 +114,7 @@ bool positive(double x) {
   return std::isfinite(x) && x > 0.0;
 }
 bool usable(const ContactRecord& c) {
-  return finite(c.sliding_spring) &&
-         std::isfinite(c.bridge_volume) && c.bridge_volume >= 0.0 &&
+  return finite(c.sliding_spring) && std::isfinite(c.bridge_volume) && c.bridge_volume >= 0.0 &&
          std::isfinite(c.rupture_distance) && c.rupture_distance >= 0.0 && c.was_in_contact <= 1;
 }
 
@@ -188,7 +187,7 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put_vector(s.wall_table.record);
   w.put_vector(s.wall_table.gap);
   w.put_vector(s.wall_table.active);
-  w.put_vector(s.pairs.rolling_spring);       // empty without rolling resistance
+  w.put_vector(s.pairs.rolling_spring);  // empty without rolling resistance
   w.put_vector(s.wall_table.rolling_spring);
 
   std::string out(magic, 8);

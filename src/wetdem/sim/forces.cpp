@@ -5,8 +5,9 @@
 // Speed: most list pairs are neither touching nor bridged. They cost a distance and a flag; only
 // pairs with a force (`active`) store one (the others hold zeros), and the gather skips the rest.
 // Invariant: a record that is not active holds no spring (cleared when it stops being active), so
-// `active` is part of the state: carried across list rebuilds and kept in checkpoints. Dry records clear their
-// springs when the pair separates (SPEC 2, history lifetime); bridged ones keep them until rupture.
+// `active` is part of the state: carried across list rebuilds and kept in checkpoints. Dry records
+// clear their springs when the pair separates (SPEC 2, history lifetime); bridged ones keep them
+// until rupture.
 #include <cmath>
 
 #include "wetdem/core/constants.hpp"

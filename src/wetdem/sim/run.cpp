@@ -278,9 +278,10 @@ class Runner {
     if (!(in >> load)) return;
     const long cores = sysconf(_SC_NPROCESSORS_ONLN);
     if (cores > 0 && load >= static_cast<double>(cores))
-      log_("warning: the machine is busy (load {:.1f} on {} cores); {} threads may wait for each "
-           "other. Use --threads 1 or set OMP_WAIT_POLICY=passive for this run",
-           load, cores, threads);
+      log_(
+          "warning: the machine is busy (load {:.1f} on {} cores); {} threads may wait for each "
+          "other. Use --threads 1 or set OMP_WAIT_POLICY=passive for this run",
+          load, cores, threads);
   }
 
   std::uint64_t steps_total() const {

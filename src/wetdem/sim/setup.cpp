@@ -380,13 +380,15 @@ Model build_model(const Config& c) {
           ? std::sqrt(m.drum.angular_speed * m.drum.angular_speed * 2.0 * m.drum.radius / (2.0 * g))
           : 0.0;
   d.neighbour_range = m.skin;
-  const double cos_t = liq.pair_law.force_per_radius / (2.0 * pi * std::max(liq.surface_tension, 1e-300));
+  const double cos_t =
+      liq.pair_law.force_per_radius / (2.0 * pi * std::max(liq.surface_tension, 1e-300));
   d.v_max = liq.v_max(r);
   d.capillary_force_max = 2.0 * pi * r * liq.surface_tension * cos_t;
   d.rupture_distance_max = rupture_distance(liq.pair_law, d.v_max);
   d.bond = g > 0 ? 3.0 * liq.surface_tension * cos_t / (2.0 * r * r * density * g) : 0.0;
-  d.capillary_number =
-      cos_t > 0 && liq.surface_tension > 0 ? 2.0 * liq.viscosity / (liq.surface_tension * cos_t) : INFINITY;
+  d.capillary_number = cos_t > 0 && liq.surface_tension > 0
+                           ? 2.0 * liq.viscosity / (liq.surface_tension * cos_t)
+                           : INFINITY;
   return m;
 }
 

@@ -30,8 +30,10 @@ void System::restore() {
   liquid_walls_ = false;
   for (const auto& w : model.walls) liquid_walls_ = liquid_walls_ || w.bridges;
   // a checkpoint holds rolling springs exactly when its case has rolling resistance
-  const bool pp_springs = !pairs.rolling_spring.empty(), pw_springs = !wall_table.rolling_spring.empty();
-  if ((pp_springs && !model.particle_particle.rolling) || (pw_springs && !model.particle_wall.rolling))
+  const bool pp_springs = !pairs.rolling_spring.empty(),
+             pw_springs = !wall_table.rolling_spring.empty();
+  if ((pp_springs && !model.particle_particle.rolling) ||
+      (pw_springs && !model.particle_wall.rolling))
     throw RunError("the checkpoint has rolling springs but its case no rolling resistance");
   pairs.rolling = model.particle_particle.rolling;
   wall_table.rolling = model.particle_wall.rolling;
