@@ -14,7 +14,7 @@
 namespace wetdem {
 
 double drum_angular_velocity(const Model& m, double t) {
-  return m.drum.enabled && t >= m.drum.rotation_start ? m.drum.angular_speed : 0.0;
+  return m.drum.angular_velocity(t);
 }
 
 double mean_radius(std::span<const double> radii) {

@@ -38,6 +38,10 @@ struct DrumModel {
   double length = 0.0;          // L [m]
   double angular_speed = 0.0;   // omega [rad/s] about +z
   double rotation_start = 0.0;  // t_rot [s]
+  // Angular velocity [rad/s] about +z at time t: at rest before t_rot.
+  double angular_velocity(double t) const {
+    return enabled && t >= rotation_start ? angular_speed : 0.0;
+  }
   // Drum angle [rad] at time t (for output and checkpoints).
   double angle(double t) const {
     return t > rotation_start ? angular_speed * (t - rotation_start) : 0.0;

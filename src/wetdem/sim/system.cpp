@@ -46,7 +46,7 @@ void System::restore() {
 
 void System::update_walls(double t) {
   if (!model.drum.enabled) return;
-  const double omega = t >= model.drum.rotation_start ? model.drum.angular_speed : 0.0;
+  const double omega = model.drum.angular_velocity(t);
   for (auto& w : model.walls)
     if (w.turns_with_drum) w.angular_velocity = {0.0, 0.0, omega};
 }
