@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "support/messages.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/sim/config.hpp"
@@ -47,19 +48,14 @@ System decoded(const std::string& bytes, CheckpointMeta& meta) {
 
 // The message of the RunError decoding `bytes` throws.
 std::string refusal(const std::string& bytes) {
-  try {
-    CheckpointMeta meta;
-    System s;
-    s.model = build_model(Config());
-    decode_checkpoint(bytes, "ck.bin", s, meta);
-  } catch (const RunError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not a RunError: " << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "accepted";
-  return "";
+  return test::error_message<RunError>(
+      [&] {
+        CheckpointMeta meta;
+        System s;
+        s.model = build_model(Config());
+        decode_checkpoint(bytes, "ck.bin", s, meta);
+      },
+      "a RunError");
 }
 
 void expect_refused(const std::string& bytes, const std::string& why) {
