@@ -130,11 +130,12 @@ const System& settling_bed() {
   return bed;
 }
 
-// 3000 more steps of the settling bed on `threads` threads.
-System determinism_run(int threads) {
+// 3000 more steps of the settling bed on `threads` threads, with or without the AVX-512 kernel.
+System determinism_run(int threads, bool simd = true) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   System s = settling_bed();
+  s.use_simd = simd;
   for (int step = 0; step < 3000; ++step) s.advance();
   omp_set_num_threads(before);
   return s;
@@ -181,4 +182,30 @@ TEST(DrumRuns, DeterministicRepeatAndThreadCounts) {
   expect_identical(one, determinism_run(1), "1 thread, run twice");
   expect_identical(one, determinism_run(2), "1 vs 2 threads");
   expect_identical(one, determinism_run(3), "1 vs 3 threads");
+}
+
+// The AVX-512 pair kernel and the portable one compute the same law with the same operations:
+// the runs must agree to the bit, wet (contacts, bridges, ruptures) and dry.
+TEST(DrumRuns, VectorKernelMatchesPortableKernelBitwise) {
+  if (!System::simd_available()) GTEST_SKIP() << "this processor has no AVX-512 kernel";
+  expect_identical(determinism_run(2, true), determinism_run(2, false), "AVX-512 vs portable");
+  System wet = settling_bed();
+  std::uint64_t ruptures = 0;
+  for (int step = 0; step < 300; ++step) {
+    wet.advance();
+    for (std::size_t k = 0; k < wet.pairs.size(); ++k) ruptures += wet.pairs.event[k];
+  }
+  EXPECT_GT(ruptures, 0u) << "no bridge events in the compared steps: a weak test";
+  System dry_a =
+      build_system(small_wet_drum(1500, {"drum.rotation_start=0.0", "liquid.enabled=false"}));
+  dry_a.initialize();
+  while (dry_a.time < 0.07) dry_a.advance();
+  System dry_b = dry_a;
+  dry_b.use_simd = false;
+  for (int step = 0; step < 3000; ++step) {
+    dry_a.advance();
+    dry_b.advance();
+  }
+  EXPECT_GT(dry_a.diagnostics().contacts, 300);
+  expect_identical(dry_a, dry_b, "dry: AVX-512 vs portable");
 }

@@ -8,8 +8,7 @@ void PairTable::finish_topology(std::size_t n) {
   const std::size_t p = first.size();
   record.resize(p);
   force.assign(p, {});
-  torque_first.assign(p, {});
-  torque_second.assign(p, {});
+  torque.assign(2 * p, {});
   gap.assign(p, 0.0);
   normal_force.assign(p, 0.0);
   capillary_force.assign(p, 0.0);

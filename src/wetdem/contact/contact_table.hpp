@@ -37,8 +37,8 @@ struct PairTable {
   std::vector<std::uint32_t> incidence;
   // results of the last force pass
   std::vector<Vec3> force;              // on `first` (the partner gets -force) [N]
-  std::vector<Vec3> torque_first;       // [N m]
-  std::vector<Vec3> torque_second;      // [N m]
+  std::vector<Vec3> torque;             // 2 per pair: on `first`, on `second` (index: the
+                                        // incidence entry 2 k + side) [N m]
   std::vector<double> gap;              // s = -delta [m]
   std::vector<double> normal_force;     // f_n [N]
   std::vector<double> capillary_force;  // [N]

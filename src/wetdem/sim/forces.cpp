@@ -8,15 +8,21 @@
 // `active` is part of the state: carried across list rebuilds and kept in checkpoints. Dry records
 // clear their springs when the pair separates (SPEC 2, history lifetime); bridged ones keep them
 // until rupture.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdlib>
+#include <string_view>
 
 #include "wetdem/core/constants.hpp"
 #include "wetdem/liquid/capillary_willett.hpp"
+#include "wetdem/sim/pair_kernel.hpp"
 #include "wetdem/sim/system.hpp"
 
 namespace wetdem {
 
 namespace {
+
 // Viscous lubrication of a bridge (not in the thesis; SPEC 3, off by default):
 // F = -6 pi mu_l r*^2 v_n / s along n, with s held at r*/100 and above.
 inline double lubrication_force(double viscosity, double r_star, double gap, double vn) {
@@ -24,92 +30,152 @@ inline double lubrication_force(double viscosity, double r_star, double gap, dou
   return -6.0 * pi * viscosity * r_star * r_star * vn / s;
 }
 
+static_assert(sizeof(ContactRecord) == pair_record_stride * sizeof(double));
+static_assert(offsetof(ContactRecord, sliding_spring) == 0);
+static_assert(offsetof(ContactRecord, bridge_volume) == 3 * sizeof(double));
+static_assert(offsetof(ContactRecord, rupture_distance) == 4 * sizeof(double));
+static_assert(offsetof(ContactRecord, was_in_contact) == pair_record_bonded_offset);
+static_assert(sizeof(Vec3) == 3 * sizeof(double));
+
+// The portable kernel over pairs [k0, k1): the lane law for one pair at a time, plus the optional
+// rolling resistance and lubrication that the AVX-512 kernel does not have.
+template <bool Rolling, bool Lubrication>
+void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const ContactParams& pp,
+                        const LiquidModel& liq, std::size_t k0, std::size_t k1) {
+  const double* x = d.position;
+  const double* v = d.velocity;
+  const double* w = d.angular_velocity;
+  ContactRecord* record = pairs.record.data();
+  for (std::size_t k = k0; k < k1; ++k) {
+    const std::size_t i = d.first[k], j = d.second[k];
+    lanes::PairIn<double, bool> in{};
+    for (int c = 0; c < 3; ++c) in.d[c] = x[3 * i + c] - x[3 * j + c];
+    in.ri = d.radius[i];
+    in.rj = d.radius[j];
+    double dist;
+    const double gap = lanes::gap_of(in.d, in.ri, in.rj, dist);
+    d.gap[k] = gap;
+    // was_in_contact implies active: an inactive pair that does not touch is not even read
+    const bool active = d.active[k] != 0;
+    ContactRecord& rec = record[k];
+    in.bonded = active && rec.was_in_contact;
+    if (!(gap < 0.0) && !in.bonded) {  // neither touching nor bridged: no force
+      if (active) {                    // just ended: the record holds no spring from now on
+        rec.sliding_spring = {};
+        if (Rolling) pairs.rolling_spring[k] = {};
+        pairs.force[k] = {};
+        pairs.torque[2 * k] = {};
+        pairs.torque[2 * k + 1] = {};
+        d.normal_force[k] = 0.0;
+        d.capillary_force[k] = 0.0;
+        d.active[k] = 0;
+      }
+      d.event[k] = 0;
+      continue;
+    }
+    for (int c = 0; c < 3; ++c) {
+      in.vij[c] = v[3 * i + c] - v[3 * j + c];
+      in.wi[c] = w[3 * i + c];
+      in.wj[c] = w[3 * j + c];
+    }
+    in.spring[0] = rec.sliding_spring.x;
+    in.spring[1] = rec.sliding_spring.y;
+    in.spring[2] = rec.sliding_spring.z;
+    in.bridge_volume = rec.bridge_volume;
+    in.rupture_distance = rec.rupture_distance;
+    lanes::PairOut<double, bool> out;
+    lanes::pair_force(d.law, in, out);
+    Vec3 f{out.force[0], out.force[1], out.force[2]};
+    Vec3 ti{out.torque_i[0], out.torque_i[1], out.torque_i[2]};
+    Vec3 tj{out.torque_j[0], out.torque_j[1], out.torque_j[2]};
+    const Vec3 n{out.normal[0], out.normal[1], out.normal[2]};
+    if (Rolling && gap < 0.0) {
+      // rolling resistance (Luding 2008): v_r = -r* (w_i - w_j) x n, torque pair -/+ r* n x F_r
+      const double r_star = out.reduced_radius;
+      const Vec3 vr =
+          -r_star * cross(Vec3{in.wi[0] - in.wj[0], in.wi[1] - in.wj[1], in.wi[2] - in.wj[2]}, n);
+      Vec3& xr = pairs.rolling_spring[k];
+      xr = detail::rotate_into_tangent_plane(xr, n);
+      const double limit = pp.rolling_friction * out.normal_force_abs;
+      const Vec3 fr = detail::spring_dashpot_slider(xr, vr, pp.rolling_stiffness,
+                                                    pp.rolling_damping, limit, limit, d.law.dt);
+      const Vec3 tr = r_star * cross(n, fr);
+      ti -= tr;
+      tj += tr;
+    }
+    if (Lubrication && rec.bridge_volume > 0.0 && gap > 0.0) {
+      f += lubrication_force(liq.viscosity, out.reduced_radius, gap, out.normal_velocity) * n;
+    }
+    rec.sliding_spring = {out.spring[0], out.spring[1], out.spring[2]};
+    pairs.force[k] = f;
+    pairs.torque[2 * k] = ti;
+    pairs.torque[2 * k + 1] = tj;
+    d.normal_force[k] = out.normal_force;
+    d.capillary_force[k] = out.capillary_force;
+    d.event[k] = out.event;
+    d.active[k] = 1;
+  }
+}
+
+// Pairs per parallel work item: a multiple of the AVX-512 kernel's eight lanes.
+constexpr std::size_t pair_chunk = 512;
+
 }  // namespace
+
+bool System::simd_available() {
+  static const bool supported = [] {
+    const char* env = std::getenv("WETDEM_SIMD");
+    return avx512_pair_kernel_supported() && !(env != nullptr && std::string_view(env) == "0");
+  }();
+  return supported;
+}
 
 void System::pair_pass() {
   const std::size_t np = pairs.size();
-  const Vec3* x = particles.position.data();
-  const Vec3* v = particles.velocity.data();
-  const Vec3* w = particles.angular_velocity.data();
-  const double* rad = particles.radius.data();
-  const std::uint32_t* first = pairs.first.data();
-  const std::uint32_t* second = pairs.second.data();
-  ContactRecord* record = pairs.record.data();
-  double* gap_out = pairs.gap.data();
-  std::uint8_t* active = pairs.active.data();
-  std::uint8_t* event_out = pairs.event.data();
-  const ContactParams pp = model.particle_particle;
+  const ContactParams& pp = model.particle_particle;
   const LiquidModel& liq = model.liquid;
-  const BridgeLaw law = liq.pair_law;
-  const bool wet = liq.enabled;
-  const bool lubrication = wet && liq.lubrication;
-  const double dt = model.dt;
-
+  const bool lubrication = liq.enabled && liq.lubrication;
+  PairKernelData d{};
+  d.position = &particles.position.data()->x;
+  d.velocity = &particles.velocity.data()->x;
+  d.angular_velocity = &particles.angular_velocity.data()->x;
+  d.radius = particles.radius.data();
+  d.first = pairs.first.data();
+  d.second = pairs.second.data();
+  d.record = reinterpret_cast<double*>(pairs.record.data());
+  d.gap = pairs.gap.data();
+  d.active = pairs.active.data();
+  d.event = pairs.event.data();
+  d.force = &pairs.force.data()->x;
+  d.torque = &pairs.torque.data()->x;
+  d.normal_force = pairs.normal_force.data();
+  d.capillary_force = pairs.capillary_force.data();
+  d.law = {pp.stiffness,
+           pp.damping,
+           pp.tangential_stiffness,
+           pp.tangential_damping,
+           pp.friction_static,
+           pp.friction_dynamic,
+           model.dt,
+           liq.pair_law.force_per_radius,
+           liq.enabled};
+  const bool simd = use_simd && simd_available() && !pp.rolling && !lubrication;
+  auto kernel = [&](std::size_t k0, std::size_t k1) {
+    if (simd)
+      pair_kernel_avx512(d, k0, k1);
+    else if (pp.rolling && lubrication)
+      pair_kernel_scalar<true, true>(d, pairs, pp, liq, k0, k1);
+    else if (pp.rolling)
+      pair_kernel_scalar<true, false>(d, pairs, pp, liq, k0, k1);
+    else if (lubrication)
+      pair_kernel_scalar<false, true>(d, pairs, pp, liq, k0, k1);
+    else
+      pair_kernel_scalar<false, false>(d, pairs, pp, liq, k0, k1);
+  };
+  const std::size_t chunks = (np + pair_chunk - 1) / pair_chunk;
 #pragma omp parallel for schedule(static) if (np >= parallel_threshold)
-  for (std::size_t k = 0; k < np; ++k) {
-    const std::uint32_t i = first[k], j = second[k];
-    const Vec3 d = x[i] - x[j];
-    const double ri = rad[i], rj = rad[j];
-    const double dist = std::sqrt(norm2(d));
-    const double gap = dist - ri - rj;
-    gap_out[k] = gap;
-    // was_in_contact implies active (since the last pass): the record of an inactive pair that
-    // does not touch is not even read
-    if (!(gap < 0.0) && (!active[k] || !record[k].was_in_contact)) {
-      // neither touching nor bridged: no force; a dry record ends here
-      if (active[k]) {  // just ended: a dry record ends here, its force is zero from now on
-        record[k].sliding_spring = {};
-        if (pp.rolling) pairs.rolling_spring[k] = {};
-        active[k] = 0;
-        pairs.force[k] = {};
-        pairs.torque_first[k] = {};
-        pairs.torque_second[k] = {};
-        pairs.normal_force[k] = 0.0;
-        pairs.capillary_force[k] = 0.0;
-      }
-      event_out[k] = 0;
-      continue;
-    }
-    ContactRecord& rec = record[k];
-    const Vec3 n = (1.0 / dist) * d;
-    const double r_star = ri * rj / (ri + rj);
-    const double ai = ri + 0.5 * gap, aj = rj + 0.5 * gap;  // centre to contact point
-    // contact-point velocity of i relative to j: (v_i + w_i x (-a_i n)) - (v_j + w_j x (a_j n))
-    const Vec3 vc = (v[i] - v[j]) - cross(ai * w[i] + aj * w[j], n);
-    Vec3 f, ti, tj;
-    double fn = 0.0, fcap = 0.0;
-    if (gap < 0.0) {
-      const Kinematics kin{n, -gap, vc, w[i] - w[j], r_star, dt};
-      ContactHistory h{rec.sliding_spring, pp.rolling ? pairs.rolling_spring[k] : Vec3{}};
-      const ContactForce cf = evaluate_contact(pp, kin, h);
-      rec.sliding_spring = h.sliding_spring;
-      if (pp.rolling) pairs.rolling_spring[k] = h.rolling_spring;
-      fn = cf.normal_force;
-      f = fn * n + cf.tangential_force;
-      const Vec3 c = cross(n, cf.tangential_force);
-      ti = -ai * c;
-      tj = -aj * c;
-      if (pp.rolling) {
-        const Vec3 tr = r_star * cross(n, cf.rolling_force);
-        ti -= tr;
-        tj += tr;
-      }
-    }
-    if (wet && rec.bridge_volume > 0.0) {
-      fcap = capillary_force(law, 2.0 * r_star, gap, rec.bridge_volume);  // pair radius 2 r*
-      double f_along_n = -fcap;
-      if (lubrication && gap > 0.0)
-        f_along_n += lubrication_force(liq.viscosity, r_star, gap, dot(vc, n));
-      f += f_along_n * n;
-    }
-    event_out[k] = wet && (rec.was_in_contact ? (gap >= rec.rupture_distance) : true);
-    active[k] = 1;
-    pairs.force[k] = f;
-    pairs.torque_first[k] = ti;
-    pairs.torque_second[k] = tj;
-    pairs.normal_force[k] = fn;
-    pairs.capillary_force[k] = fcap;
-  }
+  for (std::size_t c = 0; c < chunks; ++c)
+    kernel(c * pair_chunk, std::min(np, (c + 1) * pair_chunk));
 }
 
 void System::compute_forces() {
@@ -136,10 +202,8 @@ System::KickResult System::particle_pass(bool kick) {
   Vec3* w = particles.angular_velocity.data();
   const std::uint32_t* inc_start = pairs.incidence_start.data();
   const std::uint32_t* incidence = pairs.incidence.data();
-  const std::uint8_t* pair_active = pairs.active.data();
   const Vec3* pair_force = pairs.force.data();
-  const Vec3* torque_first = pairs.torque_first.data();
-  const Vec3* torque_second = pairs.torque_second.data();
+  const Vec3* pair_torque = pairs.torque.data();
   WallTable& wt = wall_table;
 
   double vmax2 = 0.0;
@@ -204,15 +268,10 @@ System::KickResult System::particle_pass(bool kick) {
     }
     for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
       const std::uint32_t e = incidence[q];
-      const std::uint32_t k = e >> 1;
-      if (!pair_active[k]) continue;
-      if (e & 1u) {
-        f -= pair_force[k];
-        t += torque_second[k];
-      } else {
-        f += pair_force[k];
-        t += torque_first[k];
-      }
+      // pairs without a force hold zeros: adding them costs less than a branch on `active`
+      // (f - F = f + (-1) F exactly)
+      f += ((e & 1u) ? -1.0 : 1.0) * pair_force[e >> 1];
+      t += pair_torque[e];
     }
     particles.force[p] = f;
     particles.torque[p] = t;

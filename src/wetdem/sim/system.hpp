@@ -47,6 +47,10 @@ class System {
   std::uint64_t step = 0;
   std::uint64_t rebuilds = 0;
   double initial_liquid = 0.0;  // sum V_f + sum V_b at the start [m^3]
+  // Use the AVX-512 pair kernel where the processor has it (same bits as the portable one;
+  // tests switch it off to compare). The environment variable WETDEM_SIMD=0 turns it off too.
+  bool use_simd = true;
+  static bool simd_available();
 
   // Builds the neighbour list and the forces of the initial state.
   void initialize();

@@ -1,0 +1,43 @@
+// The pair pass kernels: over a range of list pairs, the gap of every pair and the force law of
+// every pair with a force (sim/pair_lanes.hpp), written into the pair table. Two kernels with the
+// same bits: the portable one (sim/forces.cpp, any options) and one for AVX-512 processors
+// (sim/pair_kernel_avx512.cpp, eight pairs at once; without rolling resistance and lubrication).
+// This header holds plain data only, as the AVX-512 unit includes it.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "wetdem/sim/pair_lanes.hpp"
+
+namespace wetdem {
+
+// Raw views of the state the kernels read and write. Vectors of three are stored x, y, z.
+struct PairKernelData {
+  const double* position;          // 3 per particle [m]
+  const double* velocity;          // 3 per particle [m/s]
+  const double* angular_velocity;  // 3 per particle [1/s]
+  const double* radius;            // per particle [m]
+  const std::uint32_t* first;      // per pair
+  const std::uint32_t* second;
+  double* record;        // ContactRecord array, pair_record_stride doubles each (layout checked in
+                         // forces.cpp): sliding spring 0-2, V_b 3, S_c 4, was_in_contact byte 40
+  double* gap;           // per pair [m]
+  std::uint8_t* active;  // per pair
+  std::uint8_t* event;   // per pair
+  double* force;         // 3 per pair, on `first` [N]
+  double* torque;        // 6 per pair: on `first`, then on `second` [N m]
+  double* normal_force;  // per pair [N]
+  double* capillary_force;  // per pair [N]
+  lanes::PairLawParams law;
+};
+
+inline constexpr std::size_t pair_record_stride = 6;          // doubles per ContactRecord
+inline constexpr std::size_t pair_record_bonded_offset = 40;  // bytes to was_in_contact
+
+// Whether this processor runs the AVX-512 kernel (AVX-512 F, VL and BMI2).
+bool avx512_pair_kernel_supported();
+// The AVX-512 kernel over pairs [k0, k1). Only without rolling resistance and lubrication.
+void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1);
+
+}  // namespace wetdem

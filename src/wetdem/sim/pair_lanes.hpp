@@ -1,0 +1,153 @@
+// The particle-particle force law written once for a "lane" type: T = double (one pair, the scalar
+// kernel) or a SIMD vector of doubles (several pairs at once, sim/pair_kernel_avx512.cpp). Both
+// kernels run this same sequence of IEEE operations (no fused multiply-add: -ffp-contract=off;
+// square root and division are correctly rounded in both), so they give the same bits.
+//
+// The law is that of contact/contact_law.hpp and liquid/capillary_willett.hpp:
+//   normal (thesis Eq. 2):  f_n = k delta - gamma v_n  (v_n = v_c . n; delta = -s > 0)
+//   sliding (Cundall & Strack 1979, Luding 2008): spring xi rotated into the tangent plane with
+//     its length kept, xi += v_t dt, F_t = -k_t xi - gamma_t v_t, capped at mu_d |f_n| when
+//     |F_t| > mu_s |f_n| (xi reset to match the capped force)
+//   capillary (Willett et al. 2000, thesis Eq. 4-6, full-gap form): pair radius r = 2 r*,
+//     F = F_max while touching, F_max / (1 + 1.05 S + 2.5 S^2), S = s sqrt(r / V_b), when apart
+//   torques: tau_i = -a_i n x F_t, tau_j = -a_j n x F_t with a = r + s/2 (centre to contact point)
+// Branches become selects: every lane computes every part and keeps the one its case needs.
+// The AVX-512 unit includes this header: apart from the templates it holds only the double
+// overloads below, which that unit never calls (so it emits no AVX-512 copy of them).
+#pragma once
+
+#include <cmath>
+
+namespace wetdem::lanes {
+
+// The scalar lane (one pair). Declared before the templates so that they find them for double;
+// the AVX-512 unit never calls these (its vector type brings its own, found by argument lookup).
+inline double sqrt_(double x) {
+  return std::sqrt(x);
+}
+inline double abs_(double x) {
+  return std::fabs(x);
+}
+inline double select(bool m, double a, double b) {
+  return m ? a : b;
+}
+
+// Constant parameters of the particle-particle law.
+struct PairLawParams {
+  double stiffness, damping;                        // k [N/m], gamma [kg/s]
+  double tangential_stiffness, tangential_damping;  // k_t [N/m], gamma_t [kg/s]
+  double friction_static, friction_dynamic;         // mu_s, mu_d [-]
+  double dt;                                        // [s]
+  double force_per_radius;                          // 2 pi gamma_l cos(theta) [N/m]
+  bool wet;                                         // capillary bridges on
+};
+
+// One pair's inputs. d = x_i - x_j; v_ij = v_i - v_j.
+template <class T, class M>
+struct PairIn {
+  T d[3], ri, rj, vij[3], wi[3], wj[3], spring[3], bridge_volume, rupture_distance;
+  M bonded;  // was_in_contact
+};
+
+template <class T, class M>
+struct PairOut {
+  T gap, force[3], torque_i[3], torque_j[3], normal_force, capillary_force, spring[3];
+  M event;  // a formation or rupture candidate for the bridge stage
+  // for the scalar kernel's optional parts (rolling resistance, lubrication)
+  T normal[3], normal_force_abs, reduced_radius, normal_velocity;
+};
+
+// The distance part, the only one every list pair needs: gap s = |d| - r_i - r_j.
+template <class T>
+inline T gap_of(const T d[3], const T& ri, const T& rj, T& dist) {
+  dist = sqrt_(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  return dist - ri - rj;
+}
+
+// The whole law for a pair with a force (touching, or bridged / an empty contact while apart).
+template <class T, class M>
+inline void pair_force(const PairLawParams& p, const PairIn<T, M>& in, PairOut<T, M>& out) {
+  T dist;
+  const T gap = gap_of(in.d, in.ri, in.rj, dist);
+  out.gap = gap;
+  const T inv = T(1.0) / dist;
+  const T n[3] = {inv * in.d[0], inv * in.d[1], inv * in.d[2]};
+  const T r_star = in.ri * in.rj / (in.ri + in.rj);
+  const T ai = in.ri + T(0.5) * gap, aj = in.rj + T(0.5) * gap;
+  // contact-point velocity of i relative to j: v_ij - (a_i w_i + a_j w_j) x n
+  const T u[3] = {ai * in.wi[0] + aj * in.wj[0], ai * in.wi[1] + aj * in.wj[1],
+                  ai * in.wi[2] + aj * in.wj[2]};
+  const T vc[3] = {in.vij[0] - (u[1] * n[2] - u[2] * n[1]), in.vij[1] - (u[2] * n[0] - u[0] * n[2]),
+                   in.vij[2] - (u[0] * n[1] - u[1] * n[0])};
+  const M touching = gap < T(0.0);
+
+  // normal force (Eq. 2)
+  const T vn = vc[0] * n[0] + vc[1] * n[1] + vc[2] * n[2];
+  const T fn = T(p.stiffness) * (-gap) - T(p.damping) * vn;
+  const T fn_abs = abs_(fn);
+  for (int c = 0; c < 3; ++c) out.normal[c] = n[c];
+  out.normal_force_abs = fn_abs;
+  out.reduced_radius = r_star;
+  out.normal_velocity = vn;
+  const T vt[3] = {vc[0] - vn * n[0], vc[1] - vn * n[1], vc[2] - vn * n[2]};
+
+  // sliding spring: rotated into the tangent plane, length kept
+  const T* sp = in.spring;
+  const T before = sp[0] * sp[0] + sp[1] * sp[1] + sp[2] * sp[2];
+  const T along = sp[0] * n[0] + sp[1] * n[1] + sp[2] * n[2];
+  T s[3] = {sp[0] - along * n[0], sp[1] - along * n[1], sp[2] - along * n[2]};
+  const T after = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+  const M turned = after > T(0.0);
+  const T keep = select(turned, sqrt_(before / select(turned, after, T(1.0))), T(1.0));
+  const T dt(p.dt);
+  for (int c = 0; c < 3; ++c) s[c] = s[c] * keep + vt[c] * dt;
+  // trial force and Coulomb cap
+  const T kt(p.tangential_stiffness), gt(p.tangential_damping);
+  T ft[3] = {(-kt) * s[0] - gt * vt[0], (-kt) * s[1] - gt * vt[1], (-kt) * s[2] - gt * vt[2]};
+  const T f2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
+  const T limit_static = T(p.friction_static) * fn_abs;
+  const M slips = f2 > limit_static * limit_static;
+  const T scale = T(p.friction_dynamic) * fn_abs / sqrt_(select(slips, f2, T(1.0)));
+  const T inv_kt(p.tangential_stiffness > 0.0 ? -1.0 / p.tangential_stiffness : 0.0);
+  for (int c = 0; c < 3; ++c) {
+    const T capped = ft[c] * scale;
+    s[c] = select(slips, inv_kt * (capped + gt * vt[c]), s[c]);
+    ft[c] = select(slips, capped, ft[c]);
+  }
+
+  // only touching pairs have the contact force; a bridged pair apart keeps its spring
+  const T zero(0.0);
+  out.normal_force = select(touching, fn, zero);
+  for (int c = 0; c < 3; ++c) {
+    ft[c] = select(touching, ft[c], zero);
+    out.spring[c] = select(touching, s[c], sp[c]);
+    out.force[c] = out.normal_force * n[c] + ft[c];
+  }
+  const T cx[3] = {n[1] * ft[2] - n[2] * ft[1], n[2] * ft[0] - n[0] * ft[2],
+                   n[0] * ft[1] - n[1] * ft[0]};
+  const T mai = -ai, maj = -aj;
+  for (int c = 0; c < 3; ++c) {
+    out.torque_i[c] = mai * cx[c];
+    out.torque_j[c] = maj * cx[c];
+  }
+
+  // capillary bridge (Eq. 4-6), along -n, with the bridge state of the previous step
+  out.capillary_force = zero;
+  out.event = M(false);
+  if (p.wet) {
+    const M has = in.bridge_volume > zero;
+    const T r = T(2.0) * r_star;
+    const T f_max = T(p.force_per_radius) * r;
+    const T s_bar = gap * sqrt_(r / select(has, in.bridge_volume, T(1.0)));
+    const T apart = f_max / (T(1.0) + T(1.05) * s_bar + T(2.5) * s_bar * s_bar);
+    const T fcap = select(has, select(gap <= zero, f_max, apart), zero);
+    out.capillary_force = fcap;
+    const T along_n = -fcap;
+    for (int c = 0; c < 3; ++c)
+      out.force[c] = select(has, out.force[c] + along_n * n[c], out.force[c]);
+    // formation: every pair with a force that has no record yet; rupture: apart beyond S_c
+    out.event = (!in.bonded) | (gap >= in.rupture_distance);
+  }
+}
+
+}  // namespace wetdem::lanes
