@@ -106,7 +106,8 @@ TEST(BridgeFormation, WallBridgeDrawsOnlyOnTheParticle) {
     EXPECT_NEAR(w.bridge_volume, v_b, tol) << "film " << vf;
     EXPECT_NEAR(film(s, 0), left, tol) << "film " << vf;
     EXPECT_EQ(film(s, 1), 300 * nl);  // untouched
-    EXPECT_EQ(s.wall_table.record[wall_slot(s, 1, 0)].bridge_volume, 0.0);
+    // bead 1 is 1 mm above the floor, beyond the skin: no record with the floor at all
+    EXPECT_LT(s.wall_table.find(static_cast<std::uint32_t>(index_of(s, 1)), 0), 0);
   }
 }
 

@@ -75,6 +75,7 @@ TEST(Collision, HeadOnParticleWallRestitutionAndDuration) {
   bool started = false, ended = false;
   for (int step = 0; step < 200000 && !ended; ++step) {
     s.advance();
+    ASSERT_EQ(s.wall_table.size(), 1u) << "the bead starts and stays within the skin of the floor";
     if (s.wall_table.gap[0] < 0.0) {
       started = true;
       ++touching_steps;

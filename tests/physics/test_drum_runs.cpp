@@ -94,11 +94,14 @@ void check_conservation(const std::vector<std::string>& sets) {
   // end plates (bridges = false) never hold liquid
   const std::size_t nw = s.model.walls.size();
   ASSERT_EQ(nw, 3u);
-  for (std::size_t p = 0; p < s.particles.size(); ++p)
-    for (std::size_t w = 1; w < 3; ++w) {
-      ASSERT_EQ(s.wall_table.record[p * nw + w].bridge_volume, 0.0);
-      ASSERT_FALSE(s.wall_table.record[p * nw + w].was_in_contact);
-    }
+  std::size_t plate_entries = 0;
+  for (std::size_t e = 0; e < s.wall_table.size(); ++e) {
+    if (s.wall_table.wall[e] == 0) continue;
+    ++plate_entries;
+    ASSERT_EQ(s.wall_table.record[e].bridge_volume, 0.0);
+    ASSERT_FALSE(s.wall_table.record[e].was_in_contact);
+  }
+  EXPECT_GT(plate_entries, 100u) << "beads near the end plates: a weak test";
 }
 
 template <class T>

@@ -45,6 +45,8 @@ std::pair<Sample, Sample> roll_down(double alpha, double t1, double t2,
   Sample a{}, b{};
   while (s.step < n2) {
     s.advance();
+    EXPECT_EQ(s.wall_table.size(), 1u) << "the bead left the plane at t = " << s.time;
+    if (s.wall_table.size() != 1) break;
     EXPECT_LT(s.wall_table.gap[0], 0.0) << "the bead left the plane at t = " << s.time;
     if (s.step == n1)
       a = {s.time, s.particles.velocity[0].x, s.particles.angular_velocity[0].z,

@@ -159,10 +159,16 @@ TEST(CheckpointFormat, BadTopologyWithACorrectChecksumIsRefused) {
     s.particles.radius.pop_back();
     expect_refused(encode_checkpoint(s, meta), "an array has 39 entries where 40 were expected");
   }
-  {  // wall records for another number of walls
+  {  // a wall record for a wall that does not exist
     System s = good;
-    s.wall_table.walls = 4;
-    expect_refused(encode_checkpoint(s, meta), "entries where 160 were expected");
+    ASSERT_GT(s.wall_table.size(), 0u);
+    s.wall_table.wall.back() = static_cast<std::uint32_t>(s.wall_table.walls);
+    expect_refused(encode_checkpoint(s, meta), "refers to a wall that does not exist");
+  }
+  {  // wall rows that do not add up
+    System s = good;
+    s.wall_table.start.back() += 1;
+    expect_refused(encode_checkpoint(s, meta), "the particle-wall rows do not add up");
   }
   {  // bytes after the last section
     expect_refused(reseal(bytes + std::string(8, '\0')), "bytes after the last section");

@@ -67,12 +67,11 @@ Frame make_frame(const System& s) {
     f.bridge_b.push_back(std::max(a, b));
     f.bridge_volume.push_back(vb);
   }
-  const std::size_t nw = s.model.walls.size();
-  for (std::size_t slot = 0; nw > 0 && slot < s.wall_table.record.size(); ++slot) {
+  for (std::size_t slot = 0; slot < s.wall_table.size(); ++slot) {
     const double vb = s.wall_table.record[slot].bridge_volume;
     if (!(vb > 0.0)) continue;
-    f.bridge_a.push_back(p.id[slot / nw]);
-    f.bridge_b.push_back(frame_wall_id(slot % nw));
+    f.bridge_a.push_back(p.id[s.wall_table.particle[slot]]);
+    f.bridge_b.push_back(frame_wall_id(s.wall_table.wall[slot]));
     f.bridge_volume.push_back(vb);
   }
   return f;

@@ -38,35 +38,69 @@ std::int64_t PairTable::find(std::uint32_t i, std::uint32_t j) const {
   return it - second.begin();
 }
 
-void WallTable::resize(std::size_t particles, std::size_t n_walls) {
-  walls = n_walls;
-  const std::size_t s = particles * n_walls;
-  record.resize(s);
-  gap.assign(s, 0.0);
-  normal_force.assign(s, 0.0);
-  capillary_force.assign(s, 0.0);
-  tangential_force.assign(s, {});
-  event.assign(s, 0);
-  active.assign(s, 0);
-  rolling_spring.assign(rolling ? s : 0, {});
+void WallTable::finish_topology() {
+  const std::size_t e = wall.size();
+  record.assign(e, {});
+  gap.assign(e, 0.0);
+  normal_force.assign(e, 0.0);
+  capillary_force.assign(e, 0.0);
+  tangential_force.assign(e, {});
+  event.assign(e, 0);
+  active.assign(e, 0);
+  rolling_spring.assign(rolling ? e : 0, {});
+  particle.resize(e);
+  for (std::size_t p = 0; p + 1 < start.size(); ++p)
+    for (std::uint32_t q = start[p]; q < start[p + 1]; ++q) particle[q] = static_cast<std::uint32_t>(p);
 }
 
-void WallTable::permute(const std::vector<std::uint32_t>& order) {
-  if (walls == 0) return;
-  auto apply = [&](auto& v) {
-    auto tmp = v;
-    for (std::size_t k = 0; k < order.size(); ++k)
-      for (std::size_t w = 0; w < walls; ++w) tmp[k * walls + w] = v[order[k] * walls + w];
-    v.swap(tmp);
-  };
-  apply(record);
-  apply(gap);
-  apply(normal_force);
-  apply(capillary_force);
-  apply(tangential_force);
-  apply(event);
-  apply(active);
-  if (rolling) apply(rolling_spring);
+std::int64_t WallTable::find(std::uint32_t p, std::uint32_t w) const {
+  if (static_cast<std::size_t>(p) + 1 >= start.size()) return -1;
+  for (std::uint32_t q = start[p]; q < start[p + 1]; ++q)
+    if (wall[q] == w) return q;
+  return -1;
+}
+
+void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
+                        const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
+                        const WallTable& old, const std::vector<std::uint32_t>& old_index) {
+  const std::size_t n = x.size();
+  table.walls = walls.size();
+  table.rolling = old.rolling;
+  table.start.assign(n + 1, 0);
+  table.wall.clear();
+  std::vector<std::uint32_t> from;  // old entry of each new one, or UINT32_MAX
+  for (std::size_t p = 0; p < n; ++p) {
+    const std::uint32_t op = old_index[p];
+    const bool had = op + 1 < old.start.size();
+    std::uint32_t q = had ? old.start[op] : 0;
+    const std::uint32_t q_end = had ? old.start[op + 1] : 0;
+    for (std::uint32_t w = 0; w < walls.size(); ++w) {
+      while (q < q_end && old.wall[q] < w) ++q;
+      const bool kept = q < q_end && old.wall[q] == w && (old.record[q].was_in_contact || old.active[q]);
+      double gap;
+      Vec3 unused;
+      const bool near = walls[w].gap(x[p], r[p], gap, unused) && gap < skin;
+      if (!near && !kept) continue;
+      table.wall.push_back(w);
+      from.push_back(q < q_end && old.wall[q] == w ? q : UINT32_MAX);
+    }
+    table.start[p + 1] = static_cast<std::uint32_t>(table.wall.size());
+  }
+  table.finish_topology();
+  for (std::size_t e = 0; e < table.size(); ++e) {
+    if (from[e] == UINT32_MAX) {
+      table.gap[e] = 1.0;  // unknown: not touching
+      continue;
+    }
+    const std::uint32_t q = from[e];
+    table.record[e] = old.record[q];
+    table.gap[e] = old.gap[q];
+    table.active[e] = old.active[q];
+    table.normal_force[e] = old.normal_force[q];
+    table.capillary_force[e] = old.capillary_force[q];
+    table.tangential_force[e] = old.tangential_force[q];
+    if (table.rolling) table.rolling_spring[e] = old.rolling_spring[q];
+  }
 }
 
 void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand_start,

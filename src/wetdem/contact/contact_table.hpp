@@ -14,6 +14,7 @@
 
 #include "wetdem/contact/contact_law.hpp"
 #include "wetdem/core/vec3.hpp"
+#include "wetdem/walls/wall.hpp"
 
 namespace wetdem {
 
@@ -58,22 +59,30 @@ struct PairTable {
   std::int64_t find(std::uint32_t i, std::uint32_t j) const;
 };
 
-// Particle-wall records: index p * walls + w.
+// Particle-wall records: one entry per particle and wall within the skin at the last list build
+// (like the Verlet list), plus the carried entries with a record (was_in_contact) however far
+// they have moved, until the bridge stage ruptures them. Entries are ordered by particle, then
+// wall; most particles touch no wall and have none.
 struct WallTable {
   std::size_t walls = 0;
+  std::vector<std::uint32_t> start;     // size n+1: entries of particle p: [start[p], start[p+1])
+  std::vector<std::uint32_t> particle;  // per entry (follows from start)
+  std::vector<std::uint32_t> wall;      // per entry, ascending within a particle
   std::vector<ContactRecord> record;
   std::vector<double> gap;
   std::vector<double> normal_force;
   std::vector<double> capillary_force;
   std::vector<Vec3> tangential_force;
   std::vector<std::uint8_t> event;
-  std::vector<std::uint8_t> active;  // touching or bridged this step; other slots hold zeros
+  std::vector<std::uint8_t> active;  // touching or bridged this step; other entries hold zeros
   bool rolling = false;              // rolling springs kept (rolling resistance on)
-  std::vector<Vec3> rolling_spring;  // per slot when rolling, else empty
+  std::vector<Vec3> rolling_spring;  // per entry when rolling, else empty
 
-  void resize(std::size_t particles, std::size_t n_walls);
-  // Reorders with the particles: new slot block k holds old block order[k].
-  void permute(const std::vector<std::uint32_t>& order);
+  std::size_t size() const { return wall.size(); }
+  // Entry of particle p and wall w, or -1.
+  std::int64_t find(std::uint32_t p, std::uint32_t w) const;
+  // Sizes the per-entry arrays to wall.size() (zeros) and fills `particle` from `start`.
+  void finish_topology();
 };
 
 // Rebuilds `table` from the candidate pairs of the new list (CSR rows in the new particle order)
@@ -83,5 +92,12 @@ struct WallTable {
 void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand_start,
                         const std::vector<std::uint32_t>& cand_partner, const PairTable& old,
                         const std::vector<std::uint32_t>& old_index, std::size_t n_particles);
+
+// Rebuilds the wall table for the particles (x, r, in the new order): an entry for every
+// particle within `skin` of a wall, plus the entries of `old` (in the old order) that have a
+// record (was_in_contact) or a force, with their history. `old_index` as above.
+void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
+                        const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
+                        const WallTable& old, const std::vector<std::uint32_t>& old_index);
 
 }  // namespace wetdem

@@ -184,6 +184,8 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put_vector(s.pairs.gap);
   w.put_vector(s.pairs.active);
   w.put<std::uint64_t>(s.wall_table.walls);
+  w.put_vector(s.wall_table.start);
+  w.put_vector(s.wall_table.wall);
   w.put_vector(s.wall_table.record);
   w.put_vector(s.wall_table.gap);
   w.put_vector(s.wall_table.active);
@@ -254,18 +256,22 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   std::uint64_t walls;
   r.get(walls);
   if (walls > max_walls) r.fail(fmt::format("it lists {} walls (at most {})", walls, max_walls));
+  std::vector<std::uint32_t> wall_start, wall_of;
+  r.get_vector(wall_start, n + 1);
+  r.get_vector(wall_of);
+  const std::uint64_t nwe = wall_of.size();
   std::vector<ContactRecord> wall_records;
-  r.get_vector(wall_records, n * walls);
+  r.get_vector(wall_records, nwe);
   std::vector<double> wall_gap;
-  r.get_vector(wall_gap, n * walls);
+  r.get_vector(wall_gap, nwe);
   std::vector<std::uint8_t> wall_active;
-  r.get_vector(wall_active, n * walls);
+  r.get_vector(wall_active, nwe);
   std::vector<Vec3> rolling, wall_rolling;
   r.get_vector(rolling);
   r.get_vector(wall_rolling);
   if (!rolling.empty() && rolling.size() != np)
     r.fail("the rolling springs do not match the pairs");
-  if (!wall_rolling.empty() && wall_rolling.size() != n * walls)
+  if (!wall_rolling.empty() && wall_rolling.size() != nwe)
     r.fail("the particle-wall rolling springs do not match the records");
   for (const auto* springs : {&rolling, &wall_rolling})
     for (const Vec3& v : *springs)
@@ -282,6 +288,13 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
       if (t.first[k] != i || t.second[k] <= i || t.second[k] >= n)
         r.fail("a pair refers to a particle that does not exist");
   }
+  if (wall_start[0] != 0 || wall_start[n] != nwe) r.fail("the particle-wall rows do not add up");
+  for (std::uint64_t i = 0; i < n; ++i)
+    if (wall_start[i + 1] < wall_start[i]) r.fail("the particle-wall rows are not ascending");
+  for (std::uint64_t i = 0; i < n; ++i)
+    for (std::uint64_t q = wall_start[i]; q < wall_start[i + 1]; ++q)
+      if (wall_of[q] >= walls || (q > wall_start[i] && wall_of[q] <= wall_of[q - 1]))
+        r.fail("a particle-wall record refers to a wall that does not exist");
   // values the time loop can use: a crafted file with a correct checksum is refused here too
   if (!std::isfinite(s.time) || s.time < 0.0)
     r.fail(fmt::format("the time {} s is not a time of a run", s.time));
@@ -310,13 +323,16 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   t.record = std::move(records);
   t.gap = std::move(gap);
   t.active = std::move(active);
-  s.wall_table.resize(n, walls);
+  s.wall_table.walls = walls;
+  s.wall_table.rolling = !wall_rolling.empty();
+  s.wall_table.start = std::move(wall_start);
+  s.wall_table.wall = std::move(wall_of);
+  s.wall_table.finish_topology();
   s.wall_table.record = std::move(wall_records);
   s.wall_table.gap = std::move(wall_gap);
   s.wall_table.active = std::move(wall_active);
   t.rolling = !rolling.empty();
   t.rolling_spring = std::move(rolling);
-  s.wall_table.rolling = !wall_rolling.empty();
   s.wall_table.rolling_spring = std::move(wall_rolling);
 }
 

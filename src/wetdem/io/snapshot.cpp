@@ -6,7 +6,6 @@ namespace wetdem {
 
 ParticleLiquid particle_liquid(const System& s) {
   const std::size_t n = s.particles.size();
-  const std::size_t nw = s.model.walls.size();
   ParticleLiquid out;
   out.liquid.assign(s.particles.film_volume.begin(), s.particles.film_volume.end());
   out.bridges.assign(n, 0.0);
@@ -21,9 +20,9 @@ ParticleLiquid particle_liquid(const System& s) {
         out.empty_contacts[p] += 1.0;
     }
   }
-  for (std::size_t slot = 0; slot < s.wall_table.record.size(); ++slot) {
+  for (std::size_t slot = 0; slot < s.wall_table.size(); ++slot) {
     const auto& r = s.wall_table.record[slot];
-    const std::size_t p = slot / nw;
+    const std::size_t p = s.wall_table.particle[slot];
     out.liquid[p] += r.bridge_volume;
     if (r.bridge_volume > 0.0)
       out.bridges[p] += 1.0;
@@ -80,7 +79,6 @@ VtuMesh particle_mesh(const System& s) {
 VtuMesh contact_mesh(const System& s) {
   const auto& p = s.particles;
   const auto& t = s.pairs;
-  const std::size_t nw = s.model.walls.size();
   VtuMesh m;
   std::vector<double> a, b, overlap, fn, fcap, vb, radius;
   std::vector<Vec3> ft;
@@ -111,17 +109,18 @@ VtuMesh contact_mesh(const System& s) {
     const Vec3 n = (1.0 / norm(d)) * d;
     ft.push_back(t.force[k] - dot(t.force[k], n) * n);
   }
-  for (std::size_t slot = 0; slot < s.wall_table.record.size(); ++slot) {
+  for (std::size_t slot = 0; slot < s.wall_table.size(); ++slot) {
     const auto& r = s.wall_table.record[slot];
     const double gap = s.wall_table.gap[slot];
     if (!(gap < 0.0) && !r.was_in_contact) continue;
-    const std::size_t i = slot / nw;
+    const std::size_t i = s.wall_table.particle[slot];
+    const std::uint32_t w = s.wall_table.wall[slot];
     Vec3 n;
     double unused_gap;
-    s.model.walls[slot % nw].gap(p.position[i], p.radius[i], unused_gap, n);
+    s.model.walls[w].gap(p.position[i], p.radius[i], unused_gap, n);
     line(p.position[i], p.position[i] - (p.radius[i] + gap) * n);
     a.push_back(p.id[i]);
-    b.push_back(-1.0 - static_cast<double>(slot % nw));
+    b.push_back(-1.0 - static_cast<double>(w));
     overlap.push_back(-gap);
     fn.push_back(s.wall_table.normal_force[slot]);
     fcap.push_back(s.wall_table.capillary_force[slot]);

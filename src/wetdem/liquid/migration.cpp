@@ -36,7 +36,6 @@ inline bool exists(const ContactRecord& r, bool count_empty) {
 
 void System::bridge_stage() {
   const LiquidModel& liq = model.liquid;
-  const std::size_t nw = model.walls.size();
   auto& film = particles.film_volume;
   const auto& rad = particles.radius;
   const auto& id = particles.id;
@@ -51,10 +50,10 @@ void System::bridge_stage() {
     events.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
   }
   if (liquid_walls_) {
-    for (std::size_t s = 0; s < wall_table.event.size(); ++s) {
+    for (std::size_t s = 0; s < wall_table.size(); ++s) {
       if (!wall_table.event[s]) continue;
-      events.push_back(
-          {id[s / nw], (std::uint64_t{1} << 32) + s % nw, static_cast<std::uint32_t>(s), true});
+      events.push_back({id[wall_table.particle[s]], (std::uint64_t{1} << 32) + wall_table.wall[s],
+                        static_cast<std::uint32_t>(s), true});
     }
   }
   if (events.empty()) return;
@@ -82,9 +81,8 @@ void System::bridge_stage() {
       if (k != skip_pair && exists(pairs.record[k], count_empty)) ++count;
     }
     if (with_walls) {
-      for (std::size_t iw = 0; iw < nw; ++iw) {
-        const std::size_t s = p * nw + iw;
-        if (static_cast<std::int64_t>(s) != skip_wall && model.walls[iw].bridges &&
+      for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
+        if (static_cast<std::int64_t>(s) != skip_wall && model.walls[wall_table.wall[s]].bridges &&
             exists(wall_table.record[s], count_empty))
           ++count;
       }
@@ -101,14 +99,13 @@ void System::bridge_stage() {
       taken += add;
     }
     if (with_walls) {
-      for (std::size_t iw = 0; iw < nw; ++iw) {
-        const std::size_t s = p * nw + iw;
+      for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
         ContactRecord& r = wall_table.record[s];
-        if (static_cast<std::int64_t>(s) == skip_wall || !model.walls[iw].bridges ||
-            !exists(r, count_empty))
+        const Wall& wall = model.walls[wall_table.wall[s]];
+        if (static_cast<std::int64_t>(s) == skip_wall || !wall.bridges || !exists(r, count_empty))
           continue;
         const double add = std::min(q_each, std::max(0.0, liq.v_max(rad[p]) - r.bridge_volume));
-        if (add > 0.0) set_volume(r, r.bridge_volume + add, model.walls[iw].bridge_law);
+        if (add > 0.0) set_volume(r, r.bridge_volume + add, wall.bridge_law);
         taken += add;
       }
     }
@@ -159,8 +156,8 @@ void System::bridge_stage() {
       }
     } else {
       const std::uint32_t s = e.index;
-      const std::uint32_t p = static_cast<std::uint32_t>(s / nw);
-      const Wall& wall = model.walls[s % nw];
+      const std::uint32_t p = wall_table.particle[s];
+      const Wall& wall = model.walls[wall_table.wall[s]];
       ContactRecord& r = wall_table.record[s];
       const double gap = wall_table.gap[s];
       if (!r.was_in_contact) {

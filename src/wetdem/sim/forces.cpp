@@ -185,7 +185,6 @@ void System::compute_forces() {
 
 System::KickResult System::particle_pass(bool kick) {
   const std::size_t n = particles.size();
-  const std::size_t nw = model.walls.size();
   const Wall* walls = model.walls.data();
   const ContactParams pw = model.particle_wall;
   const LiquidModel& liq = model.liquid;
@@ -215,9 +214,8 @@ System::KickResult System::particle_pass(bool kick) {
     Vec3 t;
     const Vec3 xp = x[p];
     const double rp = rad[p];
-    for (std::size_t iw = 0; iw < nw; ++iw) {
-      const Wall& wall = walls[iw];
-      const std::size_t slot = p * nw + iw;
+    for (std::uint32_t slot = wt.start[p]; slot < wt.start[p + 1]; ++slot) {
+      const Wall& wall = walls[wt.wall[slot]];
       double gap;
       Vec3 nrm;
       if (!wall.gap(xp, rp, gap, nrm)) gap = INFINITY;

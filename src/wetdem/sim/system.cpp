@@ -14,7 +14,7 @@ namespace wetdem {
 void System::initialize() {
   pairs.rolling = model.particle_particle.rolling;
   wall_table.rolling = model.particle_wall.rolling;
-  wall_table.resize(particles.size(), model.walls.size());
+  wall_table.walls = model.walls.size();
   liquid_walls_ = false;
   for (const auto& w : model.walls) liquid_walls_ = liquid_walls_ || w.bridges;
   update_walls(time);
@@ -39,7 +39,7 @@ void System::restore() {
   wall_table.rolling = model.particle_wall.rolling;
   if (pairs.rolling && pairs.rolling_spring.size() != pairs.size())
     throw RunError("the checkpoint lacks the rolling springs of its case");
-  if (wall_table.rolling && wall_table.rolling_spring.size() != wall_table.record.size())
+  if (wall_table.rolling && wall_table.rolling_spring.size() != wall_table.size())
     throw RunError("the checkpoint lacks the particle-wall rolling springs of its case");
   update_walls(time);
 }
@@ -59,13 +59,16 @@ void System::rebuild_neighbors(bool sort) {
     const double r_max = *std::max_element(particles.radius.begin(), particles.radius.end());
     order = morton_order(particles.position, 2.0 * r_max + model.skin);
     particles.permute(order);
-    wall_table.permute(order);
   }
   std::vector<std::uint32_t> start, partner;
   find_pairs(particles.position, particles.radius, model.skin, start, partner);
   PairTable fresh;
   rebuild_pair_table(fresh, start, partner, pairs, order, n);
   pairs = std::move(fresh);
+  WallTable fresh_walls;
+  rebuild_wall_table(fresh_walls, model.walls, particles.position, particles.radius, model.skin,
+                     wall_table, order);
+  wall_table = std::move(fresh_walls);
   particles.position_at_build = particles.position;
   ++rebuilds;
 }
@@ -166,7 +169,8 @@ std::size_t System::memory_bytes() const {
        bytes_of(t.capillary_force) + bytes_of(t.event) + bytes_of(t.active) +
        bytes_of(t.rolling_spring);
   const WallTable& w = wall_table;
-  b += bytes_of(w.record) + bytes_of(w.gap) + bytes_of(w.normal_force) +
+  b += bytes_of(w.start) + bytes_of(w.particle) + bytes_of(w.wall) + bytes_of(w.record) +
+       bytes_of(w.gap) + bytes_of(w.normal_force) +
        bytes_of(w.capillary_force) + bytes_of(w.tangential_force) + bytes_of(w.event) +
        bytes_of(w.active) + bytes_of(w.rolling_spring) + bytes_of(events_);
   return b;
@@ -196,7 +200,7 @@ Diagnostics System::diagnostics() const {
       ++d.empty_contacts;
     d.bridge_volume += r.bridge_volume;
   }
-  for (std::size_t s = 0; s < wall_table.record.size(); ++s) {
+  for (std::size_t s = 0; s < wall_table.size(); ++s) {
     const auto& r = wall_table.record[s];
     if (wall_table.gap[s] < 0.0) {
       ++d.contacts;
