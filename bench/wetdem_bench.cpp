@@ -91,16 +91,28 @@ struct Timing {
 };
 
 // Median of `repeats` timings of `steps` steps, each from the same start state.
+bool g_profile = false;  // --profile: print the time per stage of each timing
+
 double time_steps(const System& start, int threads, std::uint64_t steps, int repeats) {
   omp_set_num_threads(threads);
   std::vector<double> ns;
   for (int r = 0; r < repeats; ++r) {
     System s = start;
+    s.profile = g_profile;
+    s.stage_times = {};
     const double t0 = now();
     for (std::uint64_t k = 0; k < steps; ++k) s.advance();
     const double t1 = now();
-    ns.push_back((t1 - t0) * 1e9 /
-                 (static_cast<double>(steps) * static_cast<double>(s.particles.size())));
+    const double per = 1e9 / (static_cast<double>(steps) * static_cast<double>(s.particles.size()));
+    ns.push_back((t1 - t0) * per);
+    if (g_profile) {
+      const StageTimes& st = s.stage_times;
+      fmt::print(stderr,
+                 "  {} threads, ns/particle-step: kick-drift {:.1f}, neighbours {:.1f}, pair pass "
+                 "{:.1f}, particle pass {:.1f}, bridge stage {:.1f}\n",
+                 threads, st.kick_drift * per, st.neighbors * per, st.pair_pass * per,
+                 st.particle_pass * per, st.bridge_stage * per);
+    }
   }
   std::sort(ns.begin(), ns.end());
   return ns[ns.size() / 2];
@@ -207,6 +219,8 @@ int main(int argc, char** argv) {
       scaling = true;
     else if (a == "--max-particles")
       max_particles = std::stod(next());
+    else if (a == "--profile")
+      g_profile = true;
     else if (a == "--only")
       only = next();
     else if (a == "--threads")
@@ -214,7 +228,7 @@ int main(int argc, char** argv) {
     else {
       fmt::print(stderr,
                  "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
-                 "[--max-particles N] [--only wet|dry] [--threads N]\n");
+                 "[--max-particles N] [--only wet|dry] [--threads N] [--profile]\n");
       return 2;
     }
   }

@@ -16,17 +16,11 @@ void PairTable::finish_topology(std::size_t n) {
   active.assign(p, 0);
   rolling_spring.assign(rolling ? p : 0, {});
   incidence_start.assign(n + 1, 0);
-  for (std::size_t k = 0; k < p; ++k) {
-    ++incidence_start[first[k] + 1];
-    ++incidence_start[second[k] + 1];
-  }
+  for (std::size_t k = 0; k < p; ++k) ++incidence_start[second[k] + 1];
   for (std::size_t i = 0; i < n; ++i) incidence_start[i + 1] += incidence_start[i];
-  incidence.resize(2 * p);
+  incidence.resize(p);
   std::vector<std::uint32_t> fill(incidence_start.begin(), incidence_start.end() - 1);
-  for (std::size_t k = 0; k < p; ++k) {
-    incidence[fill[first[k]]++] = static_cast<std::uint32_t>(2 * k);
-    incidence[fill[second[k]]++] = static_cast<std::uint32_t>(2 * k + 1);
-  }
+  for (std::size_t k = 0; k < p; ++k) incidence[fill[second[k]]++] = static_cast<std::uint32_t>(k);
 }
 
 std::int64_t PairTable::find(std::uint32_t i, std::uint32_t j) const {

@@ -32,14 +32,14 @@ struct PairTable {
   std::vector<std::uint32_t> first;  // i < j, internal indices
   std::vector<std::uint32_t> second;
   std::vector<ContactRecord> record;
-  // pairs touching each particle, ascending pair index: the fixed gather order. Each entry is
-  // 2 k + side: pair k, side 0 when the particle is `first`, 1 when it is `second`.
+  // The pairs in which each particle is `second`, ascending. They all come before the particle's
+  // own row (their `first` is smaller), so these then the row are all of its pairs in ascending
+  // order: the fixed gather order.
   std::vector<std::uint32_t> incidence_start;
   std::vector<std::uint32_t> incidence;
   // results of the last force pass
   std::vector<Vec3> force;              // on `first` (the partner gets -force) [N]
-  std::vector<Vec3> torque;             // 2 per pair: on `first`, on `second` (index: the
-                                        // incidence entry 2 k + side) [N m]
+  std::vector<Vec3> torque;             // 2 per pair: 2 k on `first`, 2 k + 1 on `second` [N m]
   std::vector<double> gap;              // s = -delta [m]
   std::vector<double> normal_force;     // f_n [N]
   std::vector<double> capillary_force;  // [N]
@@ -52,7 +52,12 @@ struct PairTable {
   std::vector<Vec3> rolling_spring;
 
   std::size_t size() const { return first.size(); }
-  static std::uint32_t pair_of(std::uint32_t entry) { return entry >> 1; }
+  // Calls f(k) for every pair k of particle p, in ascending order.
+  template <class F>
+  void for_each_pair(std::uint32_t p, F&& f) const {
+    for (std::uint32_t q = incidence_start[p]; q < incidence_start[p + 1]; ++q) f(incidence[q]);
+    for (std::uint32_t k = row_start[p]; k < row_start[p + 1]; ++k) f(k);
+  }
   // Sizes the per-pair arrays to first.size() and builds the incidence lists for n particles.
   void finish_topology(std::size_t n);
   // Index of pair (i, j), i < j, or -1.

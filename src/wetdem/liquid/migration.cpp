@@ -76,10 +76,9 @@ void System::bridge_stage() {
   auto share_over_bridges = [&](std::uint32_t p, double share, std::int64_t skip_pair,
                                 std::int64_t skip_wall, bool with_walls) {
     std::size_t count = 0;
-    for (std::uint32_t q = pairs.incidence_start[p]; q < pairs.incidence_start[p + 1]; ++q) {
-      const std::uint32_t k = PairTable::pair_of(pairs.incidence[q]);
+    pairs.for_each_pair(p, [&](std::uint32_t k) {
       if (k != skip_pair && exists(pairs.record[k], count_empty)) ++count;
-    }
+    });
     if (with_walls) {
       for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
         if (static_cast<std::int64_t>(s) != skip_wall && model.walls[wall_table.wall[s]].bridges &&
@@ -90,14 +89,13 @@ void System::bridge_stage() {
     if (count == 0) return share;
     const double q_each = share / static_cast<double>(count);
     double taken = 0.0;
-    for (std::uint32_t q = pairs.incidence_start[p]; q < pairs.incidence_start[p + 1]; ++q) {
-      const std::uint32_t k = PairTable::pair_of(pairs.incidence[q]);
+    pairs.for_each_pair(p, [&](std::uint32_t k) {
       ContactRecord& r = pairs.record[k];
-      if (k == skip_pair || !exists(r, count_empty)) continue;
+      if (k == skip_pair || !exists(r, count_empty)) return;
       const double add = std::min(q_each, std::max(0.0, pair_vmax(k) - r.bridge_volume));
       if (add > 0.0) set_volume(r, r.bridge_volume + add, liq.pair_law);
       taken += add;
-    }
+    });
     if (with_walls) {
       for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
         ContactRecord& r = wall_table.record[s];

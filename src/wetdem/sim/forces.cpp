@@ -201,6 +201,7 @@ System::KickResult System::particle_pass(bool kick) {
   Vec3* w = particles.angular_velocity.data();
   const std::uint32_t* inc_start = pairs.incidence_start.data();
   const std::uint32_t* incidence = pairs.incidence.data();
+  const std::uint32_t* row_start = pairs.row_start.data();
   const Vec3* pair_force = pairs.force.data();
   const Vec3* pair_torque = pairs.torque.data();
   WallTable& wt = wall_table;
@@ -264,12 +265,16 @@ System::KickResult System::particle_pass(bool kick) {
       wt.capillary_force[slot] = fcap;
       wt.tangential_force[slot] = ft;
     }
+    // the pairs in ascending order: those where p is `second`, then p's own row. Pairs without
+    // a force hold zeros: adding them costs less than a branch on `active`.
     for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
-      const std::uint32_t e = incidence[q];
-      // pairs without a force hold zeros: adding them costs less than a branch on `active`
-      // (f - F = f + (-1) F exactly)
-      f += ((e & 1u) ? -1.0 : 1.0) * pair_force[e >> 1];
-      t += pair_torque[e];
+      const std::uint32_t k = incidence[q];
+      f -= pair_force[k];
+      t += pair_torque[2 * k + 1];
+    }
+    for (std::uint32_t k = row_start[p]; k < row_start[p + 1]; ++k) {
+      f += pair_force[k];
+      t += pair_torque[2 * k];
     }
     particles.force[p] = f;
     particles.torque[p] = t;

@@ -4,6 +4,7 @@
 // here has internal linkage, so no AVX-512 code leaks into the portable build.
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "wetdem/sim/pair_kernel.hpp"
@@ -12,84 +13,134 @@ namespace wetdem {
 
 namespace {
 
-// A mask of eight lanes.
+// The kernel works on P independent groups of eight pairs at once: the law is a long chain of
+// dependent divisions and square roots, and two chains side by side keep the units busy.
+constexpr int P = 2;
+
+// A mask of 8 P lanes.
 struct VM {
-  __mmask8 m = 0;
+  __mmask8 m[P] = {};
   VM() = default;
-  explicit VM(bool b) : m(b ? 0xFF : 0) {}
-  explicit VM(__mmask8 x) : m(x) {}
+  explicit VM(bool b) {
+    for (int q = 0; q < P; ++q) m[q] = b ? 0xFF : 0;
+  }
 };
 inline VM operator&(VM a, VM b) {
-  return VM(static_cast<__mmask8>(a.m & b.m));
+  for (int q = 0; q < P; ++q) a.m[q] = static_cast<__mmask8>(a.m[q] & b.m[q]);
+  return a;
 }
 inline VM operator|(VM a, VM b) {
-  return VM(static_cast<__mmask8>(a.m | b.m));
+  for (int q = 0; q < P; ++q) a.m[q] = static_cast<__mmask8>(a.m[q] | b.m[q]);
+  return a;
 }
 inline VM operator!(VM a) {
-  return VM(static_cast<__mmask8>(~a.m));
+  for (int q = 0; q < P; ++q) a.m[q] = static_cast<__mmask8>(~a.m[q]);
+  return a;
 }
 
-// Eight doubles.
+// 8 P doubles.
 struct VD {
-  __m512d v;
+  __m512d v[P];
   VD() = default;
-  VD(__m512d x) : v(x) {}                          // NOLINT: implicit by design
-  explicit VD(double d) : v(_mm512_set1_pd(d)) {}  // a constant in every lane
+  explicit VD(double d) {  // a constant in every lane
+    for (int q = 0; q < P; ++q) v[q] = _mm512_set1_pd(d);
+  }
 };
-inline VD operator+(VD a, VD b) {
-  return _mm512_add_pd(a.v, b.v);
+template <class F>
+inline VD map2(const VD& a, const VD& b, F f) {
+  VD r;
+  for (int q = 0; q < P; ++q) r.v[q] = f(a.v[q], b.v[q]);
+  return r;
 }
-inline VD operator-(VD a, VD b) {
-  return _mm512_sub_pd(a.v, b.v);
+template <class F>
+inline VM compare(const VD& a, const VD& b, F f) {
+  VM r;
+  for (int q = 0; q < P; ++q) r.m[q] = f(a.v[q], b.v[q]);
+  return r;
 }
-inline VD operator*(VD a, VD b) {
-  return _mm512_mul_pd(a.v, b.v);
+inline VD operator+(const VD& a, const VD& b) {
+  return map2(a, b, [](__m512d x, __m512d y) { return _mm512_add_pd(x, y); });
 }
-inline VD operator/(VD a, VD b) {
-  return _mm512_div_pd(a.v, b.v);
+inline VD operator-(const VD& a, const VD& b) {
+  return map2(a, b, [](__m512d x, __m512d y) { return _mm512_sub_pd(x, y); });
 }
-inline VD operator-(VD a) {  // exact negation (flips the sign bit), as -x for a double
-  return _mm512_castsi512_pd(_mm512_xor_si512(
-      _mm512_castpd_si512(a.v), _mm512_set1_epi64(static_cast<long long>(1ULL << 63))));
+inline VD operator*(const VD& a, const VD& b) {
+  return map2(a, b, [](__m512d x, __m512d y) { return _mm512_mul_pd(x, y); });
 }
-inline VM operator<(VD a, VD b) {
-  return VM(_mm512_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ));
+inline VD operator/(const VD& a, const VD& b) {
+  return map2(a, b, [](__m512d x, __m512d y) { return _mm512_div_pd(x, y); });
 }
-inline VM operator<=(VD a, VD b) {
-  return VM(_mm512_cmp_pd_mask(a.v, b.v, _CMP_LE_OQ));
+inline VD operator-(const VD& a) {  // exact negation (flips the sign bit), as -x for a double
+  VD r;
+  const __m512i sign = _mm512_set1_epi64(static_cast<long long>(1ULL << 63));
+  for (int q = 0; q < P; ++q)
+    r.v[q] = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(a.v[q]), sign));
+  return r;
 }
-inline VM operator>(VD a, VD b) {
-  return VM(_mm512_cmp_pd_mask(a.v, b.v, _CMP_GT_OQ));
+inline VM operator<(const VD& a, const VD& b) {
+  return compare(a, b, [](__m512d x, __m512d y) { return _mm512_cmp_pd_mask(x, y, _CMP_LT_OQ); });
 }
-inline VM operator>=(VD a, VD b) {
-  return VM(_mm512_cmp_pd_mask(a.v, b.v, _CMP_GE_OQ));
+inline VM operator<=(const VD& a, const VD& b) {
+  return compare(a, b, [](__m512d x, __m512d y) { return _mm512_cmp_pd_mask(x, y, _CMP_LE_OQ); });
 }
-inline VD sqrt_(VD a) {
-  return _mm512_maskz_sqrt_pd(0xFF, a.v);  // (the unmasked form warns in g++ 12)
+inline VM operator>(const VD& a, const VD& b) {
+  return compare(a, b, [](__m512d x, __m512d y) { return _mm512_cmp_pd_mask(x, y, _CMP_GT_OQ); });
 }
-inline VD abs_(VD a) {
-  return _mm512_abs_pd(a.v);
+inline VM operator>=(const VD& a, const VD& b) {
+  return compare(a, b, [](__m512d x, __m512d y) { return _mm512_cmp_pd_mask(x, y, _CMP_GE_OQ); });
 }
-inline VD select(VM m, VD a, VD b) {
-  return _mm512_mask_blend_pd(m.m, b.v, a.v);
+inline VD sqrt_(const VD& a) {
+  VD r;
+  for (int q = 0; q < P; ++q) r.v[q] = _mm512_maskz_sqrt_pd(0xFF, a.v[q]);  // (unmasked warns)
+  return r;
+}
+inline VD abs_(const VD& a) {
+  VD r;
+  for (int q = 0; q < P; ++q) r.v[q] = _mm512_abs_pd(a.v[q]);
+  return r;
+}
+inline VD select(const VM& m, const VD& a, const VD& b) {
+  VD r;
+  for (int q = 0; q < P; ++q) r.v[q] = _mm512_mask_blend_pd(m.m[q], b.v[q], a.v[q]);
+  return r;
 }
 
-inline VD gather(__mmask8 m, __m256i index, const double* base) {
-  return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, index, base, 8);
+// Lane indices of the P groups: index[q] holds eight 32-bit indices.
+struct VI {
+  __m256i v[P];
+};
+inline VD gather(const VM& m, const VI& index, const double* base) {
+  VD r;
+  for (int q = 0; q < P; ++q)
+    r.v[q] = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m.m[q], index.v[q], base, 8);
+  return r;
 }
-inline void scatter(__mmask8 m, __m256i index, double* base, VD value) {
-  _mm512_mask_i32scatter_pd(base, m, index, value.v, 8);
+inline void scatter(const VM& m, const VI& index, double* base, const VD& value) {
+  for (int q = 0; q < P; ++q) _mm512_mask_i32scatter_pd(base, m.m[q], index.v[q], value.v[q], 8);
+}
+inline VI times3(const VI& a) {
+  VI r;
+  for (int q = 0; q < P; ++q) r.v[q] = _mm256_add_epi32(_mm256_add_epi32(a.v[q], a.v[q]), a.v[q]);
+  return r;
 }
 
-// Bytes <-> lane masks for the per-pair flag arrays (n lanes, n <= 8).
-inline __mmask8 load_flags(const std::uint8_t* p, unsigned n) {
-  std::uint64_t bytes = 0;
-  std::memcpy(&bytes, p, n);
-  return static_cast<__mmask8>(_pext_u64(bytes, 0x0101010101010101ULL));
+// Bytes <-> lane masks for the per-pair flag arrays (n lanes, n <= 8 P).
+inline VM load_flags(const std::uint8_t* p, unsigned n) {
+  VM m;
+  for (int q = 0; q < P; ++q) {
+    const unsigned nq = n > 8u * q ? std::min(8u, n - 8u * q) : 0u;
+    std::uint64_t bytes = 0;
+    std::memcpy(&bytes, p + 8 * q, nq);
+    m.m[q] = static_cast<__mmask8>(_pext_u64(bytes, 0x0101010101010101ULL));
+  }
+  return m;
 }
-inline void store_flags(std::uint8_t* p, unsigned n, __mmask8 m) {
-  const std::uint64_t bytes = _pdep_u64(m, 0x0101010101010101ULL);
-  std::memcpy(p, &bytes, n);
+inline void store_flags(std::uint8_t* p, unsigned n, const VM& m) {
+  for (int q = 0; q < P; ++q) {
+    const unsigned nq = n > 8u * q ? std::min(8u, n - 8u * q) : 0u;
+    const std::uint64_t bytes = _pdep_u64(m.m[q], 0x0101010101010101ULL);
+    std::memcpy(p + 8 * q, &bytes, nq);
+  }
 }
 
 // A pair that no longer has a force: its record holds no spring and its results are zero.
@@ -111,69 +162,129 @@ bool avx512_pair_kernel_supported() {
          __builtin_cpu_supports("bmi2");
 }
 
-void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1) {
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m256i lane3 = _mm256_mullo_epi32(lane, _mm256_set1_epi32(3));
-  const __m256i lane6 = _mm256_mullo_epi32(lane, _mm256_set1_epi32(6));
-  const __m256i lane_bonded = _mm256_add_epi32(
-      _mm256_mullo_epi32(lane, _mm256_set1_epi32(static_cast<int>(8 * pair_record_stride))),
-      _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
-  const VD zero(0.0);
-  for (std::size_t k = k0; k < k1; k += 8) {
-    const unsigned n = k1 - k < 8 ? static_cast<unsigned>(k1 - k) : 8u;
-    const __mmask8 lanes_in = static_cast<__mmask8>((1u << n) - 1u);
-    const __m256i i = _mm256_maskz_loadu_epi32(lanes_in, d.first + k);
-    const __m256i j = _mm256_maskz_loadu_epi32(lanes_in, d.second + k);
-    const __m256i i3 = _mm256_add_epi32(_mm256_add_epi32(i, i), i);
-    const __m256i j3 = _mm256_add_epi32(_mm256_add_epi32(j, j), j);
+namespace {
 
-    // every pair: the gap
-    lanes::PairIn<VD, VM> in;
+// Stage A over pairs [k0, k1): every gap; the pairs with a force go to `work`. Returns their count.
+std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
+                        std::uint32_t* work) {
+  constexpr std::size_t W = 8 * P;
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  VI bonded_lane;  // bytes from record k to the was_in_contact of record k + 8 q + l
+  for (int q = 0; q < P; ++q)
+    bonded_lane.v[q] = _mm256_add_epi32(
+        _mm256_mullo_epi32(_mm256_add_epi32(lane, _mm256_set1_epi32(8 * q)),
+                           _mm256_set1_epi32(static_cast<int>(8 * pair_record_stride))),
+        _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
+  const VD zero(0.0);
+  std::size_t count = 0;
+  for (std::size_t k = k0; k < k1; k += W) {
+    const unsigned n = k1 - k < W ? static_cast<unsigned>(k1 - k) : static_cast<unsigned>(W);
+    VM lanes_in;
+    VI i, j;
+    for (int q = 0; q < P; ++q) {
+      const unsigned nq = n > 8u * q ? std::min(8u, n - 8u * q) : 0u;
+      lanes_in.m[q] = static_cast<__mmask8>((1u << nq) - 1u);
+      i.v[q] = _mm256_maskz_loadu_epi32(lanes_in.m[q], d.first + k + 8 * q);
+      j.v[q] = _mm256_maskz_loadu_epi32(lanes_in.m[q], d.second + k + 8 * q);
+    }
+    const VI i3 = times3(i), j3 = times3(j);
+    VD dv[3];
     for (int c = 0; c < 3; ++c)
-      in.d[c] = gather(lanes_in, i3, d.position + c) - gather(lanes_in, j3, d.position + c);
-    in.ri = gather(lanes_in, i, d.radius);
-    in.rj = gather(lanes_in, j, d.radius);
+      dv[c] = gather(lanes_in, i3, d.position + c) - gather(lanes_in, j3, d.position + c);
     VD dist;
-    const VD gap = lanes::gap_of(in.d, in.ri, in.rj, dist);
-    _mm512_mask_storeu_pd(d.gap + k, lanes_in, gap.v);
+    const VD gap =
+        lanes::gap_of(dv, gather(lanes_in, i, d.radius), gather(lanes_in, j, d.radius), dist);
+    for (int q = 0; q < P; ++q) _mm512_mask_storeu_pd(d.gap + k + 8 * q, lanes_in.m[q], gap.v[q]);
 
     // which pairs have a force: touching, or with a record (was_in_contact implies active)
-    const __mmask8 active = load_flags(d.active + k, n);
+    const VM active = load_flags(d.active + k, n);
     const char* rec_bytes = reinterpret_cast<const char*>(d.record + pair_record_stride * k);
-    const __m256i bonded_word =
-        _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), active, lane_bonded, rec_bytes, 1);
-    in.bonded = VM(_mm256_mask_test_epi32_mask(active, bonded_word, _mm256_set1_epi32(0xFF)));
-    const VM touching = VM(static_cast<__mmask8>((gap < zero).m & lanes_in));
-    const __mmask8 need = (touching | in.bonded).m;
-    for (unsigned ended = active & static_cast<__mmask8>(~need); ended != 0; ended &= ended - 1)
-      end_pair(d, k + static_cast<unsigned>(__builtin_ctz(ended)));
+    VM bonded;
+    for (int q = 0; q < P; ++q) {
+      const __m256i word = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), active.m[q],
+                                                        bonded_lane.v[q], rec_bytes, 1);
+      bonded.m[q] = _mm256_mask_test_epi32_mask(active.m[q], word, _mm256_set1_epi32(0xFF));
+    }
+    const VM need = ((gap < zero) & lanes_in) | bonded;
+    for (int q = 0; q < P; ++q) {
+      for (unsigned ended = active.m[q] & static_cast<__mmask8>(~need.m[q]); ended != 0;
+           ended &= ended - 1)
+        end_pair(d, k + 8 * q + static_cast<unsigned>(__builtin_ctz(ended)));
+      const __m256i index =
+          _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(k + 8 * q)));
+      _mm256_mask_compressstoreu_epi32(work + count, need.m[q], index);
+      count += static_cast<std::size_t>(__builtin_popcount(need.m[q]));
+    }
     store_flags(d.active + k, n, need);
-    if (need == 0) {
-      store_flags(d.event + k, n, 0);
-      continue;
-    }
+    store_flags(d.event + k, n, VM(false));
+  }
+  return count;
+}
 
-    // pairs with a force: the whole law
-    for (int c = 0; c < 3; ++c) {
-      in.vij[c] = gather(need, i3, d.velocity + c) - gather(need, j3, d.velocity + c);
-      in.wi[c] = gather(need, i3, d.angular_velocity + c);
-      in.wj[c] = gather(need, j3, d.angular_velocity + c);
+// Stage B over the pairs in work[0, count): the whole law, results scattered to their pairs.
+void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::size_t count) {
+  constexpr std::size_t W = 8 * P;
+  for (std::size_t m = 0; m < count; m += W) {
+    const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
+    VM lanes_in;
+    VI kk, i, j, k3, k6;
+    for (int q = 0; q < P; ++q) {
+      const unsigned nq = n > 8u * q ? std::min(8u, n - 8u * q) : 0u;
+      lanes_in.m[q] = static_cast<__mmask8>((1u << nq) - 1u);
+      kk.v[q] = _mm256_maskz_loadu_epi32(lanes_in.m[q], work + m + 8 * q);
+      i.v[q] = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q], kk.v[q],
+                                            reinterpret_cast<const int*>(d.first), 4);
+      j.v[q] = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q], kk.v[q],
+                                            reinterpret_cast<const int*>(d.second), 4);
+      k3.v[q] = _mm256_add_epi32(_mm256_add_epi32(kk.v[q], kk.v[q]), kk.v[q]);
+      k6.v[q] = _mm256_add_epi32(k3.v[q], k3.v[q]);
     }
-    double* rec = d.record + pair_record_stride * k;
-    for (int c = 0; c < 3; ++c) in.spring[c] = gather(need, lane6, rec + c);
-    in.bridge_volume = gather(need, lane6, rec + 3);
-    in.rupture_distance = gather(need, lane6, rec + 4);
+    const VI i3 = times3(i), j3 = times3(j);
+    lanes::PairIn<VD, VM> in;
+    for (int c = 0; c < 3; ++c) {
+      in.d[c] = gather(lanes_in, i3, d.position + c) - gather(lanes_in, j3, d.position + c);
+      in.vij[c] = gather(lanes_in, i3, d.velocity + c) - gather(lanes_in, j3, d.velocity + c);
+      in.wi[c] = gather(lanes_in, i3, d.angular_velocity + c);
+      in.wj[c] = gather(lanes_in, j3, d.angular_velocity + c);
+      in.spring[c] = gather(lanes_in, k6, d.record + c);
+    }
+    in.ri = gather(lanes_in, i, d.radius);
+    in.rj = gather(lanes_in, j, d.radius);
+    in.bridge_volume = gather(lanes_in, k6, d.record + 3);
+    in.rupture_distance = gather(lanes_in, k6, d.record + 4);
+    const char* rec_bytes = reinterpret_cast<const char*>(d.record);
+    for (int q = 0; q < P; ++q) {
+      // byte offset 48 k + 40 of was_in_contact: 8 (6 k) + 40
+      const __m256i at = _mm256_add_epi32(_mm256_slli_epi32(k6.v[q], 3),
+                                          _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
+      const __m256i word = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q],
+                                                        at, rec_bytes, 1);
+      in.bonded.m[q] = _mm256_mask_test_epi32_mask(lanes_in.m[q], word, _mm256_set1_epi32(0xFF));
+    }
     lanes::PairOut<VD, VM> out;
     lanes::pair_force(d.law, in, out);
     for (int c = 0; c < 3; ++c) {
-      scatter(need, lane6, rec + c, out.spring[c]);
-      scatter(need, lane3, d.force + 3 * k + c, out.force[c]);
-      scatter(need, lane6, d.torque + 6 * k + c, out.torque_i[c]);
-      scatter(need, lane6, d.torque + 6 * k + 3 + c, out.torque_j[c]);
+      scatter(lanes_in, k6, d.record + c, out.spring[c]);
+      scatter(lanes_in, k3, d.force + c, out.force[c]);
+      scatter(lanes_in, k6, d.torque + c, out.torque_i[c]);
+      scatter(lanes_in, k6, d.torque + 3 + c, out.torque_j[c]);
     }
-    _mm512_mask_storeu_pd(d.normal_force + k, need, out.normal_force.v);
-    _mm512_mask_storeu_pd(d.capillary_force + k, need, out.capillary_force.v);
-    store_flags(d.event + k, n, static_cast<__mmask8>(need & out.event.m));
+    scatter(lanes_in, kk, d.normal_force, out.normal_force);
+    scatter(lanes_in, kk, d.capillary_force, out.capillary_force);
+    for (int q = 0; q < P; ++q)
+      for (unsigned e = out.event.m[q] & lanes_in.m[q]; e != 0; e &= e - 1)
+        d.event[work[m + 8 * q + static_cast<unsigned>(__builtin_ctz(e))]] = 1;
+  }
+}
+
+}  // namespace
+
+void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1) {
+  constexpr std::size_t block = 512;
+  std::uint32_t work[block];
+  for (std::size_t b = k0; b < k1; b += block) {
+    const std::size_t count = find_forces(d, b, std::min(k1, b + block), work);
+    evaluate_forces(d, work, count);
   }
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 
@@ -73,8 +74,22 @@ void System::rebuild_neighbors(bool sort) {
   ++rebuilds;
 }
 
+namespace {
+double wall_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
 void System::advance() {
   const std::size_t n = particles.size();
+  double clock = profile ? wall_seconds() : 0.0;
+  // adds the time since the last mark to `stage` when profiling
+  auto mark = [&](double& stage) {
+    if (!profile) return;
+    const double now = wall_seconds();
+    stage += now - clock;
+    clock = now;
+  };
   const double dt = model.dt;
   const double half = 0.5 * dt;
   auto& x = particles.position;
@@ -95,21 +110,27 @@ void System::advance() {
     x[i] += dt * v[i];
     disp2 = std::max(disp2, norm2(x[i] - xb[i]));
   }
+  mark(stage_times.kick_drift);
   // 2. neighbour update, when any particle moved half the skin since the last build
   if (disp2 > 0.25 * model.skin * model.skin) {
     const bool sort = model.sort_interval > 0 &&
                       (rebuilds % static_cast<std::uint64_t>(model.sort_interval)) == 0;
     rebuild_neighbors(sort);
   }
+  mark(stage_times.neighbors);
   // 3. forces at the new time, 4. kick
   ++step;
   time = static_cast<double>(step) * dt;
   update_walls(time);
   pair_pass();
+  mark(stage_times.pair_pass);
   const KickResult k = particle_pass(true);
   if (!k.finite || !(k.max_speed2 <= model.max_speed * model.max_speed)) check_blow_up();
+  mark(stage_times.particle_pass);
   // 5. bridge stage
   if (model.liquid.enabled) bridge_stage();
+  mark(stage_times.bridge_stage);
+  stage_times.steps += profile;
 }
 
 void System::check_blow_up() const {

@@ -30,6 +30,12 @@ struct Diagnostics {
   std::int64_t bridges = 0, empty_contacts = 0;
 };
 
+// Wall time spent in each stage of the step [s], summed while System::profile is on.
+struct StageTimes {
+  double kick_drift = 0, neighbors = 0, pair_pass = 0, particle_pass = 0, bridge_stage = 0;
+  std::uint64_t steps = 0;
+};
+
 // A formation or rupture candidate of the bridge stage, ordered by the ids of its two bodies.
 struct BridgeEvent {
   std::uint64_t key_a, key_b;
@@ -51,6 +57,9 @@ class System {
   // tests switch it off to compare). The environment variable WETDEM_SIMD=0 turns it off too.
   bool use_simd = true;
   static bool simd_available();
+  // Per-stage wall times (for `wetdem_bench --profile`); off by default.
+  bool profile = false;
+  StageTimes stage_times;
 
   // Builds the neighbour list and the forces of the initial state.
   void initialize();
