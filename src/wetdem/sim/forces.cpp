@@ -204,36 +204,48 @@ System::KickResult System::particle_pass(bool kick) {
   const std::uint32_t* row_start = pairs.row_start.data();
   const Vec3* pair_force = pairs.force.data();
   const Vec3* pair_torque = pairs.torque.data();
-  WallTable& wt = wall_table;
+  Vec3* force_out = particles.force.data();
+  Vec3* torque_out = particles.torque.data();
+  // the wall table's arrays as plain pointers: stores through them cannot move the arrays
+  const std::uint32_t* wt_start = wall_table.start.data();
+  const std::uint32_t* wt_wall = wall_table.wall.data();
+  ContactRecord* wt_record = wall_table.record.data();
+  double* wt_gap = wall_table.gap.data();
+  std::uint8_t* wt_active = wall_table.active.data();
+  std::uint8_t* wt_event = wall_table.event.data();
+  double* wt_normal_force = wall_table.normal_force.data();
+  double* wt_capillary_force = wall_table.capillary_force.data();
+  Vec3* wt_tangential_force = wall_table.tangential_force.data();
+  Vec3* wt_rolling_spring = wall_table.rolling_spring.data();
 
   double vmax2 = 0.0;
-  bool finite = true;
-#pragma omp parallel for schedule(static) reduction(max : vmax2) reduction(&& : finite) \
+  std::uint64_t not_finite = 0;
+#pragma omp parallel for schedule(static) reduction(max : vmax2) reduction(+ : not_finite) \
     if (n >= parallel_threshold)
   for (std::size_t p = 0; p < n; ++p) {
     Vec3 f = (1.0 / inv_mass[p]) * g;
     Vec3 t;
     const Vec3 xp = x[p];
     const double rp = rad[p];
-    for (std::uint32_t slot = wt.start[p]; slot < wt.start[p + 1]; ++slot) {
-      const Wall& wall = walls[wt.wall[slot]];
+    for (std::uint32_t slot = wt_start[p]; slot < wt_start[p + 1]; ++slot) {
+      const Wall& wall = walls[wt_wall[slot]];
       double gap;
       Vec3 nrm;
       if (!wall.gap(xp, rp, gap, nrm)) gap = INFINITY;
-      wt.gap[slot] = gap;
-      if (!(gap < 0.0) && (!wt.active[slot] || !wt.record[slot].was_in_contact)) {
-        if (wt.active[slot]) {  // just ended: a dry record ends here, its force is zero now
-          wt.record[slot].sliding_spring = {};
-          if (pw.rolling) wt.rolling_spring[slot] = {};
-          wt.active[slot] = 0;
-          wt.normal_force[slot] = 0.0;
-          wt.capillary_force[slot] = 0.0;
-          wt.tangential_force[slot] = {};
+      wt_gap[slot] = gap;
+      if (!(gap < 0.0) && (!wt_active[slot] || !wt_record[slot].was_in_contact)) {
+        if (wt_active[slot]) {  // just ended: a dry record ends here, its force is zero now
+          wt_record[slot].sliding_spring = {};
+          if (pw.rolling) wt_rolling_spring[slot] = {};
+          wt_active[slot] = 0;
+          wt_normal_force[slot] = 0.0;
+          wt_capillary_force[slot] = 0.0;
+          wt_tangential_force[slot] = {};
         }
-        wt.event[slot] = 0;
+        wt_event[slot] = 0;
         continue;
       }
-      ContactRecord& rec = wt.record[slot];
+      ContactRecord& rec = wt_record[slot];
       double fn = 0.0, fcap = 0.0;
       Vec3 ft;
       const double a = rp + 0.5 * gap;
@@ -241,10 +253,10 @@ System::KickResult System::particle_pass(bool kick) {
       const Vec3 vc = v[p] + cross(w[p], arm) - wall.surface_velocity(xp + arm);
       if (gap < 0.0) {
         const Kinematics kin{nrm, -gap, vc, w[p], rp, dt};
-        ContactHistory h{rec.sliding_spring, pw.rolling ? wt.rolling_spring[slot] : Vec3{}};
+        ContactHistory h{rec.sliding_spring, pw.rolling ? wt_rolling_spring[slot] : Vec3{}};
         const ContactForce cf = evaluate_contact(pw, kin, h);
         rec.sliding_spring = h.sliding_spring;
-        if (pw.rolling) wt.rolling_spring[slot] = h.rolling_spring;
+        if (pw.rolling) wt_rolling_spring[slot] = h.rolling_spring;
         fn = cf.normal_force;
         ft = cf.tangential_force;
         f += fn * nrm + ft;
@@ -258,12 +270,12 @@ System::KickResult System::particle_pass(bool kick) {
           f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
         f += f_along_n * nrm;
       }
-      wt.event[slot] =
+      wt_event[slot] =
           wet && wall.bridges && (rec.was_in_contact ? (gap >= rec.rupture_distance) : true);
-      wt.active[slot] = 1;
-      wt.normal_force[slot] = fn;
-      wt.capillary_force[slot] = fcap;
-      wt.tangential_force[slot] = ft;
+      wt_active[slot] = 1;
+      wt_normal_force[slot] = fn;
+      wt_capillary_force[slot] = fcap;
+      wt_tangential_force[slot] = ft;
     }
     // the pairs in ascending order: those where p is `second`, then p's own row. Pairs without
     // a force hold zeros: adding them costs less than a branch on `active`.
@@ -276,17 +288,21 @@ System::KickResult System::particle_pass(bool kick) {
       f += pair_force[k];
       t += pair_torque[2 * k];
     }
-    particles.force[p] = f;
-    particles.torque[p] = t;
+    force_out[p] = f;
+    torque_out[p] = t;
     if (kick) {
       // step 4: the second half kick, fused with the gather
-      v[p] += (half * inv_mass[p]) * f;
-      w[p] += (half * inv_inertia[p]) * t;
-      vmax2 = std::max(vmax2, norm2(v[p]));
-      finite = finite && is_finite(xp) && is_finite(v[p]) && is_finite(w[p]);
+      const Vec3 vp = v[p] + (half * inv_mass[p]) * f;
+      const Vec3 wp = w[p] + (half * inv_inertia[p]) * t;
+      v[p] = vp;
+      w[p] = wp;
+      const double v2 = norm2(vp);
+      vmax2 = std::max(vmax2, v2);
+      // a non-finite velocity makes the sum infinite or NaN (positions follow from velocities)
+      not_finite += !(v2 + norm2(wp) < INFINITY);
     }
   }
-  return {vmax2, finite};
+  return {vmax2, not_finite == 0};
 }
 
 }  // namespace wetdem
