@@ -108,10 +108,10 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
     if (g_profile) {
       const StageTimes& st = s.stage_times;
       fmt::print(stderr,
-                 "  {} threads, ns/particle-step: kick-drift {:.1f}, neighbours {:.1f}, pair pass "
-                 "{:.1f}, particle pass {:.1f}, bridge stage {:.1f}\n",
-                 threads, st.kick_drift * per, st.neighbors * per, st.pair_pass * per,
-                 st.particle_pass * per, st.bridge_stage * per);
+                 "  {} threads, ns/particle-step: kick-drift {:.1f}, neighbours {:.1f}, force pass "
+                 "{:.1f}, bridge stage {:.1f}\n",
+                 threads, st.kick_drift * per, st.neighbors * per, st.force_pass * per,
+                 st.bridge_stage * per);
     }
   }
   std::sort(ns.begin(), ns.end());

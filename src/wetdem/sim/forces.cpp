@@ -8,6 +8,8 @@
 // `active` is part of the state: carried across list rebuilds and kept in checkpoints. Dry records
 // clear their springs when the pair separates (SPEC 2, history lifetime); bridged ones keep them
 // until rupture.
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -117,9 +119,6 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
   }
 }
 
-// Pairs per parallel work item: a multiple of the AVX-512 kernel's eight lanes.
-constexpr std::size_t pair_chunk = 512;
-
 }  // namespace
 
 bool System::simd_available() {
@@ -130,8 +129,8 @@ bool System::simd_available() {
   return supported;
 }
 
-void System::pair_pass() {
-  const std::size_t np = pairs.size();
+System::KickResult System::force_pass(bool kick) {
+  const std::size_t n = particles.size();
   const ContactParams& pp = model.particle_particle;
   const LiquidModel& liq = model.liquid;
   const bool lubrication = liq.enabled && liq.lubrication;
@@ -172,24 +171,9 @@ void System::pair_pass() {
     else
       pair_kernel_scalar<false, false>(d, pairs, pp, liq, k0, k1);
   };
-  const std::size_t chunks = (np + pair_chunk - 1) / pair_chunk;
-#pragma omp parallel for schedule(static) if (np >= parallel_threshold)
-  for (std::size_t c = 0; c < chunks; ++c)
-    kernel(c * pair_chunk, std::min(np, (c + 1) * pair_chunk));
-}
-
-void System::compute_forces() {
-  pair_pass();
-  particle_pass(false);
-}
-
-System::KickResult System::particle_pass(bool kick) {
-  const std::size_t n = particles.size();
   const Wall* walls = model.walls.data();
   const ContactParams pw = model.particle_wall;
-  const LiquidModel& liq = model.liquid;
   const bool wet = liq.enabled;
-  const bool lubrication = wet && liq.lubrication;
   const double dt = model.dt;
   const double half = 0.5 * dt;
   const Vec3 g = model.gravity;
@@ -218,91 +202,136 @@ System::KickResult System::particle_pass(bool kick) {
   Vec3* wt_tangential_force = wall_table.tangential_force.data();
   Vec3* wt_rolling_spring = wall_table.rolling_spring.data();
 
+  const bool wet_lubrication = wet && liq.lubrication;
+  // Step 3b (+ 4): walls, gravity and the gather of the pair forces of particle p, in the fixed
+  // order (walls, then pairs by ascending index); with kick also the second half kick.
+  auto particle = [=, this](std::size_t p, double& vmax2, std::uint64_t& not_finite)
+                      __attribute__((always_inline)) {
+      Vec3 f = (1.0 / inv_mass[p]) * g;
+      Vec3 t;
+      const Vec3 xp = x[p];
+      const double rp = rad[p];
+      for (std::uint32_t slot = wt_start[p]; slot < wt_start[p + 1]; ++slot) {
+        const Wall& wall = walls[wt_wall[slot]];
+        double gap;
+        Vec3 nrm;
+        if (!wall.gap(xp, rp, gap, nrm)) gap = INFINITY;
+        wt_gap[slot] = gap;
+        if (!(gap < 0.0) && (!wt_active[slot] || !wt_record[slot].was_in_contact)) {
+          if (wt_active[slot]) {  // just ended: a dry record ends here, its force is zero now
+            wt_record[slot].sliding_spring = {};
+            if (pw.rolling) wt_rolling_spring[slot] = {};
+            wt_active[slot] = 0;
+            wt_normal_force[slot] = 0.0;
+            wt_capillary_force[slot] = 0.0;
+            wt_tangential_force[slot] = {};
+          }
+          wt_event[slot] = 0;
+          continue;
+        }
+        ContactRecord& rec = wt_record[slot];
+        double fn = 0.0, fcap = 0.0;
+        Vec3 ft;
+        const double a = rp + 0.5 * gap;
+        const Vec3 arm = -a * nrm;
+        const Vec3 vc = v[p] + cross(w[p], arm) - wall.surface_velocity(xp + arm);
+        if (gap < 0.0) {
+          const Kinematics kin{nrm, -gap, vc, w[p], rp, dt};
+          ContactHistory h{rec.sliding_spring, pw.rolling ? wt_rolling_spring[slot] : Vec3{}};
+          const ContactForce cf = evaluate_contact(pw, kin, h);
+          rec.sliding_spring = h.sliding_spring;
+          if (pw.rolling) wt_rolling_spring[slot] = h.rolling_spring;
+          fn = cf.normal_force;
+          ft = cf.tangential_force;
+          f += fn * nrm + ft;
+          t += cross(arm, ft);
+          if (pw.rolling) t -= rp * cross(nrm, cf.rolling_force);
+        }
+        if (wet && rec.bridge_volume > 0.0) {
+          fcap = capillary_force(wall.bridge_law, 2.0 * rp, gap, rec.bridge_volume);
+          double f_along_n = -fcap;
+          if (wet_lubrication && gap > 0.0)
+            f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
+          f += f_along_n * nrm;
+        }
+        wt_event[slot] =
+            wet && wall.bridges && (rec.was_in_contact ? (gap >= rec.rupture_distance) : true);
+        wt_active[slot] = 1;
+        wt_normal_force[slot] = fn;
+        wt_capillary_force[slot] = fcap;
+        wt_tangential_force[slot] = ft;
+      }
+      // the pairs in ascending order: those where p is `second`, then p's own row. Pairs without
+      // a force hold zeros: adding them costs less than a branch on `active`.
+      for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
+        const std::uint32_t k = incidence[q];
+        f -= pair_force[k];
+        t += pair_torque[2 * k + 1];
+      }
+      for (std::uint32_t k = row_start[p]; k < row_start[p + 1]; ++k) {
+        f += pair_force[k];
+        t += pair_torque[2 * k];
+      }
+      force_out[p] = f;
+      torque_out[p] = t;
+      if (kick) {
+        // step 4: the second half kick, fused with the gather
+        const Vec3 vp = v[p] + (half * inv_mass[p]) * f;
+        const Vec3 wp = w[p] + (half * inv_inertia[p]) * t;
+        v[p] = vp;
+        w[p] = wp;
+        const double v2 = norm2(vp);
+        vmax2 = std::max(vmax2, v2);
+        // a non-finite velocity makes the sum infinite or NaN (positions follow from velocities)
+        not_finite += !(v2 + norm2(wp) < INFINITY);
+      }
+
+  };
+
+  // One sweep over blocks of particles: the pair kernel for the rows of a block, then the
+  // particles of the block, whose pairs are all done by then (a particle's other pairs lie in
+  // earlier rows) and still in cache. A particle with a pair in a row of another thread's range
+  // waits for the barrier.
+  const std::size_t block = 2048;
   double vmax2 = 0.0;
   std::uint64_t not_finite = 0;
-#pragma omp parallel for schedule(static) reduction(max : vmax2) reduction(+ : not_finite) \
-    if (n >= parallel_threshold)
-  for (std::size_t p = 0; p < n; ++p) {
-    Vec3 f = (1.0 / inv_mass[p]) * g;
-    Vec3 t;
-    const Vec3 xp = x[p];
-    const double rp = rad[p];
-    for (std::uint32_t slot = wt_start[p]; slot < wt_start[p + 1]; ++slot) {
-      const Wall& wall = walls[wt_wall[slot]];
-      double gap;
-      Vec3 nrm;
-      if (!wall.gap(xp, rp, gap, nrm)) gap = INFINITY;
-      wt_gap[slot] = gap;
-      if (!(gap < 0.0) && (!wt_active[slot] || !wt_record[slot].was_in_contact)) {
-        if (wt_active[slot]) {  // just ended: a dry record ends here, its force is zero now
-          wt_record[slot].sliding_spring = {};
-          if (pw.rolling) wt_rolling_spring[slot] = {};
-          wt_active[slot] = 0;
-          wt_normal_force[slot] = 0.0;
-          wt_capillary_force[slot] = 0.0;
-          wt_tangential_force[slot] = {};
-        }
-        wt_event[slot] = 0;
-        continue;
+  const std::uint32_t* rows = pairs.row_start.data();
+  const std::uint32_t* inc_first = pairs.incidence_start.data();
+  const std::uint32_t* inc = pairs.incidence.data();
+  const std::uint32_t* first_of = pairs.first.data();
+  const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
+  if (waiting_.size() < max_threads) waiting_.resize(max_threads);
+#pragma omp parallel reduction(max : vmax2) reduction(+ : not_finite) if (n >= parallel_threshold)
+  {
+    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    // ranges of equal pair counts (any split gives the same bits)
+    auto bound = [&](std::size_t part) {
+      if (part == threads) return n;
+      const auto target = static_cast<std::uint32_t>(pairs.size() * part / threads);
+      return static_cast<std::size_t>(std::lower_bound(rows, rows + n, target) - rows);
+    };
+    const std::size_t p_begin = bound(t), p_end = bound(t + 1);
+    std::vector<std::uint32_t>& waiting = waiting_[t];
+    waiting.clear();
+    for (std::size_t b = p_begin; b < p_end; b += block) {
+      const std::size_t b_end = std::min(b + block, p_end);
+      kernel(rows[b], rows[b_end]);
+      for (std::size_t p = b; p < b_end; ++p) {
+        if (inc_first[p] < inc_first[p + 1] && first_of[inc[inc_first[p]]] < p_begin)
+          waiting.push_back(static_cast<std::uint32_t>(p));
+        else
+          particle(p, vmax2, not_finite);
       }
-      ContactRecord& rec = wt_record[slot];
-      double fn = 0.0, fcap = 0.0;
-      Vec3 ft;
-      const double a = rp + 0.5 * gap;
-      const Vec3 arm = -a * nrm;
-      const Vec3 vc = v[p] + cross(w[p], arm) - wall.surface_velocity(xp + arm);
-      if (gap < 0.0) {
-        const Kinematics kin{nrm, -gap, vc, w[p], rp, dt};
-        ContactHistory h{rec.sliding_spring, pw.rolling ? wt_rolling_spring[slot] : Vec3{}};
-        const ContactForce cf = evaluate_contact(pw, kin, h);
-        rec.sliding_spring = h.sliding_spring;
-        if (pw.rolling) wt_rolling_spring[slot] = h.rolling_spring;
-        fn = cf.normal_force;
-        ft = cf.tangential_force;
-        f += fn * nrm + ft;
-        t += cross(arm, ft);
-        if (pw.rolling) t -= rp * cross(nrm, cf.rolling_force);
-      }
-      if (wet && rec.bridge_volume > 0.0) {
-        fcap = capillary_force(wall.bridge_law, 2.0 * rp, gap, rec.bridge_volume);
-        double f_along_n = -fcap;
-        if (lubrication && gap > 0.0)
-          f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
-        f += f_along_n * nrm;
-      }
-      wt_event[slot] =
-          wet && wall.bridges && (rec.was_in_contact ? (gap >= rec.rupture_distance) : true);
-      wt_active[slot] = 1;
-      wt_normal_force[slot] = fn;
-      wt_capillary_force[slot] = fcap;
-      wt_tangential_force[slot] = ft;
     }
-    // the pairs in ascending order: those where p is `second`, then p's own row. Pairs without
-    // a force hold zeros: adding them costs less than a branch on `active`.
-    for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
-      const std::uint32_t k = incidence[q];
-      f -= pair_force[k];
-      t += pair_torque[2 * k + 1];
-    }
-    for (std::uint32_t k = row_start[p]; k < row_start[p + 1]; ++k) {
-      f += pair_force[k];
-      t += pair_torque[2 * k];
-    }
-    force_out[p] = f;
-    torque_out[p] = t;
-    if (kick) {
-      // step 4: the second half kick, fused with the gather
-      const Vec3 vp = v[p] + (half * inv_mass[p]) * f;
-      const Vec3 wp = w[p] + (half * inv_inertia[p]) * t;
-      v[p] = vp;
-      w[p] = wp;
-      const double v2 = norm2(vp);
-      vmax2 = std::max(vmax2, v2);
-      // a non-finite velocity makes the sum infinite or NaN (positions follow from velocities)
-      not_finite += !(v2 + norm2(wp) < INFINITY);
-    }
+#pragma omp barrier
+    for (const std::uint32_t p : waiting) particle(p, vmax2, not_finite);
   }
   return {vmax2, not_finite == 0};
+}
+
+void System::compute_forces() {
+  force_pass(false);
 }
 
 }  // namespace wetdem

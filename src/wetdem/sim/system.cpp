@@ -122,11 +122,9 @@ void System::advance() {
   ++step;
   time = static_cast<double>(step) * dt;
   update_walls(time);
-  pair_pass();
-  mark(stage_times.pair_pass);
-  const KickResult k = particle_pass(true);
+  const KickResult k = force_pass(true);
   if (!k.finite || !(k.max_speed2 <= model.max_speed * model.max_speed)) check_blow_up();
-  mark(stage_times.particle_pass);
+  mark(stage_times.force_pass);
   // 5. bridge stage
   if (model.liquid.enabled) bridge_stage();
   mark(stage_times.bridge_stage);

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "wetdem/contact/contact_table.hpp"
 #include "wetdem/sim/model.hpp"
@@ -32,7 +33,7 @@ struct Diagnostics {
 
 // Wall time spent in each stage of the step [s], summed while System::profile is on.
 struct StageTimes {
-  double kick_drift = 0, neighbors = 0, pair_pass = 0, particle_pass = 0, bridge_stage = 0;
+  double kick_drift = 0, neighbors = 0, force_pass = 0, bridge_stage = 0;
   std::uint64_t steps = 0;
 };
 
@@ -84,17 +85,18 @@ class System {
     double max_speed2 = 0.0;
     bool finite = true;
   };
-  // Step 3a: every pair's force and torques into the pair table.
-  void pair_pass();
-  // Step 3b (+ 4 when kick): walls, gravity and the fixed-order gather of the pair forces; with
-  // kick also the second half kick.
-  KickResult particle_pass(bool kick);
+  // Step 3 (+ 4 when kick): every pair's force and torques into the pair table (3a), then per
+  // particle the walls, gravity and the fixed-order gather of the pair forces (3b); with kick
+  // also the second half kick.
+  KickResult force_pass(bool kick);
   void bridge_stage();
 
  private:
   void check_blow_up() const;
   bool liquid_walls_ = false;
   std::vector<BridgeEvent> events_;  // bridge-stage scratch
+  // force-pass scratch: per thread, the particles that wait for the barrier
+  std::vector<std::vector<std::uint32_t>> waiting_;
 };
 
 }  // namespace wetdem
