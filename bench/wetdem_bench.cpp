@@ -50,10 +50,20 @@ double peak_bytes() {
   return static_cast<double>(u.ru_maxrss) * 1024.0;
 }
 
+// --set KEY=VALUE: extra case keys for the timed runs (the cached settled states are shared, so
+// only keys that leave a settled state valid make sense, such as neighbor.skin)
+std::vector<std::string> g_settings;
+
 Config drum_case(bool wet) {
   Config c;
   c.set("output.vtu_interval=0");
   if (!wet) c.set("liquid.enabled=false");
+  return c;
+}
+
+Config timed_case(bool wet) {
+  Config c = drum_case(wet);
+  for (const auto& s : g_settings) c.set(s);
   return c;
 }
 
@@ -67,6 +77,7 @@ System settled_drum(bool wet, const std::string& cache) {
     try {
       CheckpointMeta meta;
       decode_checkpoint(read_file(file.string()), file.string(), s, meta);
+      s.model = build_model(timed_case(wet));
       s.restore();
       return s;
     } catch (const std::exception& e) {  // an older format: settle again
@@ -83,6 +94,8 @@ System settled_drum(bool wet, const std::string& cache) {
   CheckpointMeta meta;
   meta.case_text = c.to_string(false);
   write_checkpoint_file(file.string(), encode_checkpoint(s, meta));
+  s.model = build_model(timed_case(wet));
+  s.restore();
   return s;
 }
 
@@ -90,8 +103,9 @@ struct Timing {
   double ns_per_particle_step = 0;
 };
 
-// Median of `repeats` timings of `steps` steps, each from the same start state.
 bool g_profile = false;  // --profile: print the time per stage of each timing
+
+// Median of `repeats` timings of `steps` steps, each from the same start state.
 
 double time_steps(const System& start, int threads, std::uint64_t steps, int repeats) {
   omp_set_num_threads(threads);
@@ -219,6 +233,8 @@ int main(int argc, char** argv) {
       scaling = true;
     else if (a == "--max-particles")
       max_particles = std::stod(next());
+    else if (a == "--set")
+      g_settings.push_back(next());
     else if (a == "--profile")
       g_profile = true;
     else if (a == "--only")
@@ -228,7 +244,7 @@ int main(int argc, char** argv) {
     else {
       fmt::print(stderr,
                  "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
-                 "[--max-particles N] [--only wet|dry] [--threads N] [--profile]\n");
+                 "[--max-particles N] [--only wet|dry] [--threads N] [--profile] [--set KEY=VALUE]\n");
       return 2;
     }
   }
