@@ -66,7 +66,8 @@ inline T gap_of(const T d[3], const T& ri, const T& rj, T& dist) {
 
 // The whole law for a pair with a force (touching, or bridged / an empty contact while apart).
 template <class T, class M>
-inline void pair_force(const PairLawParams& p, const PairIn<T, M>& in, PairOut<T, M>& out) {
+[[gnu::always_inline]] inline void pair_force(const PairLawParams& p, const PairIn<T, M>& in,
+                                            PairOut<T, M>& out) {
   T dist;
   const T gap = gap_of(in.d, in.ri, in.rj, dist);
   out.gap = gap;
