@@ -3,8 +3,8 @@
 //   wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] [--max-particles N]
 //
 // 1. The dry and the wet default drum (thesis Table 1, 25 RPM; wet: case 4, beta 0.6, C_D 0.5)
-//    after settling and 0.05 s of rotation (t = 0.55 s). The settled states are simulated once
-//    and cached as checkpoints in DIR (default: bench-cache in the build directory). From that
+//    in steady flow, after settling and 1.5 s of rotation (t = 2 s). These states are simulated
+//    once and cached as checkpoints in DIR (default: bench-cache in the build directory). From that
 //    state, N steps are timed R times on 1 and on 2 threads; the median wall time gives ns per
 //    particle-step.
 // 2. --scaling: drums scaled up (same physics, diameter and length scaled, dense lattice beds)
@@ -67,10 +67,14 @@ Config timed_case(bool wet) {
   return c;
 }
 
-// The drum state at t = 0.55 s, simulated once and cached.
+// The drum state at t = flowing_time, simulated once and cached: the drum has turned for 1.5 s,
+// the bed flows steadily and, wet, the bridges per particle have levelled off (3.8 at 2 s in the
+// full default run, where the settled bed at 0.55 s had 1.0): the state a run spends its time in.
+constexpr double flowing_time = 2.0;
+
 System settled_drum(bool wet, const std::string& cache) {
   const Config c = drum_case(wet);
-  const fs::path file = fs::path(cache) / (wet ? "wet_settled.ckpt" : "dry_settled.ckpt");
+  const fs::path file = fs::path(cache) / (wet ? "wet_flowing.ckpt" : "dry_flowing.ckpt");
   System s;
   s.model = build_model(c);
   if (fs::exists(file)) {
@@ -84,11 +88,11 @@ System settled_drum(bool wet, const std::string& cache) {
       fmt::print(stderr, "{}\n", e.what());
     }
   }
-  fmt::print(stderr, "settling the {} drum to t = 0.55 s (once; cached in {}) ...\n",
-             wet ? "wet" : "dry", cache);
+  fmt::print(stderr, "running the {} drum to t = {} s (once; cached in {}) ...\n",
+             wet ? "wet" : "dry", flowing_time, cache);
   s = build_system(c);
   s.initialize();
-  const auto steps = static_cast<std::uint64_t>(std::llround(0.55 / s.model.dt));
+  const auto steps = static_cast<std::uint64_t>(std::llround(flowing_time / s.model.dt));
   while (s.step < steps) s.advance();
   fs::create_directories(cache);
   CheckpointMeta meta;

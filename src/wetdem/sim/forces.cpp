@@ -75,6 +75,20 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
       d.event[k] = 0;
       continue;
     }
+    if (!Lubrication && !(gap < 0.0)) {  // a record whose pair is apart: the capillary force only
+      double f[3], fcap;
+      bool event;
+      lanes::apart_force(d.law, in.d, dist, gap, in.ri, in.rj, rec.bridge_volume,
+                         rec.rupture_distance, f, fcap, event);
+      pairs.force[k] = {f[0], f[1], f[2]};
+      pairs.torque[2 * k] = {};
+      pairs.torque[2 * k + 1] = {};
+      d.normal_force[k] = 0.0;
+      d.capillary_force[k] = fcap;
+      d.event[k] = event;
+      d.active[k] = 1;
+      continue;
+    }
     for (int c = 0; c < 3; ++c) {
       in.vij[c] = v[3 * i + c] - v[3 * j + c];
       in.wi[c] = w[3 * i + c];

@@ -169,12 +169,16 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
                         std::uint32_t* work) {
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  VI bonded_lane;  // bytes from record k to the was_in_contact of record k + 8 q + l
-  for (int q = 0; q < P; ++q)
+  VI bonded_lane;    // bytes from record k to the was_in_contact of record k + 8 q + l
+  VI lane3, lane6;  // doubles from pair k's force (3 per pair) and torques (6) to pair k + 8 q + l
+  for (int q = 0; q < P; ++q) {
+    const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
     bonded_lane.v[q] = _mm256_add_epi32(
-        _mm256_mullo_epi32(_mm256_add_epi32(lane, _mm256_set1_epi32(8 * q)),
-                           _mm256_set1_epi32(static_cast<int>(8 * pair_record_stride))),
+        _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(8 * pair_record_stride))),
         _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
+    lane3.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(3));
+    lane6.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(6));
+  }
   const VD zero(0.0);
   std::size_t count = 0;
   for (std::size_t k = k0; k < k1; k += W) {
@@ -192,8 +196,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     for (int c = 0; c < 3; ++c)
       dv[c] = gather(lanes_in, i3, d.position + c) - gather(lanes_in, j3, d.position + c);
     VD dist;
-    const VD gap =
-        lanes::gap_of(dv, gather(lanes_in, i, d.radius), gather(lanes_in, j, d.radius), dist);
+    const VD ri = gather(lanes_in, i, d.radius), rj = gather(lanes_in, j, d.radius);
+    const VD gap = lanes::gap_of(dv, ri, rj, dist);
     for (int q = 0; q < P; ++q) _mm512_mask_storeu_pd(d.gap + k + 8 * q, lanes_in.m[q], gap.v[q]);
 
     // which pairs have a force: touching, or with a record (was_in_contact implies active)
@@ -205,18 +209,37 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
                                                         bonded_lane.v[q], rec_bytes, 1);
       bonded.m[q] = _mm256_mask_test_epi32_mask(active.m[q], word, _mm256_set1_epi32(0xFF));
     }
-    const VM need = ((gap < zero) & lanes_in) | bonded;
+    const VM touching = (gap < zero) & lanes_in;
+    const VM need = touching | bonded;
+    bool any_apart = false;
     for (int q = 0; q < P; ++q) {
       for (unsigned ended = active.m[q] & static_cast<__mmask8>(~need.m[q]); ended != 0;
            ended &= ended - 1)
         end_pair(d, k + 8 * q + static_cast<unsigned>(__builtin_ctz(ended)));
+      // the touching pairs get the whole law in stage B
       const __m256i index =
           _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(k + 8 * q)));
-      _mm256_mask_compressstoreu_epi32(work + count, need.m[q], index);
-      count += static_cast<std::size_t>(__builtin_popcount(need.m[q]));
+      _mm256_mask_compressstoreu_epi32(work + count, touching.m[q], index);
+      count += static_cast<std::size_t>(__builtin_popcount(touching.m[q]));
+      any_apart = any_apart || (bonded.m[q] & ~touching.m[q]) != 0;
     }
     store_flags(d.active + k, n, need);
-    store_flags(d.event + k, n, VM(false));
+    VM event(false);
+    if (any_apart) {  // records whose pairs are apart: the capillary force only, here
+      const VM apart = bonded & !touching;
+      double* rec = d.record + pair_record_stride * k;
+      VD f[3], fcap;
+      lanes::apart_force(d.law, dv, dist, gap, ri, rj, gather(apart, lane6, rec + 3),
+                         gather(apart, lane6, rec + 4), f, fcap, event);
+      event = event & apart;
+      for (int c = 0; c < 3; ++c) scatter(apart, lane3, d.force + 3 * k + c, f[c]);
+      for (int c = 0; c < 6; ++c) scatter(apart, lane6, d.torque + 6 * k + c, zero);
+      for (int q = 0; q < P; ++q) {
+        _mm512_mask_storeu_pd(d.normal_force + k + 8 * q, apart.m[q], zero.v[q]);
+        _mm512_mask_storeu_pd(d.capillary_force + k + 8 * q, apart.m[q], fcap.v[q]);
+      }
+    }
+    store_flags(d.event + k, n, event);
   }
   return count;
 }

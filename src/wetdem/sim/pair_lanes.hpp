@@ -64,6 +64,34 @@ inline T gap_of(const T d[3], const T& ri, const T& rj, T& dist) {
   return dist - ri - rj;
 }
 
+// Capillary force magnitude (Eq. 4-6) of a bridge of volume V_b at gap s, pair radius 2 r*;
+// zero without liquid.
+template <class T>
+inline T capillary_magnitude(const PairLawParams& p, const T& gap, const T& r_star, const T& vb) {
+  const T zero(0.0);
+  const auto has = vb > zero;
+  const T r = T(2.0) * r_star;
+  const T f_max = T(p.force_per_radius) * r;
+  const T s_bar = gap * sqrt_(r / select(has, vb, T(1.0)));
+  const T apart = f_max / (T(1.0) + T(1.05) * s_bar + T(2.5) * s_bar * s_bar);
+  return select(has, select(gap <= zero, f_max, apart), zero);
+}
+
+// A pair with a record (a bridge, or an empty contact) that does not touch (s >= 0): only the
+// capillary force along -n acts; no torque, and the sliding spring stays as it is. `dist` and
+// `gap` from gap_of. Most pairs with a force in a flowing wet bed are of this kind.
+template <class T, class M>
+inline void apart_force(const PairLawParams& p, const T d[3], const T& dist, const T& gap,
+                        const T& ri, const T& rj, const T& vb, const T& rupture_distance,
+                        T force[3], T& capillary_force, M& event) {
+  const T inv = T(1.0) / dist;
+  const T r_star = ri * rj / (ri + rj);
+  capillary_force = capillary_magnitude(p, gap, r_star, vb);
+  const T along_n = -capillary_force;
+  for (int c = 0; c < 3; ++c) force[c] = along_n * (inv * d[c]);
+  event = gap >= rupture_distance;  // rupture
+}
+
 // The whole law for a pair with a force (touching, or bridged / an empty contact while apart).
 template <class T, class M>
 [[gnu::always_inline]] inline void pair_force(const PairLawParams& p, const PairIn<T, M>& in,
@@ -137,11 +165,7 @@ template <class T, class M>
   out.event = M(false);
   if (p.wet) {
     const M has = in.bridge_volume > zero;
-    const T r = T(2.0) * r_star;
-    const T f_max = T(p.force_per_radius) * r;
-    const T s_bar = gap * sqrt_(r / select(has, in.bridge_volume, T(1.0)));
-    const T apart = f_max / (T(1.0) + T(1.05) * s_bar + T(2.5) * s_bar * s_bar);
-    const T fcap = select(has, select(gap <= zero, f_max, apart), zero);
+    const T fcap = capillary_magnitude(p, gap, r_star, in.bridge_volume);
     out.capillary_force = fcap;
     const T along_n = -fcap;
     for (int c = 0; c < 3; ++c)
