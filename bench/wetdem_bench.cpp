@@ -246,9 +246,10 @@ int main(int argc, char** argv) {
     else if (a == "--threads")
       threads = {std::stoi(next())};
     else {
-      fmt::print(stderr,
-                 "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
-                 "[--max-particles N] [--only wet|dry] [--threads N] [--profile] [--set KEY=VALUE]\n");
+      fmt::print(
+          stderr,
+          "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
+          "[--max-particles N] [--only wet|dry] [--threads N] [--profile] [--set KEY=VALUE]\n");
       return 2;
     }
   }

@@ -10,9 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <stdexcept>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -111,10 +111,11 @@ inline double bridge_volume(const System& s, std::uint32_t a, std::uint32_t b) {
 
 // The wall-table entry of particle `id` and wall `wall`; the particle must be near the wall.
 inline std::size_t wall_slot(const System& s, std::uint32_t id, std::size_t wall) {
-  const std::int64_t e =
-      s.wall_table.find(static_cast<std::uint32_t>(index_of(s, id)), static_cast<std::uint32_t>(wall));
-  if (e < 0) throw std::runtime_error("particle " + std::to_string(id) + " has no record with wall " +
-                                      std::to_string(wall) + ": it is not near it");
+  const std::int64_t e = s.wall_table.find(static_cast<std::uint32_t>(index_of(s, id)),
+                                           static_cast<std::uint32_t>(wall));
+  if (e < 0)
+    throw std::runtime_error("particle " + std::to_string(id) + " has no record with wall " +
+                             std::to_string(wall) + ": it is not near it");
   return static_cast<std::size_t>(e);
 }
 

@@ -89,6 +89,28 @@ TEST(Collision, HeadOnParticleWallRestitutionAndDuration) {
   EXPECT_NEAR(s.particles.velocity[0].y / 1.0, e_spec, 0.01 * e_spec);
 }
 
+// The wall table holds only particles within the skin of a wall: a bead dropped from far above the
+// floor must get its entry from a list rebuild before it reaches the floor, and bounce with e.
+TEST(Collision, BeadFromFarAboveGetsItsWallEntryInTime) {
+  const double e_spec = 0.9, v0 = 2.0;
+  Config c =
+      scene_config(plane_wall("floor", {0, 0, 0}, {0, 1, 0}, false), {"simulation.time_step=5e-8"});
+  System s = make_scene(c, {{0, {0, r_p + 20 * r_p, 0}, {0, -v0, 0}, {}}});
+  ASSERT_EQ(s.wall_table.size(), 0u) << "the bead starts beyond the skin: no entry yet";
+  const std::uint64_t rebuilds = s.rebuilds;
+  bool touched = false, left = false;
+  for (int step = 0; step < 1000000 && !left; ++step) {
+    s.advance();
+    ASSERT_GT(s.particles.position[0].y, 0.5 * r_p) << "the bead passed through the floor";
+    const bool touching = s.wall_table.size() == 1 && s.wall_table.gap[0] < 0.0;
+    left = touched && !touching;
+    touched = touched || touching;
+  }
+  ASSERT_TRUE(left) << "the bead never touched the floor and left it again";
+  EXPECT_GT(s.rebuilds, rebuilds) << "the entry came from a list rebuild";
+  EXPECT_NEAR(s.particles.velocity[0].y / v0, e_spec, 0.01 * e_spec);
+}
+
 TEST(Collision, ObliquePairConservesLinearAndAngularMomentum) {
   // unequal beads, oblique impact with spins: friction (mu = 0.3) and tangential damping act
   Config c = scene_config("", {"simulation.time_step=5e-7"});

@@ -44,7 +44,8 @@ void WallTable::finish_topology() {
   rolling_spring.assign(rolling ? e : 0, {});
   particle.resize(e);
   for (std::size_t p = 0; p + 1 < start.size(); ++p)
-    for (std::uint32_t q = start[p]; q < start[p + 1]; ++q) particle[q] = static_cast<std::uint32_t>(p);
+    for (std::uint32_t q = start[p]; q < start[p + 1]; ++q)
+      particle[q] = static_cast<std::uint32_t>(p);
 }
 
 std::int64_t WallTable::find(std::uint32_t p, std::uint32_t w) const {
@@ -70,7 +71,8 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
     const std::uint32_t q_end = had ? old.start[op + 1] : 0;
     for (std::uint32_t w = 0; w < walls.size(); ++w) {
       while (q < q_end && old.wall[q] < w) ++q;
-      const bool kept = q < q_end && old.wall[q] == w && (old.record[q].was_in_contact || old.active[q]);
+      const bool kept =
+          q < q_end && old.wall[q] == w && (old.record[q].was_in_contact || old.active[q]);
       double gap;
       Vec3 unused;
       const bool near = walls[w].gap(x[p], r[p], gap, unused) && gap < skin;
@@ -90,9 +92,6 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
     table.record[e] = old.record[q];
     table.gap[e] = old.gap[q];
     table.active[e] = old.active[q];
-    table.normal_force[e] = old.normal_force[q];
-    table.capillary_force[e] = old.capillary_force[q];
-    table.tangential_force[e] = old.tangential_force[q];
     if (table.rolling) table.rolling_spring[e] = old.rolling_spring[q];
   }
 }

@@ -219,87 +219,86 @@ System::KickResult System::force_pass(bool kick) {
   const bool wet_lubrication = wet && liq.lubrication;
   // Step 3b (+ 4): walls, gravity and the gather of the pair forces of particle p, in the fixed
   // order (walls, then pairs by ascending index); with kick also the second half kick.
-  auto particle = [=, this](std::size_t p, double& vmax2, std::uint64_t& not_finite)
-                      __attribute__((always_inline)) {
-      Vec3 f = (1.0 / inv_mass[p]) * g;
-      Vec3 t;
-      const Vec3 xp = x[p];
-      const double rp = rad[p];
-      for (std::uint32_t slot = wt_start[p]; slot < wt_start[p + 1]; ++slot) {
-        const Wall& wall = walls[wt_wall[slot]];
-        double gap;
-        Vec3 nrm;
-        if (!wall.gap(xp, rp, gap, nrm)) gap = INFINITY;
-        wt_gap[slot] = gap;
-        if (!(gap < 0.0) && (!wt_active[slot] || !wt_record[slot].was_in_contact)) {
-          if (wt_active[slot]) {  // just ended: a dry record ends here, its force is zero now
-            wt_record[slot].sliding_spring = {};
-            if (pw.rolling) wt_rolling_spring[slot] = {};
-            wt_active[slot] = 0;
-            wt_normal_force[slot] = 0.0;
-            wt_capillary_force[slot] = 0.0;
-            wt_tangential_force[slot] = {};
-          }
-          wt_event[slot] = 0;
-          continue;
+  auto particle = [ =, this ](std::size_t p, double& vmax2, std::uint64_t& not_finite)
+      __attribute__((always_inline)) {
+    Vec3 f = (1.0 / inv_mass[p]) * g;
+    Vec3 t;
+    const Vec3 xp = x[p];
+    const double rp = rad[p];
+    for (std::uint32_t slot = wt_start[p]; slot < wt_start[p + 1]; ++slot) {
+      const Wall& wall = walls[wt_wall[slot]];
+      double gap;
+      Vec3 nrm;
+      if (!wall.gap(xp, rp, gap, nrm)) gap = INFINITY;
+      wt_gap[slot] = gap;
+      if (!(gap < 0.0) && (!wt_active[slot] || !wt_record[slot].was_in_contact)) {
+        if (wt_active[slot]) {  // just ended: a dry record ends here, its force is zero now
+          wt_record[slot].sliding_spring = {};
+          if (pw.rolling) wt_rolling_spring[slot] = {};
+          wt_active[slot] = 0;
+          wt_normal_force[slot] = 0.0;
+          wt_capillary_force[slot] = 0.0;
+          wt_tangential_force[slot] = {};
         }
-        ContactRecord& rec = wt_record[slot];
-        double fn = 0.0, fcap = 0.0;
-        Vec3 ft;
-        const double a = rp + 0.5 * gap;
-        const Vec3 arm = -a * nrm;
-        const Vec3 vc = v[p] + cross(w[p], arm) - wall.surface_velocity(xp + arm);
-        if (gap < 0.0) {
-          const Kinematics kin{nrm, -gap, vc, w[p], rp, dt};
-          ContactHistory h{rec.sliding_spring, pw.rolling ? wt_rolling_spring[slot] : Vec3{}};
-          const ContactForce cf = evaluate_contact(pw, kin, h);
-          rec.sliding_spring = h.sliding_spring;
-          if (pw.rolling) wt_rolling_spring[slot] = h.rolling_spring;
-          fn = cf.normal_force;
-          ft = cf.tangential_force;
-          f += fn * nrm + ft;
-          t += cross(arm, ft);
-          if (pw.rolling) t -= rp * cross(nrm, cf.rolling_force);
-        }
-        if (wet && rec.bridge_volume > 0.0) {
-          fcap = capillary_force(wall.bridge_law, 2.0 * rp, gap, rec.bridge_volume);
-          double f_along_n = -fcap;
-          if (wet_lubrication && gap > 0.0)
-            f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
-          f += f_along_n * nrm;
-        }
-        wt_event[slot] =
-            wet && wall.bridges && (rec.was_in_contact ? (gap >= rec.rupture_distance) : true);
-        wt_active[slot] = 1;
-        wt_normal_force[slot] = fn;
-        wt_capillary_force[slot] = fcap;
-        wt_tangential_force[slot] = ft;
+        wt_event[slot] = 0;
+        continue;
       }
-      // the pairs in ascending order: those where p is `second`, then p's own row. Pairs without
-      // a force hold zeros: adding them costs less than a branch on `active`.
-      for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
-        const std::uint32_t k = incidence[q];
-        f -= pair_force[k];
-        t += pair_torque[2 * k + 1];
+      ContactRecord& rec = wt_record[slot];
+      double fn = 0.0, fcap = 0.0;
+      Vec3 ft;
+      const double a = rp + 0.5 * gap;
+      const Vec3 arm = -a * nrm;
+      const Vec3 vc = v[p] + cross(w[p], arm) - wall.surface_velocity(xp + arm);
+      if (gap < 0.0) {
+        const Kinematics kin{nrm, -gap, vc, w[p], rp, dt};
+        ContactHistory h{rec.sliding_spring, pw.rolling ? wt_rolling_spring[slot] : Vec3{}};
+        const ContactForce cf = evaluate_contact(pw, kin, h);
+        rec.sliding_spring = h.sliding_spring;
+        if (pw.rolling) wt_rolling_spring[slot] = h.rolling_spring;
+        fn = cf.normal_force;
+        ft = cf.tangential_force;
+        f += fn * nrm + ft;
+        t += cross(arm, ft);
+        if (pw.rolling) t -= rp * cross(nrm, cf.rolling_force);
       }
-      for (std::uint32_t k = row_start[p]; k < row_start[p + 1]; ++k) {
-        f += pair_force[k];
-        t += pair_torque[2 * k];
+      if (wet && rec.bridge_volume > 0.0) {
+        fcap = capillary_force(wall.bridge_law, 2.0 * rp, gap, rec.bridge_volume);
+        double f_along_n = -fcap;
+        if (wet_lubrication && gap > 0.0)
+          f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
+        f += f_along_n * nrm;
       }
-      force_out[p] = f;
-      torque_out[p] = t;
-      if (kick) {
-        // step 4: the second half kick, fused with the gather
-        const Vec3 vp = v[p] + (half * inv_mass[p]) * f;
-        const Vec3 wp = w[p] + (half * inv_inertia[p]) * t;
-        v[p] = vp;
-        w[p] = wp;
-        const double v2 = norm2(vp);
-        vmax2 = std::max(vmax2, v2);
-        // a non-finite velocity makes the sum infinite or NaN (positions follow from velocities)
-        not_finite += !(v2 + norm2(wp) < INFINITY);
-      }
-
+      wt_event[slot] =
+          wet && wall.bridges && (rec.was_in_contact ? (gap >= rec.rupture_distance) : true);
+      wt_active[slot] = 1;
+      wt_normal_force[slot] = fn;
+      wt_capillary_force[slot] = fcap;
+      wt_tangential_force[slot] = ft;
+    }
+    // the pairs in ascending order: those where p is `second`, then p's own row. Pairs without
+    // a force hold zeros: adding them costs less than a branch on `active`.
+    for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
+      const std::uint32_t k = incidence[q];
+      f -= pair_force[k];
+      t += pair_torque[2 * k + 1];
+    }
+    for (std::uint32_t k = row_start[p]; k < row_start[p + 1]; ++k) {
+      f += pair_force[k];
+      t += pair_torque[2 * k];
+    }
+    force_out[p] = f;
+    torque_out[p] = t;
+    if (kick) {
+      // step 4: the second half kick, fused with the gather
+      const Vec3 vp = v[p] + (half * inv_mass[p]) * f;
+      const Vec3 wp = w[p] + (half * inv_inertia[p]) * t;
+      v[p] = vp;
+      w[p] = wp;
+      const double v2 = norm2(vp);
+      vmax2 = std::max(vmax2, v2);
+      // a non-finite velocity makes the sum infinite or NaN (positions follow from velocities)
+      not_finite += !(v2 + norm2(wp) < INFINITY);
+    }
   };
 
   // One sweep over blocks of particles: the pair kernel for the rows of a block, then the

@@ -169,7 +169,7 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
                         std::uint32_t* work) {
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  VI bonded_lane;    // bytes from record k to the was_in_contact of record k + 8 q + l
+  VI bonded_lane;   // bytes from record k to the was_in_contact of record k + 8 q + l
   VI lane3, lane6;  // doubles from pair k's force (3 per pair) and torques (6) to pair k + 8 q + l
   for (int q = 0; q < P; ++q) {
     const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
@@ -217,8 +217,7 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
            ended &= ended - 1)
         end_pair(d, k + 8 * q + static_cast<unsigned>(__builtin_ctz(ended)));
       // the touching pairs get the whole law in stage B
-      const __m256i index =
-          _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(k + 8 * q)));
+      const __m256i index = _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(k + 8 * q)));
       _mm256_mask_compressstoreu_epi32(work + count, touching.m[q], index);
       count += static_cast<std::size_t>(__builtin_popcount(touching.m[q]));
       any_apart = any_apart || (bonded.m[q] & ~touching.m[q]) != 0;
@@ -278,10 +277,11 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
     const char* rec_bytes = reinterpret_cast<const char*>(d.record);
     for (int q = 0; q < P; ++q) {
       // byte offset 48 k + 40 of was_in_contact: 8 (6 k) + 40
-      const __m256i at = _mm256_add_epi32(_mm256_slli_epi32(k6.v[q], 3),
-                                          _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
-      const __m256i word = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q],
-                                                        at, rec_bytes, 1);
+      const __m256i at =
+          _mm256_add_epi32(_mm256_slli_epi32(k6.v[q], 3),
+                           _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
+      const __m256i word =
+          _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q], at, rec_bytes, 1);
       in.bonded.m[q] = _mm256_mask_test_epi32_mask(lanes_in.m[q], word, _mm256_set1_epi32(0xFF));
     }
     lanes::PairOut<VD, VM> out;

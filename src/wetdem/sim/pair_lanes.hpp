@@ -95,7 +95,7 @@ inline void apart_force(const PairLawParams& p, const T d[3], const T& dist, con
 // The whole law for a pair with a force (touching, or bridged / an empty contact while apart).
 template <class T, class M>
 [[gnu::always_inline]] inline void pair_force(const PairLawParams& p, const PairIn<T, M>& in,
-                                            PairOut<T, M>& out) {
+                                              PairOut<T, M>& out) {
   T dist;
   const T gap = gap_of(in.d, in.ri, in.rj, dist);
   out.gap = gap;
