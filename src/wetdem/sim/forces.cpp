@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <string_view>
+#include <vector>
 
 #include "wetdem/core/constants.hpp"
 #include "wetdem/liquid/capillary_willett.hpp"
@@ -38,6 +39,11 @@ static_assert(offsetof(ContactRecord, bridge_volume) == 3 * sizeof(double));
 static_assert(offsetof(ContactRecord, rupture_distance) == 4 * sizeof(double));
 static_assert(offsetof(ContactRecord, was_in_contact) == pair_record_bonded_offset);
 static_assert(sizeof(Vec3) == 3 * sizeof(double));
+
+// A Vec3 array as 3 doubles per element (null for an empty array, without touching it).
+inline double* vec3_doubles(std::vector<Vec3>& v) {
+  return reinterpret_cast<double*>(v.data());
+}
 
 // The portable kernel over pairs [k0, k1): the lane law for one pair at a time, plus the optional
 // rolling resistance and lubrication that the AVX-512 kernel does not have.
@@ -149,9 +155,9 @@ System::KickResult System::force_pass(bool kick) {
   const LiquidModel& liq = model.liquid;
   const bool lubrication = liq.enabled && liq.lubrication;
   PairKernelData d{};
-  d.position = &particles.position.data()->x;
-  d.velocity = &particles.velocity.data()->x;
-  d.angular_velocity = &particles.angular_velocity.data()->x;
+  d.position = vec3_doubles(particles.position);
+  d.velocity = vec3_doubles(particles.velocity);
+  d.angular_velocity = vec3_doubles(particles.angular_velocity);
   d.radius = particles.radius.data();
   d.first = pairs.first.data();
   d.second = pairs.second.data();
@@ -159,8 +165,8 @@ System::KickResult System::force_pass(bool kick) {
   d.gap = pairs.gap.data();
   d.active = pairs.active.data();
   d.event = pairs.event.data();
-  d.force = &pairs.force.data()->x;
-  d.torque = &pairs.torque.data()->x;
+  d.force = vec3_doubles(pairs.force);
+  d.torque = vec3_doubles(pairs.torque);
   d.normal_force = pairs.normal_force.data();
   d.capillary_force = pairs.capillary_force.data();
   d.law = {pp.stiffness,
