@@ -1,13 +1,15 @@
-// The force pass (step 3): a contact-centric loop over the pair table that stores each pair's
-// force and torques, then a particle loop that adds gravity, the wall contacts and the gathered
-// pair forces in a fixed order (walls in order, then the particle's pairs by ascending index).
+// The force pass (steps 3 and 4), one sweep over blocks of particles: the pair kernel for the
+// block's rows stores each pair's force and torques (contact-centric; the law is in
+// sim/pair_lanes.hpp, the kernels here and in sim/pair_kernel_avx512.cpp), then each particle of
+// the block adds gravity, its wall contacts and the gathered pair forces in a fixed order (walls in
+// order, then its pairs by ascending index) and takes the second half kick.
 //
 // Speed: most list pairs are neither touching nor bridged. They cost a distance and a flag; only
-// pairs with a force (`active`) store one (the others hold zeros), and the gather skips the rest.
-// Invariant: a record that is not active holds no spring (cleared when it stops being active), so
-// `active` is part of the state: carried across list rebuilds and kept in checkpoints. Dry records
-// clear their springs when the pair separates (SPEC 2, history lifetime); bridged ones keep them
-// until rupture.
+// pairs with a force (`active`) store one, the others hold zeros, which the gather adds rather
+// than branch on. Invariant: a record that is not active holds no spring (cleared when it stops
+// being active), so `active` is part of the state: carried across list rebuilds and kept in
+// checkpoints. Dry records clear their springs when the pair separates (SPEC 2, history lifetime);
+// bridged ones keep them until rupture.
 #include <omp.h>
 
 #include <algorithm>
@@ -222,7 +224,6 @@ System::KickResult System::force_pass(bool kick) {
   Vec3* wt_tangential_force = wall_table.tangential_force.data();
   Vec3* wt_rolling_spring = wall_table.rolling_spring.data();
 
-  const bool wet_lubrication = wet && liq.lubrication;
   // Step 3b (+ 4): walls, gravity and the gather of the pair forces of particle p, in the fixed
   // order (walls, then pairs by ascending index); with kick also the second half kick.
   auto particle = [ =, this ](std::size_t p, double& vmax2, std::uint64_t& not_finite)
@@ -270,7 +271,7 @@ System::KickResult System::force_pass(bool kick) {
       if (wet && rec.bridge_volume > 0.0) {
         fcap = capillary_force(wall.bridge_law, 2.0 * rp, gap, rec.bridge_volume);
         double f_along_n = -fcap;
-        if (wet_lubrication && gap > 0.0)
+        if (lubrication && gap > 0.0)
           f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
         f += f_along_n * nrm;
       }
