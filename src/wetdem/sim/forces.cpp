@@ -143,6 +143,12 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
 
 }  // namespace
 
+bool avx512_pair_kernel_supported() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+         __builtin_cpu_supports("bmi2");
+}
+
 bool System::simd_available() {
   static const bool supported = [] {
     const char* env = std::getenv("WETDEM_SIMD");

@@ -1,10 +1,11 @@
-// The AVX-512 pair kernel: eight list pairs at once through the lane law of sim/pair_lanes.hpp,
-// with the same operations as the portable kernel and so the same bits. Built with AVX-512 flags
-// (src/CMakeLists.txt) and called only where avx512_pair_kernel_supported() says so. Everything
-// here has internal linkage, so no AVX-512 code leaks into the portable build.
+// The AVX-512 pair kernel: sixteen list pairs at once (two groups of eight) through the lane law
+// of sim/pair_lanes.hpp, with the same operations as the portable kernel and so the same bits.
+// Built with AVX-512 flags (src/CMakeLists.txt) and called only where
+// avx512_pair_kernel_supported() (sim/forces.cpp, portable) says so. Everything here but
+// pair_kernel_avx512 has internal linkage and no library template is used, so no AVX-512 code can
+// stand in for portable code at link time.
 #include <immintrin.h>
 
-#include <algorithm>
 #include <cstring>
 
 #include "wetdem/sim/pair_kernel.hpp"
@@ -124,11 +125,17 @@ inline VI times3(const VI& a) {
   return r;
 }
 
+// Lanes of group q among n lanes.
+inline unsigned lanes_left(unsigned n, int q) {
+  const unsigned first = 8u * static_cast<unsigned>(q);
+  return n > first ? (n - first < 8u ? n - first : 8u) : 0u;
+}
+
 // Bytes <-> lane masks for the per-pair flag arrays (n lanes, n <= 8 P).
 inline VM load_flags(const std::uint8_t* p, unsigned n) {
   VM m;
   for (int q = 0; q < P; ++q) {
-    const unsigned nq = n > 8u * q ? std::min(8u, n - 8u * q) : 0u;
+    const unsigned nq = lanes_left(n, q);
     std::uint64_t bytes = 0;
     std::memcpy(&bytes, p + 8 * q, nq);
     m.m[q] = static_cast<__mmask8>(_pext_u64(bytes, 0x0101010101010101ULL));
@@ -137,7 +144,7 @@ inline VM load_flags(const std::uint8_t* p, unsigned n) {
 }
 inline void store_flags(std::uint8_t* p, unsigned n, const VM& m) {
   for (int q = 0; q < P; ++q) {
-    const unsigned nq = n > 8u * q ? std::min(8u, n - 8u * q) : 0u;
+    const unsigned nq = lanes_left(n, q);
     const std::uint64_t bytes = _pdep_u64(m.m[q], 0x0101010101010101ULL);
     std::memcpy(p + 8 * q, &bytes, nq);
   }
@@ -155,12 +162,6 @@ void end_pair(const PairKernelData& d, std::size_t k) {
 }
 
 }  // namespace
-
-bool avx512_pair_kernel_supported() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-         __builtin_cpu_supports("bmi2");
-}
 
 namespace {
 
@@ -186,7 +187,7 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     VM lanes_in;
     VI i, j;
     for (int q = 0; q < P; ++q) {
-      const unsigned nq = n > 8u * q ? std::min(8u, n - 8u * q) : 0u;
+      const unsigned nq = lanes_left(n, q);
       lanes_in.m[q] = static_cast<__mmask8>((1u << nq) - 1u);
       i.v[q] = _mm256_maskz_loadu_epi32(lanes_in.m[q], d.first + k + 8 * q);
       j.v[q] = _mm256_maskz_loadu_epi32(lanes_in.m[q], d.second + k + 8 * q);
@@ -251,7 +252,7 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
     VM lanes_in;
     VI kk, i, j, k3, k6;
     for (int q = 0; q < P; ++q) {
-      const unsigned nq = n > 8u * q ? std::min(8u, n - 8u * q) : 0u;
+      const unsigned nq = lanes_left(n, q);
       lanes_in.m[q] = static_cast<__mmask8>((1u << nq) - 1u);
       kk.v[q] = _mm256_maskz_loadu_epi32(lanes_in.m[q], work + m + 8 * q);
       i.v[q] = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q], kk.v[q],
@@ -306,7 +307,7 @@ void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1)
   constexpr std::size_t block = 512;
   std::uint32_t work[block];
   for (std::size_t b = k0; b < k1; b += block) {
-    const std::size_t count = find_forces(d, b, std::min(k1, b + block), work);
+    const std::size_t count = find_forces(d, b, (b + block < k1 ? b + block : k1), work);
     evaluate_forces(d, work, count);
   }
 }
