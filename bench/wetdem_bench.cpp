@@ -21,6 +21,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -81,11 +82,15 @@ System settled_drum(bool wet, const std::string& cache) {
     try {
       CheckpointMeta meta;
       decode_checkpoint(read_file(file.string()), file.string(), s, meta);
-      s.model = build_model(timed_case(wet));
       s.restore();
-      return s;
     } catch (const std::exception& e) {  // an older format: settle again
       fmt::print(stderr, "{}\n", e.what());
+      s = System{};
+    }
+    if (s.particles.size() > 0) {
+      s.model = build_model(timed_case(wet));  // the settings were checked in main
+      s.restore();
+      return s;
     }
   }
   fmt::print(stderr, "running the {} drum to t = {} s (once; cached in {}) ...\n",
@@ -218,40 +223,60 @@ int main(int argc, char** argv) {
   double max_particles = 1.1e6;
   std::string only;
   std::vector<int> threads = {1, 2};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        fmt::print(stderr, "wetdem_bench: {} needs a value\n", a);
-        std::exit(2);
+  std::string option;  // the option being read, for the error message
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      option = a;
+      auto next = [&]() -> std::string {
+        if (i + 1 >= argc) {
+          fmt::print(stderr, "wetdem_bench: {} needs a value\n", a);
+          std::exit(2);
+        }
+        return argv[++i];
+      };
+      if (a == "--cache")
+        cache = next();
+      else if (a == "--steps")
+        steps = std::stoull(next());
+      else if (a == "--repeats")
+        repeats = std::stoi(next());
+      else if (a == "--scaling")
+        scaling = true;
+      else if (a == "--max-particles")
+        max_particles = std::stod(next());
+      else if (a == "--set")
+        g_settings.push_back(next());
+      else if (a == "--profile")
+        g_profile = true;
+      else if (a == "--only")
+        only = next();
+      else if (a == "--threads")
+        threads = {std::stoi(next())};
+      else {
+        fmt::print(
+            stderr,
+            "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
+            "[--max-particles N] [--only wet|dry] [--threads N] [--profile] [--set KEY=VALUE]\n");
+        return 2;
       }
-      return argv[++i];
-    };
-    if (a == "--cache")
-      cache = next();
-    else if (a == "--steps")
-      steps = std::stoull(next());
-    else if (a == "--repeats")
-      repeats = std::stoi(next());
-    else if (a == "--scaling")
-      scaling = true;
-    else if (a == "--max-particles")
-      max_particles = std::stod(next());
-    else if (a == "--set")
-      g_settings.push_back(next());
-    else if (a == "--profile")
-      g_profile = true;
-    else if (a == "--only")
-      only = next();
-    else if (a == "--threads")
-      threads = {std::stoi(next())};
-    else {
-      fmt::print(
-          stderr,
-          "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
-          "[--max-particles N] [--only wet|dry] [--threads N] [--profile] [--set KEY=VALUE]\n");
-      return 2;
     }
+  } catch (const std::logic_error&) {  // std::stoi and friends: not a number, or out of range
+    fmt::print(stderr, "wetdem_bench: {} needs a number\n", option);
+    return 2;
+  }
+  if (steps < 1 || repeats < 1 || threads[0] < 1 || !(max_particles >= 1.0)) {
+    fmt::print(stderr,
+               "wetdem_bench: --steps, --repeats, --threads and --max-particles must be at least 1 "
+               "(got {}, {}, {}, {})\n",
+               steps, repeats, threads[0], max_particles);
+    return 2;
+  }
+  try {  // bad --set keys or values: the message names them, before any drum is run
+    for (const bool wet : {false, true}) build_model(timed_case(wet));
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "wetdem_bench: {}\n", e.what());
+    return 2;
   }
   drum_table(cache, steps, repeats, only, threads);
   if (scaling) scaling_table(steps, max_particles);
