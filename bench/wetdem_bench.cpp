@@ -21,6 +21,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -114,9 +115,16 @@ struct Timing {
 
 bool g_profile = false;  // --profile: print the time per stage of each timing
 
-// Median of `repeats` timings of `steps` steps, each from the same start state.
+// A digest of the whole state (its checkpoint encoding): equal digests, equal bits. Printed so that
+// two builds can be checked bitwise against each other from the same cached start state.
+std::size_t state_digest(const System& s) {
+  return std::hash<std::string>{}(encode_checkpoint(s, CheckpointMeta{}));
+}
 
-double time_steps(const System& start, int threads, std::uint64_t steps, int repeats) {
+// Median of `repeats` timings of `steps` steps, each from the same start state; `digest` gets
+// the state digest after the steps (the bench stops if the repeats do not agree on it).
+double time_steps(const System& start, int threads, std::uint64_t steps, int repeats,
+                  std::size_t& digest) {
   omp_set_num_threads(threads);
   std::vector<double> ns;
   for (int r = 0; r < repeats; ++r) {
@@ -136,6 +144,10 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
                  threads, st.kick_drift * per, st.neighbors * per, st.force_pass * per,
                  st.bridge_stage * per);
     }
+    const std::size_t h = state_digest(s);
+    if (r > 0 && h != digest)
+      throw std::runtime_error("two repeats of the same steps ended in different states");
+    digest = h;
   }
   std::sort(ns.begin(), ns.end());
   return ns[ns.size() / 2];
@@ -152,8 +164,14 @@ void drum_table(const std::string& cache, std::uint64_t steps, int repeats, cons
     const System s = settled_drum(wet, cache);
     const Diagnostics d = s.diagnostics();
     const double n = static_cast<double>(s.particles.size());
-    const double t1 = time_steps(s, threads[0], steps, repeats);
-    const double t2 = threads.size() > 1 ? time_steps(s, threads[1], steps, repeats) : t1;
+    std::size_t h1 = 0, h2 = 0;
+    const double t1 = time_steps(s, threads[0], steps, repeats, h1);
+    const double t2 = threads.size() > 1 ? time_steps(s, threads[1], steps, repeats, h2) : t1;
+    if (threads.size() > 1 && h1 != h2)
+      throw std::runtime_error(
+          fmt::format("{} and {} threads ended in different states", threads[0], threads[1]));
+    fmt::print(stderr, "{} drum after {} steps: state digest {:016x}\n", wet ? "wet" : "dry", steps,
+               h1);
     fmt::print("| {} drum | {} | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {:.2f} | {:.0f} MB |\n",
                wet ? "wet" : "dry", s.particles.size(), static_cast<double>(d.contacts) / n,
                static_cast<double>(d.bridges) / n, t1, t2, t1 / t2, peak_bytes() / 1e6);
@@ -202,7 +220,8 @@ void scaling_table(std::uint64_t steps, double max_particles) {
     const double bytes = (resident_bytes() - before) / static_cast<double>(s.particles.size());
     omp_set_num_threads(2);
     for (int k = 0; k < 20; ++k) s.advance();  // warm up
-    const double t = time_steps(s, 2, std::max<std::uint64_t>(10, steps / 10), 3);
+    std::size_t digest = 0;
+    const double t = time_steps(s, 2, std::max<std::uint64_t>(10, steps / 10), 3, digest);
     const double state =
         static_cast<double>(s.memory_bytes()) / static_cast<double>(s.particles.size());
     fmt::print("| {:.3f} | {} | {:.1f} | {:.0f} | {:.0f} |\n", scale, s.particles.size(), t, state,

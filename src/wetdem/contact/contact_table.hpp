@@ -9,21 +9,45 @@
 // bridge stage and the output.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include "wetdem/contact/contact_law.hpp"
 #include "wetdem/core/vec3.hpp"
+#include "wetdem/liquid/capillary_willett.hpp"
 #include "wetdem/walls/wall.hpp"
 
 namespace wetdem {
 
-struct ContactRecord {
+// One cache line per record. Besides V_b it keeps the parts of Eq. 4-7 that change only with V_b,
+// so that the force pass, where most bridged pairs are apart, needs no division by V_b and no
+// square root of it: S_c, F_max and sqrt(r / V_b) (all zero without liquid). set_bridge_volume
+// keeps them in step; checkpoints hold V_b and S_c, and System::restore recomputes the rest.
+struct alignas(64) ContactRecord {
   Vec3 sliding_spring;            // xi [m] (the rolling spring lives beside, see rolling_spring)
   double bridge_volume = 0.0;     // V_b [m^3]
-  double rupture_distance = 0.0;  // S_c(V_b) [m], kept in step with V_b
+  double rupture_distance = 0.0;  // S_c(V_b) [m], Eq. 7
+  double capillary_max = 0.0;     // F_max = 2 pi r gamma cos(theta) while V_b > 0 [N], Eq. 4
+  double separation_scale = 0.0;  // sqrt(r / V_b) while V_b > 0 [1/m]: S_bar = s sqrt(r/V_b), Eq. 5
   std::uint8_t was_in_contact = 0;
 };
+
+// F_max and sqrt(r / V_b) of the record's V_b for bridges of `law` with pair radius r (Eq. 4, 5;
+// the same operations as capillary_force, so the same bits).
+inline void refresh_capillary_terms(ContactRecord& r, const BridgeLaw& law, double pair_radius) {
+  const bool has = r.bridge_volume > 0.0;
+  r.capillary_max = has ? law.force_per_radius * pair_radius : 0.0;
+  r.separation_scale = has ? std::sqrt(pair_radius / r.bridge_volume) : 0.0;
+}
+
+// Sets V_b and the terms kept in step with it: S_c (Eq. 7), F_max and sqrt(r / V_b).
+inline void set_bridge_volume(ContactRecord& r, double volume, const BridgeLaw& law,
+                              double pair_radius) {
+  r.bridge_volume = volume;
+  r.rupture_distance = rupture_distance(law, volume);
+  refresh_capillary_terms(r, law, pair_radius);
+}
 
 struct PairTable {
   // topology

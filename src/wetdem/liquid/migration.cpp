@@ -64,13 +64,10 @@ void System::bridge_stage() {
   const double cd = liq.distribution_coefficient;
   const bool count_empty = liq.count_empty_contacts;
 
-  auto set_volume = [&](ContactRecord& r, double volume, const BridgeLaw& law) {
-    r.bridge_volume = volume;
-    r.rupture_distance = rupture_distance(law, volume);
+  auto pair_radius = [&](std::uint32_t k) {
+    return bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]);
   };
-  auto pair_vmax = [&](std::uint32_t k) {
-    return liq.v_max(bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]));
-  };
+  auto pair_vmax = [&](std::uint32_t k) { return liq.v_max(pair_radius(k)); };
   // Shares `share` evenly over particle p's existing bridges except pair `skip_pair` and wall
   // slot `skip_wall`; with_walls: wall bridges receive too. Returns what none could take.
   auto share_over_bridges = [&](std::uint32_t p, double share, std::int64_t skip_pair,
@@ -93,7 +90,7 @@ void System::bridge_stage() {
       ContactRecord& r = pairs.record[k];
       if (k == skip_pair || !exists(r, count_empty)) return;
       const double add = std::min(q_each, std::max(0.0, pair_vmax(k) - r.bridge_volume));
-      if (add > 0.0) set_volume(r, r.bridge_volume + add, liq.pair_law);
+      if (add > 0.0) set_bridge_volume(r, r.bridge_volume + add, liq.pair_law, pair_radius(k));
       taken += add;
     });
     if (with_walls) {
@@ -103,7 +100,7 @@ void System::bridge_stage() {
         if (static_cast<std::int64_t>(s) == skip_wall || !wall.bridges || !exists(r, count_empty))
           continue;
         const double add = std::min(q_each, std::max(0.0, liq.v_max(rad[p]) - r.bridge_volume));
-        if (add > 0.0) set_volume(r, r.bridge_volume + add, wall.bridge_law);
+        if (add > 0.0) set_bridge_volume(r, r.bridge_volume + add, wall.bridge_law, 2.0 * rad[p]);
         taken += add;
       }
     }
@@ -129,13 +126,13 @@ void System::bridge_stage() {
         if (v <= vmax) {
           film[i] = 0.0;
           film[j] = 0.0;
-          set_volume(r, v, liq.pair_law);
+          set_bridge_volume(r, v, liq.pair_law, pair_radius(k));
         } else {
           const double take_i = vmax * (film[i] / v);
           const double take_j = vmax * (film[j] / v);
           film[i] -= take_i;
           film[j] -= take_j;
-          set_volume(r, take_i + take_j, liq.pair_law);
+          set_bridge_volume(r, take_i + take_j, liq.pair_law, pair_radius(k));
         }
       } else {
         if (!(gap >= r.rupture_distance)) continue;
@@ -150,7 +147,7 @@ void System::bridge_stage() {
             film[p] += (1.0 - cd) * h + rest;
           }
         }
-        set_volume(r, 0.0, liq.pair_law);
+        set_bridge_volume(r, 0.0, liq.pair_law, pair_radius(k));
       }
     } else {
       const std::uint32_t s = e.index;
@@ -165,7 +162,7 @@ void System::bridge_stage() {
         if (v <= 0.0) continue;
         const double take = std::min(v, liq.v_max(rad[p]));
         film[p] -= take;
-        set_volume(r, take, wall.bridge_law);
+        set_bridge_volume(r, take, wall.bridge_law, 2.0 * rad[p]);
       } else {
         if (!(gap >= r.rupture_distance)) continue;
         const double vb = r.bridge_volume;
@@ -176,7 +173,7 @@ void System::bridge_stage() {
           const double rest = share_over_bridges(p, cd * vb, -1, s, true);
           film[p] += (1.0 - cd) * vb + rest;
         }
-        set_volume(r, 0.0, wall.bridge_law);
+        set_bridge_volume(r, 0.0, wall.bridge_law, 2.0 * rad[p]);
       }
     }
   }

@@ -39,6 +39,8 @@ static_assert(sizeof(ContactRecord) == pair_record_stride * sizeof(double));
 static_assert(offsetof(ContactRecord, sliding_spring) == 0);
 static_assert(offsetof(ContactRecord, bridge_volume) == 3 * sizeof(double));
 static_assert(offsetof(ContactRecord, rupture_distance) == 4 * sizeof(double));
+static_assert(offsetof(ContactRecord, capillary_max) == 5 * sizeof(double));
+static_assert(offsetof(ContactRecord, separation_scale) == 6 * sizeof(double));
 static_assert(offsetof(ContactRecord, was_in_contact) == pair_record_bonded_offset);
 static_assert(sizeof(Vec3) == 3 * sizeof(double));
 
@@ -86,7 +88,7 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
     if (!Lubrication && !(gap < 0.0)) {  // a record whose pair is apart: the capillary force only
       double f[3], fcap;
       bool event;
-      lanes::apart_force(d.law, in.d, dist, gap, in.ri, in.rj, rec.bridge_volume,
+      lanes::apart_force(in.d, dist, gap, rec.capillary_max, rec.separation_scale,
                          rec.rupture_distance, f, fcap, event);
       pairs.force[k] = {f[0], f[1], f[2]};
       pairs.torque[2 * k] = {};
@@ -105,7 +107,8 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
     in.spring[0] = rec.sliding_spring.x;
     in.spring[1] = rec.sliding_spring.y;
     in.spring[2] = rec.sliding_spring.z;
-    in.bridge_volume = rec.bridge_volume;
+    in.capillary_max = rec.capillary_max;
+    in.separation_scale = rec.separation_scale;
     in.rupture_distance = rec.rupture_distance;
     lanes::PairOut<double, bool> out;
     lanes::pair_force(d.law, in, out);
@@ -184,7 +187,6 @@ System::KickResult System::force_pass(bool kick) {
            pp.friction_static,
            pp.friction_dynamic,
            model.dt,
-           liq.pair_law.force_per_radius,
            liq.enabled};
   const bool simd = use_simd && simd_available() && !pp.rolling && !lubrication;
   auto kernel = [&](std::size_t k0, std::size_t k1) {
@@ -275,7 +277,8 @@ System::KickResult System::force_pass(bool kick) {
         if (pw.rolling) t -= rp * cross(nrm, cf.rolling_force);
       }
       if (wet && rec.bridge_volume > 0.0) {
-        fcap = capillary_force(wall.bridge_law, 2.0 * rp, gap, rec.bridge_volume);
+        // Eq. 4-6 with the record's F_max and sqrt(r / V_b), r = 2 r_i (capillary_force)
+        fcap = lanes::capillary_magnitude(gap, rec.capillary_max, rec.separation_scale);
         double f_along_n = -fcap;
         if (lubrication && gap > 0.0)
           f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));

@@ -21,7 +21,8 @@ struct PairKernelData {
   const std::uint32_t* first;      // per pair
   const std::uint32_t* second;
   double* record;        // ContactRecord array, pair_record_stride doubles each (layout checked in
-                         // forces.cpp): sliding spring 0-2, V_b 3, S_c 4, was_in_contact byte 40
+                         // forces.cpp): sliding spring 0-2, V_b 3, S_c 4, F_max 5,
+                         // sqrt(r / V_b) 6, was_in_contact byte 56
   double* gap;           // per pair [m]
   std::uint8_t* active;  // per pair
   std::uint8_t* event;   // per pair
@@ -32,8 +33,8 @@ struct PairKernelData {
   lanes::PairLawParams law;
 };
 
-inline constexpr std::size_t pair_record_stride = 6;          // doubles per ContactRecord
-inline constexpr std::size_t pair_record_bonded_offset = 40;  // bytes to was_in_contact
+inline constexpr std::size_t pair_record_stride = 8;          // doubles per ContactRecord
+inline constexpr std::size_t pair_record_bonded_offset = 56;  // bytes to was_in_contact
 
 // Whether this processor runs the AVX-512 kernel (AVX-512 F, VL and BMI2).
 bool avx512_pair_kernel_supported();

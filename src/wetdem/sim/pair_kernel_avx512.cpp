@@ -170,8 +170,9 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
                         std::uint32_t* work) {
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  VI bonded_lane;   // bytes from record k to the was_in_contact of record k + 8 q + l
-  VI lane3, lane6;  // doubles from pair k's force (3 per pair) and torques (6) to pair k + 8 q + l
+  VI bonded_lane;  // bytes from record k to the was_in_contact of record k + 8 q + l
+  // doubles from pair k's force (3 per pair), torques (6) and record to pair k + 8 q + l
+  VI lane3, lane6, lane_rec;
   for (int q = 0; q < P; ++q) {
     const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
     bonded_lane.v[q] = _mm256_add_epi32(
@@ -179,6 +180,7 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
         _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
     lane3.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(3));
     lane6.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(6));
+    lane_rec.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(pair_record_stride)));
   }
   const VD zero(0.0);
   std::size_t count = 0;
@@ -199,7 +201,12 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     VD dist;
     const VD ri = gather(lanes_in, i, d.radius), rj = gather(lanes_in, j, d.radius);
     const VD gap = lanes::gap_of(dv, ri, rj, dist);
-    for (int q = 0; q < P; ++q) _mm512_mask_storeu_pd(d.gap + k + 8 * q, lanes_in.m[q], gap.v[q]);
+    VM touched_before;  // gap < 0 at the last pass: only those can hold torques now
+    for (int q = 0; q < P; ++q) {
+      const __m512d before = _mm512_maskz_loadu_pd(lanes_in.m[q], d.gap + k + 8 * q);
+      touched_before.m[q] = _mm512_mask_cmp_pd_mask(lanes_in.m[q], before, zero.v[q], _CMP_LT_OQ);
+      _mm512_mask_storeu_pd(d.gap + k + 8 * q, lanes_in.m[q], gap.v[q]);
+    }
 
     // which pairs have a force: touching, or with a record (was_in_contact implies active)
     const VM active = load_flags(d.active + k, n);
@@ -229,11 +236,14 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       const VM apart = bonded & !touching;
       double* rec = d.record + pair_record_stride * k;
       VD f[3], fcap;
-      lanes::apart_force(d.law, dv, dist, gap, ri, rj, gather(apart, lane6, rec + 3),
-                         gather(apart, lane6, rec + 4), f, fcap, event);
+      lanes::apart_force(dv, dist, gap, gather(apart, lane_rec, rec + 5),
+                         gather(apart, lane_rec, rec + 6), gather(apart, lane_rec, rec + 4), f,
+                         fcap, event);
       event = event & apart;
       for (int c = 0; c < 3; ++c) scatter(apart, lane3, d.force + 3 * k + c, f[c]);
-      for (int c = 0; c < 6; ++c) scatter(apart, lane6, d.torque + 6 * k + c, zero);
+      // a pair apart has no torques; those that touched at the last pass still hold theirs
+      const VM was_touching = apart & touched_before;
+      for (int c = 0; c < 6; ++c) scatter(was_touching, lane6, d.torque + 6 * k + c, zero);
       for (int q = 0; q < P; ++q) {
         _mm512_mask_storeu_pd(d.normal_force + k + 8 * q, apart.m[q], zero.v[q]);
         _mm512_mask_storeu_pd(d.capillary_force + k + 8 * q, apart.m[q], fcap.v[q]);
@@ -250,7 +260,7 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
   for (std::size_t m = 0; m < count; m += W) {
     const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
     VM lanes_in;
-    VI kk, i, j, k3, k6;
+    VI kk, i, j, k3, k6, kr;
     for (int q = 0; q < P; ++q) {
       const unsigned nq = lanes_left(n, q);
       lanes_in.m[q] = static_cast<__mmask8>((1u << nq) - 1u);
@@ -261,6 +271,8 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
                                             reinterpret_cast<const int*>(d.second), 4);
       k3.v[q] = _mm256_add_epi32(_mm256_add_epi32(kk.v[q], kk.v[q]), kk.v[q]);
       k6.v[q] = _mm256_add_epi32(k3.v[q], k3.v[q]);
+      kr.v[q] =
+          _mm256_mullo_epi32(kk.v[q], _mm256_set1_epi32(static_cast<int>(pair_record_stride)));
     }
     const VI i3 = times3(i), j3 = times3(j);
     lanes::PairIn<VD, VM> in;
@@ -269,17 +281,18 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
       in.vij[c] = gather(lanes_in, i3, d.velocity + c) - gather(lanes_in, j3, d.velocity + c);
       in.wi[c] = gather(lanes_in, i3, d.angular_velocity + c);
       in.wj[c] = gather(lanes_in, j3, d.angular_velocity + c);
-      in.spring[c] = gather(lanes_in, k6, d.record + c);
+      in.spring[c] = gather(lanes_in, kr, d.record + c);
     }
     in.ri = gather(lanes_in, i, d.radius);
     in.rj = gather(lanes_in, j, d.radius);
-    in.bridge_volume = gather(lanes_in, k6, d.record + 3);
-    in.rupture_distance = gather(lanes_in, k6, d.record + 4);
+    in.rupture_distance = gather(lanes_in, kr, d.record + 4);
+    in.capillary_max = gather(lanes_in, kr, d.record + 5);
+    in.separation_scale = gather(lanes_in, kr, d.record + 6);
     const char* rec_bytes = reinterpret_cast<const char*>(d.record);
     for (int q = 0; q < P; ++q) {
-      // byte offset 48 k + 40 of was_in_contact: 8 (6 k) + 40
+      // byte offset of was_in_contact: 8 (stride k) + offset
       const __m256i at =
-          _mm256_add_epi32(_mm256_slli_epi32(k6.v[q], 3),
+          _mm256_add_epi32(_mm256_slli_epi32(kr.v[q], 3),
                            _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
       const __m256i word =
           _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q], at, rec_bytes, 1);
@@ -288,7 +301,7 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
     lanes::PairOut<VD, VM> out;
     lanes::pair_force(d.law, in, out);
     for (int c = 0; c < 3; ++c) {
-      scatter(lanes_in, k6, d.record + c, out.spring[c]);
+      scatter(lanes_in, kr, d.record + c, out.spring[c]);
       scatter(lanes_in, k3, d.force + c, out.force[c]);
       scatter(lanes_in, k6, d.torque + c, out.torque_i[c]);
       scatter(lanes_in, k6, d.torque + 3 + c, out.torque_j[c]);

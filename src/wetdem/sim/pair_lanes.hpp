@@ -38,15 +38,15 @@ struct PairLawParams {
   double tangential_stiffness, tangential_damping;  // k_t [N/m], gamma_t [kg/s]
   double friction_static, friction_dynamic;         // mu_s, mu_d [-]
   double dt;                                        // [s]
-  double force_per_radius;                          // 2 pi gamma_l cos(theta) [N/m]
   bool wet;                                         // capillary bridges on
 };
 
 // One pair's inputs. d = x_i - x_j; v_ij = v_i - v_j.
 template <class T, class M>
 struct PairIn {
-  T d[3], ri, rj, vij[3], wi[3], wj[3], spring[3], bridge_volume, rupture_distance;
-  M bonded;  // was_in_contact
+  T d[3], ri, rj, vij[3], wi[3], wj[3], spring[3];
+  T capillary_max, separation_scale, rupture_distance;  // of the bridge (ContactRecord)
+  M bonded;                                             // was_in_contact
 };
 
 template <class T, class M>
@@ -64,29 +64,24 @@ inline T gap_of(const T d[3], const T& ri, const T& rj, T& dist) {
   return dist - ri - rj;
 }
 
-// Capillary force magnitude (Eq. 4-6) of a bridge of volume V_b at gap s, pair radius 2 r*;
-// zero without liquid.
+// Capillary force magnitude (Eq. 4-6) at gap s of a bridge with F_max and sqrt(r / V_b) from its
+// record (ContactRecord; both zero without liquid, which gives zero force).
 template <class T>
-inline T capillary_magnitude(const PairLawParams& p, const T& gap, const T& r_star, const T& vb) {
-  const T zero(0.0);
-  const auto has = vb > zero;
-  const T r = T(2.0) * r_star;
-  const T f_max = T(p.force_per_radius) * r;
-  const T s_bar = gap * sqrt_(r / select(has, vb, T(1.0)));
-  const T apart = f_max / (T(1.0) + T(1.05) * s_bar + T(2.5) * s_bar * s_bar);
-  return select(has, select(gap <= zero, f_max, apart), zero);
+inline T capillary_magnitude(const T& gap, const T& capillary_max, const T& separation_scale) {
+  const T s_bar = gap * separation_scale;
+  const T apart = capillary_max / (T(1.0) + T(1.05) * s_bar + T(2.5) * s_bar * s_bar);
+  return select(gap <= T(0.0), capillary_max, apart);
 }
 
 // A pair with a record (a bridge, or an empty contact) that does not touch (s >= 0): only the
 // capillary force along -n acts; no torque, and the sliding spring stays as it is. `dist` and
 // `gap` from gap_of. Most pairs with a force in a flowing wet bed are of this kind.
 template <class T, class M>
-inline void apart_force(const PairLawParams& p, const T d[3], const T& dist, const T& gap,
-                        const T& ri, const T& rj, const T& vb, const T& rupture_distance,
-                        T force[3], T& capillary_force, M& event) {
+inline void apart_force(const T d[3], const T& dist, const T& gap, const T& capillary_max,
+                        const T& separation_scale, const T& rupture_distance, T force[3],
+                        T& capillary_force, M& event) {
   const T inv = T(1.0) / dist;
-  const T r_star = ri * rj / (ri + rj);
-  capillary_force = capillary_magnitude(p, gap, r_star, vb);
+  capillary_force = capillary_magnitude(gap, capillary_max, separation_scale);
   const T along_n = -capillary_force;
   for (int c = 0; c < 3; ++c) force[c] = along_n * (inv * d[c]);
   event = gap >= rupture_distance;  // rupture
@@ -164,8 +159,8 @@ template <class T, class M>
   out.capillary_force = zero;
   out.event = M(false);
   if (p.wet) {
-    const M has = in.bridge_volume > zero;
-    const T fcap = capillary_magnitude(p, gap, r_star, in.bridge_volume);
+    const M has = in.separation_scale > zero;  // V_b > 0
+    const T fcap = capillary_magnitude(gap, in.capillary_max, in.separation_scale);
     out.capillary_force = fcap;
     const T along_n = -fcap;
     for (int c = 0; c < 3; ++c)

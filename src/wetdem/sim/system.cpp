@@ -42,6 +42,14 @@ void System::restore() {
     throw RunError("the checkpoint lacks the rolling springs of its case");
   if (wall_table.rolling && wall_table.rolling_spring.size() != wall_table.size())
     throw RunError("the checkpoint lacks the particle-wall rolling springs of its case");
+  // the capillary terms kept beside V_b, which checkpoints do not hold
+  const auto& rad = particles.radius;
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    refresh_capillary_terms(pairs.record[k], model.liquid.pair_law,
+                            bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]));
+  for (std::size_t s = 0; s < wall_table.size(); ++s)
+    refresh_capillary_terms(wall_table.record[s], model.walls[wall_table.wall[s]].bridge_law,
+                            2.0 * rad[wall_table.particle[s]]);
   update_walls(time);
 }
 
