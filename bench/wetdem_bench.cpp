@@ -140,9 +140,11 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
       const StageTimes& st = s.stage_times;
       fmt::print(stderr,
                  "  {} threads, ns/particle-step: kick-drift {:.1f}, neighbours {:.1f}, force pass "
-                 "{:.1f}, bridge stage {:.1f}\n",
+                 "{:.1f}, bridge stage {:.1f}; list pairs/particle {:.2f}, rebuilds {}\n",
                  threads, st.kick_drift * per, st.neighbors * per, st.force_pass * per,
-                 st.bridge_stage * per);
+                 st.bridge_stage * per,
+                 static_cast<double>(s.pairs.size()) / static_cast<double>(s.particles.size()),
+                 s.rebuilds - start.rebuilds);
     }
     const std::size_t h = state_digest(s);
     if (r > 0 && h != digest)

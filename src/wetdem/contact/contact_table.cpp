@@ -1,5 +1,7 @@
 #include "wetdem/contact/contact_table.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 
 namespace wetdem {
@@ -59,30 +61,52 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
                         const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
                         const WallTable& old, const std::vector<std::uint32_t>& old_index) {
   const std::size_t n = x.size();
+  const int threads = n >= 1024 ? omp_get_max_threads() : 1;
   table.walls = walls.size();
   table.rolling = old.rolling;
   table.start.assign(n + 1, 0);
-  table.wall.clear();
-  std::vector<std::uint32_t> from;  // old entry of each new one, or UINT32_MAX
-  for (std::size_t p = 0; p < n; ++p) {
-    const std::uint32_t op = old_index[p];
-    const bool had = op + 1 < old.start.size();
-    std::uint32_t q = had ? old.start[op] : 0;
-    const std::uint32_t q_end = had ? old.start[op + 1] : 0;
-    for (std::uint32_t w = 0; w < walls.size(); ++w) {
-      while (q < q_end && old.wall[q] < w) ++q;
-      const bool kept =
-          q < q_end && old.wall[q] == w && (old.record[q].was_in_contact || old.active[q]);
-      double gap;
-      Vec3 unused;
-      const bool near = walls[w].gap(x[p], r[p], gap, unused) && gap < skin;
-      if (!near && !kept) continue;
-      table.wall.push_back(w);
-      from.push_back(q < q_end && old.wall[q] == w ? q : UINT32_MAX);
+  // each thread finds the entries of a contiguous block of particles; the blocks are joined in
+  // order. An entry: its wall and its old entry (UINT32_MAX for a new one).
+  struct Entry {
+    std::uint32_t wall, from;
+  };
+  std::vector<std::vector<Entry>> part(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    std::vector<Entry>& out = part[t];
+    for (std::size_t p = n * t / nt; p < n * (t + 1) / nt; ++p) {
+      const std::uint32_t op = old_index[p];
+      const bool had = op + 1 < old.start.size();
+      std::uint32_t q = had ? old.start[op] : 0;
+      const std::uint32_t q_end = had ? old.start[op + 1] : 0;
+      const std::size_t before = out.size();
+      for (std::uint32_t w = 0; w < walls.size(); ++w) {
+        while (q < q_end && old.wall[q] < w) ++q;
+        const bool found = q < q_end && old.wall[q] == w;
+        const bool kept = found && (old.record[q].was_in_contact || old.active[q]);
+        double gap;
+        Vec3 unused;
+        const bool near = walls[w].gap(x[p], r[p], gap, unused) && gap < skin;
+        if (near || kept) out.push_back({w, found ? q : UINT32_MAX});
+      }
+      table.start[p + 1] = static_cast<std::uint32_t>(out.size() - before);
     }
-    table.start[p + 1] = static_cast<std::uint32_t>(table.wall.size());
+  }
+  for (std::size_t p = 0; p < n; ++p) table.start[p + 1] += table.start[p];
+  std::vector<std::uint32_t> from;
+  from.reserve(table.start[n]);
+  table.wall.clear();
+  table.wall.reserve(table.start[n]);
+  for (const auto& entries : part) {
+    for (const Entry& e : entries) {
+      table.wall.push_back(e.wall);
+      from.push_back(e.from);
+    }
   }
   table.finish_topology();
+#pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t e = 0; e < table.size(); ++e) {
     if (from[e] == UINT32_MAX) {
       table.gap[e] = 1.0;  // unknown: not touching
@@ -99,8 +123,10 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
 void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand_start,
                         const std::vector<std::uint32_t>& cand_partner, const PairTable& old,
                         const std::vector<std::uint32_t>& old_index, std::size_t n) {
+  const int threads = n >= 1024 ? omp_get_max_threads() : 1;
   // new index of each old particle
   std::vector<std::uint32_t> new_index(n);
+#pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t k = 0; k < n; ++k) new_index[old_index[k]] = static_cast<std::uint32_t>(k);
 
   // live records (bridges and empty contacts) to carry, bucketed by their new row
@@ -121,28 +147,49 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
     }
   }
 
+  // the rows: candidates and carried records, sorted and without repeats; each thread builds the
+  // rows of a contiguous block of particles, and the blocks are joined in order
   table.rolling = old.rolling;
   table.row_start.assign(n + 1, 0);
-  table.first.clear();
-  table.second.clear();
-  table.first.reserve(cand_partner.size() + extra.size());  // no capacity slack in the table
-  table.second.reserve(cand_partner.size() + extra.size());
-  std::vector<std::uint32_t> row;
-  for (std::size_t i = 0; i < n; ++i) {
-    row.assign(cand_partner.begin() + cand_start[i], cand_partner.begin() + cand_start[i + 1]);
-    row.insert(row.end(), extra.begin() + extra_count[i], extra.begin() + extra_count[i + 1]);
-    std::sort(row.begin(), row.end());
-    row.erase(std::unique(row.begin(), row.end()), row.end());
-    for (const auto j : row) {
-      table.first.push_back(static_cast<std::uint32_t>(i));
-      table.second.push_back(j);
+  std::vector<std::vector<std::uint32_t>> part(static_cast<std::size_t>(threads));
+  std::vector<std::size_t> part_begin(static_cast<std::size_t>(threads) + 1, n);
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
+    part_begin[t] = b;
+    std::vector<std::uint32_t>& out = part[t];
+    out.reserve(cand_start[e] - cand_start[b] + extra_count[e] - extra_count[b]);
+    for (std::size_t i = b; i < e; ++i) {
+      const auto row = static_cast<std::ptrdiff_t>(out.size());
+      out.insert(out.end(), cand_partner.begin() + cand_start[i],
+                 cand_partner.begin() + cand_start[i + 1]);
+      if (extra_count[i] < extra_count[i + 1]) {
+        out.insert(out.end(), extra.begin() + extra_count[i], extra.begin() + extra_count[i + 1]);
+        std::sort(out.begin() + row, out.end());
+        out.erase(std::unique(out.begin() + row, out.end()), out.end());
+      }
+      table.row_start[i + 1] =
+          static_cast<std::uint32_t>(out.size() - static_cast<std::size_t>(row));
     }
-    table.row_start[i + 1] = static_cast<std::uint32_t>(table.first.size());
+  }
+  for (std::size_t i = 0; i < n; ++i) table.row_start[i + 1] += table.row_start[i];
+  const std::size_t p = table.row_start[n];
+  table.first.resize(p);  // exact sizes: no capacity slack in the table
+  table.second.resize(p);
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (std::size_t t = 0; t < part.size(); ++t) {
+    const std::size_t b = part_begin[t], e = t + 1 < part.size() ? part_begin[t + 1] : n;
+    std::copy(part[t].begin(), part[t].end(), table.second.begin() + table.row_start[b]);
+    for (std::size_t i = b; i < e; ++i)
+      std::fill(table.first.begin() + table.row_start[i],
+                table.first.begin() + table.row_start[i + 1], static_cast<std::uint32_t>(i));
   }
   table.finish_topology(n);
 
   // copy the history of pairs that had a record
-  const std::size_t p = table.size();
+#pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t k = 0; k < p; ++k) {
     const std::uint32_t oa = old_index[table.first[k]], ob = old_index[table.second[k]];
     const std::int64_t ok = old.find(std::min(oa, ob), std::max(oa, ob));

@@ -87,39 +87,55 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
     const std::size_t b = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
     const std::size_t e = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
     auto& out = part[static_cast<std::size_t>(t)];
+    out.reserve(4 * (e - b));
     std::vector<std::uint32_t> row;
     for (std::size_t i = b; i < e; ++i) {
-      row.clear();
       const Vec3 xi = position[i];
       const double ri = radius[i];
       const int* c = &coords[3 * i];
+      // the three cells x-1, x, x+1 of a (y, z) row are consecutive, and so are their members
+      const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, g.nx - 1);
+      std::size_t cnt = 0;
       for (int dz = -1; dz <= 1; ++dz) {
         const int z = c[2] + dz;
         if (z < 0 || z >= g.nz) continue;
         for (int dy = -1; dy <= 1; ++dy) {
           const int y = c[1] + dy;
           if (y < 0 || y >= g.ny) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int x = c[0] + dx;
-            if (x < 0 || x >= g.nx) continue;
-            const std::size_t cc = (static_cast<std::size_t>(z) * g.ny + y) * g.nx + x;
-            for (std::uint32_t m = cell_start[cc]; m < cell_start[cc + 1]; ++m) {
-              const std::uint32_t j = members[m];
-              if (j <= i) continue;
-              const double reach = ri + radius[j] + skin;
-              if (norm2(position[j] - xi) <= reach * reach) row.push_back(j);
-            }
+          const std::size_t base = (static_cast<std::size_t>(z) * g.ny + y) * g.nx;
+          const std::uint32_t m0 = cell_start[base + x0], m1 = cell_start[base + x1 + 1];
+          if (row.size() < cnt + (m1 - m0)) row.resize(2 * (cnt + (m1 - m0)));
+          std::uint32_t* r = row.data();
+          // without branches: every member is written, kept when j > i and within reach
+          for (std::uint32_t m = m0; m < m1; ++m) {
+            const std::uint32_t j = members[m];
+            const double reach = ri + radius[j] + skin;
+            r[cnt] = j;
+            cnt += static_cast<std::size_t>((j > i) & (norm2(position[j] - xi) <= reach * reach));
           }
         }
       }
-      std::sort(row.begin(), row.end());
-      count[i] = static_cast<std::uint32_t>(row.size());
-      out.insert(out.end(), row.begin(), row.end());
+      // rows are short (a few partners): insertion sort
+      std::uint32_t* r = row.data();
+      for (std::size_t a = 1; a < cnt; ++a) {
+        const std::uint32_t v = r[a];
+        std::size_t q = a;
+        for (; q > 0 && r[q - 1] > v; --q) r[q] = r[q - 1];
+        r[q] = v;
+      }
+      count[i] = static_cast<std::uint32_t>(cnt);
+      out.insert(out.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(cnt));
     }
   }
   for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i];
-  partner.reserve(start[n]);
-  for (const auto& p : part) partner.insert(partner.end(), p.begin(), p.end());
+  partner.resize(start[n]);
+  {
+    std::size_t at = 0;
+    for (const auto& p : part) {
+      std::copy(p.begin(), p.end(), partner.begin() + static_cast<std::ptrdiff_t>(at));
+      at += p.size();
+    }
+  }
 }
 
 namespace {
