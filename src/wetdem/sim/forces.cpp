@@ -232,12 +232,12 @@ System::KickResult System::force_pass(bool kick) {
   Vec3* wt_tangential_force = wall_table.tangential_force.data();
   Vec3* wt_rolling_spring = wall_table.rolling_spring.data();
 
-  // Step 3b (+ 4): walls, gravity and the gather of the pair forces of particle p, in the fixed
-  // order (walls, then pairs by ascending index); with kick also the second half kick.
-  auto particle = [ =, this ](std::size_t p, double& vmax2, std::uint64_t& not_finite)
-      __attribute__((always_inline)) {
-    Vec3 f = (1.0 / inv_mass[p]) * g;
-    Vec3 t;
+  // Step 3b (+ 4), per particle p in the fixed order: gravity and the walls in order (`external`),
+  // then the pair forces by ascending pair index (`gather`: those where p is `second`, then p's
+  // own row), then, with kick, the second half kick (`finish`).
+  auto external = [ =, this ](std::size_t p, Vec3 & f, Vec3 & t) __attribute__((always_inline)) {
+    f = (1.0 / inv_mass[p]) * g;
+    t = {};
     const Vec3 xp = x[p];
     const double rp = rad[p];
     for (std::uint32_t slot = wt_start[p]; slot < wt_start[p + 1]; ++slot) {
@@ -291,8 +291,9 @@ System::KickResult System::force_pass(bool kick) {
       wt_capillary_force[slot] = fcap;
       wt_tangential_force[slot] = ft;
     }
-    // the pairs in ascending order: those where p is `second`, then p's own row. Pairs without
-    // a force hold zeros: adding them costs less than a branch on `active`.
+  };
+  // Pairs without a force hold zeros: adding them costs less than a branch on `active`.
+  auto gather = [=](std::size_t p, Vec3 & f, Vec3 & t) __attribute__((always_inline)) {
     for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
       const std::uint32_t k = incidence[q];
       f -= pair_force[k];
@@ -302,8 +303,9 @@ System::KickResult System::force_pass(bool kick) {
       f += pair_force[k];
       t += pair_torque[2 * k];
     }
-    force_out[p] = f;
-    torque_out[p] = t;
+  };
+  auto finish = [=](std::size_t p, const Vec3& f, const Vec3& t, double& vmax2,
+                    std::uint64_t& not_finite) __attribute__((always_inline)) {
     if (kick) {
       // step 4: the second half kick, fused with the gather
       const Vec3 vp = v[p] + (half * inv_mass[p]) * f;
@@ -320,7 +322,9 @@ System::KickResult System::force_pass(bool kick) {
   // One sweep over blocks of particles: the pair kernel for the rows of a block, then the
   // particles of the block, whose pairs are all done by then (a particle's other pairs lie in
   // earlier rows) and still in cache. A particle with a pair in a row of another thread's range
-  // waits for the barrier.
+  // waits for the barrier. The block's gather runs as two straight passes, over its incidence
+  // entries and over its rows, adding into the particles' sums (the same order of additions per
+  // particle as one particle at a time, without a loop of varying length per particle).
   const std::size_t block = 2048;
   double vmax2 = 0.0;
   std::uint64_t not_finite = 0;
@@ -328,8 +332,11 @@ System::KickResult System::force_pass(bool kick) {
   const std::uint32_t* inc_first = pairs.incidence_start.data();
   const std::uint32_t* inc = pairs.incidence.data();
   const std::uint32_t* first_of = pairs.first.data();
+  const std::uint32_t* second_of = pairs.second.data();
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
   if (waiting_.size() < max_threads) waiting_.resize(max_threads);
+  wait_flag_.resize(n);
+  std::uint8_t* wait_flag = wait_flag_.data();
 #pragma omp parallel reduction(max : vmax2) reduction(+ : not_finite) if (n >= parallel_threshold)
   {
     const auto threads = static_cast<std::size_t>(omp_get_num_threads());
@@ -347,14 +354,37 @@ System::KickResult System::force_pass(bool kick) {
       const std::size_t b_end = std::min(b + block, p_end);
       kernel(rows[b], rows[b_end]);
       for (std::size_t p = b; p < b_end; ++p) {
-        if (inc_first[p] < inc_first[p + 1] && first_of[inc[inc_first[p]]] < p_begin)
-          waiting.push_back(static_cast<std::uint32_t>(p));
-        else
-          particle(p, vmax2, not_finite);
+        const bool waits = inc_first[p] < inc_first[p + 1] && first_of[inc[inc_first[p]]] < p_begin;
+        wait_flag[p] = waits;
+        if (waits) waiting.push_back(static_cast<std::uint32_t>(p));
+        Vec3 f, tq;
+        external(p, f, tq);
+        force_out[p] = f;
+        torque_out[p] = tq;
       }
+      for (std::uint32_t q = inc_first[b]; q < inc_first[b_end]; ++q) {
+        const std::uint32_t k = inc[q], p = second_of[k];
+        if (wait_flag[p]) continue;
+        force_out[p] -= pair_force[k];
+        torque_out[p] += pair_torque[2 * k + 1];
+      }
+      for (std::uint32_t k = rows[b]; k < rows[b_end]; ++k) {
+        const std::uint32_t p = first_of[k];
+        if (wait_flag[p]) continue;
+        force_out[p] += pair_force[k];
+        torque_out[p] += pair_torque[2 * k];
+      }
+      for (std::size_t p = b; p < b_end; ++p)
+        if (!wait_flag[p]) finish(p, force_out[p], torque_out[p], vmax2, not_finite);
     }
 #pragma omp barrier
-    for (const std::uint32_t p : waiting) particle(p, vmax2, not_finite);
+    for (const std::uint32_t p : waiting) {
+      Vec3 f = force_out[p], tq = torque_out[p];
+      gather(p, f, tq);
+      force_out[p] = f;
+      torque_out[p] = tq;
+      finish(p, f, tq, vmax2, not_finite);
+    }
   }
   return {vmax2, not_finite == 0};
 }

@@ -97,6 +97,7 @@ class System {
   std::vector<BridgeEvent> events_;  // bridge-stage scratch
   // force-pass scratch: per thread, the particles that wait for the barrier
   std::vector<std::vector<std::uint32_t>> waiting_;
+  std::vector<std::uint8_t> wait_flag_;  // per particle: gathered after the barrier
 };
 
 }  // namespace wetdem
