@@ -19,6 +19,7 @@
 // checked again when it is applied: liquid added by an earlier event only grows V_b and S_c.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <fmt/format.h>
 
@@ -32,6 +33,22 @@ namespace {
 inline bool exists(const ContactRecord& r, bool count_empty) {
   return r.bridge_volume > 0.0 || (count_empty && r.was_in_contact);
 }
+
+// Calls f(k) for every k with flag[k] != 0, ascending.
+template <class F>
+void for_each_flag(const std::vector<std::uint8_t>& flag, F&& f) {
+  const std::size_t n = flag.size();
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, flag.data() + k, 8);
+    if (word == 0) continue;
+    for (std::size_t b = 0; b < 8; ++b)
+      if (flag[k + b]) f(k + b);
+  }
+  for (; k < n; ++k)
+    if (flag[k]) f(k);
+}
 }  // namespace
 
 void System::bridge_stage() {
@@ -42,19 +59,16 @@ void System::bridge_stage() {
 
   std::vector<BridgeEvent>& events = events_;  // kept between steps: no allocation per step
   events.clear();
-  const std::uint8_t* flag = pairs.event.data();
-  const std::size_t np = pairs.size();
-  for (std::size_t k = 0; k < np; ++k) {
-    if (!flag[k]) continue;
+  // the flags are mostly zero: scan them eight at a time
+  for_each_flag(pairs.event, [&](std::size_t k) {
     const std::uint64_t a = id[pairs.first[k]], b = id[pairs.second[k]];
     events.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
-  }
+  });
   if (liquid_walls_) {
-    for (std::size_t s = 0; s < wall_table.size(); ++s) {
-      if (!wall_table.event[s]) continue;
+    for_each_flag(wall_table.event, [&](std::size_t s) {
       events.push_back({id[wall_table.particle[s]], (std::uint64_t{1} << 32) + wall_table.wall[s],
                         static_cast<std::uint32_t>(s), true});
-    }
+    });
   }
   if (events.empty()) return;
   std::sort(events.begin(), events.end(), [](const BridgeEvent& x, const BridgeEvent& y) {
