@@ -99,7 +99,7 @@ System settled_drum(bool wet, const std::string& cache) {
   s = build_system(c);
   s.initialize();
   const auto steps = static_cast<std::uint64_t>(std::llround(flowing_time / s.model.dt));
-  while (s.step < steps) s.advance();
+  while (s.step < steps) s.advance(s.step + 1 < steps);
   fs::create_directories(cache);
   CheckpointMeta meta;
   meta.case_text = c.to_string(false);
@@ -132,7 +132,7 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
     s.profile = g_profile;
     s.stage_times = {};
     const double t0 = now();
-    for (std::uint64_t k = 0; k < steps; ++k) s.advance();
+    for (std::uint64_t k = 0; k < steps; ++k) s.advance(k + 1 < steps);
     const double t1 = now();
     const double per = 1e9 / (static_cast<double>(steps) * static_cast<double>(s.particles.size()));
     ns.push_back((t1 - t0) * per);

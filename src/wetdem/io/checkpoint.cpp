@@ -153,6 +153,9 @@ std::size_t check_header(const std::string& b, const std::string& origin) {
 }  // namespace
 
 std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
+  // a state between steps (System::advance(true)) is no state of any step
+  if (s.drifted())
+    throw std::logic_error("encode_checkpoint: the system is between two fused steps");
   Writer w;
   w.put(meta.case_text);
   w.put<std::uint64_t>(meta.file_sizes.size());

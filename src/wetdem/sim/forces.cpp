@@ -160,7 +160,7 @@ bool System::simd_available() {
   return supported;
 }
 
-System::KickResult System::force_pass(bool kick) {
+System::KickResult System::force_pass(bool kick, bool drift) {
   const std::size_t n = particles.size();
   const ContactParams& pp = model.particle_particle;
   const LiquidModel& liq = model.liquid;
@@ -304,18 +304,28 @@ System::KickResult System::force_pass(bool kick) {
       t += pair_torque[2 * k];
     }
   };
+  Vec3* xw = particles.position.data();
+  const Vec3* x_build = particles.position_at_build.data();
   auto finish = [=](std::size_t p, const Vec3& f, const Vec3& t, double& vmax2,
-                    std::uint64_t& not_finite) __attribute__((always_inline)) {
+                    std::uint64_t& not_finite, double& disp2) __attribute__((always_inline)) {
     if (kick) {
       // step 4: the second half kick, fused with the gather
-      const Vec3 vp = v[p] + (half * inv_mass[p]) * f;
-      const Vec3 wp = w[p] + (half * inv_inertia[p]) * t;
-      v[p] = vp;
-      w[p] = wp;
+      Vec3 vp = v[p] + (half * inv_mass[p]) * f;
+      Vec3 wp = w[p] + (half * inv_inertia[p]) * t;
       const double v2 = norm2(vp);
       vmax2 = std::max(vmax2, v2);
       // a non-finite velocity makes the sum infinite or NaN (positions follow from velocities)
       not_finite += !(v2 + norm2(wp) < INFINITY);
+      if (drift) {
+        // step 1 of the next step, as System::advance does it: no other pair of this pass reads
+        // p's position or velocity any more (its pairs are all done)
+        vp += (half * inv_mass[p]) * f;
+        wp += (half * inv_inertia[p]) * t;
+        xw[p] += dt * vp;
+        disp2 = std::max(disp2, norm2(xw[p] - x_build[p]));
+      }
+      v[p] = vp;
+      w[p] = wp;
     }
   };
 
@@ -326,7 +336,7 @@ System::KickResult System::force_pass(bool kick) {
   // entries and over its rows, adding into the particles' sums (the same order of additions per
   // particle as one particle at a time, without a loop of varying length per particle).
   const std::size_t block = 2048;
-  double vmax2 = 0.0;
+  double vmax2 = 0.0, disp2 = 0.0;
   std::uint64_t not_finite = 0;
   const std::uint32_t* rows = pairs.row_start.data();
   const std::uint32_t* inc_first = pairs.incidence_start.data();
@@ -337,7 +347,8 @@ System::KickResult System::force_pass(bool kick) {
   if (waiting_.size() < max_threads) waiting_.resize(max_threads);
   wait_flag_.resize(n);
   std::uint8_t* wait_flag = wait_flag_.data();
-#pragma omp parallel reduction(max : vmax2) reduction(+ : not_finite) if (n >= parallel_threshold)
+#pragma omp parallel reduction(max : vmax2, disp2) reduction(+ : not_finite) \
+    if (n >= parallel_threshold)
   {
     const auto threads = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -375,7 +386,7 @@ System::KickResult System::force_pass(bool kick) {
         torque_out[p] += pair_torque[2 * k];
       }
       for (std::size_t p = b; p < b_end; ++p)
-        if (!wait_flag[p]) finish(p, force_out[p], torque_out[p], vmax2, not_finite);
+        if (!wait_flag[p]) finish(p, force_out[p], torque_out[p], vmax2, not_finite, disp2);
     }
 #pragma omp barrier
     for (const std::uint32_t p : waiting) {
@@ -383,10 +394,10 @@ System::KickResult System::force_pass(bool kick) {
       gather(p, f, tq);
       force_out[p] = f;
       torque_out[p] = tq;
-      finish(p, f, tq, vmax2, not_finite);
+      finish(p, f, tq, vmax2, not_finite, disp2);
     }
   }
-  return {vmax2, not_finite == 0};
+  return {vmax2, not_finite == 0, disp2};
 }
 
 void System::compute_forces() {

@@ -88,7 +88,7 @@ double wall_seconds() {
 }
 }  // namespace
 
-void System::advance() {
+void System::advance(bool fuse_next) {
   const std::size_t n = particles.size();
   double clock = profile ? wall_seconds() : 0.0;
   // adds the time since the last mark to `stage` when profiling
@@ -108,16 +108,21 @@ void System::advance() {
   const auto& im = particles.inv_mass;
   const auto& ii = particles.inv_inertia;
 
-  // 1. kick-drift, and the largest displacement since the last list build
-  double disp2 = 0.0;
-  const auto& xb = particles.position_at_build;
+  // 1. kick-drift, and the largest displacement since the last list build (done already when
+  // the last step fused it into its force pass)
+  double disp2 = drift_disp2_;
+  if (!drifted_) {
+    disp2 = 0.0;
+    const auto& xb = particles.position_at_build;
 #pragma omp parallel for schedule(static) reduction(max : disp2) if (n >= parallel_threshold)
-  for (std::size_t i = 0; i < n; ++i) {
-    v[i] += (half * im[i]) * f[i];
-    w[i] += (half * ii[i]) * t[i];
-    x[i] += dt * v[i];
-    disp2 = std::max(disp2, norm2(x[i] - xb[i]));
+    for (std::size_t i = 0; i < n; ++i) {
+      v[i] += (half * im[i]) * f[i];
+      w[i] += (half * ii[i]) * t[i];
+      x[i] += dt * v[i];
+      disp2 = std::max(disp2, norm2(x[i] - xb[i]));
+    }
   }
+  drifted_ = false;
   mark(stage_times.kick_drift);
   // 2. neighbour update, when any particle moved half the skin since the last build
   if (disp2 > 0.25 * model.skin * model.skin) {
@@ -130,8 +135,17 @@ void System::advance() {
   ++step;
   time = static_cast<double>(step) * dt;
   update_walls(time);
-  const KickResult k = force_pass(true);
-  if (!k.finite || !(k.max_speed2 <= model.max_speed * model.max_speed)) check_blow_up();
+  const KickResult k = force_pass(true, fuse_next);
+  drifted_ = fuse_next;
+  drift_disp2_ = k.displacement2;
+  if (!k.finite || !(k.max_speed2 <= model.max_speed * model.max_speed)) {
+    check_blow_up();
+    // a fused step has moved on to the half step, where the offending speed may have changed
+    throw RunError(fmt::format(
+        "numeric blow-up: a particle reached speed {:.4g} m/s (simulation.max_speed = {} m/s) "
+        "or a non-finite velocity at t = {:.9g} s (step {})",
+        std::sqrt(k.max_speed2), model.max_speed, time, step));
+  }
   mark(stage_times.force_pass);
   // 5. bridge stage
   if (model.liquid.enabled) bridge_stage();

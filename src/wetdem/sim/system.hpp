@@ -68,7 +68,13 @@ class System {
   // prepares the walls; the list, forces and records are used as they were saved.
   void restore();
   // One time step. Throws RunError on a numeric blow-up (non-finite or too fast).
-  void advance();
+  // With `fuse_next` the step also takes the first half kick and the drift of the next step
+  // inside its force pass (the same operations, so the same bits, one sweep fewer over the
+  // particles): the state is then between steps (positions at step + 1, velocities at the half
+  // step) until the next advance(). Only callers that do not look at the state before the next
+  // advance() pass true; drifted() says whether the state is in between.
+  void advance(bool fuse_next = false);
+  bool drifted() const { return drifted_; }
 
   Diagnostics diagnostics() const;
   // Bytes held by the state arrays (particles, pair and wall tables), by their capacities.
@@ -84,16 +90,19 @@ class System {
   struct KickResult {
     double max_speed2 = 0.0;
     bool finite = true;
+    double displacement2 = 0.0;  // with drift: the largest squared displacement since the build
   };
   // Step 3 (+ 4 when kick): every pair's force and torques into the pair table (3a), then per
   // particle the walls, gravity and the fixed-order gather of the pair forces (3b); with kick
-  // also the second half kick.
-  KickResult force_pass(bool kick);
+  // also the second half kick; with drift also step 1 of the next step (kick and drift).
+  KickResult force_pass(bool kick, bool drift = false);
   void bridge_stage();
 
  private:
   void check_blow_up() const;
   bool liquid_walls_ = false;
+  bool drifted_ = false;             // advance(true): step 1 of the next step is done
+  double drift_disp2_ = 0.0;         // its largest squared displacement since the list build
   std::vector<BridgeEvent> events_;  // bridge-stage scratch
   // force-pass scratch: per thread, the particles that wait for the barrier
   std::vector<std::vector<std::uint32_t>> waiting_;
