@@ -150,6 +150,38 @@ inline void store_flags(std::uint8_t* p, unsigned n, const VM& m) {
   }
 }
 
+// Stores the 3-vectors (x, y, z) of the lanes in m to out[3 l + c] (lane l, component c) of
+// eight consecutive pairs: the values interleaved in registers, then three masked stores (one
+// scatter per component costs several times more).
+struct Interleave3 {
+  __m512i xy[3], z[3];
+  __mmask8 from_z[3];
+  Interleave3() {
+    for (int o = 0; o < 3; ++o) {
+      long long xy_index[8], z_index[8];
+      unsigned zm = 0;
+      for (int e = 0; e < 8; ++e) {
+        const int g = 8 * o + e, l = g / 3, c = g % 3;
+        xy_index[e] = c == 0 ? l : (c == 1 ? 8 + l : 0);
+        z_index[e] = l;
+        if (c == 2) zm |= 1u << e;
+      }
+      xy[o] = _mm512_loadu_si512(xy_index);
+      z[o] = _mm512_loadu_si512(z_index);
+      from_z[o] = static_cast<__mmask8>(zm);
+    }
+  }
+  void store(double* out, __mmask8 m, __m512d x, __m512d y, __m512d zv) const {
+    const std::uint64_t spread = _pdep_u64(m, 0x249249ULL);  // lane l -> bit 3 l
+    const std::uint64_t m24 = spread | spread << 1 | spread << 2;
+    for (int o = 0; o < 3; ++o) {
+      const __m512d t = _mm512_permutex2var_pd(x, xy[o], y);
+      const __m512d r = _mm512_mask_permutexvar_pd(t, from_z[o], z[o], zv);
+      _mm512_mask_storeu_pd(out + 8 * o, static_cast<__mmask8>(m24 >> (8 * o)), r);
+    }
+  }
+};
+
 // A pair that no longer has a force: its record holds no spring and its results are zero.
 void end_pair(const PairKernelData& d, std::size_t k) {
   double* rec = d.record + pair_record_stride * k;
@@ -171,18 +203,18 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   VI bonded_lane;  // bytes from record k to the was_in_contact of record k + 8 q + l
-  // doubles from pair k's force (3 per pair), torques (6) and record to pair k + 8 q + l
-  VI lane3, lane6, lane_rec;
+  // doubles from pair k's torques (6 per pair) and record to those of pair k + 8 q + l
+  VI lane6, lane_rec;
   for (int q = 0; q < P; ++q) {
     const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
     bonded_lane.v[q] = _mm256_add_epi32(
         _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(8 * pair_record_stride))),
         _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
-    lane3.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(3));
     lane6.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(6));
     lane_rec.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(pair_record_stride)));
   }
   const VD zero(0.0);
+  const Interleave3 interleave;
   std::size_t count = 0;
   for (std::size_t k = k0; k < k1; k += W) {
     const unsigned n = k1 - k < W ? static_cast<unsigned>(k1 - k) : static_cast<unsigned>(W);
@@ -211,8 +243,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     // which pairs have a force: touching, or with a record (was_in_contact implies active)
     const VM active = load_flags(d.active + k, n);
     const char* rec_bytes = reinterpret_cast<const char*>(d.record + pair_record_stride * k);
-    VM bonded;
-    for (int q = 0; q < P; ++q) {
+    VM bonded;  // (only a wet run forms records)
+    for (int q = 0; q < P && d.law.wet; ++q) {
       const __m256i word = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), active.m[q],
                                                         bonded_lane.v[q], rec_bytes, 1);
       bonded.m[q] = _mm256_mask_test_epi32_mask(active.m[q], word, _mm256_set1_epi32(0xFF));
@@ -240,10 +272,14 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
                          gather(apart, lane_rec, rec + 6), gather(apart, lane_rec, rec + 4), f,
                          fcap, event);
       event = event & apart;
-      for (int c = 0; c < 3; ++c) scatter(apart, lane3, d.force + 3 * k + c, f[c]);
+      for (int q = 0; q < P; ++q)
+        interleave.store(d.force + 3 * (k + 8 * q), apart.m[q], f[0].v[q], f[1].v[q], f[2].v[q]);
       // a pair apart has no torques; those that touched at the last pass still hold theirs
       const VM was_touching = apart & touched_before;
-      for (int c = 0; c < 6; ++c) scatter(was_touching, lane6, d.torque + 6 * k + c, zero);
+      bool any_was_touching = false;
+      for (int q = 0; q < P; ++q) any_was_touching = any_was_touching || was_touching.m[q] != 0;
+      if (any_was_touching)
+        for (int c = 0; c < 6; ++c) scatter(was_touching, lane6, d.torque + 6 * k + c, zero);
       for (int q = 0; q < P; ++q) {
         _mm512_mask_storeu_pd(d.normal_force + k + 8 * q, apart.m[q], zero.v[q]);
         _mm512_mask_storeu_pd(d.capillary_force + k + 8 * q, apart.m[q], fcap.v[q]);
