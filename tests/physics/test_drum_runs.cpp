@@ -159,6 +159,9 @@ void expect_identical(const System& a, const System& b, const std::string& what)
       << what << ": pair list";
   EXPECT_TRUE(same_records(a.pairs.record, b.pairs.record)) << what << ": pair records";
   EXPECT_TRUE(same_records(a.wall_table.record, b.wall_table.record)) << what << ": wall records";
+  // the per-pair outputs (a fused step skips them; the step before an output writes them)
+  EXPECT_TRUE(same_bits(a.pairs.normal_force, b.pairs.normal_force)) << what << ": f_n";
+  EXPECT_TRUE(same_bits(a.pairs.capillary_force, b.pairs.capillary_force)) << what << ": F_cap";
 }
 
 }  // namespace

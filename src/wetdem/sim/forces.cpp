@@ -180,6 +180,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   d.torque = vec3_doubles(pairs.torque);
   d.normal_force = pairs.normal_force.data();
   d.capillary_force = pairs.capillary_force.data();
+  d.store_outputs = !drift;  // a fused step is looked at by no one
   d.law = {pp.stiffness,
            pp.damping,
            pp.tangential_stiffness,

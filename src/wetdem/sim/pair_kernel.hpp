@@ -30,6 +30,9 @@ struct PairKernelData {
   double* torque;        // 6 per pair: on `first`, then on `second` [N m]
   double* normal_force;  // per pair [N]
   double* capillary_force;  // per pair [N]
+  // Whether to store normal_force and capillary_force of the pairs with a force, which only
+  // outputs read (a fused step, looked at by no one, skips them; an ended pair's are zeroed).
+  bool store_outputs;
   lanes::PairLawParams law;
 };
 

@@ -280,7 +280,7 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       for (int q = 0; q < P; ++q) any_was_touching = any_was_touching || was_touching.m[q] != 0;
       if (any_was_touching)
         for (int c = 0; c < 6; ++c) scatter(was_touching, lane6, d.torque + 6 * k + c, zero);
-      for (int q = 0; q < P; ++q) {
+      for (int q = 0; q < P && d.store_outputs; ++q) {
         _mm512_mask_storeu_pd(d.normal_force + k + 8 * q, apart.m[q], zero.v[q]);
         _mm512_mask_storeu_pd(d.capillary_force + k + 8 * q, apart.m[q], fcap.v[q]);
       }
@@ -342,8 +342,10 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
       scatter(lanes_in, k6, d.torque + c, out.torque_i[c]);
       scatter(lanes_in, k6, d.torque + 3 + c, out.torque_j[c]);
     }
-    scatter(lanes_in, kk, d.normal_force, out.normal_force);
-    scatter(lanes_in, kk, d.capillary_force, out.capillary_force);
+    if (d.store_outputs) {
+      scatter(lanes_in, kk, d.normal_force, out.normal_force);
+      scatter(lanes_in, kk, d.capillary_force, out.capillary_force);
+    }
     for (int q = 0; q < P; ++q)
       for (unsigned e = out.event.m[q] & lanes_in.m[q]; e != 0; e &= e - 1)
         d.event[work[m + 8 * q + static_cast<unsigned>(__builtin_ctz(e))]] = 1;
