@@ -1,15 +1,16 @@
 // The force pass (steps 3 and 4), one sweep over blocks of particles: the pair kernel for the
 // block's rows stores each pair's force and torques (contact-centric; the law is in
 // sim/pair_lanes.hpp, the kernels here and in sim/pair_kernel_avx512.cpp), then each particle of
-// the block adds gravity, its wall contacts and the gathered pair forces in a fixed order (walls in
-// order, then its pairs by ascending index) and takes the second half kick.
+// the block gets gravity and its wall contacts (walls in order), plus the sums of its pair forces
+// and torques (from zero, its pairs with a force by ascending index), and takes the second half
+// kick; between outputs also the next step's first half kick and drift (System::advance).
 //
-// Speed: most list pairs are neither touching nor bridged. They cost a distance and a flag; only
-// pairs with a force (`active`) store one, the others hold zeros, which the gather adds rather
-// than branch on. Invariant: a record that is not active holds no spring (cleared when it stops
-// being active), so `active` is part of the state: carried across list rebuilds and kept in
-// checkpoints. Dry records clear their springs when the pair separates (SPEC 2, history lifetime);
-// bridged ones keep them until rupture.
+// Speed: most list pairs are neither touching nor bridged. They cost a distance and a flag: only
+// pairs with a force (`active`) store one and enter the sums, and only touching ones have torques.
+// Invariant: a record that is not active holds no spring (cleared when it stops being active),
+// so `active` is part of the state: carried across list rebuilds and kept in checkpoints. Dry
+// records clear their springs when the pair separates (SPEC 2, history lifetime); bridged ones
+// keep them until rupture.
 #include <omp.h>
 
 #include <algorithm>
@@ -25,7 +26,6 @@
 #include "wetdem/sim/system.hpp"
 
 namespace wetdem {
-
 namespace {
 
 // Viscous lubrication of a bridge (not in the thesis; SPEC 3, off by default):
@@ -293,22 +293,31 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       wt_tangential_force[slot] = ft;
     }
   };
-  // Pairs without a force hold zeros: adding them costs less than a branch on `active`.
-  auto gather = [=](std::size_t p, Vec3 & f, Vec3 & t) __attribute__((always_inline)) {
+  // The sums of the pair forces and torques of particle p, from zero, over its pairs with a
+  // force (torques: the touching ones; the others have none) by ascending pair index (those where
+  // p is `second`, then p's own row). One particle at a time: for those that wait.
+  const std::uint8_t* pair_active = pairs.active.data();
+  const double* pair_gap = pairs.gap.data();
+  auto gather = [=](std::size_t p, Vec3& f, Vec3& t) {
+    f = {};
+    t = {};
     for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
       const std::uint32_t k = incidence[q];
-      f -= pair_force[k];
-      t += pair_torque[2 * k + 1];
+      if (pair_active[k]) f -= pair_force[k];
+      if (pair_gap[k] < 0.0) t += pair_torque[2 * k + 1];
     }
     for (std::uint32_t k = row_start[p]; k < row_start[p + 1]; ++k) {
-      f += pair_force[k];
-      t += pair_torque[2 * k];
+      if (pair_active[k]) f += pair_force[k];
+      if (pair_gap[k] < 0.0) t += pair_torque[2 * k];
     }
   };
   Vec3* xw = particles.position.data();
   const Vec3* x_build = particles.position_at_build.data();
+  // f, t: gravity and walls (force_out, torque_out) plus the pair sums.
   auto finish = [=](std::size_t p, const Vec3& f, const Vec3& t, double& vmax2,
                     std::uint64_t& not_finite, double& disp2) __attribute__((always_inline)) {
+    force_out[p] = f;
+    torque_out[p] = t;
     if (kick) {
       // step 4: the second half kick, fused with the gather
       Vec3 vp = v[p] + (half * inv_mass[p]) * f;
@@ -333,9 +342,10 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   // One sweep over blocks of particles: the pair kernel for the rows of a block, then the
   // particles of the block, whose pairs are all done by then (a particle's other pairs lie in
   // earlier rows) and still in cache. A particle with a pair in a row of another thread's range
-  // waits for the barrier. The block's gather runs as two straight passes, over its incidence
-  // entries and over its rows, adding into the particles' sums (the same order of additions per
-  // particle as one particle at a time, without a loop of varying length per particle).
+  // waits for the barrier. Per block the pairs with a force, and the touching ones, are listed
+  // (without branches) and added in ascending order into per-particle sums that start from zero:
+  // each particle gets the same sums as `gather` gives it, and most list pairs, which have no
+  // force, cost nothing there.
   const std::size_t block = 2048;
   double vmax2 = 0.0, disp2 = 0.0;
   std::uint64_t not_finite = 0;
@@ -345,9 +355,11 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   const std::uint32_t* first_of = pairs.first.data();
   const std::uint32_t* second_of = pairs.second.data();
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
-  if (waiting_.size() < max_threads) waiting_.resize(max_threads);
+  if (scratch_.size() < max_threads) scratch_.resize(max_threads);
   wait_flag_.resize(n);
+  pair_sums_.resize(2 * n);  // force, torque per particle; all zero between passes
   std::uint8_t* wait_flag = wait_flag_.data();
+  Vec3* sum = pair_sums_.data();
 #pragma omp parallel reduction(max : vmax2, disp2) reduction(+ : not_finite) \
     if (n >= parallel_threshold)
   {
@@ -360,42 +372,62 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       return static_cast<std::size_t>(std::lower_bound(rows, rows + n, target) - rows);
     };
     const std::size_t p_begin = bound(t), p_end = bound(t + 1);
-    std::vector<std::uint32_t>& waiting = waiting_[t];
+    ForceScratch& scratch = scratch_[t];
+    std::vector<std::uint32_t>& waiting = scratch.waiting;
     waiting.clear();
+    for (std::size_t p = p_begin; p < p_end; ++p) {
+      const bool waits = inc_first[p] < inc_first[p + 1] && first_of[inc[inc_first[p]]] < p_begin;
+      wait_flag[p] = waits;
+      if (waits) waiting.push_back(static_cast<std::uint32_t>(p));
+    }
     for (std::size_t b = p_begin; b < p_end; b += block) {
       const std::size_t b_end = std::min(b + block, p_end);
-      kernel(rows[b], rows[b_end]);
+      const std::uint32_t k0 = rows[b], k1 = rows[b_end];
+      kernel(k0, k1);
       for (std::size_t p = b; p < b_end; ++p) {
-        const bool waits = inc_first[p] < inc_first[p + 1] && first_of[inc[inc_first[p]]] < p_begin;
-        wait_flag[p] = waits;
-        if (waits) waiting.push_back(static_cast<std::uint32_t>(p));
         Vec3 f, tq;
         external(p, f, tq);
         force_out[p] = f;
         torque_out[p] = tq;
       }
-      for (std::uint32_t q = inc_first[b]; q < inc_first[b_end]; ++q) {
-        const std::uint32_t k = inc[q], p = second_of[k];
-        if (wait_flag[p]) continue;
-        force_out[p] -= pair_force[k];
-        torque_out[p] += pair_torque[2 * k + 1];
+      // the block's pairs with a force and those touching (only these have torques), ascending
+      if (scratch.with_force.size() < k1 - k0) {
+        scratch.with_force.resize(k1 - k0);
+        scratch.touching.resize(k1 - k0);
       }
-      for (std::uint32_t k = rows[b]; k < rows[b_end]; ++k) {
-        const std::uint32_t p = first_of[k];
-        if (wait_flag[p]) continue;
-        force_out[p] += pair_force[k];
-        torque_out[p] += pair_torque[2 * k];
+      std::uint32_t* with_force = scratch.with_force.data();
+      std::uint32_t* touching = scratch.touching.data();
+      std::size_t n_force = 0, n_touching = 0;
+      for (std::uint32_t k = k0; k < k1; ++k) {
+        with_force[n_force] = k;
+        n_force += pair_active[k];
+        touching[n_touching] = k;
+        n_touching += pair_gap[k] < 0.0;
       }
-      for (std::size_t p = b; p < b_end; ++p)
-        if (!wait_flag[p]) finish(p, force_out[p], torque_out[p], vmax2, not_finite, disp2);
+      for (std::size_t a = 0; a < n_force; ++a) {
+        const std::uint32_t k = with_force[a], i = first_of[k], j = second_of[k];
+        // (a partner beyond this thread's range waits, and its flag is another thread's)
+        if (!wait_flag[i]) sum[2 * i] += pair_force[k];
+        if (j < p_end && !wait_flag[j]) sum[2 * j] -= pair_force[k];
+      }
+      for (std::size_t a = 0; a < n_touching; ++a) {
+        const std::uint32_t k = touching[a], i = first_of[k], j = second_of[k];
+        if (!wait_flag[i]) sum[2 * i + 1] += pair_torque[2 * k];
+        if (j < p_end && !wait_flag[j]) sum[2 * j + 1] += pair_torque[2 * k + 1];
+      }
+      for (std::size_t p = b; p < b_end; ++p) {
+        if (wait_flag[p]) continue;
+        finish(p, force_out[p] + sum[2 * p], torque_out[p] + sum[2 * p + 1], vmax2, not_finite,
+               disp2);
+        sum[2 * p] = {};
+        sum[2 * p + 1] = {};
+      }
     }
 #pragma omp barrier
     for (const std::uint32_t p : waiting) {
-      Vec3 f = force_out[p], tq = torque_out[p];
+      Vec3 f, tq;
       gather(p, f, tq);
-      force_out[p] = f;
-      torque_out[p] = tq;
-      finish(p, f, tq, vmax2, not_finite, disp2);
+      finish(p, force_out[p] + f, torque_out[p] + tq, vmax2, not_finite, disp2);
     }
   }
   return {vmax2, not_finite == 0, disp2};

@@ -104,9 +104,14 @@ class System {
   bool drifted_ = false;             // advance(true): step 1 of the next step is done
   double drift_disp2_ = 0.0;         // its largest squared displacement since the list build
   std::vector<BridgeEvent> events_;  // bridge-stage scratch
-  // force-pass scratch: per thread, the particles that wait for the barrier
-  std::vector<std::vector<std::uint32_t>> waiting_;
+  // force-pass scratch, per thread: the particles that wait for the barrier, and a block's pairs
+  // with a force and touching ones
+  struct ForceScratch {
+    std::vector<std::uint32_t> waiting, with_force, touching;
+  };
+  std::vector<ForceScratch> scratch_;
   std::vector<std::uint8_t> wait_flag_;  // per particle: gathered after the barrier
+  std::vector<Vec3> pair_sums_;          // per particle: pair force and torque sums (zero between)
 };
 
 }  // namespace wetdem
