@@ -236,12 +236,15 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   // Step 3b (+ 4), per particle p in the fixed order: gravity and the walls in order (`external`),
   // then the pair forces by ascending pair index (`gather`: those where p is `second`, then p's
   // own row), then, with kick, the second half kick (`finish`).
-  auto external = [ =, this ](std::size_t p, Vec3 & f, Vec3 & t) __attribute__((always_inline)) {
-    f = (1.0 / inv_mass[p]) * g;
-    t = {};
+  // Wall entry `slot` of particle p: its force and torque added to f and t (which start from
+  // gravity; entries in order of their walls).
+  const std::uint32_t* wt_particle = wall_table.particle.data();
+  auto wall_entry =
+      [ =, this ](std::uint32_t slot, Vec3 & f, Vec3 & t) __attribute__((always_inline)) {
+    const std::uint32_t p = wt_particle[slot];
     const Vec3 xp = x[p];
     const double rp = rad[p];
-    for (std::uint32_t slot = wt_start[p]; slot < wt_start[p + 1]; ++slot) {
+    {
       const Wall& wall = walls[wt_wall[slot]];
       double gap;
       Vec3 nrm;
@@ -257,7 +260,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
           wt_tangential_force[slot] = {};
         }
         wt_event[slot] = 0;
-        continue;
+        return;
       }
       ContactRecord& rec = wt_record[slot];
       double fn = 0.0, fcap = 0.0;
@@ -384,11 +387,14 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       const std::size_t b_end = std::min(b + block, p_end);
       const std::uint32_t k0 = rows[b], k1 = rows[b_end];
       kernel(k0, k1);
+      // gravity, then the block's wall entries in a straight loop (ordered by particle and wall)
       for (std::size_t p = b; p < b_end; ++p) {
-        Vec3 f, tq;
-        external(p, f, tq);
-        force_out[p] = f;
-        torque_out[p] = tq;
+        force_out[p] = (1.0 / inv_mass[p]) * g;
+        torque_out[p] = {};
+      }
+      for (std::uint32_t slot = wt_start[b]; slot < wt_start[b_end]; ++slot) {
+        const std::uint32_t p = wt_particle[slot];
+        wall_entry(slot, force_out[p], torque_out[p]);
       }
       // the block's pairs with a force and those touching (only these have torques), ascending
       if (scratch.with_force.size() < k1 - k0) {
