@@ -430,10 +430,22 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       }
     }
 #pragma omp barrier
-    for (const std::uint32_t p : waiting) {
-      Vec3 f, tq;
-      gather(p, f, tq);
-      finish(p, force_out[p] + f, torque_out[p] + tq, vmax2, not_finite, disp2);
+    // the particles that waited, of all threads, shared out evenly (each is done the same way
+    // whoever does it)
+    std::size_t total = 0;
+    for (std::size_t u = 0; u < threads; ++u) total += scratch_[u].waiting.size();
+    std::size_t at = 0;
+    const std::size_t from = total * t / threads, to = total * (t + 1) / threads;
+    for (std::size_t u = 0; u < threads && at < to; ++u) {
+      const std::vector<std::uint32_t>& list = scratch_[u].waiting;
+      for (std::size_t a = 0; a < list.size(); ++a, ++at) {
+        if (at < from) continue;
+        if (at >= to) break;
+        const std::uint32_t p = list[a];
+        Vec3 f, tq;
+        gather(p, f, tq);
+        finish(p, force_out[p] + f, torque_out[p] + tq, vmax2, not_finite, disp2);
+      }
     }
   }
   return {vmax2, not_finite == 0, disp2};
