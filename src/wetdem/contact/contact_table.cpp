@@ -3,20 +3,31 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <iterator>
 
 namespace wetdem {
 
 void PairTable::finish_topology(std::size_t n) {
   const std::size_t p = first.size();
-  record.resize(p);
-  force.assign(p, {});
-  torque.assign(2 * p, {});
-  gap.assign(p, 0.0);
-  normal_force.assign(p, 0.0);
-  capillary_force.assign(p, 0.0);
-  event.assign(p, 0);
-  active.assign(p, 0);
-  rolling_spring.assign(rolling ? p : 0, {});
+  // (the arrays are filled by two threads where there are many pairs)
+#pragma omp parallel sections num_threads(std::min(2, omp_get_max_threads())) if (p >= 4096)
+  {
+#pragma omp section
+    {
+      record.assign(p, {});
+      gap.assign(p, 0.0);
+      normal_force.assign(p, 0.0);
+      capillary_force.assign(p, 0.0);
+    }
+#pragma omp section
+    {
+      force.assign(p, {});
+      torque.assign(2 * p, {});
+      event.assign(p, 0);
+      active.assign(p, 0);
+      rolling_spring.assign(rolling ? p : 0, {});
+    }
+  }
   incidence_start.assign(n + 1, 0);
   for (std::size_t k = 0; k < p; ++k) ++incidence_start[second[k] + 1];
   for (std::size_t i = 0; i < n; ++i) incidence_start[i + 1] += incidence_start[i];
@@ -129,22 +140,32 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t k = 0; k < n; ++k) new_index[old_index[k]] = static_cast<std::uint32_t>(k);
 
-  // live records (bridges and empty contacts) to carry, bucketed by their new row
-  std::vector<std::uint32_t> extra_count(n + 1, 0);
-  for (std::size_t k = 0; k < old.size(); ++k) {
-    if (!old.record[k].was_in_contact) continue;
-    const std::uint32_t a = new_index[old.first[k]], b = new_index[old.second[k]];
-    ++extra_count[std::min(a, b) + 1];
+  // live records (bridges and empty contacts) to carry, bucketed by their new row: found by the
+  // threads in chunks of the old table (in order), then counted into rows
+  struct Carried {
+    std::uint32_t row, partner;
+  };
+  std::vector<std::vector<Carried>> carried(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    std::vector<Carried>& out = carried[t];
+    for (std::size_t k = old.size() * t / nt; k < old.size() * (t + 1) / nt; ++k) {
+      if (!old.record[k].was_in_contact) continue;
+      const std::uint32_t a = new_index[old.first[k]], b = new_index[old.second[k]];
+      out.push_back({std::min(a, b), std::max(a, b)});
+    }
   }
+  std::vector<std::uint32_t> extra_count(n + 1, 0);
+  for (const auto& chunk : carried)
+    for (const Carried& c : chunk) ++extra_count[c.row + 1];
   for (std::size_t i = 0; i < n; ++i) extra_count[i + 1] += extra_count[i];
   std::vector<std::uint32_t> extra(extra_count[n]);
   {
     std::vector<std::uint32_t> fill(extra_count.begin(), extra_count.end() - 1);
-    for (std::size_t k = 0; k < old.size(); ++k) {
-      if (!old.record[k].was_in_contact) continue;
-      const std::uint32_t a = new_index[old.first[k]], b = new_index[old.second[k]];
-      extra[fill[std::min(a, b)]++] = std::max(a, b);
-    }
+    for (const auto& chunk : carried)
+      for (const Carried& c : chunk) extra[fill[c.row]++] = c.partner;
   }
 
   // the rows: candidates and carried records, sorted and without repeats; each thread builds the
@@ -162,16 +183,19 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
     std::vector<std::uint32_t>& out = part[t];
     out.reserve(cand_start[e] - cand_start[b] + extra_count[e] - extra_count[b]);
     for (std::size_t i = b; i < e; ++i) {
-      const auto row = static_cast<std::ptrdiff_t>(out.size());
-      out.insert(out.end(), cand_partner.begin() + cand_start[i],
-                 cand_partner.begin() + cand_start[i + 1]);
-      if (extra_count[i] < extra_count[i + 1]) {
-        out.insert(out.end(), extra.begin() + extra_count[i], extra.begin() + extra_count[i + 1]);
-        std::sort(out.begin() + row, out.end());
-        out.erase(std::unique(out.begin() + row, out.end()), out.end());
+      const std::size_t row = out.size();
+      const auto c0 = cand_partner.begin() + cand_start[i];
+      const auto c1 = cand_partner.begin() + cand_start[i + 1];
+      const auto e0 = extra.begin() + extra_count[i], e1 = extra.begin() + extra_count[i + 1];
+      if (e0 == e1) {
+        out.insert(out.end(), c0, c1);
+      } else {
+        // both sorted sets (the carried partners are, unless the particles were re-sorted):
+        // one merge, a partner in both once
+        if (!std::is_sorted(e0, e1)) std::sort(e0, e1);
+        std::set_union(c0, c1, e0, e1, std::back_inserter(out));
       }
-      table.row_start[i + 1] =
-          static_cast<std::uint32_t>(out.size() - static_cast<std::size_t>(row));
+      table.row_start[i + 1] = static_cast<std::uint32_t>(out.size() - row);
     }
   }
   for (std::size_t i = 0; i < n; ++i) table.row_start[i + 1] += table.row_start[i];
