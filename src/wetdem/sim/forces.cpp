@@ -359,6 +359,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   const std::uint32_t* second_of = pairs.second.data();
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
   if (scratch_.size() < max_threads) scratch_.resize(max_threads);
+  balance_.prepare(n >= parallel_threshold ? max_threads : 1);
   wait_flag_.resize(n);
   pair_sums_.resize(2 * n);  // force, torque per particle; all zero between passes
   std::uint8_t* wait_flag = wait_flag_.data();
@@ -368,10 +369,15 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   {
     const auto threads = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    // ranges of equal pair counts (any split gives the same bits)
+    // ranges of the pairs by the threads' shares (any split gives the same bits)
+    const double t_start = omp_get_wtime();
+    const std::vector<double>& share = balance_.share;  // cumulative, or empty: equal shares
     auto bound = [&](std::size_t part) {
       if (part == threads) return n;
-      const auto target = static_cast<std::uint32_t>(pairs.size() * part / threads);
+      const double at = share.size() == threads + 1
+                            ? share[part]
+                            : static_cast<double>(part) / static_cast<double>(threads);
+      const auto target = static_cast<std::uint32_t>(static_cast<double>(pairs.size()) * at);
       return static_cast<std::size_t>(std::lower_bound(rows, rows + n, target) - rows);
     };
     const std::size_t p_begin = bound(t), p_end = bound(t + 1);
@@ -429,6 +435,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
         sum[2 * p + 1] = {};
       }
     }
+    if (balance_.seconds.size() == threads) balance_.seconds[t] = omp_get_wtime() - t_start;
 #pragma omp barrier
     // the particles that waited, of all threads, shared out evenly (each is done the same way
     // whoever does it)
@@ -448,7 +455,41 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       }
     }
   }
+  balance_.update();
   return {vmax2, not_finite == 0, disp2};
+}
+
+// Load balance of the force pass: the threads' ranges follow their measured times (the split
+// changes no bits, only who computes what). Shares move halfway to those that would have
+// equalised the last pass's times.
+void System::LoadBalance::prepare(std::size_t threads) {
+  if (seconds.size() == threads) {
+    std::fill(seconds.begin(), seconds.end(), 0.0);  // a thread that does not report: no update
+    return;
+  }
+  seconds.assign(threads, 0.0);
+  share.assign(threads + 1, 0.0);
+  for (std::size_t t = 0; t <= threads; ++t)
+    share[t] = static_cast<double>(t) / static_cast<double>(threads);
+}
+
+void System::LoadBalance::update() {
+  const std::size_t threads = seconds.size();
+  if (threads < 2) return;
+  // the time per unit of share of each thread; the new shares are inversely proportional
+  std::vector<double> speed(threads);
+  double total = 0.0;
+  for (std::size_t t = 0; t < threads; ++t) {
+    const double width = share[t + 1] - share[t];
+    if (!(seconds[t] > 0.0) || !(width > 0.0)) return;
+    speed[t] = width / seconds[t];
+    total += speed[t];
+  }
+  double at = 0.0;
+  for (std::size_t t = 0; t + 1 < threads; ++t) {
+    at += speed[t] / total;
+    share[t + 1] = std::clamp(0.5 * share[t + 1] + 0.5 * at, 0.0, 1.0);
+  }
 }
 
 void System::compute_forces() {

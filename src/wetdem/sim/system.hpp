@@ -111,7 +111,14 @@ class System {
   };
   std::vector<ForceScratch> scratch_;
   std::vector<std::uint8_t> wait_flag_;  // per particle: gathered after the barrier
-  std::vector<Vec3> pair_sums_;          // per particle: pair force and torque sums (zero between)
+  struct LoadBalance {
+    std::vector<double> seconds;  // per thread: time to the barrier in the last pass
+    std::vector<double> share;    // cumulative pair fractions of the threads' ranges
+    void prepare(std::size_t threads);
+    void update();
+  };
+  LoadBalance balance_;
+  std::vector<Vec3> pair_sums_;  // per particle: pair force and torque sums (zero between)
 };
 
 }  // namespace wetdem
