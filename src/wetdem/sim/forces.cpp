@@ -53,7 +53,7 @@ inline double* vec3_doubles(std::vector<Vec3>& v) {
 // rolling resistance and lubrication that the AVX-512 kernel does not have.
 template <bool Rolling, bool Lubrication>
 void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const ContactParams& pp,
-                        const LiquidModel& liq, std::size_t k0, std::size_t k1) {
+                        const LiquidModel& liq, std::size_t k0, std::size_t k1, PairLists& lists) {
   const double* x = d.position;
   const double* v = d.velocity;
   const double* w = d.angular_velocity;
@@ -97,6 +97,7 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
       d.capillary_force[k] = fcap;
       d.event[k] = event;
       d.active[k] = 1;
+      lists.with_force[lists.n_with_force++] = static_cast<std::uint32_t>(k);
       continue;
     }
     for (int c = 0; c < 3; ++c) {
@@ -141,6 +142,8 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
     d.capillary_force[k] = out.capillary_force;
     d.event[k] = out.event;
     d.active[k] = 1;
+    lists.with_force[lists.n_with_force++] = static_cast<std::uint32_t>(k);
+    if (gap < 0.0) lists.touching[lists.n_touching++] = static_cast<std::uint32_t>(k);
   }
 }
 
@@ -190,17 +193,17 @@ System::KickResult System::force_pass(bool kick, bool drift) {
            model.dt,
            liq.enabled};
   const bool simd = use_simd && simd_available() && !pp.rolling && !lubrication;
-  auto kernel = [&](std::size_t k0, std::size_t k1) {
+  auto kernel = [&](std::size_t k0, std::size_t k1, PairLists& lists) {
     if (simd)
-      pair_kernel_avx512(d, k0, k1);
+      pair_kernel_avx512(d, k0, k1, lists);
     else if (pp.rolling && lubrication)
-      pair_kernel_scalar<true, true>(d, pairs, pp, liq, k0, k1);
+      pair_kernel_scalar<true, true>(d, pairs, pp, liq, k0, k1, lists);
     else if (pp.rolling)
-      pair_kernel_scalar<true, false>(d, pairs, pp, liq, k0, k1);
+      pair_kernel_scalar<true, false>(d, pairs, pp, liq, k0, k1, lists);
     else if (lubrication)
-      pair_kernel_scalar<false, true>(d, pairs, pp, liq, k0, k1);
+      pair_kernel_scalar<false, true>(d, pairs, pp, liq, k0, k1, lists);
     else
-      pair_kernel_scalar<false, false>(d, pairs, pp, liq, k0, k1);
+      pair_kernel_scalar<false, false>(d, pairs, pp, liq, k0, k1, lists);
   };
   const Wall* walls = model.walls.data();
   const ContactParams pw = model.particle_wall;
@@ -392,7 +395,17 @@ System::KickResult System::force_pass(bool kick, bool drift) {
     for (std::size_t b = p_begin; b < p_end; b += block) {
       const std::size_t b_end = std::min(b + block, p_end);
       const std::uint32_t k0 = rows[b], k1 = rows[b_end];
-      kernel(k0, k1);
+      // the kernel lists the block's pairs with a force and those touching (only these have
+      // torques), ascending
+      if (scratch.with_force.size() < k1 - k0) {
+        scratch.with_force.resize(k1 - k0);
+        scratch.touching.resize(k1 - k0);
+      }
+      PairLists lists{scratch.with_force.data(), scratch.touching.data()};
+      kernel(k0, k1, lists);
+      const std::uint32_t* with_force = lists.with_force;
+      const std::uint32_t* touching = lists.touching;
+      const std::size_t n_force = lists.n_with_force, n_touching = lists.n_touching;
       // gravity, then the block's wall entries in a straight loop (ordered by particle and wall)
       for (std::size_t p = b; p < b_end; ++p) {
         force_out[p] = (1.0 / inv_mass[p]) * g;
@@ -401,20 +414,6 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       for (std::uint32_t slot = wt_start[b]; slot < wt_start[b_end]; ++slot) {
         const std::uint32_t p = wt_particle[slot];
         wall_entry(slot, force_out[p], torque_out[p]);
-      }
-      // the block's pairs with a force and those touching (only these have torques), ascending
-      if (scratch.with_force.size() < k1 - k0) {
-        scratch.with_force.resize(k1 - k0);
-        scratch.touching.resize(k1 - k0);
-      }
-      std::uint32_t* with_force = scratch.with_force.data();
-      std::uint32_t* touching = scratch.touching.data();
-      std::size_t n_force = 0, n_touching = 0;
-      for (std::uint32_t k = k0; k < k1; ++k) {
-        with_force[n_force] = k;
-        n_force += pair_active[k];
-        touching[n_touching] = k;
-        n_touching += pair_gap[k] < 0.0;
       }
       for (std::size_t a = 0; a < n_force; ++a) {
         const std::uint32_t k = with_force[a], i = first_of[k], j = second_of[k];

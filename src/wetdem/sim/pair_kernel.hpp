@@ -39,9 +39,17 @@ struct PairKernelData {
 inline constexpr std::size_t pair_record_stride = 8;          // doubles per ContactRecord
 inline constexpr std::size_t pair_record_bonded_offset = 56;  // bytes to was_in_contact
 
+// What a kernel call lists, in ascending order: the pairs that have a force after it (`active`),
+// and those touching (the only ones with torques). Room for k1 - k0 entries each.
+struct PairLists {
+  std::uint32_t* with_force;
+  std::uint32_t* touching;
+  std::size_t n_with_force = 0, n_touching = 0;
+};
+
 // Whether this processor runs the AVX-512 kernel (AVX-512 F, VL and BMI2).
 bool avx512_pair_kernel_supported();
 // The AVX-512 kernel over pairs [k0, k1). Only without rolling resistance and lubrication.
-void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1);
+void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists);
 
 }  // namespace wetdem

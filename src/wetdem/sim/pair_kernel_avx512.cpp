@@ -199,7 +199,7 @@ namespace {
 
 // Stage A over pairs [k0, k1): every gap; the pairs with a force go to `work`. Returns their count.
 std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
-                        std::uint32_t* work) {
+                        std::uint32_t* work, PairLists& lists) {
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   VI bonded_lane;  // bytes from record k to the was_in_contact of record k + 8 q + l
@@ -260,6 +260,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       const __m256i index = _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(k + 8 * q)));
       _mm256_mask_compressstoreu_epi32(work + count, touching.m[q], index);
       count += static_cast<std::size_t>(__builtin_popcount(touching.m[q]));
+      _mm256_mask_compressstoreu_epi32(lists.with_force + lists.n_with_force, need.m[q], index);
+      lists.n_with_force += static_cast<std::size_t>(__builtin_popcount(need.m[q]));
       any_apart = any_apart || (bonded.m[q] & ~touching.m[q]) != 0;
     }
     store_flags(d.active + k, n, need);
@@ -354,12 +356,14 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
 
 }  // namespace
 
-void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1) {
+void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists) {
   constexpr std::size_t block = 512;
   std::uint32_t work[block];
   for (std::size_t b = k0; b < k1; b += block) {
-    const std::size_t count = find_forces(d, b, (b + block < k1 ? b + block : k1), work);
+    const std::size_t count = find_forces(d, b, (b + block < k1 ? b + block : k1), work, lists);
     evaluate_forces(d, work, count);
+    std::memcpy(lists.touching + lists.n_touching, work, count * sizeof(std::uint32_t));
+    lists.n_touching += count;
   }
 }
 
