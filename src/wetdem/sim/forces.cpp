@@ -76,8 +76,6 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
         rec.sliding_spring = {};
         if (Rolling) pairs.rolling_spring[k] = {};
         pairs.force[k] = {};
-        pairs.torque[2 * k] = {};
-        pairs.torque[2 * k + 1] = {};
         d.normal_force[k] = 0.0;
         d.capillary_force[k] = 0.0;
         d.active[k] = 0;
@@ -91,8 +89,6 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
       lanes::apart_force(in.d, dist, gap, rec.capillary_max, rec.separation_scale,
                          rec.rupture_distance, f, fcap, event);
       pairs.force[k] = {f[0], f[1], f[2]};
-      pairs.torque[2 * k] = {};
-      pairs.torque[2 * k + 1] = {};
       d.normal_force[k] = 0.0;
       d.capillary_force[k] = fcap;
       d.event[k] = event;
@@ -136,8 +132,11 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
     }
     rec.sliding_spring = {out.spring[0], out.spring[1], out.spring[2]};
     pairs.force[k] = f;
-    pairs.torque[2 * k] = ti;
-    pairs.torque[2 * k + 1] = tj;
+    if (gap < 0.0) {  // (a pair apart has no torques)
+      const std::size_t a = lists.n_touching;
+      const double both[6] = {ti.x, ti.y, ti.z, tj.x, tj.y, tj.z};
+      for (int c = 0; c < 6; ++c) lists.torque[c][a] = both[c];
+    }
     d.normal_force[k] = out.normal_force;
     d.capillary_force[k] = out.capillary_force;
     d.event[k] = out.event;
@@ -180,7 +179,6 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   d.active = pairs.active.data();
   d.event = pairs.event.data();
   d.force = vec3_doubles(pairs.force);
-  d.torque = vec3_doubles(pairs.torque);
   d.normal_force = pairs.normal_force.data();
   d.capillary_force = pairs.capillary_force.data();
   d.store_outputs = !drift;  // a fused step is looked at by no one
@@ -221,7 +219,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   const std::uint32_t* incidence = pairs.incidence.data();
   const std::uint32_t* row_start = pairs.row_start.data();
   const Vec3* pair_force = pairs.force.data();
-  const Vec3* pair_torque = pairs.torque.data();
+  Vec3* pair_torque = pairs.torque.data();  // only for pairs of particles that wait
   Vec3* force_out = particles.force.data();
   Vec3* torque_out = particles.torque.data();
   // the wall table's arrays as plain pointers: stores through them cannot move the arrays
@@ -400,8 +398,14 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       if (scratch.with_force.size() < k1 - k0) {
         scratch.with_force.resize(k1 - k0);
         scratch.touching.resize(k1 - k0);
+        scratch.torque.resize(6 * (k1 - k0));
       }
-      PairLists lists{scratch.with_force.data(), scratch.touching.data()};
+      const std::size_t room = scratch.with_force.size();
+      double* columns = scratch.torque.data();
+      PairLists lists{scratch.with_force.data(),
+                      scratch.touching.data(),
+                      {columns, columns + room, columns + 2 * room, columns + 3 * room,
+                       columns + 4 * room, columns + 5 * room}};
       kernel(k0, k1, lists);
       const std::uint32_t* with_force = lists.with_force;
       const std::uint32_t* touching = lists.touching;
@@ -423,8 +427,17 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       }
       for (std::size_t a = 0; a < n_touching; ++a) {
         const std::uint32_t k = touching[a], i = first_of[k], j = second_of[k];
-        if (!wait_flag[i]) sum[2 * i + 1] += pair_torque[2 * k];
-        if (j < p_end && !wait_flag[j]) sum[2 * j + 1] += pair_torque[2 * k + 1];
+        const Vec3 ti{lists.torque[0][a], lists.torque[1][a], lists.torque[2][a]};
+        const Vec3 tj{lists.torque[3][a], lists.torque[4][a], lists.torque[5][a]};
+        // the torques of a particle that waits go to the pair table for its gather
+        if (!wait_flag[i])
+          sum[2 * i + 1] += ti;
+        else
+          pair_torque[2 * k] = ti;
+        if (j < p_end && !wait_flag[j])
+          sum[2 * j + 1] += tj;
+        else
+          pair_torque[2 * k + 1] = tj;
       }
       for (std::size_t p = b; p < b_end; ++p) {
         if (wait_flag[p]) continue;

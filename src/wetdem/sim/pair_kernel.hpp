@@ -27,7 +27,6 @@ struct PairKernelData {
   std::uint8_t* active;  // per pair
   std::uint8_t* event;   // per pair
   double* force;         // 3 per pair, on `first` [N]
-  double* torque;        // 6 per pair: on `first`, then on `second` [N m]
   double* normal_force;  // per pair [N]
   double* capillary_force;  // per pair [N]
   // Whether to store normal_force and capillary_force of the pairs with a force, which only
@@ -40,10 +39,14 @@ inline constexpr std::size_t pair_record_stride = 8;          // doubles per Con
 inline constexpr std::size_t pair_record_bonded_offset = 56;  // bytes to was_in_contact
 
 // What a kernel call lists, in ascending order: the pairs that have a force after it (`active`),
-// and those touching (the only ones with torques). Room for k1 - k0 entries each.
+// and those touching (the only ones with torques), with their torques beside them: torque[c][a]
+// is component c of the torque on `first` (c = 0-2) and on `second` (c = 3-5) of the pair
+// touching[a] (contiguous stores; the pair table's own torques are not written). Room for
+// k1 - k0 entries each.
 struct PairLists {
   std::uint32_t* with_force;
   std::uint32_t* touching;
+  double* torque[6];
   std::size_t n_with_force = 0, n_touching = 0;
 };
 

@@ -187,7 +187,6 @@ void end_pair(const PairKernelData& d, std::size_t k) {
   double* rec = d.record + pair_record_stride * k;
   rec[0] = rec[1] = rec[2] = 0.0;
   for (int c = 0; c < 3; ++c) d.force[3 * k + c] = 0.0;
-  for (int c = 0; c < 6; ++c) d.torque[6 * k + c] = 0.0;
   d.normal_force[k] = 0.0;
   d.capillary_force[k] = 0.0;
   d.active[k] = 0;
@@ -203,14 +202,12 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   VI bonded_lane;  // bytes from record k to the was_in_contact of record k + 8 q + l
-  // doubles from pair k's torques (6 per pair) and record to those of pair k + 8 q + l
-  VI lane6, lane_rec;
+  VI lane_rec;     // doubles from pair k's record to that of pair k + 8 q + l
   for (int q = 0; q < P; ++q) {
     const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
     bonded_lane.v[q] = _mm256_add_epi32(
         _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(8 * pair_record_stride))),
         _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
-    lane6.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(6));
     lane_rec.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(pair_record_stride)));
   }
   const VD zero(0.0);
@@ -233,12 +230,7 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     VD dist;
     const VD ri = gather(lanes_in, i, d.radius), rj = gather(lanes_in, j, d.radius);
     const VD gap = lanes::gap_of(dv, ri, rj, dist);
-    VM touched_before;  // gap < 0 at the last pass: only those can hold torques now
-    for (int q = 0; q < P; ++q) {
-      const __m512d before = _mm512_maskz_loadu_pd(lanes_in.m[q], d.gap + k + 8 * q);
-      touched_before.m[q] = _mm512_mask_cmp_pd_mask(lanes_in.m[q], before, zero.v[q], _CMP_LT_OQ);
-      _mm512_mask_storeu_pd(d.gap + k + 8 * q, lanes_in.m[q], gap.v[q]);
-    }
+    for (int q = 0; q < P; ++q) _mm512_mask_storeu_pd(d.gap + k + 8 * q, lanes_in.m[q], gap.v[q]);
 
     // which pairs have a force: touching, or with a record (was_in_contact implies active)
     const VM active = load_flags(d.active + k, n);
@@ -276,12 +268,6 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       event = event & apart;
       for (int q = 0; q < P; ++q)
         interleave.store(d.force + 3 * (k + 8 * q), apart.m[q], f[0].v[q], f[1].v[q], f[2].v[q]);
-      // a pair apart has no torques; those that touched at the last pass still hold theirs
-      const VM was_touching = apart & touched_before;
-      bool any_was_touching = false;
-      for (int q = 0; q < P; ++q) any_was_touching = any_was_touching || was_touching.m[q] != 0;
-      if (any_was_touching)
-        for (int c = 0; c < 6; ++c) scatter(was_touching, lane6, d.torque + 6 * k + c, zero);
       for (int q = 0; q < P && d.store_outputs; ++q) {
         _mm512_mask_storeu_pd(d.normal_force + k + 8 * q, apart.m[q], zero.v[q]);
         _mm512_mask_storeu_pd(d.capillary_force + k + 8 * q, apart.m[q], fcap.v[q]);
@@ -293,12 +279,14 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
 }
 
 // Stage B over the pairs in work[0, count): the whole law, results scattered to their pairs.
-void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::size_t count) {
+// Torques go to lists.torque at the work entry's place after lists.n_touching.
+void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::size_t count,
+                     const PairLists& lists) {
   constexpr std::size_t W = 8 * P;
   for (std::size_t m = 0; m < count; m += W) {
     const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
     VM lanes_in;
-    VI kk, i, j, k3, k6, kr;
+    VI kk, i, j, k3, kr;
     for (int q = 0; q < P; ++q) {
       const unsigned nq = lanes_left(n, q);
       lanes_in.m[q] = static_cast<__mmask8>((1u << nq) - 1u);
@@ -308,7 +296,6 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
       j.v[q] = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q], kk.v[q],
                                             reinterpret_cast<const int*>(d.second), 4);
       k3.v[q] = _mm256_add_epi32(_mm256_add_epi32(kk.v[q], kk.v[q]), kk.v[q]);
-      k6.v[q] = _mm256_add_epi32(k3.v[q], k3.v[q]);
       kr.v[q] =
           _mm256_mullo_epi32(kk.v[q], _mm256_set1_epi32(static_cast<int>(pair_record_stride)));
     }
@@ -341,8 +328,11 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
     for (int c = 0; c < 3; ++c) {
       scatter(lanes_in, kr, d.record + c, out.spring[c]);
       scatter(lanes_in, k3, d.force + c, out.force[c]);
-      scatter(lanes_in, k6, d.torque + c, out.torque_i[c]);
-      scatter(lanes_in, k6, d.torque + 3 + c, out.torque_j[c]);
+      for (int q = 0; q < P; ++q) {
+        const std::size_t at = lists.n_touching + m + 8 * static_cast<std::size_t>(q);
+        _mm512_mask_storeu_pd(lists.torque[c] + at, lanes_in.m[q], out.torque_i[c].v[q]);
+        _mm512_mask_storeu_pd(lists.torque[3 + c] + at, lanes_in.m[q], out.torque_j[c].v[q]);
+      }
     }
     if (d.store_outputs) {
       scatter(lanes_in, kk, d.normal_force, out.normal_force);
@@ -361,7 +351,7 @@ void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1,
   std::uint32_t work[block];
   for (std::size_t b = k0; b < k1; b += block) {
     const std::size_t count = find_forces(d, b, (b + block < k1 ? b + block : k1), work, lists);
-    evaluate_forces(d, work, count);
+    evaluate_forces(d, work, count, lists);
     std::memcpy(lists.touching + lists.n_touching, work, count * sizeof(std::uint32_t));
     lists.n_touching += count;
   }

@@ -108,6 +108,7 @@ class System {
   // with a force and touching ones
   struct ForceScratch {
     std::vector<std::uint32_t> waiting, with_force, touching;
+    std::vector<double> torque;  // six columns (PairLists::torque)
   };
   std::vector<ForceScratch> scratch_;
   std::vector<std::uint8_t> wait_flag_;  // per particle: gathered after the barrier
