@@ -136,11 +136,14 @@ const System& settling_bed() {
 // 3000 more steps of the settling bed on `threads` threads, with or without the AVX-512 kernel.
 // fused: every step but the last takes the next step's first half kick and drift in its force
 // pass (System::advance(true), as wetdem run does between outputs)
-System determinism_run(int threads, bool simd = true, bool fused = false) {
+// block: particles per block of the force pass (any size gives the same bits)
+System determinism_run(int threads, bool simd = true, bool fused = false,
+                       std::size_t block = 2048) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   System s = settling_bed();
   s.use_simd = simd;
+  s.force_block = block;
   for (int step = 0; step < 3000; ++step) s.advance(fused && step + 1 < 3000);
   EXPECT_FALSE(s.drifted());
   omp_set_num_threads(before);
@@ -193,6 +196,7 @@ TEST(DrumRuns, DeterministicRepeatAndThreadCounts) {
   expect_identical(one, determinism_run(3), "1 vs 3 threads");
   expect_identical(one, determinism_run(1, true, true), "1 thread: single vs fused steps");
   expect_identical(one, determinism_run(3, true, true), "1 vs 3 threads with fused steps");
+  expect_identical(one, determinism_run(2, true, true, 37), "1 vs 2 threads, blocks of 37");
 }
 
 // The AVX-512 pair kernel and the portable one compute the same law with the same operations:

@@ -350,7 +350,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   // (without branches) and added in ascending order into per-particle sums that start from zero:
   // each particle gets the same sums as `gather` gives it, and most list pairs, which have no
   // force, cost nothing there.
-  const std::size_t block = 2048;
+  const std::size_t block = std::max<std::size_t>(1, force_block);
   double vmax2 = 0.0, disp2 = 0.0;
   std::uint64_t not_finite = 0;
   const std::uint32_t* rows = pairs.row_start.data();

@@ -58,6 +58,9 @@ class System {
   // tests switch it off to compare). The environment variable WETDEM_SIMD=0 turns it off too.
   bool use_simd = true;
   static bool simd_available();
+  // Particles per block of the force pass (System::force_pass). Any size gives the same bits;
+  // tests make it small to cross many block boundaries.
+  std::size_t force_block = 2048;
   // Per-stage wall times (for `wetdem_bench --profile`); off by default.
   bool profile = false;
   StageTimes stage_times;
