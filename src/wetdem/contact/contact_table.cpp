@@ -7,6 +7,23 @@
 
 namespace wetdem {
 
+namespace {
+// Splits [0, n) into one contiguous chunk per thread and calls f(begin, end, out) for each, with
+// the thread's own output vector; the vectors come back in chunk order, so that their
+// concatenation is the same for any thread count.
+template <class T, class F>
+std::vector<std::vector<T>> collect_in_chunks(std::size_t n, int threads, F f) {
+  std::vector<std::vector<T>> part(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    f(n * t / nt, n * (t + 1) / nt, part[t]);
+  }
+  return part;
+}
+}  // namespace
+
 void PairTable::finish_topology(std::size_t n) {
   const std::size_t p = first.size();
   // (the arrays are filled by two threads where there are many pairs)
@@ -81,30 +98,26 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
   struct Entry {
     std::uint32_t wall, from;
   };
-  std::vector<std::vector<Entry>> part(static_cast<std::size_t>(threads));
-#pragma omp parallel num_threads(threads)
-  {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-    std::vector<Entry>& out = part[t];
-    for (std::size_t p = n * t / nt; p < n * (t + 1) / nt; ++p) {
-      const std::uint32_t op = old_index[p];
-      const bool had = op + 1 < old.start.size();
-      std::uint32_t q = had ? old.start[op] : 0;
-      const std::uint32_t q_end = had ? old.start[op + 1] : 0;
-      const std::size_t before = out.size();
-      for (std::uint32_t w = 0; w < walls.size(); ++w) {
-        while (q < q_end && old.wall[q] < w) ++q;
-        const bool found = q < q_end && old.wall[q] == w;
-        const bool kept = found && (old.record[q].was_in_contact || old.active[q]);
-        double gap;
-        Vec3 unused;
-        const bool near = walls[w].gap(x[p], r[p], gap, unused) && gap < skin;
-        if (near || kept) out.push_back({w, found ? q : UINT32_MAX});
-      }
-      table.start[p + 1] = static_cast<std::uint32_t>(out.size() - before);
-    }
-  }
+  const auto part = collect_in_chunks<Entry>(
+      n, threads, [&](std::size_t b, std::size_t e, std::vector<Entry>& out) {
+        for (std::size_t p = b; p < e; ++p) {
+          const std::uint32_t op = old_index[p];
+          const bool had = op + 1 < old.start.size();
+          std::uint32_t q = had ? old.start[op] : 0;
+          const std::uint32_t q_end = had ? old.start[op + 1] : 0;
+          const std::size_t before = out.size();
+          for (std::uint32_t w = 0; w < walls.size(); ++w) {
+            while (q < q_end && old.wall[q] < w) ++q;
+            const bool found = q < q_end && old.wall[q] == w;
+            const bool kept = found && (old.record[q].was_in_contact || old.active[q]);
+            double gap;
+            Vec3 unused;
+            const bool near = walls[w].gap(x[p], r[p], gap, unused) && gap < skin;
+            if (near || kept) out.push_back({w, found ? q : UINT32_MAX});
+          }
+          table.start[p + 1] = static_cast<std::uint32_t>(out.size() - before);
+        }
+      });
   for (std::size_t p = 0; p < n; ++p) table.start[p + 1] += table.start[p];
   std::vector<std::uint32_t> from;
   from.reserve(table.start[n]);
@@ -145,18 +158,14 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
   struct Carried {
     std::uint32_t row, partner;
   };
-  std::vector<std::vector<Carried>> carried(static_cast<std::size_t>(threads));
-#pragma omp parallel num_threads(threads)
-  {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-    std::vector<Carried>& out = carried[t];
-    for (std::size_t k = old.size() * t / nt; k < old.size() * (t + 1) / nt; ++k) {
-      if (!old.record[k].was_in_contact) continue;
-      const std::uint32_t a = new_index[old.first[k]], b = new_index[old.second[k]];
-      out.push_back({std::min(a, b), std::max(a, b)});
-    }
-  }
+  const auto carried = collect_in_chunks<Carried>(
+      old.size(), threads, [&](std::size_t b, std::size_t e, std::vector<Carried>& out) {
+        for (std::size_t k = b; k < e; ++k) {
+          if (!old.record[k].was_in_contact) continue;
+          const std::uint32_t i = new_index[old.first[k]], j = new_index[old.second[k]];
+          out.push_back({std::min(i, j), std::max(i, j)});
+        }
+      });
   std::vector<std::uint32_t> extra_count(n + 1, 0);
   for (const auto& chunk : carried)
     for (const Carried& c : chunk) ++extra_count[c.row + 1];
