@@ -234,9 +234,9 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   Vec3* wt_tangential_force = wall_table.tangential_force.data();
   Vec3* wt_rolling_spring = wall_table.rolling_spring.data();
 
-  // Step 3b (+ 4), per particle p in the fixed order: gravity and the walls in order (`external`),
-  // then the pair forces by ascending pair index (`gather`: those where p is `second`, then p's
-  // own row), then, with kick, the second half kick (`finish`).
+  // Step 3b (+ 4), per particle p: gravity, then its wall entries in order (`wall_entry`), plus
+  // the sums of its pair forces and torques (the block loop below, or `gather`), then, with kick,
+  // the second half kick (`finish`).
   // Wall entry `slot` of particle p: its force and torque added to f and t (which start from
   // gravity; entries in order of their walls).
   const std::uint32_t* wt_particle = wall_table.particle.data();
