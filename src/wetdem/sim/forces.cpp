@@ -323,9 +323,11 @@ System::KickResult System::force_pass(bool kick, bool drift) {
     force_out[p] = f;
     torque_out[p] = t;
     if (kick) {
-      // step 4: the second half kick, fused with the gather
-      Vec3 vp = v[p] + (half * inv_mass[p]) * f;
-      Vec3 wp = w[p] + (half * inv_inertia[p]) * t;
+      // step 4: the second half kick, fused with the gather (a fused step adds the same kick
+      // again: the first half kick of the next step)
+      const Vec3 dv = (half * inv_mass[p]) * f, dw = (half * inv_inertia[p]) * t;
+      Vec3 vp = v[p] + dv;
+      Vec3 wp = w[p] + dw;
       const double v2 = norm2(vp);
       vmax2 = std::max(vmax2, v2);
       // a non-finite velocity makes the sum infinite or NaN (positions follow from velocities)
@@ -333,8 +335,8 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       if (drift) {
         // step 1 of the next step, as System::advance does it: no other pair of this pass reads
         // p's position or velocity any more (its pairs are all done)
-        vp += (half * inv_mass[p]) * f;
-        wp += (half * inv_inertia[p]) * t;
+        vp += dv;
+        wp += dw;
         xw[p] += dt * vp;
         disp2 = std::max(disp2, norm2(xw[p] - x_build[p]));
       }
