@@ -62,14 +62,17 @@ struct PairTable {
   std::vector<std::uint32_t> incidence_start;
   std::vector<std::uint32_t> incidence;
   // results of the last force pass
-  std::vector<Vec3> force;              // on `first` (the partner gets -force) [N]
-  std::vector<Vec3> torque;             // 2 per pair: 2 k on `first`, 2 k + 1 on `second` [N m]
-  std::vector<double> gap;              // s = -delta [m]
-  std::vector<double> normal_force;     // f_n [N]
-  std::vector<double> capillary_force;  // [N]
-  std::vector<std::uint8_t> event;      // candidate for formation/rupture in the bridge stage
-  std::vector<std::uint8_t> active;     // has a force this step (touching or bridged); the
-                                        // force arrays of inactive pairs hold zeros
+  std::vector<Vec3> force;  // on `first` (the partner gets -force) [N]
+  // 2 per pair: 2 k on `first`, 2 k + 1 on `second` [N m]; written only for the touching pairs
+  // of particles that wait at the force pass's barrier (the others' torques never leave it)
+  std::vector<Vec3> torque;
+  std::vector<double> gap;  // s = -delta [m]
+  // f_n and F_cap [N]: only outputs read them, so the AVX-512 kernel skips them in fused steps
+  std::vector<double> normal_force;
+  std::vector<double> capillary_force;
+  std::vector<std::uint8_t> event;   // candidate for formation/rupture in the bridge stage
+  std::vector<std::uint8_t> active;  // has a force this step (touching or bridged); the
+                                     // force arrays of inactive pairs hold zeros
   // Rolling springs xi_r [m], one per pair, only when rolling resistance is on (else empty): most
   // runs have none, and 24 bytes a record is a fifth of the table.
   bool rolling = false;

@@ -95,9 +95,9 @@ class System {
     bool finite = true;
     double displacement2 = 0.0;  // with drift: the largest squared displacement since the build
   };
-  // Step 3 (+ 4 when kick): every pair's force and torques into the pair table (3a), then per
-  // particle the walls, gravity and the fixed-order gather of the pair forces (3b); with kick
-  // also the second half kick; with drift also step 1 of the next step (kick and drift).
+  // Step 3 (+ 4 when kick): the pair kernel over every list pair (3a), then per particle gravity,
+  // its walls and the fixed-order sums of its pair forces and torques (3b); with kick also the
+  // second half kick; with drift also step 1 of the next step (kick and drift).
   KickResult force_pass(bool kick, bool drift = false);
   void bridge_stage();
 
