@@ -131,20 +131,28 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
     System s = start;
     s.profile = g_profile;
     s.stage_times = {};
+    rusage u0{};
+    getrusage(RUSAGE_SELF, &u0);
     const double t0 = now();
     for (std::uint64_t k = 0; k < steps; ++k) s.advance(k + 1 < steps);
     const double t1 = now();
+    rusage u1{};
+    getrusage(RUSAGE_SELF, &u1);
     const double per = 1e9 / (static_cast<double>(steps) * static_cast<double>(s.particles.size()));
     ns.push_back((t1 - t0) * per);
     if (g_profile) {
       const StageTimes& st = s.stage_times;
       fmt::print(stderr,
                  "  {} threads, ns/particle-step: kick-drift {:.1f}, neighbours {:.1f}, force pass "
-                 "{:.1f}, bridge stage {:.1f}; list pairs/particle {:.2f}, rebuilds {}\n",
+                 "{:.1f}, bridge stage {:.1f}; list pairs/particle {:.2f}, wall entries/particle "
+                 "{:.2f}, rebuilds {}, page faults/step "
+                 "{:.0f}\n",
                  threads, st.kick_drift * per, st.neighbors * per, st.force_pass * per,
                  st.bridge_stage * per,
                  static_cast<double>(s.pairs.size()) / static_cast<double>(s.particles.size()),
-                 s.rebuilds - start.rebuilds);
+                 static_cast<double>(s.wall_table.size()) / static_cast<double>(s.particles.size()),
+                 s.rebuilds - start.rebuilds,
+                 static_cast<double>(u1.ru_minflt - u0.ru_minflt) / static_cast<double>(steps));
     }
     const std::size_t h = state_digest(s);
     if (r > 0 && h != digest)

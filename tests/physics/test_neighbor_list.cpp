@@ -107,7 +107,93 @@ void check_against_brute_force(bool wet) {
   }
 }
 
+// Random candidate rows for n particles: partners above the row's particle, sorted, each kept
+// from `base` (if given) with probability keep, plus new ones with probability add.
+void random_rows(std::mt19937_64& rng, std::size_t n, const std::vector<std::uint32_t>* base_start,
+                 const std::vector<std::uint32_t>* base_partner, double keep, double add,
+                 std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& partner) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  start.assign(n + 1, 0);
+  partner.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    std::set<std::uint32_t> row;
+    if (base_start)
+      for (std::uint32_t c = (*base_start)[i]; c < (*base_start)[i + 1]; ++c)
+        if (u(rng) < keep) row.insert((*base_partner)[c]);
+    for (std::size_t j = i + 1; j < std::min(n, i + 12); ++j)
+      if (u(rng) < add) row.insert(static_cast<std::uint32_t>(j));
+    partner.insert(partner.end(), row.begin(), row.end());
+    start[i + 1] = static_cast<std::uint32_t>(partner.size());
+  }
+}
+
 }  // namespace
+
+// The in-place rebuild (particles in their old order) gives, array by array, the table that a
+// rebuild into a new table gives: rows with carried records, history moved up and down, new
+// pairs without history, the table growing and shrinking.
+TEST(NeighborList, InPlaceRebuildEqualsRebuildIntoNewTable) {
+  const std::size_t n = 3000;
+  for (const bool rolling : {false, true}) {
+    for (const double add : {0.15, 0.35, 0.6}) {  // fewer, about as many, more pairs than before
+      std::mt19937_64 rng(rolling ? 11 : 7);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      std::vector<std::uint32_t> start0, partner0, start1, partner1;
+      random_rows(rng, n, nullptr, nullptr, 0.0, 0.35, start0, partner0);
+      std::vector<std::uint32_t> identity(n);
+      for (std::size_t i = 0; i < n; ++i) identity[i] = static_cast<std::uint32_t>(i);
+      PairTable none, old;
+      none.rolling = old.rolling = rolling;
+      rebuild_pair_table(old, start0, partner0, none, identity, n);
+      for (std::size_t k = 0; k < old.size(); ++k) {  // a history for every old pair
+        ContactRecord& r = old.record[k];
+        r.sliding_spring = {u(rng), -u(rng), u(rng)};
+        r.was_in_contact = u(rng) < 0.4;
+        r.bridge_volume = r.was_in_contact ? u(rng) : 0.0;
+        r.rupture_distance = 2.0 * r.bridge_volume;
+        old.gap[k] = u(rng) - 0.5;
+        old.active[k] = r.was_in_contact || old.gap[k] < 0.0;
+        old.force[k] = {1.0, 2.0, 3.0};
+        if (rolling) old.rolling_spring[k] = {u(rng), u(rng), -u(rng)};
+      }
+      random_rows(rng, n, &start0, &partner0, 0.6, add, start1, partner1);
+      PairTable fresh;
+      rebuild_pair_table(fresh, start1, partner1, old, identity, n);
+      PairTable in_place = old;
+      rebuild_pair_table_in_place(in_place, start1, partner1, n);
+      ASSERT_NE(fresh.size(), old.size());
+      EXPECT_EQ(in_place.row_start, fresh.row_start);
+      EXPECT_EQ(in_place.first, fresh.first);
+      EXPECT_EQ(in_place.second, fresh.second);
+      EXPECT_EQ(in_place.incidence_start, fresh.incidence_start);
+      EXPECT_EQ(in_place.incidence, fresh.incidence);
+      ASSERT_EQ(in_place.record.size(), fresh.size());
+      std::size_t carried = 0;
+      for (std::size_t k = 0; k < fresh.size(); ++k) {
+        const ContactRecord &a = in_place.record[k], &b = fresh.record[k];
+        ASSERT_EQ(a.sliding_spring.x, b.sliding_spring.x) << "pair " << k;
+        ASSERT_EQ(a.sliding_spring.y, b.sliding_spring.y) << "pair " << k;
+        ASSERT_EQ(a.sliding_spring.z, b.sliding_spring.z) << "pair " << k;
+        ASSERT_EQ(a.bridge_volume, b.bridge_volume) << "pair " << k;
+        ASSERT_EQ(a.rupture_distance, b.rupture_distance) << "pair " << k;
+        ASSERT_EQ(a.was_in_contact, b.was_in_contact) << "pair " << k;
+        ASSERT_EQ(in_place.gap[k], fresh.gap[k]) << "pair " << k;
+        ASSERT_EQ(in_place.active[k], fresh.active[k]) << "pair " << k;
+        ASSERT_EQ(in_place.force[k].x, 0.0) << "pair " << k;
+        if (rolling) {
+          ASSERT_EQ(in_place.rolling_spring[k].x, fresh.rolling_spring[k].x) << "pair " << k;
+          ASSERT_EQ(in_place.rolling_spring[k].z, fresh.rolling_spring[k].z) << "pair " << k;
+        }
+        carried += b.was_in_contact;
+      }
+      EXPECT_EQ(in_place.force.size(), fresh.size());
+      EXPECT_EQ(in_place.torque.size(), 2 * fresh.size());
+      EXPECT_EQ(in_place.event.size(), fresh.size());
+      EXPECT_EQ(in_place.rolling_spring.size(), rolling ? fresh.size() : 0);
+      EXPECT_GT(carried, 100u) << "too few records carried for a meaningful test";
+    }
+  }
+}
 
 TEST(NeighborList, FindsEveryTouchingPairDry) {
   check_against_brute_force(false);

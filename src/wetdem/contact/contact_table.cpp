@@ -45,6 +45,11 @@ void PairTable::finish_topology(std::size_t n) {
       rolling_spring.assign(rolling ? p : 0, {});
     }
   }
+  build_incidence(n);
+}
+
+void PairTable::build_incidence(std::size_t n) {
+  const std::size_t p = first.size();
   incidence_start.assign(n + 1, 0);
   for (std::size_t k = 0; k < p; ++k) ++incidence_start[second[k] + 1];
   for (std::size_t i = 0; i < n; ++i) incidence_start[i + 1] += incidence_start[i];
@@ -142,6 +147,130 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
     table.active[e] = old.active[q];
     if (table.rolling) table.rolling_spring[e] = old.rolling_spring[q];
   }
+}
+
+namespace {
+// Sizes v to `size` elements, keeping [0, min(size, v.size())); where the capacity must grow it
+// grows by 1/16 beyond `size`, not the doubling of std::vector, so that state stays near its size.
+template <class T>
+void resize_keeping(std::vector<T>& v, std::size_t size) {
+  if (size > v.capacity()) v.reserve(size + size / 16);
+  v.resize(size);
+}
+
+// Moves element from[k] of each array to place k, for a map that is increasing where defined
+// (from[k] == none: a new pair, set by `fresh(k)` afterwards). Those moving to a lower place go
+// in ascending order, those moving up in descending order: with an increasing map no element is
+// overwritten before it has moved.
+template <class Move, class Fresh>
+void move_in_place(const std::vector<std::uint32_t>& from, std::uint32_t none, Move move,
+                   Fresh fresh) {
+  const std::size_t p = from.size();
+  for (std::size_t k = 0; k < p; ++k)
+    if (from[k] != none && from[k] > k) move(from[k], k);
+  for (std::size_t k = p; k-- > 0;)
+    if (from[k] != none && from[k] < k) move(from[k], k);
+  for (std::size_t k = 0; k < p; ++k)
+    if (from[k] == none) fresh(k);
+}
+}  // namespace
+
+void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32_t>& cand_start,
+                                 const std::vector<std::uint32_t>& cand_partner, std::size_t n) {
+  const int threads = n >= 1024 ? omp_get_max_threads() : 1;
+  constexpr std::uint32_t none = UINT32_MAX;
+  // the new rows: per particle the union of its candidates and the partners of its old row that
+  // have a record (sorted sets: one merge); each new pair's old index, or none. Each thread
+  // merges the rows of a contiguous block of particles; the blocks are joined in order.
+  struct Entry {
+    std::uint32_t partner, from;
+  };
+  std::vector<std::uint32_t> row_count(n + 1, 0);
+  const auto part = collect_in_chunks<Entry>(
+      n, threads, [&](std::size_t b, std::size_t e, std::vector<Entry>& out) {
+        out.reserve(cand_start[e] - cand_start[b] + table.row_start[e] - table.row_start[b]);
+        for (std::size_t i = b; i < e; ++i) {
+          const std::size_t before = out.size();
+          std::uint32_t c = cand_start[i];
+          const std::uint32_t c_end = cand_start[i + 1];
+          std::uint32_t o = table.row_start[i];
+          const std::uint32_t o_end = table.row_start[i + 1];
+          while (c < c_end || o < o_end) {
+            const std::uint32_t cj = c < c_end ? cand_partner[c] : none;
+            const std::uint32_t oj = o < o_end ? table.second[o] : none;
+            if (oj < cj) {  // an old pair no longer a candidate: kept while it has a record
+              if (table.record[o].was_in_contact) out.push_back({oj, o});
+              ++o;
+            } else if (cj < oj) {
+              out.push_back({cj, none});
+              ++c;
+            } else {
+              out.push_back({cj, o});
+              ++c;
+              ++o;
+            }
+          }
+          row_count[i + 1] = static_cast<std::uint32_t>(out.size() - before);
+        }
+      });
+  for (std::size_t i = 0; i < n; ++i) row_count[i + 1] += row_count[i];
+  const std::size_t p = row_count[n];
+  std::vector<std::uint32_t> from(p);
+  resize_keeping(table.first, p);
+  resize_keeping(table.second, p);
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (std::size_t t = 0; t < part.size(); ++t) {
+    const std::size_t b = n * t / part.size(), e = n * (t + 1) / part.size();
+    std::size_t k = row_count[b];
+    for (const Entry& entry : part[t]) {
+      table.second[k] = entry.partner;
+      from[k++] = entry.from;
+    }
+    for (std::size_t i = b; i < e; ++i)
+      std::fill(table.first.begin() + row_count[i], table.first.begin() + row_count[i + 1],
+                static_cast<std::uint32_t>(i));
+  }
+  table.row_start = std::move(row_count);
+
+  // the history moves in place (the same pair keeps its orientation: the particles kept their
+  // order); new pairs start without one, as in rebuild_pair_table
+  const std::size_t kept = std::max(p, table.record.size());
+  resize_keeping(table.record, kept);
+  resize_keeping(table.gap, kept);
+  resize_keeping(table.active, kept);
+  if (table.rolling) resize_keeping(table.rolling_spring, kept);
+  move_in_place(
+      from, none,
+      [&](std::size_t a, std::size_t k) {
+        table.record[k] = table.record[a];
+        table.gap[k] = table.gap[a];
+        table.active[k] = table.active[a];
+        if (table.rolling) table.rolling_spring[k] = table.rolling_spring[a];
+      },
+      [&](std::size_t k) {
+        table.record[k] = {};
+        table.gap[k] = 1.0;  // unknown: not touching
+        table.active[k] = 0;
+        if (table.rolling) table.rolling_spring[k] = {};
+      });
+  table.record.resize(p);
+  table.gap.resize(p);
+  table.active.resize(p);
+  if (table.rolling) table.rolling_spring.resize(p);
+  // the results of the last pass: zero, as in a new table (the next pass writes those of the
+  // pairs with a force; torques and events are written before they are read)
+  resize_keeping(table.force, p);
+  resize_keeping(table.normal_force, p);
+  resize_keeping(table.capillary_force, p);
+  resize_keeping(table.torque, 2 * p);
+  resize_keeping(table.event, p);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::size_t k = 0; k < p; ++k) {
+    table.force[k] = {};
+    table.normal_force[k] = 0.0;
+    table.capillary_force[k] = 0.0;
+  }
+  table.build_incidence(n);
 }
 
 void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand_start,

@@ -87,6 +87,8 @@ struct PairTable {
   }
   // Sizes the per-pair arrays to first.size() and builds the incidence lists for n particles.
   void finish_topology(std::size_t n);
+  // Builds the incidence lists of the rows for n particles.
+  void build_incidence(std::size_t n);
   // Index of pair (i, j), i < j, or -1.
   std::int64_t find(std::uint32_t i, std::uint32_t j) const;
 };
@@ -125,6 +127,12 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
                         const std::vector<std::uint32_t>& cand_partner, const PairTable& old,
                         const std::vector<std::uint32_t>& old_index, std::size_t n_particles);
 
+// The same rebuild for particles that kept their order since the last one (old_index the
+// identity): the records move within `table`'s own arrays, so a rebuild allocates no new table.
+// Gives the same table as rebuild_pair_table.
+void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32_t>& cand_start,
+                                 const std::vector<std::uint32_t>& cand_partner,
+                                 std::size_t n_particles);
 // Rebuilds the wall table for the particles (x, r, in the new order): an entry for every
 // particle within `skin` of a wall, plus the entries of `old` (in the old order) that have a
 // record (was_in_contact) or a force, with their history. `old_index` as above.

@@ -71,9 +71,15 @@ void System::rebuild_neighbors(bool sort) {
   }
   std::vector<std::uint32_t> start, partner;
   find_pairs(particles.position, particles.radius, model.skin, start, partner);
-  PairTable fresh;
-  rebuild_pair_table(fresh, start, partner, pairs, order, n);
-  pairs = std::move(fresh);
+  // particles in their old order (no sort): the records move within the table (no new table,
+  // whose fresh pages cost more than the moves where the table is large)
+  if (sort || pairs.row_start.size() != n + 1) {
+    PairTable fresh;
+    rebuild_pair_table(fresh, start, partner, pairs, order, n);
+    pairs = std::move(fresh);
+  } else {
+    rebuild_pair_table_in_place(pairs, start, partner, n);
+  }
   WallTable fresh_walls;
   rebuild_wall_table(fresh_walls, model.walls, particles.position, particles.radius, model.skin,
                      wall_table, order);
