@@ -150,12 +150,14 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
 }
 
 namespace {
-// Sizes v to `size` elements, keeping [0, min(size, v.size())); where the capacity must grow it
-// grows by 1/16 beyond `size`, not the doubling of std::vector, so that state stays near its size.
+// Sizes v to `size` elements, keeping [0, min(size, v.size())). Where the capacity must grow it
+// grows by 1/32 beyond `size` (not the doubling of std::vector), and a vector that has become an
+// eighth larger than its contents is cut to size: the state stays near its size.
 template <class T>
 void resize_keeping(std::vector<T>& v, std::size_t size) {
-  if (size > v.capacity()) v.reserve(size + size / 16);
+  if (size > v.capacity()) v.reserve(size + size / 32);
   v.resize(size);
+  if (v.capacity() > size + size / 8) v.shrink_to_fit();
 }
 
 // Moves element from[k] of each array to place k, for a map that is increasing where defined
@@ -253,10 +255,10 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
         table.active[k] = 0;
         if (table.rolling) table.rolling_spring[k] = {};
       });
-  table.record.resize(p);
-  table.gap.resize(p);
-  table.active.resize(p);
-  if (table.rolling) table.rolling_spring.resize(p);
+  resize_keeping(table.record, p);
+  resize_keeping(table.gap, p);
+  resize_keeping(table.active, p);
+  if (table.rolling) resize_keeping(table.rolling_spring, p);
   // the results of the last pass: zero, as in a new table (the next pass writes those of the
   // pairs with a force; torques and events are written before they are read)
   resize_keeping(table.force, p);

@@ -17,6 +17,8 @@
 // (min id, max id) of the two bodies (a wall counts as id 2^32 + wall index), so the result does
 // not depend on the thread count or the particles' internal order. Each event's condition is
 // checked again when it is applied: liquid added by an earlier event only grows V_b and S_c.
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -34,20 +36,23 @@ inline bool exists(const ContactRecord& r, bool count_empty) {
   return r.bridge_volume > 0.0 || (count_empty && r.was_in_contact);
 }
 
-// Calls f(k) for every k with flag[k] != 0, ascending.
+// Calls f(k) for every k in [b, e) with flag[k] != 0, ascending.
 template <class F>
-void for_each_flag(const std::vector<std::uint8_t>& flag, F&& f) {
-  const std::size_t n = flag.size();
-  std::size_t k = 0;
-  for (; k + 8 <= n; k += 8) {
+void for_each_flag(const std::vector<std::uint8_t>& flag, std::size_t b, std::size_t e, F&& f) {
+  std::size_t k = b;
+  for (; k + 8 <= e; k += 8) {
     std::uint64_t word;
     std::memcpy(&word, flag.data() + k, 8);
     if (word == 0) continue;
-    for (std::size_t b = 0; b < 8; ++b)
-      if (flag[k + b]) f(k + b);
+    for (std::size_t c = 0; c < 8; ++c)
+      if (flag[k + c]) f(k + c);
   }
-  for (; k < n; ++k)
+  for (; k < e; ++k)
     if (flag[k]) f(k);
+}
+
+bool serve_before(const BridgeEvent& x, const BridgeEvent& y) {
+  return x.key_a != y.key_a ? x.key_a < y.key_a : x.key_b < y.key_b;
 }
 }  // namespace
 
@@ -57,23 +62,57 @@ void System::bridge_stage() {
   const auto& rad = particles.radius;
   const auto& id = particles.id;
 
-  std::vector<BridgeEvent>& events = events_;  // kept between steps: no allocation per step
-  events.clear();
-  // the flags are mostly zero: scan them eight at a time
-  for_each_flag(pairs.event, [&](std::size_t k) {
-    const std::uint64_t a = id[pairs.first[k]], b = id[pairs.second[k]];
-    events.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
-  });
-  if (liquid_walls_) {
-    for_each_flag(wall_table.event, [&](std::size_t s) {
-      events.push_back({id[wall_table.particle[s]], (std::uint64_t{1} << 32) + wall_table.wall[s],
-                        static_cast<std::uint32_t>(s), true});
+  // The events, found by the threads in chunks of the pair and wall tables; each thread sorts
+  // its own, and the sorted parts are merged as the events are applied. No two events have the
+  // same key, so the order is the same for any thread count. (The buffers are kept between
+  // steps: no allocation per step.)
+  const std::size_t n_pairs = pairs.size(), n_walls = liquid_walls_ ? wall_table.size() : 0;
+  const int threads = n_pairs + n_walls >= parallel_threshold ? omp_get_max_threads() : 1;
+  if (event_parts_.size() < static_cast<std::size_t>(threads))
+    event_parts_.resize(static_cast<std::size_t>(threads));
+  std::size_t parts = 1;
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    if (t == 0) parts = nt;
+    std::vector<BridgeEvent>& part = event_parts_[t];
+    part.clear();
+    for_each_flag(pairs.event, n_pairs * t / nt, n_pairs * (t + 1) / nt, [&](std::size_t k) {
+      const std::uint64_t a = id[pairs.first[k]], b = id[pairs.second[k]];
+      part.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
     });
+    for_each_flag(wall_table.event, n_walls * t / nt, n_walls * (t + 1) / nt, [&](std::size_t w) {
+      part.push_back({id[wall_table.particle[w]], (std::uint64_t{1} << 32) + wall_table.wall[w],
+                      static_cast<std::uint32_t>(w), true});
+    });
+    std::sort(part.begin(), part.end(), serve_before);
   }
-  if (events.empty()) return;
-  std::sort(events.begin(), events.end(), [](const BridgeEvent& x, const BridgeEvent& y) {
-    return x.key_a != y.key_a ? x.key_a < y.key_a : x.key_b < y.key_b;
-  });
+  // the next event: the first of the parts' next ones (merged as they are applied; with one
+  // or two parts, as on this machine, without a search)
+  std::vector<std::size_t>& at = event_next_;
+  at.assign(parts, 0);
+  const BridgeEvent *a = event_parts_[0].data(), *a_end = a + event_parts_[0].size();
+  const BridgeEvent* b = parts > 1 ? event_parts_[1].data() : nullptr;
+  const BridgeEvent* b_end = parts > 1 ? b + event_parts_[1].size() : nullptr;
+  auto next_event = [&]() -> const BridgeEvent* {
+    if (parts <= 2) {
+      if (b == b_end) return a == a_end ? nullptr : a++;
+      if (a == a_end || serve_before(*b, *a)) return b++;
+      return a++;
+    }
+    const BridgeEvent* best = nullptr;
+    std::size_t from = 0;
+    for (std::size_t t = 0; t < parts; ++t) {
+      const std::vector<BridgeEvent>& part = event_parts_[t];
+      if (at[t] < part.size() && (best == nullptr || serve_before(part[at[t]], *best))) {
+        best = &part[at[t]];
+        from = t;
+      }
+    }
+    if (best != nullptr) ++at[from];
+    return best;
+  };
 
   const double cd = liq.distribution_coefficient;
   const bool count_empty = liq.count_empty_contacts;
@@ -124,7 +163,8 @@ void System::bridge_stage() {
 #ifndef NDEBUG
   const double liquid_before = liquid_total();
 #endif
-  for (const BridgeEvent& e : events) {
+  while (const BridgeEvent* next = next_event()) {
+    const BridgeEvent& e = *next;
     if (!e.wall) {
       const std::uint32_t k = e.index;
       ContactRecord& r = pairs.record[k];

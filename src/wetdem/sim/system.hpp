@@ -104,9 +104,11 @@ class System {
  private:
   void check_blow_up() const;
   bool liquid_walls_ = false;
-  bool drifted_ = false;             // advance(true): step 1 of the next step is done
-  double drift_disp2_ = 0.0;         // its largest squared displacement since the list build
-  std::vector<BridgeEvent> events_;  // bridge-stage scratch
+  bool drifted_ = false;      // advance(true): step 1 of the next step is done
+  double drift_disp2_ = 0.0;  // its largest squared displacement since the list build
+  // bridge-stage scratch: the events each thread found, and where the merge is in each
+  std::vector<std::vector<BridgeEvent>> event_parts_;
+  std::vector<std::size_t> event_next_;
   // force-pass scratch, per thread: the particles that wait for the barrier, and a block's pairs
   // with a force and touching ones
   struct ForceScratch {
