@@ -12,6 +12,7 @@
 // -x, +y, -y, all touching X and nothing else. Films X 0, Y 400 nl, Z 100 nl: the first bridge
 // stage forms X-Y = 400 nl and X-Z = 100 nl each; then Y is pulled 2 mm away (> S_c = 1.13 mm).
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include "scene.hpp"
 
@@ -228,5 +229,48 @@ TEST(BridgeRupture, WallBridgeRuptureFeedsAnotherWallBridgeUpToVmax) {
     EXPECT_EQ(s.wall_table.record[wall_slot(s, 0, 0)].bridge_volume, 0.0) << "C_D " << cd;
     EXPECT_NEAR(s.wall_table.record[wall_slot(s, 0, 1)].bridge_volume, side * nl, tol) << cd;
     EXPECT_NEAR(film(s, 0), film_after * nl, tol) << "C_D " << cd;
+  }
+}
+
+// Two ruptures at one bead in the same step are served in the order of (smaller id, larger id),
+// also when the bridge stage finds its events on two threads, each in its own part of the pair
+// table, and merges them. X (id 0) holds bridges to a bead at +x (400 nl) and one at -x
+// (100 nl); both are pulled away at once (C_D = 0.5, no other bridges, V_max not reached):
+//   the 400 nl bridge first: X shares 100 nl into the other bridge (now 200), 100 to its film;
+//     then that one gives 100 each: films X 200, +x bead 200, -x bead 100;
+//   the 100 nl bridge first: X shares 25 into the other (now 425), 25 to its film; then 212.5
+//     each: films X 237.5, +x bead 212.5, -x bead 50.
+// The ids of the two outer beads are swapped between the runs, so that one of them has the pair
+// served first in the second part of the table.
+TEST(BridgeRupture, SimultaneousRupturesServedInIdOrderOnTwoThreads) {
+  for (const bool plus_first : {true, false}) {
+    const std::uint32_t plus = plus_first ? 1 : 2, minus = plus_first ? 2 : 1;
+    const Config c = scene_config("", {"liquid.distribution_coefficient=0.5"});
+    const double t = 2 * r_p - 1e-8;
+    System s = make_scene(c, {{0, {0, 0, 0}, {}, {}, r_p, 0.0},
+                              {plus, {t, 0, 0}, {}, {}, r_p, 400 * nl},
+                              {minus, {-t, 0, 0}, {}, {}, r_p, 100 * nl}});
+    s.bridge_parallel_from = 0;  // events found by two threads, merged
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(2);
+    s.bridge_stage();
+    ASSERT_NEAR(bridge_volume(s, 0, plus), 400 * nl, tol);
+    ASSERT_NEAR(bridge_volume(s, 0, minus), 100 * nl, tol);
+    position(s, plus) = {2 * r_p + 2e-3, 0, 0};
+    position(s, minus) = {-2 * r_p - 2e-3, 0, 0};
+    forces_and_bridges(s);
+    omp_set_num_threads(before);
+    EXPECT_EQ(bridge_volume(s, 0, plus), 0.0);
+    EXPECT_EQ(bridge_volume(s, 0, minus), 0.0);
+    const std::string what = plus_first ? "+x bead served first" : "-x bead served first";
+    if (plus_first) {
+      EXPECT_NEAR(film(s, 0), 200 * nl, tol) << what;
+      EXPECT_NEAR(film(s, plus), 200 * nl, tol) << what;
+      EXPECT_NEAR(film(s, minus), 100 * nl, tol) << what;
+    } else {
+      EXPECT_NEAR(film(s, 0), 237.5 * nl, tol) << what;
+      EXPECT_NEAR(film(s, plus), 212.5 * nl, tol) << what;
+      EXPECT_NEAR(film(s, minus), 50 * nl, tol) << what;
+    }
   }
 }

@@ -144,6 +144,7 @@ System determinism_run(int threads, bool simd = true, bool fused = false,
   System s = settling_bed();
   s.use_simd = simd;
   s.force_block = block;
+  s.bridge_parallel_from = 0;  // the bridge stage's events found by all threads, merged
   for (int step = 0; step < 3000; ++step) s.advance(fused && step + 1 < 3000);
   EXPECT_FALSE(s.drifted());
   omp_set_num_threads(before);

@@ -67,7 +67,7 @@ void System::bridge_stage() {
   // same key, so the order is the same for any thread count. (The buffers are kept between
   // steps: no allocation per step.)
   const std::size_t n_pairs = pairs.size(), n_walls = liquid_walls_ ? wall_table.size() : 0;
-  const int threads = n_pairs + n_walls >= parallel_threshold ? omp_get_max_threads() : 1;
+  const int threads = n_pairs + n_walls >= bridge_parallel_from ? omp_get_max_threads() : 1;
   if (event_parts_.size() < static_cast<std::size_t>(threads))
     event_parts_.resize(static_cast<std::size_t>(threads));
   std::size_t parts = 1;

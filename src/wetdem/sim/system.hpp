@@ -61,6 +61,9 @@ class System {
   // Particles per block of the force pass (System::force_pass). Any size gives the same bits;
   // tests make it small to cross many block boundaries.
   std::size_t force_block = 2048;
+  // Pairs and wall entries from which the bridge stage finds its events on all threads (below,
+  // a parallel region costs more than it saves). Any value gives the same bits; tests make it 0.
+  std::size_t bridge_parallel_from = std::size_t{1} << 16;
   // Per-stage wall times (for `wetdem_bench --profile`); off by default.
   bool profile = false;
   StageTimes stage_times;
