@@ -364,9 +364,13 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   if (scratch_.size() < max_threads) scratch_.resize(max_threads);
   balance_.prepare(n >= parallel_threshold ? max_threads : 1);
   wait_flag_.resize(n);
-  pair_sums_.resize(2 * n);  // force, torque per particle; all zero between passes
+  pair_sums_.resize(2 * n);  // forces, then torques, per particle; all zero between passes
   std::uint8_t* wait_flag = wait_flag_.data();
-  Vec3* sum = pair_sums_.data();
+  Vec3* sum_f = pair_sums_.data();
+  Vec3* sum_t = sum_f + n;
+  const FinishData finish_data{&force_out->x, &torque_out->x, &sum_f->x, &sum_t->x, inv_mass,
+                               inv_inertia,   &v->x,          &w->x,     &xw->x,    &x_build->x,
+                               wait_flag,     half,           dt,        drift};
 #pragma omp parallel reduction(max : vmax2, disp2) reduction(+ : not_finite) \
     if (n >= parallel_threshold)
   {
@@ -424,8 +428,8 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       for (std::size_t a = 0; a < n_force; ++a) {
         const std::uint32_t k = with_force[a], i = first_of[k], j = second_of[k];
         // (a partner beyond this thread's range waits, and its flag is another thread's)
-        if (!wait_flag[i]) sum[2 * i] += pair_force[k];
-        if (j < p_end && !wait_flag[j]) sum[2 * j] -= pair_force[k];
+        if (!wait_flag[i]) sum_f[i] += pair_force[k];
+        if (j < p_end && !wait_flag[j]) sum_f[j] -= pair_force[k];
       }
       for (std::size_t a = 0; a < n_touching; ++a) {
         const std::uint32_t k = touching[a], i = first_of[k], j = second_of[k];
@@ -433,20 +437,27 @@ System::KickResult System::force_pass(bool kick, bool drift) {
         const Vec3 tj{lists.torque[3][a], lists.torque[4][a], lists.torque[5][a]};
         // the torques of a particle that waits go to the pair table for its gather
         if (!wait_flag[i])
-          sum[2 * i + 1] += ti;
+          sum_t[i] += ti;
         else
           pair_torque[2 * k] = ti;
         if (j < p_end && !wait_flag[j])
-          sum[2 * j + 1] += tj;
+          sum_t[j] += tj;
         else
           pair_torque[2 * k + 1] = tj;
       }
+      if (simd && kick) {  // the same, eight particles at a time
+        FinishResult r;
+        finish_avx512(finish_data, b, b_end, r);
+        vmax2 = std::max(vmax2, r.max_speed2);
+        disp2 = std::max(disp2, r.displacement2);
+        not_finite += r.not_finite;
+        continue;
+      }
       for (std::size_t p = b; p < b_end; ++p) {
         if (wait_flag[p]) continue;
-        finish(p, force_out[p] + sum[2 * p], torque_out[p] + sum[2 * p + 1], vmax2, not_finite,
-               disp2);
-        sum[2 * p] = {};
-        sum[2 * p + 1] = {};
+        finish(p, force_out[p] + sum_f[p], torque_out[p] + sum_t[p], vmax2, not_finite, disp2);
+        sum_f[p] = {};
+        sum_t[p] = {};
       }
     }
     if (balance_.seconds.size() == threads) balance_.seconds[t] = omp_get_wtime() - t_start;

@@ -50,6 +50,33 @@ struct PairLists {
   std::size_t n_with_force = 0, n_touching = 0;
 };
 
+// The end of the force pass, with kick, for the particles [b, e) of a block that do not wait
+// (wait[p] == 0): f = force + sum_force and t = torque + sum_torque become the particle's force
+// and torque, then the second half kick and, with drift, the next step's first half kick and
+// drift; the sums are zeroed (System::force_pass, `finish`: the same operations, so the same
+// bits). Eight particles at a time. Vectors of three are stored x, y, z.
+struct FinishData {
+  double* force;      // 3 per particle: gravity and walls in, the total out [N]
+  double* torque;     // [N m]
+  double* sum_force;  // 3 per particle: the pair sums, zeroed
+  double* sum_torque;
+  const double* inv_mass;  // per particle
+  const double* inv_inertia;
+  double* velocity;  // 3 per particle
+  double* angular_velocity;
+  double* position;
+  const double* position_at_build;
+  const std::uint8_t* wait;  // per particle: 1 where it waits for the barrier
+  double half_dt, dt;
+  bool drift;
+};
+struct FinishResult {
+  double max_speed2 = 0.0;     // the largest |v|^2 after the kick
+  double displacement2 = 0.0;  // with drift: the largest |x - x_build|^2
+  std::uint64_t not_finite = 0;
+};
+void finish_avx512(const FinishData& d, std::size_t b, std::size_t e, FinishResult& result);
+
 // Whether this processor runs the AVX-512 kernel (AVX-512 F, VL and BMI2).
 bool avx512_pair_kernel_supported();
 // The AVX-512 kernel over pairs [k0, k1). Only without rolling resistance and lubrication.

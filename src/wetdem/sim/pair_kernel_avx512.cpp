@@ -1,11 +1,14 @@
 // The AVX-512 pair kernel: sixteen list pairs at once (two groups of eight) through the lane law
-// of sim/pair_lanes.hpp, with the same operations as the portable kernel and so the same bits.
-// Built with AVX-512 flags (src/CMakeLists.txt) and called only where
-// avx512_pair_kernel_supported() (sim/forces.cpp, portable) says so. Everything here but
-// pair_kernel_avx512 has internal linkage and no library template is used, so no AVX-512 code can
-// stand in for portable code at link time.
+// of sim/pair_lanes.hpp, with the same operations as the portable kernel and so the same bits;
+// and the end of the force pass (finish_avx512: kick and drift) for eight particles at once, with
+// the operations of the portable `finish` in System::force_pass. Built with AVX-512 flags
+// (src/CMakeLists.txt) and called only where avx512_pair_kernel_supported() (sim/forces.cpp,
+// portable) says so. Everything here but pair_kernel_avx512 and finish_avx512 has internal
+// linkage and no library template is used, so no AVX-512 code can stand in for portable code at
+// link time.
 #include <immintrin.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "wetdem/sim/pair_kernel.hpp"
@@ -355,6 +358,126 @@ void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1,
     std::memcpy(lists.touching + lists.n_touching, work, count * sizeof(std::uint32_t));
     lists.n_touching += count;
   }
+}
+
+namespace {
+// Masks of the three registers that hold the 3-vectors (x, y, z) of eight particles, from the
+// mask of the particles.
+inline void flat_masks(__mmask8 m, __mmask8 out[3]) {
+  const std::uint64_t spread = _pdep_u64(m, 0x249249ULL);  // particle l -> bit 3 l
+  const std::uint64_t m24 = spread | spread << 1 | spread << 2;
+  for (int r = 0; r < 3; ++r) out[r] = static_cast<__mmask8>(m24 >> (8 * r));
+}
+
+// Index vectors between the stored layout of eight 3-vectors (three registers: x0 y0 z0 x1 ...)
+// and one register per particle value or per component.
+struct Layout {
+  __m512i expand[3];              // register r, place i: particle (8 r + i) / 3
+  __m512i from_ab[3], from_c[3];  // component c of particle l: 3 l + c in registers 0-1, or 2
+  __mmask8 in_c[3];
+  Layout() {
+    for (int r = 0; r < 3; ++r) {
+      long long ix[8];
+      for (int i = 0; i < 8; ++i) ix[i] = (8 * r + i) / 3;
+      expand[r] = _mm512_loadu_si512(ix);
+    }
+    for (int c = 0; c < 3; ++c) {
+      long long ab[8], cc[8];
+      unsigned m = 0;
+      for (int l = 0; l < 8; ++l) {
+        const int f = 3 * l + c;
+        ab[l] = f < 16 ? f : 0;
+        cc[l] = f >= 16 ? f - 16 : 0;
+        if (f >= 16) m |= 1u << l;
+      }
+      from_ab[c] = _mm512_loadu_si512(ab);
+      from_c[c] = _mm512_loadu_si512(cc);
+      in_c[c] = static_cast<__mmask8>(m);
+    }
+  }
+  __m512d component(const __m512d v[3], int c) const {
+    const __m512d t = _mm512_permutex2var_pd(v[0], from_ab[c], v[1]);
+    return _mm512_mask_permutexvar_pd(t, in_c[c], from_c[c], v[2]);
+  }
+  // |v|^2 per particle, as norm2 computes it: (x x + y y) + z z
+  __m512d norm2(const __m512d v[3]) const {
+    const __m512d x = component(v, 0), y = component(v, 1), z = component(v, 2);
+    return _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(x, x), _mm512_mul_pd(y, y)),
+                         _mm512_mul_pd(z, z));
+  }
+};
+
+inline double lane_max(__m512d v) {
+  alignas(64) double a[8];
+  _mm512_store_pd(a, v);
+  double m = a[0];
+  for (int l = 1; l < 8; ++l) m = a[l] > m ? a[l] : m;
+  return m;
+}
+}  // namespace
+
+void finish_avx512(const FinishData& d, std::size_t b, std::size_t e, FinishResult& result) {
+  const Layout layout;
+  const __m512d half = _mm512_set1_pd(d.half_dt), dt = _mm512_set1_pd(d.dt);
+  const __m512d zero = _mm512_setzero_pd(), infinity = _mm512_set1_pd(INFINITY);
+  __m512d speed2 = zero, displacement2 = zero;
+  std::uint64_t not_finite = 0;
+  for (std::size_t p = b; p < e; p += 8) {
+    const unsigned n = e - p < 8 ? static_cast<unsigned>(e - p) : 8u;
+    const auto valid = static_cast<__mmask8>((1u << n) - 1u);
+    std::uint64_t bytes = 0;
+    std::memcpy(&bytes, d.wait + p, n);
+    const auto keep = static_cast<__mmask8>(
+        valid & ~static_cast<unsigned>(_pext_u64(bytes, 0x0101010101010101ULL)));
+    __mmask8 mk[3], mv[3];
+    flat_masks(keep, mk);
+    flat_masks(valid, mv);
+    const std::size_t at = 3 * p;
+    __m512d f[3], t[3], vp[3], wp[3], dv[3], dw[3];
+    const __m512d hm = _mm512_mul_pd(half, _mm512_maskz_loadu_pd(keep, d.inv_mass + p));
+    const __m512d hi = _mm512_mul_pd(half, _mm512_maskz_loadu_pd(keep, d.inv_inertia + p));
+    for (int r = 0; r < 3; ++r) {
+      const std::size_t o = at + 8 * static_cast<std::size_t>(r);
+      f[r] = _mm512_add_pd(_mm512_maskz_loadu_pd(mk[r], d.force + o),
+                           _mm512_maskz_loadu_pd(mk[r], d.sum_force + o));
+      t[r] = _mm512_add_pd(_mm512_maskz_loadu_pd(mk[r], d.torque + o),
+                           _mm512_maskz_loadu_pd(mk[r], d.sum_torque + o));
+      _mm512_mask_storeu_pd(d.force + o, mk[r], f[r]);
+      _mm512_mask_storeu_pd(d.torque + o, mk[r], t[r]);
+      _mm512_mask_storeu_pd(d.sum_force + o, mv[r], zero);
+      _mm512_mask_storeu_pd(d.sum_torque + o, mv[r], zero);
+      dv[r] = _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xFF, layout.expand[r], hm), f[r]);
+      dw[r] = _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xFF, layout.expand[r], hi), t[r]);
+      vp[r] = _mm512_add_pd(_mm512_maskz_loadu_pd(mk[r], d.velocity + o), dv[r]);
+      wp[r] = _mm512_add_pd(_mm512_maskz_loadu_pd(mk[r], d.angular_velocity + o), dw[r]);
+    }
+    const __m512d v2 = layout.norm2(vp);
+    speed2 = _mm512_mask_max_pd(speed2, keep, v2, speed2);  // (a NaN keeps the maximum so far)
+    const __mmask8 finite =
+        _mm512_cmp_pd_mask(_mm512_add_pd(v2, layout.norm2(wp)), infinity, _CMP_LT_OQ);
+    not_finite += static_cast<std::uint64_t>(__builtin_popcount(keep & ~finite & 0xFFu));
+    if (d.drift) {
+      __m512d dx[3];
+      for (int r = 0; r < 3; ++r) {
+        const std::size_t o = at + 8 * static_cast<std::size_t>(r);
+        vp[r] = _mm512_add_pd(vp[r], dv[r]);
+        wp[r] = _mm512_add_pd(wp[r], dw[r]);
+        const __m512d x =
+            _mm512_add_pd(_mm512_maskz_loadu_pd(mk[r], d.position + o), _mm512_mul_pd(dt, vp[r]));
+        _mm512_mask_storeu_pd(d.position + o, mk[r], x);
+        dx[r] = _mm512_sub_pd(x, _mm512_maskz_loadu_pd(mk[r], d.position_at_build + o));
+      }
+      displacement2 = _mm512_mask_max_pd(displacement2, keep, layout.norm2(dx), displacement2);
+    }
+    for (int r = 0; r < 3; ++r) {
+      const std::size_t o = at + 8 * static_cast<std::size_t>(r);
+      _mm512_mask_storeu_pd(d.velocity + o, mk[r], vp[r]);
+      _mm512_mask_storeu_pd(d.angular_velocity + o, mk[r], wp[r]);
+    }
+  }
+  result.max_speed2 = lane_max(speed2);
+  result.displacement2 = lane_max(displacement2);
+  result.not_finite = not_finite;
 }
 
 }  // namespace wetdem
