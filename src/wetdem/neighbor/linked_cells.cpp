@@ -76,55 +76,58 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
     for (std::size_t i = 0; i < n; ++i) members[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
   }
 
-  // each thread takes a contiguous block of particles; blocks are joined in order
+  // contiguous chunks of particles, taken by the threads as they come free (the cost per
+  // particle varies with the packing); the chunks' rows are joined in order, so the list is the
+  // same for any thread count
   const int threads = n >= 1024 ? omp_get_max_threads() : 1;
-  std::vector<std::vector<std::uint32_t>> part(static_cast<std::size_t>(threads));
+  const std::size_t chunks = threads > 1 ? 16 * static_cast<std::size_t>(threads) : 1;
+  std::vector<std::vector<std::uint32_t>> part(chunks);
   std::vector<std::uint32_t> count(n, 0);
 #pragma omp parallel num_threads(threads)
   {
-    const int t = omp_get_thread_num();
-    const int nt = omp_get_num_threads();
-    const std::size_t b = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
-    const std::size_t e = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
-    auto& out = part[static_cast<std::size_t>(t)];
-    out.reserve(4 * (e - b));
     std::vector<std::uint32_t> row;
-    for (std::size_t i = b; i < e; ++i) {
-      const Vec3 xi = position[i];
-      const double ri = radius[i];
-      const int* c = &coords[3 * i];
-      // the three cells x-1, x, x+1 of a (y, z) row are consecutive, and so are their members
-      const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, g.nx - 1);
-      std::size_t cnt = 0;
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int z = c[2] + dz;
-        if (z < 0 || z >= g.nz) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int y = c[1] + dy;
-          if (y < 0 || y >= g.ny) continue;
-          const std::size_t base = (static_cast<std::size_t>(z) * g.ny + y) * g.nx;
-          const std::uint32_t m0 = cell_start[base + x0], m1 = cell_start[base + x1 + 1];
-          if (row.size() < cnt + (m1 - m0)) row.resize(2 * (cnt + (m1 - m0)));
-          std::uint32_t* r = row.data();
-          // without branches: every member is written, kept when j > i and within reach
-          for (std::uint32_t m = m0; m < m1; ++m) {
-            const std::uint32_t j = members[m];
-            const double reach = ri + radius[j] + skin;
-            r[cnt] = j;
-            cnt += static_cast<std::size_t>((j > i) & (norm2(position[j] - xi) <= reach * reach));
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
+      const std::size_t b = n * chunk / chunks, e = n * (chunk + 1) / chunks;
+      auto& out = part[chunk];
+      out.reserve(4 * (e - b));
+      for (std::size_t i = b; i < e; ++i) {
+        const Vec3 xi = position[i];
+        const double ri = radius[i];
+        const int* c = &coords[3 * i];
+        // the three cells x-1, x, x+1 of a (y, z) row are consecutive, and so are their members
+        const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, g.nx - 1);
+        std::size_t cnt = 0;
+        for (int dz = -1; dz <= 1; ++dz) {
+          const int z = c[2] + dz;
+          if (z < 0 || z >= g.nz) continue;
+          for (int dy = -1; dy <= 1; ++dy) {
+            const int y = c[1] + dy;
+            if (y < 0 || y >= g.ny) continue;
+            const std::size_t base = (static_cast<std::size_t>(z) * g.ny + y) * g.nx;
+            const std::uint32_t m0 = cell_start[base + x0], m1 = cell_start[base + x1 + 1];
+            if (row.size() < cnt + (m1 - m0)) row.resize(2 * (cnt + (m1 - m0)));
+            std::uint32_t* r = row.data();
+            // without branches: every member is written, kept when j > i and within reach
+            for (std::uint32_t m = m0; m < m1; ++m) {
+              const std::uint32_t j = members[m];
+              const double reach = ri + radius[j] + skin;
+              r[cnt] = j;
+              cnt += static_cast<std::size_t>((j > i) & (norm2(position[j] - xi) <= reach * reach));
+            }
           }
         }
+        // rows are short (a few partners): insertion sort
+        std::uint32_t* r = row.data();
+        for (std::size_t a = 1; a < cnt; ++a) {
+          const std::uint32_t v = r[a];
+          std::size_t q = a;
+          for (; q > 0 && r[q - 1] > v; --q) r[q] = r[q - 1];
+          r[q] = v;
+        }
+        count[i] = static_cast<std::uint32_t>(cnt);
+        out.insert(out.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(cnt));
       }
-      // rows are short (a few partners): insertion sort
-      std::uint32_t* r = row.data();
-      for (std::size_t a = 1; a < cnt; ++a) {
-        const std::uint32_t v = r[a];
-        std::size_t q = a;
-        for (; q > 0 && r[q - 1] > v; --q) r[q] = r[q - 1];
-        r[q] = v;
-      }
-      count[i] = static_cast<std::uint32_t>(cnt);
-      out.insert(out.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(cnt));
     }
   }
   for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i];
