@@ -9,6 +9,8 @@
 //    particle-step.
 // 2. --scaling: drums scaled up (same physics, diameter and length scaled, dense lattice beds)
 //    of about 1e4, 1e5 and 1e6 particles: ns per particle-step (2 threads) and bytes per particle.
+//    With the machine's main-memory bandwidth (a triad a[i] = b[i] + s c[i] over 3 x 512 MB, best
+//    of 5, on 1 and 2 threads), which bounds the largest drum.
 // Prints a table in Markdown, ready for docs/performance.md.
 #include <fmt/format.h>
 #include <omp.h>
@@ -214,7 +216,27 @@ System scaled_drum(double scale, bool wet) {
   return s;
 }
 
+// Main-memory bandwidth of a triad a = b + s c on `threads` threads, in GB/s, counting the 24
+// bytes an element reads and writes (not the cache lines the write also reads): best of 5.
+double triad_bandwidth(int threads) {
+  const std::size_t n = std::size_t{1} << 26;  // 512 MB per array
+  std::vector<double> a(n, 1.0), b(n, 2.0), c(n, 3.0);
+  double best = INFINITY;
+  for (int r = 0; r < 5; ++r) {
+    const double t0 = now();
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t i = 0; i < n; ++i) a[i] = b[i] + 1.5 * c[i];
+    best = std::min(best, now() - t0);
+  }
+  if (a[n / 2] != 6.5) throw std::runtime_error("the bandwidth triad computed a wrong sum");
+  return 24.0 * static_cast<double>(n) / best / 1e9;
+}
+
 void scaling_table(std::uint64_t steps, double max_particles) {
+  fmt::print(
+      "\nmain-memory bandwidth (triad, 24 bytes per element): {:.1f} GB/s on 1 thread, "
+      "{:.1f} GB/s on 2\n",
+      triad_bandwidth(1), triad_bandwidth(2));
   fmt::print(
       "\n| drum scale | particles | 2 threads ns/particle-step | state bytes/particle | "
       "resident bytes/particle |\n");
