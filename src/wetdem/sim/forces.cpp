@@ -368,6 +368,48 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   std::uint8_t* wait_flag = wait_flag_.data();
   Vec3* sum_f = pair_sums_.data();
   Vec3* sum_t = sum_f + n;
+  // the walls' parameters for the AVX-512 wall kernel (WallKernelData::walls)
+  const bool simd_walls = simd && !pw.rolling;
+  const std::size_t walls_count = model.walls.size();
+  wall_params_.assign(wall_param_stride * walls_count, 0.0);
+  for (std::size_t u = 0; u < walls_count; ++u) {
+    const Wall& wall = walls[u];
+    double* q = wall_params_.data() + wall_param_stride * u;
+    q[0] = wall.shape == WallShape::Plane ? 0.0 : 1.0;
+    const Vec3 parts[5] = {wall.point, wall.normal, {}, wall.velocity, wall.angular_velocity};
+    for (int c = 0; c < 3; ++c) {
+      q[1 + c] = (&parts[0].x)[c];
+      q[4 + c] = (&parts[1].x)[c];
+      q[8 + c] = (&parts[3].x)[c];
+      q[11 + c] = (&parts[4].x)[c];
+    }
+    q[7] = wall.radius;
+    q[14] = wall.bridges ? 1.0 : 0.0;
+  }
+  const WallKernelData wall_data{&x->x,
+                                 &v->x,
+                                 &w->x,
+                                 rad,
+                                 &force_out->x,
+                                 &torque_out->x,
+                                 wt_particle,
+                                 wt_wall,
+                                 reinterpret_cast<double*>(wt_record),
+                                 wt_gap,
+                                 wt_active,
+                                 wt_event,
+                                 wt_normal_force,
+                                 wt_capillary_force,
+                                 &wt_tangential_force->x,
+                                 wall_params_.data(),
+                                 pw.stiffness,
+                                 pw.damping,
+                                 pw.tangential_stiffness,
+                                 pw.tangential_damping,
+                                 pw.friction_static,
+                                 pw.friction_dynamic,
+                                 dt,
+                                 wet};
   const FinishData finish_data{&force_out->x, &torque_out->x, &sum_f->x, &sum_t->x, inv_mass,
                                inv_inertia,   &v->x,          &w->x,     &xw->x,    &x_build->x,
                                wait_flag,     half,           dt,        drift};
@@ -421,9 +463,13 @@ System::KickResult System::force_pass(bool kick, bool drift) {
         force_out[p] = (1.0 / inv_mass[p]) * g;
         torque_out[p] = {};
       }
-      for (std::uint32_t slot = wt_start[b]; slot < wt_start[b_end]; ++slot) {
-        const std::uint32_t p = wt_particle[slot];
-        wall_entry(slot, force_out[p], torque_out[p]);
+      if (simd_walls) {  // the same, sixteen entries at a time
+        wall_kernel_avx512(wall_data, wt_start[b], wt_start[b_end]);
+      } else {
+        for (std::uint32_t slot = wt_start[b]; slot < wt_start[b_end]; ++slot) {
+          const std::uint32_t p = wt_particle[slot];
+          wall_entry(slot, force_out[p], torque_out[p]);
+        }
       }
       for (std::size_t a = 0; a < n_force; ++a) {
         const std::uint32_t k = with_force[a], i = first_of[k], j = second_of[k];

@@ -77,6 +77,37 @@ struct FinishResult {
 };
 void finish_avx512(const FinishData& d, std::size_t b, std::size_t e, FinishResult& result);
 
+// The particle-wall entries [s0, s1) of the force pass, sixteen at a time: the wall law of
+// System::force_pass (`wall_entry`: gap and normal of a plane or the inside of a cylinder,
+// evaluate_contact, the wall bridge's capillary force, the entry's flags and outputs) with the
+// same operations, so the same bits; each entry's force and torque are then added to its
+// particle's in the order of the entries. Without rolling resistance and lubrication.
+inline constexpr std::size_t wall_param_stride = 16;  // doubles per wall in `walls`
+struct WallKernelData {
+  const double* position;  // 3 per particle
+  const double* velocity;
+  const double* angular_velocity;
+  const double* radius;
+  double* force;                  // 3 per particle: the entries' forces are added
+  double* torque;                 // 3 per particle
+  const std::uint32_t* particle;  // per entry
+  const std::uint32_t* wall;      // per entry
+  double* record;                 // ContactRecord array, as in PairKernelData
+  double* gap;                    // per entry
+  std::uint8_t* active;
+  std::uint8_t* event;
+  double* normal_force;
+  double* capillary_force;
+  double* tangential_force;  // 3 per entry
+  // per wall: shape (0 plane, 1 cylinder), point 1-3, normal or axis 4-6, radius 7, velocity
+  // 8-10, angular velocity 11-13, bridges (0 or 1) 14
+  const double* walls;
+  double stiffness, damping, tangential_stiffness, tangential_damping, friction_static,
+      friction_dynamic, dt;
+  bool wet;
+};
+void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1);
+
 // Whether this processor runs the AVX-512 kernel (AVX-512 F, VL and BMI2).
 bool avx512_pair_kernel_supported();
 // The AVX-512 kernel over pairs [k0, k1). Only without rolling resistance and lubrication.

@@ -90,6 +90,9 @@ inline VM operator<=(const VD& a, const VD& b) {
 inline VM operator>(const VD& a, const VD& b) {
   return compare(a, b, [](__m512d x, __m512d y) { return _mm512_cmp_pd_mask(x, y, _CMP_GT_OQ); });
 }
+inline VM operator==(const VD& a, const VD& b) {
+  return compare(a, b, [](__m512d x, __m512d y) { return _mm512_cmp_pd_mask(x, y, _CMP_EQ_OQ); });
+}
 inline VM operator>=(const VD& a, const VD& b) {
   return compare(a, b, [](__m512d x, __m512d y) { return _mm512_cmp_pd_mask(x, y, _CMP_GE_OQ); });
 }
@@ -478,6 +481,184 @@ void finish_avx512(const FinishData& d, std::size_t b, std::size_t e, FinishResu
   result.max_speed2 = lane_max(speed2);
   result.displacement2 = lane_max(displacement2);
   result.not_finite = not_finite;
+}
+
+void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1) {
+  constexpr std::size_t W = 8 * P;
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  VI lane_rec, bonded_lane;
+  for (int q = 0; q < P; ++q) {
+    const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
+    lane_rec.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(pair_record_stride)));
+    bonded_lane.v[q] = _mm256_add_epi32(
+        _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(8 * pair_record_stride))),
+        _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
+  }
+  const VD zero(0.0), one(1.0), half(0.5), infinity(INFINITY);
+  const VD k(d.stiffness), gamma(d.damping), gt(d.tangential_damping), mu_s(d.friction_static),
+      mu_d(d.friction_dynamic), dt(d.dt);
+  const VD minus_kt(-d.tangential_stiffness);
+  const VD inv_kt(-1.0 / d.tangential_stiffness);
+  const bool kt_positive = d.tangential_stiffness > 0.0;
+  const Interleave3 interleave;
+  for (std::size_t s = s0; s < s1; s += W) {
+    const unsigned n = s1 - s < W ? static_cast<unsigned>(s1 - s) : static_cast<unsigned>(W);
+    VM in;
+    VI p, wi;
+    for (int q = 0; q < P; ++q) {
+      const unsigned nq = lanes_left(n, q);
+      in.m[q] = static_cast<__mmask8>((1u << nq) - 1u);
+      p.v[q] = _mm256_maskz_loadu_epi32(in.m[q], d.particle + s + 8 * q);
+      wi.v[q] = _mm256_mullo_epi32(_mm256_maskz_loadu_epi32(in.m[q], d.wall + s + 8 * q),
+                                   _mm256_set1_epi32(static_cast<int>(wall_param_stride)));
+    }
+    const VI p3 = times3(p);
+    VD xp[3], point[3], normal[3];
+    for (int c = 0; c < 3; ++c) {
+      xp[c] = gather(in, p3, d.position + c);
+      point[c] = gather(in, wi, d.walls + 1 + c);
+      normal[c] = gather(in, wi, d.walls + 4 + c);
+    }
+    const VD rp = gather(in, p, d.radius);
+    const VM plane = gather(in, wi, d.walls) < half;
+    // Wall::gap: a plane, or the inside of a cylinder (a sphere on its axis: no contact)
+    const VD dd[3] = {xp[0] - point[0], xp[1] - point[1], xp[2] - point[2]};
+    const VD along = dd[0] * normal[0] + dd[1] * normal[1] + dd[2] * normal[2];
+    const VD radial[3] = {dd[0] - along * normal[0], dd[1] - along * normal[1],
+                          dd[2] - along * normal[2]};
+    const VD rho = sqrt_(radial[0] * radial[0] + radial[1] * radial[1] + radial[2] * radial[2]);
+    const VM on_axis = (!plane) & (rho == zero);
+    const VD inv_rho = VD(-1.0) / select(on_axis, one, rho);
+    VD gap = select(plane, along - rp, (gather(in, wi, d.walls + 7) - rho) - rp);
+    gap = select(on_axis, infinity, gap);
+    VD nrm[3];
+    for (int c = 0; c < 3; ++c)
+      nrm[c] = select(plane, normal[c], select(on_axis, zero, inv_rho * radial[c]));
+    for (int q = 0; q < P; ++q) _mm512_mask_storeu_pd(d.gap + s + 8 * q, in.m[q], gap.v[q]);
+
+    // entries with nothing to do: apart, and no record (a dry record ends here)
+    const VM active = load_flags(d.active + s, n);
+    const char* rec_bytes = reinterpret_cast<const char*>(d.record + pair_record_stride * s);
+    VM bonded;
+    for (int q = 0; q < P; ++q) {
+      const __m256i word = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), in.m[q],
+                                                        bonded_lane.v[q], rec_bytes, 1);
+      bonded.m[q] = _mm256_mask_test_epi32_mask(in.m[q], word, _mm256_set1_epi32(0xFF));
+    }
+    const VM touching = (gap < zero) & in;
+    const VM idle = in & (!touching) & ((!active) | (!bonded));
+    const VM go = in & !idle;
+    const VM ended = idle & active;
+    double* rec = d.record + pair_record_stride * s;
+    for (int c = 0; c < 3; ++c) scatter(ended, lane_rec, rec + c, zero);
+    for (int q = 0; q < P; ++q) {
+      const std::size_t at = s + 8 * static_cast<std::size_t>(q);
+      _mm512_mask_storeu_pd(d.normal_force + at, ended.m[q], zero.v[q]);
+      _mm512_mask_storeu_pd(d.capillary_force + at, ended.m[q], zero.v[q]);
+      interleave.store(d.tangential_force + 3 * at, ended.m[q], zero.v[q], zero.v[q], zero.v[q]);
+    }
+    bool any = false;
+    for (int q = 0; q < P; ++q) any = any || go.m[q] != 0;
+    if (!any) {
+      store_flags(d.active + s, n, active & !ended);
+      store_flags(d.event + s, n, VM(false));
+      continue;
+    }
+
+    // the law (wall_entry, evaluate_contact)
+    VD sp[3], vp[3], wp[3], wall_v[3], wall_w[3];
+    for (int c = 0; c < 3; ++c) {
+      sp[c] = gather(go, lane_rec, rec + c);
+      vp[c] = gather(go, p3, d.velocity + c);
+      wp[c] = gather(go, p3, d.angular_velocity + c);
+      wall_v[c] = gather(go, wi, d.walls + 8 + c);
+      wall_w[c] = gather(go, wi, d.walls + 11 + c);
+    }
+    const VD vb = gather(go, lane_rec, rec + 3), sc = gather(go, lane_rec, rec + 4);
+    const VD capmax = gather(go, lane_rec, rec + 5), sep = gather(go, lane_rec, rec + 6);
+    const VM bridges = gather(go, wi, d.walls + 14) > half;
+    const VD a = rp + half * gap;
+    const VD ma = -a;
+    const VD arm[3] = {ma * nrm[0], ma * nrm[1], ma * nrm[2]};
+    const VD y[3] = {(xp[0] + arm[0]) - point[0], (xp[1] + arm[1]) - point[1],
+                     (xp[2] + arm[2]) - point[2]};
+    const VD sv[3] = {wall_v[0] + (wall_w[1] * y[2] - wall_w[2] * y[1]),
+                      wall_v[1] + (wall_w[2] * y[0] - wall_w[0] * y[2]),
+                      wall_v[2] + (wall_w[0] * y[1] - wall_w[1] * y[0])};
+    const VD vc[3] = {(vp[0] + (wp[1] * arm[2] - wp[2] * arm[1])) - sv[0],
+                      (vp[1] + (wp[2] * arm[0] - wp[0] * arm[2])) - sv[1],
+                      (vp[2] + (wp[0] * arm[1] - wp[1] * arm[0])) - sv[2]};
+    const VD vn = vc[0] * nrm[0] + vc[1] * nrm[1] + vc[2] * nrm[2];
+    const VD fn_touch = k * (-gap) - gamma * vn;
+    const VD fn_abs = abs_(fn_touch);
+    const VD vt[3] = {vc[0] - vn * nrm[0], vc[1] - vn * nrm[1], vc[2] - vn * nrm[2]};
+    // the sliding spring into the tangent plane, its length kept (none: as it is)
+    const VD before = sp[0] * sp[0] + sp[1] * sp[1] + sp[2] * sp[2];
+    const VD s_along = sp[0] * nrm[0] + sp[1] * nrm[1] + sp[2] * nrm[2];
+    VD spring[3] = {sp[0] - s_along * nrm[0], sp[1] - s_along * nrm[1], sp[2] - s_along * nrm[2]};
+    const VD after = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2];
+    const VM turned = after > zero;
+    const VD keep = sqrt_(before / select(turned, after, one));
+    const VM unchanged = before == zero;
+    for (int c = 0; c < 3; ++c) {
+      spring[c] = select(turned, spring[c] * keep, spring[c]);
+      spring[c] = select(unchanged, sp[c], spring[c]);
+      spring[c] = spring[c] + vt[c] * dt;  // spring-dashpot-slider
+    }
+    VD ft[3] = {minus_kt * spring[0] - gt * vt[0], minus_kt * spring[1] - gt * vt[1],
+                minus_kt * spring[2] - gt * vt[2]};
+    const VD f2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
+    const VD limit_static = mu_s * fn_abs;
+    const VM slips = f2 > limit_static * limit_static;
+    const VD scale = (mu_d * fn_abs) / sqrt_(select(slips, f2, one));
+    for (int c = 0; c < 3; ++c) {
+      const VD capped = ft[c] * scale;
+      const VD reset = kt_positive ? (capped + gt * vt[c]) * inv_kt : zero;
+      spring[c] = select(slips, reset, spring[c]);
+      ft[c] = select(slips, capped, ft[c]);
+      ft[c] = select(touching, ft[c], zero);
+    }
+    const VD fn = select(touching, fn_touch, zero);
+    for (int c = 0; c < 3; ++c) scatter(touching, lane_rec, rec + c, spring[c]);
+    // the wall bridge (Eq. 4-6), with the record's F_max and sqrt(r / V_b)
+    const VM has_bridge = VM(d.wet) & go & (vb > zero);
+    const VD fcap = select(has_bridge, lanes::capillary_magnitude(gap, capmax, sep), zero);
+    const VD f_along = -fcap;
+    const VM event = VM(d.wet) & go & bridges & ((!bonded) | (gap >= sc));
+    store_flags(d.event + s, n, event);
+    store_flags(d.active + s, n, (active & !ended) | go);
+    for (int q = 0; q < P; ++q) {
+      const std::size_t at = s + 8 * static_cast<std::size_t>(q);
+      _mm512_mask_storeu_pd(d.normal_force + at, go.m[q], fn.v[q]);
+      _mm512_mask_storeu_pd(d.capillary_force + at, go.m[q], fcap.v[q]);
+      interleave.store(d.tangential_force + 3 * at, go.m[q], ft[0].v[q], ft[1].v[q], ft[2].v[q]);
+    }
+    // the entries' force and torque onto their particles, in the order of the entries
+    alignas(64) double f_contact[3][W], t_contact[3][W], f_bridge[3][W];
+    for (int c = 0; c < 3; ++c) {
+      const VD fc = nrm[c] * fn + ft[c];
+      const VD fb = nrm[c] * f_along;
+      const int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+      const VD tc = arm[c1] * ft[c2] - arm[c2] * ft[c1];
+      for (int q = 0; q < P; ++q) {
+        _mm512_store_pd(f_contact[c] + 8 * q, fc.v[q]);
+        _mm512_store_pd(f_bridge[c] + 8 * q, fb.v[q]);
+        _mm512_store_pd(t_contact[c] + 8 * q, tc.v[q]);
+      }
+    }
+    for (int q = 0; q < P; ++q) {
+      for (unsigned m = go.m[q]; m != 0; m &= m - 1) {
+        const unsigned l = static_cast<unsigned>(__builtin_ctz(m)) + 8u * static_cast<unsigned>(q);
+        const std::size_t at = 3 * static_cast<std::size_t>(d.particle[s + l]);
+        if ((touching.m[q] >> (l - 8u * static_cast<unsigned>(q))) & 1u) {
+          for (int c = 0; c < 3; ++c) d.force[at + c] += f_contact[c][l];
+          for (int c = 0; c < 3; ++c) d.torque[at + c] += t_contact[c][l];
+        }
+        if ((has_bridge.m[q] >> (l - 8u * static_cast<unsigned>(q))) & 1u)
+          for (int c = 0; c < 3; ++c) d.force[at + c] += f_bridge[c][l];
+      }
+    }
+  }
 }
 
 }  // namespace wetdem

@@ -219,7 +219,7 @@ std::size_t System::memory_bytes() const {
   b += bytes_of(w.start) + bytes_of(w.particle) + bytes_of(w.wall) + bytes_of(w.record) +
        bytes_of(w.gap) + bytes_of(w.normal_force) + bytes_of(w.capillary_force) +
        bytes_of(w.tangential_force) + bytes_of(w.event) + bytes_of(w.active) +
-       bytes_of(w.rolling_spring) + bytes_of(event_next_);
+       bytes_of(w.rolling_spring) + bytes_of(event_next_) + bytes_of(wall_params_);
   for (const auto& part : event_parts_) b += bytes_of(part);
   return b;
 }

@@ -112,6 +112,7 @@ class System {
   // bridge-stage scratch: the events each thread found, and where the merge is in each
   std::vector<std::vector<BridgeEvent>> event_parts_;
   std::vector<std::size_t> event_next_;
+  std::vector<double> wall_params_;  // force-pass scratch: the walls for the AVX-512 wall kernel
   // force-pass scratch, per thread: the particles that wait for the barrier, and a block's pairs
   // with a force and touching ones
   struct ForceScratch {
