@@ -48,6 +48,12 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double));
 inline double* vec3_doubles(std::vector<Vec3>& v) {
   return reinterpret_cast<double*>(v.data());
 }
+inline double* vec3_doubles(Vec3* p) {
+  return reinterpret_cast<double*>(p);
+}
+inline const double* vec3_doubles(const Vec3* p) {
+  return reinterpret_cast<const double*>(p);
+}
 
 // The portable kernel over pairs [k0, k1): the lane law for one pair at a time, plus the optional
 // rolling resistance and lubrication that the AVX-512 kernel does not have.
@@ -386,12 +392,12 @@ System::KickResult System::force_pass(bool kick, bool drift) {
     q[7] = wall.radius;
     q[14] = wall.bridges ? 1.0 : 0.0;
   }
-  const WallKernelData wall_data{&x->x,
-                                 &v->x,
-                                 &w->x,
+  const WallKernelData wall_data{vec3_doubles(x),
+                                 vec3_doubles(v),
+                                 vec3_doubles(w),
                                  rad,
-                                 &force_out->x,
-                                 &torque_out->x,
+                                 vec3_doubles(force_out),
+                                 vec3_doubles(torque_out),
                                  wt_particle,
                                  wt_wall,
                                  reinterpret_cast<double*>(wt_record),
@@ -400,7 +406,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
                                  wt_event,
                                  wt_normal_force,
                                  wt_capillary_force,
-                                 &wt_tangential_force->x,
+                                 vec3_doubles(wt_tangential_force),
                                  wall_params_.data(),
                                  pw.stiffness,
                                  pw.damping,
@@ -410,9 +416,20 @@ System::KickResult System::force_pass(bool kick, bool drift) {
                                  pw.friction_dynamic,
                                  dt,
                                  wet};
-  const FinishData finish_data{&force_out->x, &torque_out->x, &sum_f->x, &sum_t->x, inv_mass,
-                               inv_inertia,   &v->x,          &w->x,     &xw->x,    &x_build->x,
-                               wait_flag,     half,           dt,        drift};
+  const FinishData finish_data{vec3_doubles(force_out),
+                               vec3_doubles(torque_out),
+                               vec3_doubles(sum_f),
+                               vec3_doubles(sum_t),
+                               inv_mass,
+                               inv_inertia,
+                               vec3_doubles(v),
+                               vec3_doubles(w),
+                               vec3_doubles(xw),
+                               vec3_doubles(x_build),
+                               wait_flag,
+                               half,
+                               dt,
+                               drift};
 #pragma omp parallel reduction(max : vmax2, disp2) reduction(+ : not_finite) \
     if (n >= parallel_threshold)
   {
