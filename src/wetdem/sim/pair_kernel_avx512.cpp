@@ -136,6 +136,25 @@ inline unsigned lanes_left(unsigned n, int q) {
   const unsigned first = 8u * static_cast<unsigned>(q);
   return n > first ? (n - first < 8u ? n - first : 8u) : 0u;
 }
+// The first n of the 8 P lanes.
+inline VM first_lanes(unsigned n) {
+  VM m;
+  for (int q = 0; q < P; ++q) m.m[q] = static_cast<__mmask8>((1u << lanes_left(n, q)) - 1u);
+  return m;
+}
+// The 32-bit indices p[0, 8 P) of the lanes in m (0 in the others).
+inline VI load_indices(const VM& m, const std::uint32_t* p) {
+  VI r;
+  for (int q = 0; q < P; ++q) r.v[q] = _mm256_maskz_loadu_epi32(m.m[q], p + 8 * q);
+  return r;
+}
+// Each lane's index times a constant.
+inline VI times(const VI& a, std::size_t factor) {
+  VI r;
+  for (int q = 0; q < P; ++q)
+    r.v[q] = _mm256_mullo_epi32(a.v[q], _mm256_set1_epi32(static_cast<int>(factor)));
+  return r;
+}
 
 // Bytes <-> lane masks for the per-pair flag arrays (n lanes, n <= 8 P).
 inline VM load_flags(const std::uint8_t* p, unsigned n) {
@@ -221,14 +240,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
   std::size_t count = 0;
   for (std::size_t k = k0; k < k1; k += W) {
     const unsigned n = k1 - k < W ? static_cast<unsigned>(k1 - k) : static_cast<unsigned>(W);
-    VM lanes_in;
-    VI i, j;
-    for (int q = 0; q < P; ++q) {
-      const unsigned nq = lanes_left(n, q);
-      lanes_in.m[q] = static_cast<__mmask8>((1u << nq) - 1u);
-      i.v[q] = _mm256_maskz_loadu_epi32(lanes_in.m[q], d.first + k + 8 * q);
-      j.v[q] = _mm256_maskz_loadu_epi32(lanes_in.m[q], d.second + k + 8 * q);
-    }
+    const VM lanes_in = first_lanes(n);
+    const VI i = load_indices(lanes_in, d.first + k), j = load_indices(lanes_in, d.second + k);
     const VI i3 = times3(i), j3 = times3(j);
     VD dv[3];
     for (int c = 0; c < 3; ++c)
@@ -291,20 +304,16 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
   constexpr std::size_t W = 8 * P;
   for (std::size_t m = 0; m < count; m += W) {
     const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
-    VM lanes_in;
-    VI kk, i, j, k3, kr;
+    const VM lanes_in = first_lanes(n);
+    const VI kk = load_indices(lanes_in, work + m);
+    VI i, j;
     for (int q = 0; q < P; ++q) {
-      const unsigned nq = lanes_left(n, q);
-      lanes_in.m[q] = static_cast<__mmask8>((1u << nq) - 1u);
-      kk.v[q] = _mm256_maskz_loadu_epi32(lanes_in.m[q], work + m + 8 * q);
       i.v[q] = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q], kk.v[q],
                                             reinterpret_cast<const int*>(d.first), 4);
       j.v[q] = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q], kk.v[q],
                                             reinterpret_cast<const int*>(d.second), 4);
-      k3.v[q] = _mm256_add_epi32(_mm256_add_epi32(kk.v[q], kk.v[q]), kk.v[q]);
-      kr.v[q] =
-          _mm256_mullo_epi32(kk.v[q], _mm256_set1_epi32(static_cast<int>(pair_record_stride)));
     }
+    const VI k3 = times3(kk), kr = times(kk, pair_record_stride);
     const VI i3 = times3(i), j3 = times3(j);
     lanes::PairIn<VD, VM> in;
     for (int c = 0; c < 3; ++c) {
@@ -503,15 +512,9 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
   const Interleave3 interleave;
   for (std::size_t s = s0; s < s1; s += W) {
     const unsigned n = s1 - s < W ? static_cast<unsigned>(s1 - s) : static_cast<unsigned>(W);
-    VM in;
-    VI p, wi;
-    for (int q = 0; q < P; ++q) {
-      const unsigned nq = lanes_left(n, q);
-      in.m[q] = static_cast<__mmask8>((1u << nq) - 1u);
-      p.v[q] = _mm256_maskz_loadu_epi32(in.m[q], d.particle + s + 8 * q);
-      wi.v[q] = _mm256_mullo_epi32(_mm256_maskz_loadu_epi32(in.m[q], d.wall + s + 8 * q),
-                                   _mm256_set1_epi32(static_cast<int>(wall_param_stride)));
-    }
+    const VM in = first_lanes(n);
+    const VI p = load_indices(in, d.particle + s);
+    const VI wi = times(load_indices(in, d.wall + s), wall_param_stride);
     const VI p3 = times3(p);
     VD xp[3], point[3], normal[3];
     for (int c = 0; c < 3; ++c) {
