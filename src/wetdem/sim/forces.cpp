@@ -376,21 +376,25 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   Vec3* sum_t = sum_f + n;
   // the walls' parameters for the AVX-512 wall kernel (WallKernelData::walls)
   const bool simd_walls = simd && !pw.rolling;
-  const std::size_t walls_count = model.walls.size();
-  wall_params_.assign(wall_param_stride * walls_count, 0.0);
-  for (std::size_t u = 0; u < walls_count; ++u) {
-    const Wall& wall = walls[u];
-    double* q = wall_params_.data() + wall_param_stride * u;
-    q[0] = wall.shape == WallShape::Plane ? 0.0 : 1.0;
-    const Vec3 parts[5] = {wall.point, wall.normal, {}, wall.velocity, wall.angular_velocity};
-    for (int c = 0; c < 3; ++c) {
-      q[1 + c] = (&parts[0].x)[c];
-      q[4 + c] = (&parts[1].x)[c];
-      q[8 + c] = (&parts[3].x)[c];
-      q[11 + c] = (&parts[4].x)[c];
+  if (simd_walls) {
+    const std::size_t walls_count = model.walls.size();
+    wall_params_.assign(wall_param_stride * walls_count, 0.0);
+    for (std::size_t u = 0; u < walls_count; ++u) {
+      const Wall& wall = walls[u];
+      double* q = wall_params_.data() + wall_param_stride * u;
+      auto put = [](double* at, const Vec3& a) {
+        at[0] = a.x;
+        at[1] = a.y;
+        at[2] = a.z;
+      };
+      q[0] = wall.shape == WallShape::Plane ? 0.0 : 1.0;
+      put(q + 1, wall.point);
+      put(q + 4, wall.normal);
+      q[7] = wall.radius;
+      put(q + 8, wall.velocity);
+      put(q + 11, wall.angular_velocity);
+      q[14] = wall.bridges ? 1.0 : 0.0;
     }
-    q[7] = wall.radius;
-    q[14] = wall.bridges ? 1.0 : 0.0;
   }
   const WallKernelData wall_data{vec3_doubles(x),
                                  vec3_doubles(v),
