@@ -71,7 +71,7 @@ void System::bridge_stage() {
   if (event_parts_.size() < static_cast<std::size_t>(threads))
     event_parts_.resize(static_cast<std::size_t>(threads));
   std::size_t parts = 1;
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
@@ -88,6 +88,9 @@ void System::bridge_stage() {
     });
     std::sort(part.begin(), part.end(), serve_before);
   }
+  std::size_t total = 0;
+  for (std::size_t t = 0; t < parts; ++t) total += event_parts_[t].size();
+  if (total == 0) return;
   // the next event: the first of the parts' next ones (merged as they are applied; with one
   // or two parts, as on this machine, without a search)
   std::vector<std::size_t>& at = event_next_;
