@@ -62,7 +62,10 @@ struct PairTable {
   std::vector<std::uint32_t> incidence_start;
   std::vector<std::uint32_t> incidence;
   // results of the last force pass
-  std::vector<Vec3> force;  // on `first` (the partner gets -force) [N]
+  // on `first` (the partner gets -force) [N]. Exact after a pass that is not fused (outputs
+  // read only those); zero for pairs without a force. A fused pass keeps its blocks' forces in
+  // scratch and writes here only those of pairs with a particle that waits at the barrier.
+  std::vector<Vec3> force;
   // 2 per pair: 2 k on `first`, 2 k + 1 on `second` [N m]; written only for the touching pairs
   // of particles that wait at the force pass's barrier (the others' torques never leave it)
   std::vector<Vec3> torque;

@@ -1,5 +1,6 @@
 // The force pass (steps 3 and 4), one sweep over blocks of particles: the pair kernel for the
-// block's rows stores each pair's force and torques (contact-centric; the law is in
+// block's rows stores each pair's force (between outputs into the thread's block scratch, which
+// stays in cache) and torques (contact-centric; the law is in
 // sim/pair_lanes.hpp, the kernels here and in sim/pair_kernel_avx512.cpp), then each particle of
 // the block gets gravity and its wall contacts (walls in order), plus the sums of its pair forces
 // and torques (from zero, its pairs with a force by ascending index), and takes the second half
@@ -81,7 +82,7 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
       if (active) {                    // just ended: the record holds no spring from now on
         rec.sliding_spring = {};
         if (Rolling) pairs.rolling_spring[k] = {};
-        pairs.force[k] = {};
+        for (int c = 0; c < 3; ++c) d.table_force[3 * k + c] = 0.0;
         d.normal_force[k] = 0.0;
         d.capillary_force[k] = 0.0;
         d.active[k] = 0;
@@ -94,7 +95,7 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
       bool event;
       lanes::apart_force(in.d, dist, gap, rec.capillary_max, rec.separation_scale,
                          rec.rupture_distance, f, fcap, event);
-      pairs.force[k] = {f[0], f[1], f[2]};
+      for (int c = 0; c < 3; ++c) d.force[3 * (k - d.force_first) + c] = f[c];
       d.normal_force[k] = 0.0;
       d.capillary_force[k] = fcap;
       d.event[k] = event;
@@ -137,7 +138,9 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
       f += lubrication_force(liq.viscosity, out.reduced_radius, gap, out.normal_velocity) * n;
     }
     rec.sliding_spring = {out.spring[0], out.spring[1], out.spring[2]};
-    pairs.force[k] = f;
+    d.force[3 * (k - d.force_first)] = f.x;
+    d.force[3 * (k - d.force_first) + 1] = f.y;
+    d.force[3 * (k - d.force_first) + 2] = f.z;
     if (gap < 0.0) {  // (a pair apart has no torques)
       const std::size_t a = lists.n_touching;
       const double both[6] = {ti.x, ti.y, ti.z, tj.x, tj.y, tj.z};
@@ -184,7 +187,9 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   d.gap = pairs.gap.data();
   d.active = pairs.active.data();
   d.event = pairs.event.data();
-  d.force = vec3_doubles(pairs.force);
+  d.table_force = vec3_doubles(pairs.force);
+  d.force = d.table_force;  // (a fused pass points it at the block's scratch)
+  d.force_first = 0;
   d.normal_force = pairs.normal_force.data();
   d.capillary_force = pairs.capillary_force.data();
   d.store_outputs = !drift;  // a fused step is looked at by no one
@@ -197,17 +202,17 @@ System::KickResult System::force_pass(bool kick, bool drift) {
            model.dt,
            liq.enabled};
   const bool simd = use_simd && simd_available() && !pp.rolling && !lubrication;
-  auto kernel = [&](std::size_t k0, std::size_t k1, PairLists& lists) {
+  auto kernel = [&](const PairKernelData& db, std::size_t k0, std::size_t k1, PairLists& lists) {
     if (simd)
-      pair_kernel_avx512(d, k0, k1, lists);
+      pair_kernel_avx512(db, k0, k1, lists);
     else if (pp.rolling && lubrication)
-      pair_kernel_scalar<true, true>(d, pairs, pp, liq, k0, k1, lists);
+      pair_kernel_scalar<true, true>(db, pairs, pp, liq, k0, k1, lists);
     else if (pp.rolling)
-      pair_kernel_scalar<true, false>(d, pairs, pp, liq, k0, k1, lists);
+      pair_kernel_scalar<true, false>(db, pairs, pp, liq, k0, k1, lists);
     else if (lubrication)
-      pair_kernel_scalar<false, true>(d, pairs, pp, liq, k0, k1, lists);
+      pair_kernel_scalar<false, true>(db, pairs, pp, liq, k0, k1, lists);
     else
-      pair_kernel_scalar<false, false>(d, pairs, pp, liq, k0, k1, lists);
+      pair_kernel_scalar<false, false>(db, pairs, pp, liq, k0, k1, lists);
   };
   const Wall* walls = model.walls.data();
   const ContactParams pw = model.particle_wall;
@@ -224,7 +229,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   const std::uint32_t* inc_start = pairs.incidence_start.data();
   const std::uint32_t* incidence = pairs.incidence.data();
   const std::uint32_t* row_start = pairs.row_start.data();
-  const Vec3* pair_force = pairs.force.data();
+  Vec3* pair_force = pairs.force.data();    // exact for all pairs after a pass that is not fused
   Vec3* pair_torque = pairs.torque.data();  // only for pairs of particles that wait
   Vec3* force_out = particles.force.data();
   Vec3* torque_out = particles.torque.data();
@@ -469,13 +474,23 @@ System::KickResult System::force_pass(bool kick, bool drift) {
         scratch.touching.resize(k1 - k0);
         scratch.torque.resize(6 * (k1 - k0));
       }
+      // Between outputs the block's pair forces stay in the thread's scratch (in cache): only
+      // the sums below read them, and they copy those of pairs with a particle that waits.
+      PairKernelData db = d;
+      if (drift) {
+        if (scratch.force.size() < k1 - k0) scratch.force.resize(k1 - k0);
+        db.force = vec3_doubles(scratch.force);
+        db.force_first = k0;
+      }
+      const Vec3* block_force = reinterpret_cast<const Vec3*>(db.force);
+      const std::size_t force_first = db.force_first;
       const std::size_t room = scratch.with_force.size();
       double* columns = scratch.torque.data();
       PairLists lists{scratch.with_force.data(),
                       scratch.touching.data(),
                       {columns, columns + room, columns + 2 * room, columns + 3 * room,
                        columns + 4 * room, columns + 5 * room}};
-      kernel(k0, k1, lists);
+      kernel(db, k0, k1, lists);
       const std::uint32_t* with_force = lists.with_force;
       const std::uint32_t* touching = lists.touching;
       const std::size_t n_force = lists.n_with_force, n_touching = lists.n_touching;
@@ -494,9 +509,13 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       }
       for (std::size_t a = 0; a < n_force; ++a) {
         const std::uint32_t k = with_force[a], i = first_of[k], j = second_of[k];
+        const Vec3 fk = block_force[k - force_first];
         // (a partner beyond this thread's range waits, and its flag is another thread's)
-        if (!wait_flag[i]) sum_f[i] += pair_force[k];
-        if (j < p_end && !wait_flag[j]) sum_f[j] -= pair_force[k];
+        const bool i_waits = wait_flag[i] != 0, j_waits = !(j < p_end) || wait_flag[j] != 0;
+        if (!i_waits) sum_f[i] += fk;
+        if (!j_waits) sum_f[j] -= fk;
+        // the force of a pair with a particle that waits goes to the pair table for its gather
+        if (drift && (i_waits || j_waits)) pair_force[k] = fk;
       }
       for (std::size_t a = 0; a < n_touching; ++a) {
         const std::uint32_t k = touching[a], i = first_of[k], j = second_of[k];

@@ -26,8 +26,13 @@ struct PairKernelData {
   double* gap;           // per pair [m]
   std::uint8_t* active;  // per pair
   std::uint8_t* event;   // per pair
-  double* force;         // 3 per pair, on `first` [N]
-  double* normal_force;  // per pair [N]
+  // The force on `first` of each pair with a force [N]: pair k's at force[3 (k - force_first)].
+  // Between outputs that is the force pass's block scratch (only the block's sums read it);
+  // otherwise the pair table's array, with force_first 0.
+  double* force;
+  std::size_t force_first;
+  double* table_force;      // the pair table's forces (3 per pair): an ended pair's are zeroed here
+  double* normal_force;     // per pair [N]
   double* capillary_force;  // per pair [N]
   // Whether to store normal_force and capillary_force of the pairs with a force, which only
   // outputs read (a fused step, looked at by no one, skips them; an ended pair's are zeroed).

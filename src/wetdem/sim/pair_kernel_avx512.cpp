@@ -211,7 +211,7 @@ struct Interleave3 {
 void end_pair(const PairKernelData& d, std::size_t k) {
   double* rec = d.record + pair_record_stride * k;
   rec[0] = rec[1] = rec[2] = 0.0;
-  for (int c = 0; c < 3; ++c) d.force[3 * k + c] = 0.0;
+  for (int c = 0; c < 3; ++c) d.table_force[3 * k + c] = 0.0;
   d.normal_force[k] = 0.0;
   d.capillary_force[k] = 0.0;
   d.active[k] = 0;
@@ -286,7 +286,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
                          fcap, event);
       event = event & apart;
       for (int q = 0; q < P; ++q)
-        interleave.store(d.force + 3 * (k + 8 * q), apart.m[q], f[0].v[q], f[1].v[q], f[2].v[q]);
+        interleave.store(d.force + 3 * (k + 8 * q - d.force_first), apart.m[q], f[0].v[q],
+                         f[1].v[q], f[2].v[q]);
       for (int q = 0; q < P && d.store_outputs; ++q) {
         _mm512_mask_storeu_pd(d.normal_force + k + 8 * q, apart.m[q], zero.v[q]);
         _mm512_mask_storeu_pd(d.capillary_force + k + 8 * q, apart.m[q], fcap.v[q]);
@@ -313,7 +314,10 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
       j.v[q] = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q], kk.v[q],
                                             reinterpret_cast<const int*>(d.second), 4);
     }
-    const VI k3 = times3(kk), kr = times(kk, pair_record_stride);
+    VI kf;  // the pairs' places in d.force
+    for (int q = 0; q < P; ++q)
+      kf.v[q] = _mm256_sub_epi32(kk.v[q], _mm256_set1_epi32(static_cast<int>(d.force_first)));
+    const VI k3 = times3(kf), kr = times(kk, pair_record_stride);
     const VI i3 = times3(i), j3 = times3(j);
     lanes::PairIn<VD, VM> in;
     for (int c = 0; c < 3; ++c) {

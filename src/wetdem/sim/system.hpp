@@ -118,6 +118,7 @@ class System {
   struct ForceScratch {
     std::vector<std::uint32_t> waiting, with_force, touching;
     std::vector<double> torque;  // six columns (PairLists::torque)
+    std::vector<Vec3> force;     // a block's pair forces between outputs (PairKernelData::force)
   };
   std::vector<ForceScratch> scratch_;
   std::vector<std::uint8_t> wait_flag_;  // per particle: gathered after the barrier
