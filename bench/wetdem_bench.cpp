@@ -8,7 +8,8 @@
 //    state, N steps are timed R times on 1 and on 2 threads; the median wall time gives ns per
 //    particle-step.
 // 2. --scaling: drums scaled up (same physics, diameter and length scaled, dense lattice beds)
-//    of about 1e4, 1e5 and 1e6 particles: ns per particle-step (2 threads) and bytes per particle.
+//    of about 1e4, 1e5 and 1e6 particles: ns per particle-step (1 and 2 threads, or --threads N)
+//    and bytes per particle.
 //    With the machine's main-memory bandwidth (a triad a[i] = b[i] + s c[i] over 3 x 512 MB, best
 //    of 5, on 1 and 2 threads), which bounds the largest drum.
 // Prints a table in Markdown, ready for docs/performance.md.
@@ -232,15 +233,16 @@ double triad_bandwidth(int threads) {
   return 24.0 * static_cast<double>(n) / best / 1e9;
 }
 
-void scaling_table(std::uint64_t steps, double max_particles) {
+void scaling_table(std::uint64_t steps, double max_particles, const std::vector<int>& threads) {
   fmt::print(
       "\nmain-memory bandwidth (triad, 24 bytes per element): {:.1f} GB/s on 1 thread, "
       "{:.1f} GB/s on 2\n",
       triad_bandwidth(1), triad_bandwidth(2));
-  fmt::print(
-      "\n| drum scale | particles | 2 threads ns/particle-step | state bytes/particle | "
-      "resident bytes/particle |\n");
-  fmt::print("|---|---|---|---|---|\n");
+  fmt::print("\n| drum scale | particles |");
+  for (const int t : threads) fmt::print(" {} thread{} ns/particle-step |", t, t > 1 ? "s" : "");
+  fmt::print(" state bytes/particle | resident bytes/particle |\n|---|---|");
+  for (std::size_t u = 0; u < threads.size(); ++u) fmt::print("---|");
+  fmt::print("---|---|\n");
   for (const double target : {6.1e3, 1.0e4, 1.0e5, 1.0e6}) {
     if (target > max_particles) break;
     // particles grow as scale^3 (diameter^2 x length); this lattice bed holds ~4490 particles
@@ -250,14 +252,23 @@ void scaling_table(std::uint64_t steps, double max_particles) {
     System s = scaled_drum(scale, true);
     s.initialize();
     const double bytes = (resident_bytes() - before) / static_cast<double>(s.particles.size());
-    omp_set_num_threads(2);
+    omp_set_num_threads(threads.back());
     for (int k = 0; k < 20; ++k) s.advance();  // warm up
-    std::size_t digest = 0;
-    const double t = time_steps(s, 2, std::max<std::uint64_t>(10, steps / 10), 3, digest);
+    std::vector<double> t;
+    std::size_t first_digest = 0;
+    for (const int th : threads) {
+      std::size_t digest = 0;
+      t.push_back(time_steps(s, th, std::max<std::uint64_t>(10, steps / 10), 3, digest));
+      if (t.size() == 1) first_digest = digest;
+      if (digest != first_digest)
+        throw std::runtime_error(
+            fmt::format("{} and {} threads ended in different states", threads.front(), th));
+    }
     const double state =
         static_cast<double>(s.memory_bytes()) / static_cast<double>(s.particles.size());
-    fmt::print("| {:.3f} | {} | {:.1f} | {:.0f} | {:.0f} |\n", scale, s.particles.size(), t, state,
-               bytes);
+    fmt::print("| {:.3f} | {} |", scale, s.particles.size());
+    for (const double x : t) fmt::print(" {:.1f} |", x);
+    fmt::print(" {:.0f} | {:.0f} |\n", state, bytes);
     std::fflush(stdout);
   }
 }
@@ -330,6 +341,6 @@ int main(int argc, char** argv) {
     return 2;
   }
   drum_table(cache, steps, repeats, only, threads);
-  if (scaling) scaling_table(steps, max_particles);
+  if (scaling) scaling_table(steps, max_particles, threads);
   return 0;
 }
