@@ -1,6 +1,7 @@
 // wetdem_bench: the benchmark suite of docs/performance.md.
 //
-//   wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] [--max-particles N]
+//   wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] [--min-particles N]
+//                [--max-particles N]
 //
 // 1. The dry and the wet default drum (thesis Table 1, 25 RPM; wet: case 4, beta 0.6, C_D 0.5)
 //    in steady flow, after settling and 1.5 s of rotation (t = 2 s). These states are simulated
@@ -233,7 +234,8 @@ double triad_bandwidth(int threads) {
   return 24.0 * static_cast<double>(n) / best / 1e9;
 }
 
-void scaling_table(std::uint64_t steps, double max_particles, const std::vector<int>& threads) {
+void scaling_table(std::uint64_t steps, double min_particles, double max_particles,
+                   const std::vector<int>& threads) {
   fmt::print(
       "\nmain-memory bandwidth (triad, 24 bytes per element): {:.1f} GB/s on 1 thread, "
       "{:.1f} GB/s on 2\n",
@@ -245,6 +247,7 @@ void scaling_table(std::uint64_t steps, double max_particles, const std::vector<
   fmt::print("---|---|\n");
   for (const double target : {6.1e3, 1.0e4, 1.0e5, 1.0e6}) {
     if (target > max_particles) break;
+    if (target < min_particles) continue;
     // particles grow as scale^3 (diameter^2 x length); this lattice bed holds ~4490 particles
     // at scale 1 (the thesis drum)
     const double scale = std::cbrt(target / 4490.0);
@@ -282,7 +285,7 @@ int main(int argc, char** argv) {
   std::uint64_t steps = 2000;
   int repeats = 3;
   bool scaling = false;
-  double max_particles = 1.1e6;
+  double min_particles = 0.0, max_particles = 1.1e6;
   std::string only;
   std::vector<int> threads = {1, 2};
   std::string option;  // the option being read, for the error message
@@ -305,6 +308,8 @@ int main(int argc, char** argv) {
         repeats = std::stoi(next());
       else if (a == "--scaling")
         scaling = true;
+      else if (a == "--min-particles")
+        min_particles = std::stod(next());
       else if (a == "--max-particles")
         max_particles = std::stod(next());
       else if (a == "--set")
@@ -316,10 +321,10 @@ int main(int argc, char** argv) {
       else if (a == "--threads")
         threads = {std::stoi(next())};
       else {
-        fmt::print(
-            stderr,
-            "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
-            "[--max-particles N] [--only wet|dry] [--threads N] [--profile] [--set KEY=VALUE]\n");
+        fmt::print(stderr,
+                   "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
+                   "[--min-particles N] [--max-particles N] [--only wet|dry] [--threads N] "
+                   "[--profile] [--set KEY=VALUE]\n");
         return 2;
       }
     }
@@ -341,6 +346,6 @@ int main(int argc, char** argv) {
     return 2;
   }
   drum_table(cache, steps, repeats, only, threads);
-  if (scaling) scaling_table(steps, max_particles, threads);
+  if (scaling) scaling_table(steps, min_particles, max_particles, threads);
   return 0;
 }
