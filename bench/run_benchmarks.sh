@@ -4,8 +4,8 @@
 # Builds (Release), then prints the drum table (dry and wet default drum after settling: ns per
 # particle-step on 1 and 2 threads, median of 3 runs of 2000 steps, contacts and bridges per
 # particle, peak memory) and the scaling series (about 6e3 to 1e6 particles, 1 and 2 threads).
-# The first run
-# settles the two drums once (a few minutes) and caches them in BUILD_DIR/bench-cache.
+# The first run settles the two drums once (a few minutes) and caches them in
+# BUILD_DIR/bench-cache.
 # Run it on a quiet machine: other busy processes make OpenMP threads wait for each other.
 set -euo pipefail
 cd "$(dirname "$0")/.."
