@@ -407,6 +407,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
                                  rad,
                                  vec3_doubles(force_out),
                                  vec3_doubles(torque_out),
+                                 0,
                                  wt_particle,
                                  wt_wall,
                                  reinterpret_cast<double*>(wt_record),
@@ -427,6 +428,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
                                  wet};
   const FinishData finish_data{vec3_doubles(force_out),
                                vec3_doubles(torque_out),
+                               0,
                                vec3_doubles(sum_f),
                                vec3_doubles(sum_t),
                                inv_mass,
@@ -464,6 +466,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       wait_flag[p] = waits;
       if (waits) waiting.push_back(static_cast<std::uint32_t>(p));
     }
+    std::size_t next_waiting = 0;  // the first of `waiting` not in an earlier block
     for (std::size_t b = p_begin; b < p_end; b += block) {
       const std::size_t b_end = std::min(b + block, p_end);
       const std::uint32_t k0 = rows[b], k1 = rows[b_end];
@@ -494,18 +497,42 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       const std::uint32_t* with_force = lists.with_force;
       const std::uint32_t* touching = lists.touching;
       const std::size_t n_force = lists.n_with_force, n_touching = lists.n_touching;
+      // Between outputs the block's particle forces and torques stay in the thread's scratch too
+      // (no one reads them after a fused pass; the vector finish reads them from there); those
+      // of the particles that wait are copied out for their finish after the barrier.
+      Vec3 *block_f = force_out, *block_t = torque_out;
+      std::size_t particle_first = 0;
+      WallKernelData block_walls = wall_data;
+      FinishData block_finish = finish_data;
+      const bool particle_scratch = drift && simd && kick;
+      if (particle_scratch) {
+        if (scratch.particle_force.size() < 2 * (b_end - b))
+          scratch.particle_force.resize(2 * (b_end - b));
+        block_f = scratch.particle_force.data();
+        block_t = block_f + (b_end - b);
+        particle_first = b;
+        block_walls.force = block_finish.force = vec3_doubles(block_f);
+        block_walls.torque = block_finish.torque = vec3_doubles(block_t);
+        block_walls.force_first = block_finish.force_first = b;
+      }
       // gravity, then the block's wall entries in a straight loop (ordered by particle and wall)
       for (std::size_t p = b; p < b_end; ++p) {
-        force_out[p] = (1.0 / inv_mass[p]) * g;
-        torque_out[p] = {};
+        block_f[p - particle_first] = (1.0 / inv_mass[p]) * g;
+        block_t[p - particle_first] = {};
       }
       if (simd_walls) {  // the same, sixteen entries at a time
-        wall_kernel_avx512(wall_data, wt_start[b], wt_start[b_end]);
+        wall_kernel_avx512(block_walls, wt_start[b], wt_start[b_end]);
       } else {
         for (std::uint32_t slot = wt_start[b]; slot < wt_start[b_end]; ++slot) {
           const std::uint32_t p = wt_particle[slot];
-          wall_entry(slot, force_out[p], torque_out[p]);
+          wall_entry(slot, block_f[p - particle_first], block_t[p - particle_first]);
         }
+      }
+      for (; particle_scratch && next_waiting < waiting.size() && waiting[next_waiting] < b_end;
+           ++next_waiting) {
+        const std::uint32_t p = waiting[next_waiting];
+        force_out[p] = block_f[p - b];
+        torque_out[p] = block_t[p - b];
       }
       for (std::size_t a = 0; a < n_force; ++a) {
         const std::uint32_t k = with_force[a], i = first_of[k], j = second_of[k];
@@ -533,7 +560,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       }
       if (simd && kick) {  // the same, eight particles at a time
         FinishResult r;
-        finish_avx512(finish_data, b, b_end, r);
+        finish_avx512(block_finish, b, b_end, r);
         vmax2 = std::max(vmax2, r.max_speed2);
         disp2 = std::max(disp2, r.displacement2);
         not_finite += r.not_finite;

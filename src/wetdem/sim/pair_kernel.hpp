@@ -61,8 +61,10 @@ struct PairLists {
 // drift; the sums are zeroed (System::force_pass, `finish`: the same operations, so the same
 // bits). Eight particles at a time. Vectors of three are stored x, y, z.
 struct FinishData {
-  double* force;      // 3 per particle: gravity and walls in, the total out [N]
-  double* torque;     // [N m]
+  double* force;   // 3 per particle: gravity and walls in, the total out [N]; particle p's at
+                   // force[3 (p - force_first)] (between outputs the block's scratch)
+  double* torque;  // [N m], as force
+  std::size_t force_first;
   double* sum_force;  // 3 per particle: the pair sums, zeroed
   double* sum_torque;
   const double* inv_mass;  // per particle
@@ -93,8 +95,10 @@ struct WallKernelData {
   const double* velocity;
   const double* angular_velocity;
   const double* radius;
-  double* force;                  // 3 per particle: the entries' forces are added
-  double* torque;                 // 3 per particle
+  double* force;   // 3 per particle: the entries' forces are added; particle p's at
+                   // force[3 (p - force_first)] (as in FinishData)
+  double* torque;  // 3 per particle, as force
+  std::size_t force_first;
   const std::uint32_t* particle;  // per entry
   const std::uint32_t* wall;      // per entry
   double* record;                 // ContactRecord array, as in PairKernelData

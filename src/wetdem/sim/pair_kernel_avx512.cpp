@@ -454,12 +454,13 @@ void finish_avx512(const FinishData& d, std::size_t b, std::size_t e, FinishResu
     const __m512d hi = _mm512_mul_pd(half, _mm512_maskz_loadu_pd(keep, d.inv_inertia + p));
     for (int r = 0; r < 3; ++r) {
       const std::size_t o = at + 8 * static_cast<std::size_t>(r);
-      f[r] = _mm512_add_pd(_mm512_maskz_loadu_pd(mk[r], d.force + o),
+      const std::size_t of = o - 3 * d.force_first;  // (force and torque: from force_first)
+      f[r] = _mm512_add_pd(_mm512_maskz_loadu_pd(mk[r], d.force + of),
                            _mm512_maskz_loadu_pd(mk[r], d.sum_force + o));
-      t[r] = _mm512_add_pd(_mm512_maskz_loadu_pd(mk[r], d.torque + o),
+      t[r] = _mm512_add_pd(_mm512_maskz_loadu_pd(mk[r], d.torque + of),
                            _mm512_maskz_loadu_pd(mk[r], d.sum_torque + o));
-      _mm512_mask_storeu_pd(d.force + o, mk[r], f[r]);
-      _mm512_mask_storeu_pd(d.torque + o, mk[r], t[r]);
+      _mm512_mask_storeu_pd(d.force + of, mk[r], f[r]);
+      _mm512_mask_storeu_pd(d.torque + of, mk[r], t[r]);
       _mm512_mask_storeu_pd(d.sum_force + o, mv[r], zero);
       _mm512_mask_storeu_pd(d.sum_torque + o, mv[r], zero);
       dv[r] = _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xFF, layout.expand[r], hm), f[r]);
@@ -656,7 +657,7 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
     for (int q = 0; q < P; ++q) {
       for (unsigned m = go.m[q]; m != 0; m &= m - 1) {
         const unsigned l = static_cast<unsigned>(__builtin_ctz(m)) + 8u * static_cast<unsigned>(q);
-        const std::size_t at = 3 * static_cast<std::size_t>(d.particle[s + l]);
+        const std::size_t at = 3 * (static_cast<std::size_t>(d.particle[s + l]) - d.force_first);
         if ((touching.m[q] >> (l - 8u * static_cast<unsigned>(q))) & 1u) {
           for (int c = 0; c < 3; ++c) d.force[at + c] += f_contact[c][l];
           for (int c = 0; c < 3; ++c) d.torque[at + c] += t_contact[c][l];

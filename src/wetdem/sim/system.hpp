@@ -119,6 +119,7 @@ class System {
     std::vector<std::uint32_t> waiting, with_force, touching;
     std::vector<double> torque;  // six columns (PairLists::torque)
     std::vector<Vec3> force;     // a block's pair forces between outputs (PairKernelData::force)
+    std::vector<Vec3> particle_force;  // and its particles' forces, then torques (FinishData)
   };
   std::vector<ForceScratch> scratch_;
   std::vector<std::uint8_t> wait_flag_;  // per particle: gathered after the barrier
