@@ -339,6 +339,12 @@ int main(int argc, char** argv) {
                steps, repeats, threads[0], max_particles);
     return 2;
   }
+  if (!(min_particles >= 0.0) || min_particles > max_particles) {
+    fmt::print(stderr,
+               "wetdem_bench: --min-particles must be between 0 and --max-particles ({}), got {}\n",
+               max_particles, min_particles);
+    return 2;
+  }
   try {  // bad --set keys or values: the message names them, before any drum is run
     for (const bool wet : {false, true}) build_model(timed_case(wet));
   } catch (const std::exception& e) {
