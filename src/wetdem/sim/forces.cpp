@@ -73,6 +73,7 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
     in.rj = d.radius[j];
     double dist;
     const double gap = lanes::gap_of(in.d, in.ri, in.rj, dist);
+    in.dist = dist;
     d.gap[k] = gap;
     // was_in_contact implies active: an inactive pair that does not touch is not even read
     const bool active = d.active[k] != 0;

@@ -221,9 +221,10 @@ void end_pair(const PairKernelData& d, std::size_t k) {
 
 namespace {
 
-// Stage A over pairs [k0, k1): every gap; the pairs with a force go to `work`. Returns their count.
+// Stage A over pairs [k0, k1): every gap; the touching pairs go to `work`, with their d (x, y, z)
+// and |d| in geometry[0-3] at the same places for stage B. Returns their count.
 std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
-                        std::uint32_t* work, PairLists& lists) {
+                        std::uint32_t* work, double* const geometry[4], PairLists& lists) {
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   VI bonded_lane;  // bytes from record k to the was_in_contact of record k + 8 q + l
@@ -269,6 +270,9 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
         end_pair(d, k + 8 * q + static_cast<unsigned>(__builtin_ctz(ended)));
       // the touching pairs get the whole law in stage B
       const __m256i index = _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(k + 8 * q)));
+      for (int c = 0; c < 3; ++c)
+        _mm512_mask_compressstoreu_pd(geometry[c] + count, touching.m[q], dv[c].v[q]);
+      _mm512_mask_compressstoreu_pd(geometry[3] + count, touching.m[q], dist.v[q]);
       _mm256_mask_compressstoreu_epi32(work + count, touching.m[q], index);
       count += static_cast<std::size_t>(__builtin_popcount(touching.m[q]));
       _mm256_mask_compressstoreu_epi32(lists.with_force + lists.n_with_force, need.m[q], index);
@@ -300,8 +304,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
 
 // Stage B over the pairs in work[0, count): the whole law, results scattered to their pairs.
 // Torques go to lists.torque at the work entry's place after lists.n_touching.
-void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::size_t count,
-                     const PairLists& lists) {
+void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
+                     const double* const geometry[4], std::size_t count, const PairLists& lists) {
   constexpr std::size_t W = 8 * P;
   for (std::size_t m = 0; m < count; m += W) {
     const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
@@ -320,8 +324,13 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
     const VI k3 = times3(kf), kr = times(kk, pair_record_stride);
     const VI i3 = times3(i), j3 = times3(j);
     lanes::PairIn<VD, VM> in;
+    for (int q = 0; q < P; ++q) {  // d and |d| as stage A computed them
+      const std::size_t at = m + 8 * static_cast<std::size_t>(q);
+      for (int c = 0; c < 3; ++c)
+        in.d[c].v[q] = _mm512_maskz_loadu_pd(lanes_in.m[q], geometry[c] + at);
+      in.dist.v[q] = _mm512_maskz_loadu_pd(lanes_in.m[q], geometry[3] + at);
+    }
     for (int c = 0; c < 3; ++c) {
-      in.d[c] = gather(lanes_in, i3, d.position + c) - gather(lanes_in, j3, d.position + c);
       in.vij[c] = gather(lanes_in, i3, d.velocity + c) - gather(lanes_in, j3, d.velocity + c);
       in.wi[c] = gather(lanes_in, i3, d.angular_velocity + c);
       in.wj[c] = gather(lanes_in, j3, d.angular_velocity + c);
@@ -368,9 +377,13 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work, std::si
 void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists) {
   constexpr std::size_t block = 512;
   std::uint32_t work[block];
+  alignas(64) double geometry_store[4][block];
+  double* const geometry[4] = {geometry_store[0], geometry_store[1], geometry_store[2],
+                               geometry_store[3]};
   for (std::size_t b = k0; b < k1; b += block) {
-    const std::size_t count = find_forces(d, b, (b + block < k1 ? b + block : k1), work, lists);
-    evaluate_forces(d, work, count, lists);
+    const std::size_t count =
+        find_forces(d, b, (b + block < k1 ? b + block : k1), work, geometry, lists);
+    evaluate_forces(d, work, geometry, count, lists);
     std::memcpy(lists.touching + lists.n_touching, work, count * sizeof(std::uint32_t));
     lists.n_touching += count;
   }

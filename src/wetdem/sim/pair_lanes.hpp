@@ -44,9 +44,9 @@ struct PairLawParams {
 // One pair's inputs. d = x_i - x_j; v_ij = v_i - v_j.
 template <class T, class M>
 struct PairIn {
-  T d[3], ri, rj, vij[3], wi[3], wj[3], spring[3];
-  T capillary_max, separation_scale, rupture_distance;  // of the bridge (ContactRecord)
-  M bonded;                                             // was_in_contact
+  T d[3], dist, ri, rj, vij[3], wi[3], wj[3], spring[3];  // dist = |d|, from gap_of
+  T capillary_max, separation_scale, rupture_distance;    // of the bridge (ContactRecord)
+  M bonded;                                               // was_in_contact
 };
 
 template <class T, class M>
@@ -91,8 +91,8 @@ inline void apart_force(const T d[3], const T& dist, const T& gap, const T& capi
 template <class T, class M>
 [[gnu::always_inline]] inline void pair_force(const PairLawParams& p, const PairIn<T, M>& in,
                                               PairOut<T, M>& out) {
-  T dist;
-  const T gap = gap_of(in.d, in.ri, in.rj, dist);
+  const T dist = in.dist;
+  const T gap = dist - in.ri - in.rj;  // (as gap_of)
   out.gap = gap;
   const T inv = T(1.0) / dist;
   const T n[3] = {inv * in.d[0], inv * in.d[1], inv * in.d[2]};
