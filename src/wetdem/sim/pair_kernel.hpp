@@ -1,6 +1,7 @@
 // The pair pass kernels: over a range of list pairs, the gap of every pair and the force law of
-// every pair with a force (sim/pair_lanes.hpp), written into the pair table. Two kernels with the
-// same bits: the portable one (sim/forces.cpp, any options) and one for AVX-512 processors
+// every pair with a force (sim/pair_lanes.hpp), written into the pair table (the forces of a fused
+// pass into the block's scratch, PairKernelData::force). Two kernels with the same bits: the
+// portable one (sim/forces.cpp, any options) and one for AVX-512 processors
 // (sim/pair_kernel_avx512.cpp, eight pairs at once; without rolling resistance and lubrication).
 // This header holds plain data only, as the AVX-512 unit includes it.
 #pragma once
