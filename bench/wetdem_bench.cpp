@@ -78,6 +78,14 @@ Config timed_case(bool wet) {
 // full default run, where the settled bed at 0.55 s had 1.0): the state a run spends its time in.
 constexpr double flowing_time = 2.0;
 
+// A run re-sorts its particles every sort_interval-th list build, so the state it spends its time
+// in is in the order of its neighbor.sort_order: the cached state (written by whichever build
+// came first) is re-sorted that way before it is timed. Only the particles' order in memory
+// changes (and the list, rebuilt at the same positions), not the physical state.
+void sort_as_timed(System& s) {
+  if (s.model.sort_interval > 0) s.rebuild_neighbors(true);
+}
+
 System settled_drum(bool wet, const std::string& cache) {
   const Config c = drum_case(wet);
   const fs::path file = fs::path(cache) / (wet ? "wet_flowing.ckpt" : "dry_flowing.ckpt");
@@ -95,6 +103,7 @@ System settled_drum(bool wet, const std::string& cache) {
     if (s.particles.size() > 0) {
       s.model = build_model(timed_case(wet));  // the settings were checked in main
       s.restore();
+      sort_as_timed(s);
       return s;
     }
   }
@@ -110,6 +119,7 @@ System settled_drum(bool wet, const std::string& cache) {
   write_checkpoint_file(file.string(), encode_checkpoint(s, meta));
   s.model = build_model(timed_case(wet));
   s.restore();
+  sort_as_timed(s);
   return s;
 }
 

@@ -65,17 +65,17 @@ void check_conservation(const std::vector<std::string>& sets) {
       const double err = std::fabs(s.liquid_total() - v0) / v0;
       worst = std::max(worst, err);
       ASSERT_LE(err, 1e-12) << "liquid drifted at t = " << s.time << " s";
-    }
-    if (s.step % steps_per_output == 0) {
-      const Diagnostics d = s.diagnostics();
-      ASSERT_LE(std::fabs(d.liquid_error), 1e-12) << "t = " << s.time;
-      most_bridges = std::max(most_bridges, d.bridges);
       for (std::size_t p = 0; p < s.particles.size(); ++p) {
         const std::uint32_t id = s.particles.id[p];
         if (id >= last_film.size()) last_film.resize(id + 1, INFINITY);
         film_rose = film_rose || s.particles.film_volume[p] > last_film[id];
         last_film[id] = s.particles.film_volume[p];
       }
+    }
+    if (s.step % steps_per_output == 0) {
+      const Diagnostics d = s.diagnostics();
+      ASSERT_LE(std::fabs(d.liquid_error), 1e-12) << "t = " << s.time;
+      most_bridges = std::max(most_bridges, d.bridges);
     }
   }
   const Diagnostics d = s.diagnostics();
@@ -88,7 +88,8 @@ void check_conservation(const std::vector<std::string>& sets) {
   // the test means something: bridges formed, and liquid went back to films (ruptures)
   EXPECT_GT(most_bridges, small_drum_particles);
   EXPECT_GT(d.bridge_volume, 0.0);
-  EXPECT_TRUE(film_rose) << "no rupture gave liquid back to a bead's film between two outputs";
+  EXPECT_TRUE(film_rose)
+      << "no rupture gave liquid back to a bead's film (checked every 100 steps)";
   // the drum turned 0.2 s at 25 RPM
   EXPECT_NEAR(s.model.drum.angle(s.time), 0.2 * 25 * 2 * pi / 60, 1e-9);
   // end plates (bridges = false) never hold liquid

@@ -10,12 +10,12 @@
 
 namespace wetdem {
 
-int CellGrid::cell_of(const Vec3& x, int c[3]) const {
+std::size_t CellGrid::cell_of(const Vec3& x, int c[3]) const {
   const double inv = 1.0 / cell;
-  c[0] = std::clamp(static_cast<int>((x.x - origin.x) * inv), 0, nx - 1);
-  c[1] = std::clamp(static_cast<int>((x.y - origin.y) * inv), 0, ny - 1);
-  c[2] = std::clamp(static_cast<int>((x.z - origin.z) * inv), 0, nz - 1);
-  return (c[2] * ny + c[1]) * nx + c[0];
+  c[0] = std::clamp(static_cast<int>((x.x - origin.x) * inv), 0, n[0] - 1);
+  c[1] = std::clamp(static_cast<int>((x.y - origin.y) * inv), 0, n[1] - 1);
+  c[2] = std::clamp(static_cast<int>((x.z - origin.z) * inv), 0, n[2] - 1);
+  return index(c);
 }
 
 CellGrid make_grid(const std::vector<Vec3>& position, double min_cell) {
@@ -37,9 +37,9 @@ CellGrid make_grid(const std::vector<Vec3>& position, double min_cell) {
     const double cy = std::floor((hi.y - lo.y) / cell) + 1;
     const double cz = std::floor((hi.z - lo.z) / cell) + 1;
     if (cx * cy * cz <= max_cells) {
-      g.nx = static_cast<int>(cx);
-      g.ny = static_cast<int>(cy);
-      g.nz = static_cast<int>(cz);
+      g.n[0] = static_cast<int>(cx);
+      g.n[1] = static_cast<int>(cy);
+      g.n[2] = static_cast<int>(cz);
       break;
     }
     cell *= 1.5;
@@ -50,6 +50,9 @@ CellGrid make_grid(const std::vector<Vec3>& position, double min_cell) {
           "beyond 1e307 m); the neighbour grid cannot be built");
   }
   g.cell = cell;
+  // fewest cells fastest (ties: x before y before z)
+  std::sort(g.axis, g.axis + 3,
+            [&](int a, int b) { return g.n[a] != g.n[b] ? g.n[a] < g.n[b] : a < b; });
   return g;
 }
 
@@ -61,7 +64,7 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
   if (n == 0) return;
   const double r_max = *std::max_element(radius.begin(), radius.end());
   const CellGrid g = make_grid(position, 2.0 * r_max + skin);
-  const std::size_t cells = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
+  const std::size_t cells = g.cells();
 
   // bin the particles (counting sort, ascending index inside each cell)
   std::vector<std::uint32_t> cell_start(cells + 1, 0), cell_of(n), members(n);
@@ -95,17 +98,23 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
         const Vec3 xi = position[i];
         const double ri = radius[i];
         const int* c = &coords[3 * i];
-        // the three cells x-1, x, x+1 of a (y, z) row are consecutive, and so are their members
-        const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, g.nx - 1);
+        // the three cells of a row along the fastest axis are consecutive, and so are their
+        // members
+        const int a0 = g.axis[0], a1 = g.axis[1], a2 = g.axis[2];
+        const int f0 = std::max(c[a0] - 1, 0), f1 = std::min(c[a0] + 1, g.n[a0] - 1);
         std::size_t cnt = 0;
-        for (int dz = -1; dz <= 1; ++dz) {
-          const int z = c[2] + dz;
-          if (z < 0 || z >= g.nz) continue;
-          for (int dy = -1; dy <= 1; ++dy) {
-            const int y = c[1] + dy;
-            if (y < 0 || y >= g.ny) continue;
-            const std::size_t base = (static_cast<std::size_t>(z) * g.ny + y) * g.nx;
-            const std::uint32_t m0 = cell_start[base + x0], m1 = cell_start[base + x1 + 1];
+        for (int d2 = -1; d2 <= 1; ++d2) {
+          const int s2 = c[a2] + d2;
+          if (s2 < 0 || s2 >= g.n[a2]) continue;
+          for (int d1 = -1; d1 <= 1; ++d1) {
+            const int s1 = c[a1] + d1;
+            if (s1 < 0 || s1 >= g.n[a1]) continue;
+            const std::size_t base =
+                (static_cast<std::size_t>(s2) * static_cast<std::size_t>(g.n[a1]) +
+                 static_cast<std::size_t>(s1)) *
+                static_cast<std::size_t>(g.n[a0]);
+            const std::uint32_t m0 = cell_start[base + static_cast<std::size_t>(f0)],
+                                m1 = cell_start[base + static_cast<std::size_t>(f1) + 1];
             if (row.size() < cnt + (m1 - m0)) row.resize(2 * (cnt + (m1 - m0)));
             std::uint32_t* r = row.data();
             // without branches: every member is written, kept when j > i and within reach
@@ -153,7 +162,8 @@ std::uint64_t spread_bits(std::uint64_t v) {  // 21 bits -> every third bit
 }
 }  // namespace
 
-std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& position, double cell) {
+std::vector<std::uint32_t> sort_order(const std::vector<Vec3>& position, double cell,
+                                      SortOrder how) {
   const std::size_t n = position.size();
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
@@ -162,10 +172,11 @@ std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& position, doubl
   std::vector<std::uint64_t> key(n);
   for (std::size_t i = 0; i < n; ++i) {
     int c[3];
-    g.cell_of(position[i], c);
-    key[i] = spread_bits(static_cast<std::uint64_t>(c[0])) |
-             spread_bits(static_cast<std::uint64_t>(c[1])) << 1 |
-             spread_bits(static_cast<std::uint64_t>(c[2])) << 2;
+    const std::size_t number = g.cell_of(position[i], c);
+    key[i] = how == SortOrder::Cells ? number
+                                     : spread_bits(static_cast<std::uint64_t>(c[0])) |
+                                           spread_bits(static_cast<std::uint64_t>(c[1])) << 1 |
+                                           spread_bits(static_cast<std::uint64_t>(c[2])) << 2;
   }
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return key[a] != key[b] ? key[a] < key[b] : a < b;

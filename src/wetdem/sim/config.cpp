@@ -224,8 +224,11 @@ std::vector<KeySpec> build_schema() {
           "Verlet skin in particle diameters; the list is rebuilt when a particle moved half of it",
           0, 10, true));
   add(integer("neighbor.sort_interval", 20, "-",
-              "re-sort particles along a space-filling curve every n list rebuilds; 0 = never", 0,
-              1e9));
+              "re-sort particles for memory locality every n list rebuilds; 0 = never", 0, 1e9));
+  add(choice("neighbor.sort_order", "cells", {"cells", "morton"},
+             "order of the re-sort: cells = by linked cell, rows along the axis with the fewest "
+             "cells (neighbours within one plane of cells; faster), morton = along a Morton "
+             "space-filling curve"));
   // --- analysis (thesis 2.7; docs/analysis.md)
   add(integer("analysis.repose_bins", 20, "-",
               "angle of repose: horizontal bins over the bed, highest bed particle in each", 3,

@@ -8,6 +8,7 @@
 
 #include "wetdem/contact/contact_law.hpp"
 #include "wetdem/liquid/capillary_willett.hpp"
+#include "wetdem/neighbor/linked_cells.hpp"
 #include "wetdem/walls/wall.hpp"
 
 namespace wetdem {
@@ -81,6 +82,7 @@ struct Model {
   std::vector<Wall> walls;
   double skin = 0.0;  // [m]
   int sort_interval = 20;
+  SortOrder sort_order = SortOrder::Cells;
   OutputModel output;
   DerivedNumbers derived;
   std::vector<std::string> warnings;  // said once at setup (e.g. dt close to the limit)

@@ -372,6 +372,8 @@ Model build_model(const Config& c) {
   m.skin = c.get_float("neighbor.skin") * 2.0 * r;
   m.sort_interval =
       static_cast<int>(std::min<std::int64_t>(c.get_int("neighbor.sort_interval"), 1 << 30));
+  m.sort_order =
+      c.get_string("neighbor.sort_order") == "morton" ? SortOrder::Morton : SortOrder::Cells;
 
   // derived numbers of the thesis
   const double g = norm(m.gravity);

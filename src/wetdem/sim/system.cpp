@@ -66,7 +66,7 @@ void System::rebuild_neighbors(bool sort) {
   std::iota(order.begin(), order.end(), 0u);
   if (sort && n > 0) {
     const double r_max = *std::max_element(particles.radius.begin(), particles.radius.end());
-    order = morton_order(particles.position, 2.0 * r_max + model.skin);
+    order = sort_order(particles.position, 2.0 * r_max + model.skin, model.sort_order);
     particles.permute(order);
   }
   std::vector<std::uint32_t> start, partner;

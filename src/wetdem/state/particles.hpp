@@ -1,5 +1,6 @@
-// Particle data as structure-of-arrays. Index order is internal (particles are re-sorted along a
-// space-filling curve); `id` is the stable name of a particle in every file wetdem writes.
+// Particle data as structure-of-arrays. Index order is internal (particles are re-sorted for
+// memory locality, neighbor.sort_order); `id` is the stable name of a particle in every file wetdem
+// writes.
 #pragma once
 
 #include <cstdint>
