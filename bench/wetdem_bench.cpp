@@ -1,16 +1,18 @@
 // wetdem_bench: the benchmark suite of docs/performance.md.
 //
-//   wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] [--min-particles N]
-//                [--max-particles N]
+//   wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] [--scaling-bed KIND]
+//                [--min-particles N] [--max-particles N]
 //
 // 1. The dry and the wet default drum (thesis Table 1, 25 RPM; wet: case 4, beta 0.6, C_D 0.5)
 //    in steady flow, after settling and 1.5 s of rotation (t = 2 s). These states are simulated
 //    once and cached as checkpoints in DIR (default: bench-cache in the build directory). From that
 //    state, N steps are timed R times on 1 and on 2 threads; the median wall time gives ns per
 //    particle-step.
-// 2. --scaling: drums scaled up (same physics, diameter and length scaled, dense lattice beds)
-//    of about 1e4, 1e5 and 1e6 particles: ns per particle-step (1 and 2 threads, or --threads N)
-//    and bytes per particle.
+// 2. --scaling: larger drums of about 1e4, 1e5 and 1e6 particles: ns per particle-step (1 and 2
+//    threads, or --threads N) and bytes per particle. Two series (--scaling-bed picks one):
+//    drum: the flowing wet drum of 1. repeated along its axis in a longer drum (the same state
+//    per particle at every size, the default drum itself the first row); lattice: drums scaled
+//    in diameter and length around a dense lattice bed, just released.
 //    With the machine's main-memory bandwidth (a triad a[i] = b[i] + s c[i] over 3 x 512 MB, best
 //    of 5, on 1 and 2 threads), which bounds the largest drum.
 // Prints a table in Markdown, ready for docs/performance.md.
@@ -228,6 +230,106 @@ System scaled_drum(double scale, bool wet) {
   return s;
 }
 
+// The flowing drum repeated `copies` times along its axis, in a drum as many times as long:
+// every copy's particles keep their state (kinematics, films) and their pair and wall records
+// (springs, bridges), so each particle starts where it would in the default drum. Only the
+// end plates between the copies are gone (their records with them); the list rebuild after the
+// copy finds the pairs across the former plates. The same physics per particle at any size: the
+// cost per particle-step can only change with the size.
+System tiled_drum(const System& drum, int copies, bool wet) {
+  const auto m = static_cast<std::size_t>(copies);
+  const std::size_t n = drum.particles.size();
+  const std::uint32_t id_step =
+      *std::max_element(drum.particles.id.begin(), drum.particles.id.end()) + 1;
+  if (static_cast<double>(id_step) * static_cast<double>(copies) >= 4294967296.0)
+    throw std::runtime_error("the tiled drum would need particle ids beyond 2^32");
+  Config c = timed_case(wet);
+  const double length = drum.model.drum.length;
+  c.set(fmt::format("drum.length={}", length * copies));
+  System s;
+  s.model = build_model(c);
+  s.time = drum.time;
+  s.step = drum.step;
+  s.rebuilds = drum.rebuilds;
+  // particles: copy k shifted by k L along z, ids shifted by k (max id + 1)
+  const Particles& p = drum.particles;
+  Particles& q = s.particles;
+  for (std::size_t k = 0; k < m; ++k) {
+    const Vec3 shift{0.0, 0.0, length * static_cast<double>(k)};
+    for (std::size_t i = 0; i < n; ++i) {
+      q.id.push_back(p.id[i] + id_step * static_cast<std::uint32_t>(k));
+      q.position.push_back(p.position[i] + shift);
+      q.position_at_build.push_back(p.position_at_build[i] + shift);
+    }
+    auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
+    append(q.velocity, p.velocity);
+    append(q.angular_velocity, p.angular_velocity);
+    append(q.force, p.force);
+    append(q.torque, p.torque);
+    append(q.radius, p.radius);
+    append(q.inv_mass, p.inv_mass);
+    append(q.inv_inertia, p.inv_inertia);
+    append(q.film_volume, p.film_volume);
+  }
+  auto repeat = [m](auto& to, const auto& from) {
+    to.clear();
+    for (std::size_t k = 0; k < m; ++k) to.insert(to.end(), from.begin(), from.end());
+  };
+  // pair table: the rows of copy k are the drum's, with the particle indices shifted by k n
+  const PairTable& a = drum.pairs;
+  PairTable& b = s.pairs;
+  b.rolling = a.rolling;
+  b.row_start.assign(1, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto base = static_cast<std::uint32_t>(k * n), pair_base = b.row_start.back();
+    for (std::size_t i = 0; i < n; ++i) b.row_start.push_back(pair_base + a.row_start[i + 1]);
+    for (std::size_t e = 0; e < a.size(); ++e) {
+      b.first.push_back(a.first[e] + base);
+      b.second.push_back(a.second[e] + base);
+    }
+  }
+  repeat(b.record, a.record);
+  repeat(b.force, a.force);
+  repeat(b.torque, a.torque);
+  repeat(b.gap, a.gap);
+  repeat(b.normal_force, a.normal_force);
+  repeat(b.capillary_force, a.capillary_force);
+  repeat(b.event, a.event);
+  repeat(b.active, a.active);
+  repeat(b.rolling_spring, a.rolling_spring);
+  b.build_incidence(m * n);
+  // wall table: the cylinder's entries of every copy, the front plate's of the first copy and
+  // the back plate's of the last (walls 0, 1, 2: cylinder, front plate, back plate)
+  const WallTable& wa = drum.wall_table;
+  WallTable& wb = s.wall_table;
+  wb.walls = wa.walls;
+  wb.rolling = wa.rolling;
+  wb.start.assign(1, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t e = wa.start[i]; e < wa.start[i + 1]; ++e) {
+        const std::uint32_t w = wa.wall[e];
+        if ((w == 1 && k != 0) || (w == 2 && k + 1 != m)) continue;
+        wb.particle.push_back(static_cast<std::uint32_t>(k * n + i));
+        wb.wall.push_back(w);
+        wb.record.push_back(wa.record[e]);
+        wb.gap.push_back(wa.gap[e]);
+        wb.normal_force.push_back(wa.normal_force[e]);
+        wb.capillary_force.push_back(wa.capillary_force[e]);
+        wb.tangential_force.push_back(wa.tangential_force[e]);
+        wb.event.push_back(wa.event[e]);
+        wb.active.push_back(wa.active[e]);
+        if (wa.rolling) wb.rolling_spring.push_back(wa.rolling_spring[e]);
+      }
+      wb.start.push_back(static_cast<std::uint32_t>(wb.wall.size()));
+    }
+  }
+  s.restore();
+  s.initial_liquid = s.liquid_total();
+  s.rebuild_neighbors(s.model.sort_interval > 0);
+  return s;
+}
+
 // Main-memory bandwidth of a triad a = b + s c on `threads` threads, in GB/s, counting the 24
 // bytes an element reads and writes (not the cache lines the write also reads): best of 5.
 double triad_bandwidth(int threads) {
@@ -244,18 +346,65 @@ double triad_bandwidth(int threads) {
   return 24.0 * static_cast<double>(n) / best / 1e9;
 }
 
-void scaling_table(std::uint64_t steps, double min_particles, double max_particles,
-                   const std::vector<int>& threads) {
-  fmt::print(
-      "\nmain-memory bandwidth (triad, 24 bytes per element): {:.1f} GB/s on 1 thread, "
-      "{:.1f} GB/s on 2\n",
-      triad_bandwidth(1), triad_bandwidth(2));
-  fmt::print("\n| drum scale | particles |");
+// One row of a scaling table: the bed timed on each thread count (both must end in the same
+// state), with its state and resident bytes per particle.
+void scaling_row(System& s, const std::string& label, double resident_before, std::uint64_t steps,
+                 const std::vector<int>& threads) {
+  const double bytes =
+      (resident_bytes() - resident_before) / static_cast<double>(s.particles.size());
+  omp_set_num_threads(threads.back());
+  for (int k = 0; k < 20; ++k) s.advance();  // warm up
+  std::vector<double> t;
+  std::size_t first_digest = 0;
+  for (const int th : threads) {
+    std::size_t digest = 0;
+    t.push_back(time_steps(s, th, std::max<std::uint64_t>(10, steps / 10), 3, digest));
+    if (t.size() == 1) first_digest = digest;
+    if (digest != first_digest)
+      throw std::runtime_error(
+          fmt::format("{} and {} threads ended in different states", threads.front(), th));
+  }
+  const double state =
+      static_cast<double>(s.memory_bytes()) / static_cast<double>(s.particles.size());
+  fmt::print("| {} | {} |", label, s.particles.size());
+  for (const double x : t) fmt::print(" {:.1f} |", x);
+  fmt::print(" {:.0f} | {:.0f} |\n", state, bytes);
+  std::fflush(stdout);
+}
+
+void scaling_header(const std::string& first_column, const std::vector<int>& threads) {
+  fmt::print("\n| {} | particles |", first_column);
   for (const int t : threads) fmt::print(" {} thread{} ns/particle-step |", t, t > 1 ? "s" : "");
   fmt::print(" state bytes/particle | resident bytes/particle |\n|---|---|");
   for (std::size_t u = 0; u < threads.size(); ++u) fmt::print("---|");
   fmt::print("---|---|\n");
-  for (const double target : {6.1e3, 1.0e4, 1.0e5, 1.0e6}) {
+}
+
+constexpr double scaling_targets[] = {6.1e3, 1.0e4, 1.0e5, 1.0e6};
+
+// The flowing wet drum repeated along its axis (tiled_drum): 1 copy is the default drum itself.
+void tiled_scaling_table(const std::string& cache, std::uint64_t steps, double min_particles,
+                         double max_particles, const std::vector<int>& threads) {
+  const System drum = settled_drum(true, cache);
+  const double n = static_cast<double>(drum.particles.size());
+  fmt::print("\nflowing wet drum (t = {} s) repeated along its axis:\n", flowing_time);
+  scaling_header("copies of the drum", threads);
+  for (const double target : scaling_targets) {
+    const int copies = std::max(1, static_cast<int>(std::lround(target / n)));
+    if (copies * n > max_particles) break;
+    if (copies * n < min_particles) continue;
+    const double before = resident_bytes();
+    System s = tiled_drum(drum, copies, true);
+    scaling_row(s, fmt::format("{}", copies), before, steps, threads);
+  }
+}
+
+// Drums scaled in diameter and length around a dense lattice bed (scaled_drum), just released.
+void lattice_scaling_table(std::uint64_t steps, double min_particles, double max_particles,
+                           const std::vector<int>& threads) {
+  fmt::print("\nlattice beds in drums scaled in diameter and length:\n");
+  scaling_header("drum scale", threads);
+  for (const double target : scaling_targets) {
     if (target > max_particles) break;
     if (target < min_particles) continue;
     // particles grow as scale^3 (diameter^2 x length); this lattice bed holds ~4490 particles
@@ -264,26 +413,15 @@ void scaling_table(std::uint64_t steps, double min_particles, double max_particl
     const double before = resident_bytes();
     System s = scaled_drum(scale, true);
     s.initialize();
-    const double bytes = (resident_bytes() - before) / static_cast<double>(s.particles.size());
-    omp_set_num_threads(threads.back());
-    for (int k = 0; k < 20; ++k) s.advance();  // warm up
-    std::vector<double> t;
-    std::size_t first_digest = 0;
-    for (const int th : threads) {
-      std::size_t digest = 0;
-      t.push_back(time_steps(s, th, std::max<std::uint64_t>(10, steps / 10), 3, digest));
-      if (t.size() == 1) first_digest = digest;
-      if (digest != first_digest)
-        throw std::runtime_error(
-            fmt::format("{} and {} threads ended in different states", threads.front(), th));
-    }
-    const double state =
-        static_cast<double>(s.memory_bytes()) / static_cast<double>(s.particles.size());
-    fmt::print("| {:.3f} | {} |", scale, s.particles.size());
-    for (const double x : t) fmt::print(" {:.1f} |", x);
-    fmt::print(" {:.0f} | {:.0f} |\n", state, bytes);
-    std::fflush(stdout);
+    scaling_row(s, fmt::format("{:.3f}", scale), before, steps, threads);
   }
+}
+
+void print_bandwidth() {
+  fmt::print(
+      "\nmain-memory bandwidth (triad, 24 bytes per element): {:.1f} GB/s on 1 thread, "
+      "{:.1f} GB/s on 2\n",
+      triad_bandwidth(1), triad_bandwidth(2));
 }
 
 }  // namespace
@@ -294,7 +432,7 @@ int main(int argc, char** argv) {
       (fs::absolute(fs::path(argv[0])).parent_path().parent_path() / "bench-cache").string();
   std::uint64_t steps = 2000;
   int repeats = 3;
-  bool scaling = false;
+  std::string scaling;  // "", "drum", "lattice" or "both"
   double min_particles = 0.0, max_particles = 1.1e6;
   std::string only;
   std::vector<int> threads = {1, 2};
@@ -317,7 +455,9 @@ int main(int argc, char** argv) {
       else if (a == "--repeats")
         repeats = std::stoi(next());
       else if (a == "--scaling")
-        scaling = true;
+        scaling = "both";
+      else if (a == "--scaling-bed")
+        scaling = next();
       else if (a == "--min-particles")
         min_particles = std::stod(next());
       else if (a == "--max-particles")
@@ -333,7 +473,8 @@ int main(int argc, char** argv) {
       else {
         fmt::print(stderr,
                    "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
-                   "[--min-particles N] [--max-particles N] [--only wet|dry] [--threads N] "
+                   "[--scaling-bed drum|lattice|both] [--min-particles N] [--max-particles N] "
+                   "[--only wet|dry] [--threads N] "
                    "[--profile] [--set KEY=VALUE]\n");
         return 2;
       }
@@ -349,6 +490,11 @@ int main(int argc, char** argv) {
                steps, repeats, threads[0], max_particles);
     return 2;
   }
+  if (!scaling.empty() && scaling != "both" && scaling != "drum" && scaling != "lattice") {
+    fmt::print(stderr, "wetdem_bench: --scaling-bed must be drum, lattice or both, got '{}'\n",
+               scaling);
+    return 2;
+  }
   if (!(min_particles >= 0.0) || min_particles > max_particles) {
     fmt::print(stderr,
                "wetdem_bench: --min-particles must be between 0 and --max-particles ({}), got {}\n",
@@ -362,6 +508,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   drum_table(cache, steps, repeats, only, threads);
-  if (scaling) scaling_table(steps, min_particles, max_particles, threads);
+  if (!scaling.empty()) {
+    print_bandwidth();
+    if (scaling != "lattice")
+      tiled_scaling_table(cache, steps, min_particles, max_particles, threads);
+    if (scaling != "drum") lattice_scaling_table(steps, min_particles, max_particles, threads);
+  }
   return 0;
 }
