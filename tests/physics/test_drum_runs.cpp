@@ -201,6 +201,33 @@ TEST(DrumRuns, DeterministicRepeatAndThreadCounts) {
   expect_identical(one, determinism_run(2, true, true, 37), "1 vs 2 threads, blocks of 37");
 }
 
+// A fused step (advance(true)) leaves the state between steps, but its records and films are
+// those of the step: they must match the single steps' after every step, not only at the end
+// (where a non-fused step would hide an event applied late, such as an empty contact formed a
+// few steps after the pair touched).
+TEST(DrumRuns, FusedStepsKeepRecordsAndFilmsOfEveryStep) {
+  for (const bool simd : {true, false}) {
+    System single = settling_bed(), fused = settling_bed();
+    single.use_simd = fused.use_simd = simd;
+    std::size_t events = 0;
+    for (int step = 0; step < 600; ++step) {
+      single.advance(false);
+      fused.advance(step + 1 < 600);
+      ASSERT_TRUE(single.pairs.first == fused.pairs.first &&
+                  single.pairs.second == fused.pairs.second)
+          << "step " << step << ": pair list";
+      ASSERT_TRUE(same_records(single.pairs.record, fused.pairs.record))
+          << "step " << step << (simd ? " (AVX-512)" : " (portable)") << ": pair records";
+      ASSERT_TRUE(same_records(single.wall_table.record, fused.wall_table.record))
+          << "step " << step << ": wall records";
+      ASSERT_TRUE(same_bits(single.particles.film_volume, fused.particles.film_volume))
+          << "step " << step << ": films";
+      for (const std::uint8_t e : single.pairs.event) events += e;
+    }
+    EXPECT_GT(events, 100u) << "few bridge events: a weak test";
+  }
+}
+
 // The AVX-512 pair kernel and the portable one compute the same law with the same operations:
 // the runs must agree to the bit, wet (contacts, bridges, ruptures) and dry.
 TEST(DrumRuns, VectorKernelMatchesPortableKernelBitwise) {
