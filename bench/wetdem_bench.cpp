@@ -289,6 +289,8 @@ System tiled_drum(const System& drum, int copies, bool wet) {
     }
   }
   repeat(b.record, a.record);
+  repeat(b.bridge_volume, a.bridge_volume);
+  repeat(b.was_in_contact, a.was_in_contact);
   repeat(b.force, a.force);
   repeat(b.torque, a.torque);
   repeat(b.gap, a.gap);

@@ -95,14 +95,13 @@ inline std::int64_t pair_of(const System& s, std::uint32_t a, std::uint32_t b) {
   return s.pairs.find(std::min(i, j), std::max(i, j));
 }
 
-inline const ContactRecord& pair_record(const System& s, std::uint32_t a, std::uint32_t b) {
+inline ContactRecord pair_record(const System& s, std::uint32_t a, std::uint32_t b) {
   const std::int64_t k = pair_of(s, a, b);
   if (k < 0) {
     ADD_FAILURE() << "no pair record for particles " << a << " and " << b;
-    static const ContactRecord none;
-    return none;
+    return {};
   }
-  return s.pairs.record[static_cast<std::size_t>(k)];
+  return s.pairs.contact_record(static_cast<std::size_t>(k));
 }
 
 inline double bridge_volume(const System& s, std::uint32_t a, std::uint32_t b) {

@@ -80,7 +80,7 @@ TEST(BridgeFormation, UnequalRadiiUsePairRadiusForVmax) {
 
 TEST(BridgeFormation, BothFilmsEmptyGiveAnEmptyContact) {
   System s = formed_pair(0.0, 0.0);
-  const ContactRecord& r = pair_record(s, 0, 1);
+  const ContactRecord r = pair_record(s, 0, 1);
   EXPECT_TRUE(r.was_in_contact);
   EXPECT_EQ(r.bridge_volume, 0.0);
   s.compute_forces();

@@ -131,7 +131,7 @@ TEST(CapillaryForce, BridgeBreaksAtRuptureDistanceWhilePullingApart) {
     s.advance();
     const auto k = static_cast<std::size_t>(pair_of(s, 0, 1));
     const double gap = s.pairs.gap[k];
-    if (s.pairs.record[k].bridge_volume == 0.0) {
+    if (s.pairs.bridge_volume[k] == 0.0) {
       broke = true;
       EXPECT_GE(gap, s_c);
       EXPECT_LT(last_gap, s_c);
@@ -193,7 +193,7 @@ TEST(CapillaryForce, FirstTouchingStepHasNoCapillaryForceTheNextHas) {
   for (; step < 100000; ++step) {
     s.advance();
     if (s.pairs.gap[0] < 0.0) break;
-    ASSERT_EQ(s.pairs.record[0].bridge_volume, 0.0) << "a bridge before contact";
+    ASSERT_EQ(s.pairs.bridge_volume[0], 0.0) << "a bridge before contact";
   }
   ASSERT_LT(s.pairs.gap[0], 0.0) << "never touched";
   // first touching step: the force pass saw no bridge
@@ -202,7 +202,7 @@ TEST(CapillaryForce, FirstTouchingStepHasNoCapillaryForceTheNextHas) {
   const double sign = s.particles.id[s.pairs.first[0]] == 0 ? 1.0 : -1.0;  // n along -x for id 0
   EXPECT_LE(rel(-sign * s.particles.force[s.pairs.first[0]].x, fn), 1e-12);
   // ... and the bridge stage after it formed the bridge
-  EXPECT_EQ(s.pairs.record[0].bridge_volume, v);
+  EXPECT_EQ(s.pairs.bridge_volume[0], v);
   s.advance();
   ASSERT_LT(s.pairs.gap[0], 0.0);
   EXPECT_LE(rel(s.pairs.capillary_force[0], f_max), 1e-12);

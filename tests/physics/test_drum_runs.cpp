@@ -123,6 +123,18 @@ bool same_records(const std::vector<ContactRecord>& a, const std::vector<Contact
   return true;
 }
 
+bool same_records(const PairTable& a, const PairTable& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const PairRecord &x = a.record[k], &y = b.record[k];
+    if (std::memcmp(&x.sliding_spring, &y.sliding_spring, sizeof(Vec3)) != 0 ||
+        std::memcmp(&a.bridge_volume[k], &b.bridge_volume[k], sizeof(double)) != 0 ||
+        a.was_in_contact[k] != b.was_in_contact[k])
+      return false;
+  }
+  return true;
+}
+
 // The bed of a small wet drum after it has fallen and started to settle (t = 0.08 s).
 const System& settling_bed() {
   static const System bed = [] {
@@ -162,7 +174,7 @@ void expect_identical(const System& a, const System& b, const std::string& what)
   EXPECT_TRUE(same_bits(a.particles.film_volume, b.particles.film_volume)) << what << ": films";
   EXPECT_TRUE(a.pairs.first == b.pairs.first && a.pairs.second == b.pairs.second)
       << what << ": pair list";
-  EXPECT_TRUE(same_records(a.pairs.record, b.pairs.record)) << what << ": pair records";
+  EXPECT_TRUE(same_records(a.pairs, b.pairs)) << what << ": pair records";
   EXPECT_TRUE(same_records(a.wall_table.record, b.wall_table.record)) << what << ": wall records";
   // the per-pair outputs (a fused step skips them; the step before an output writes them)
   EXPECT_TRUE(same_bits(a.pairs.normal_force, b.pairs.normal_force)) << what << ": f_n";
@@ -216,7 +228,7 @@ TEST(DrumRuns, FusedStepsKeepRecordsAndFilmsOfEveryStep) {
       ASSERT_TRUE(single.pairs.first == fused.pairs.first &&
                   single.pairs.second == fused.pairs.second)
           << "step " << step << ": pair list";
-      ASSERT_TRUE(same_records(single.pairs.record, fused.pairs.record))
+      ASSERT_TRUE(same_records(single.pairs, fused.pairs))
           << "step " << step << (simd ? " (AVX-512)" : " (portable)") << ": pair records";
       ASSERT_TRUE(same_records(single.wall_table.record, fused.wall_table.record))
           << "step " << step << ": wall records";

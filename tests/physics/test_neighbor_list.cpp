@@ -92,7 +92,7 @@ void check_against_brute_force(bool wet) {
     touching_seen += brute.size();
     if (wet) {
       for (std::size_t k = 0; k < s.pairs.size(); ++k) {
-        const ContactRecord& r = s.pairs.record[k];
+        const ContactRecord r = s.pairs.contact_record(k);
         if (r.bridge_volume > 0.0) {
           ASSERT_LT(s.pairs.gap[k], r.rupture_distance) << "a bridge outlived its rupture distance";
           ASSERT_TRUE(r.was_in_contact);
@@ -146,11 +146,12 @@ TEST(NeighborList, InPlaceRebuildEqualsRebuildIntoNewTable) {
       none.rolling = old.rolling = rolling;
       rebuild_pair_table(old, start0, partner0, none, identity, n);
       for (std::size_t k = 0; k < old.size(); ++k) {  // a history for every old pair
-        ContactRecord& r = old.record[k];
+        ContactRecord r;
         r.sliding_spring = {u(rng), -u(rng), u(rng)};
         r.was_in_contact = u(rng) < 0.4;
         r.bridge_volume = r.was_in_contact ? u(rng) : 0.0;
         r.rupture_distance = 2.0 * r.bridge_volume;
+        old.set_contact_record(k, r);
         old.gap[k] = u(rng) - 0.5;
         old.active[k] = r.was_in_contact || old.gap[k] < 0.0;
         old.force[k] = {1.0, 2.0, 3.0};
@@ -168,9 +169,11 @@ TEST(NeighborList, InPlaceRebuildEqualsRebuildIntoNewTable) {
       EXPECT_EQ(in_place.incidence_start, fresh.incidence_start);
       EXPECT_EQ(in_place.incidence, fresh.incidence);
       ASSERT_EQ(in_place.record.size(), fresh.size());
+      ASSERT_EQ(in_place.bridge_volume.size(), fresh.size());
+      ASSERT_EQ(in_place.was_in_contact.size(), fresh.size());
       std::size_t carried = 0;
       for (std::size_t k = 0; k < fresh.size(); ++k) {
-        const ContactRecord &a = in_place.record[k], &b = fresh.record[k];
+        const ContactRecord a = in_place.contact_record(k), b = fresh.contact_record(k);
         ASSERT_EQ(a.sliding_spring.x, b.sliding_spring.x) << "pair " << k;
         ASSERT_EQ(a.sliding_spring.y, b.sliding_spring.y) << "pair " << k;
         ASSERT_EQ(a.sliding_spring.z, b.sliding_spring.z) << "pair " << k;

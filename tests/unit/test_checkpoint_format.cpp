@@ -74,9 +74,9 @@ TEST(CheckpointFormat, RealCheckpointDecodesAndEncodesToTheSameBytes) {
   EXPECT_EQ(s.particles.size(), 40u);
   EXPECT_EQ(s.step, 60000u);
   std::size_t bridges = 0, touching = 0;
-  for (const auto& r : s.pairs.record) {
-    bridges += r.bridge_volume > 0;
-    touching += r.was_in_contact;
+  for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+    bridges += s.pairs.bridge_volume[k] > 0;
+    touching += s.pairs.was_in_contact[k];
   }
   EXPECT_GT(bridges, 0u);
   EXPECT_GT(touching, 0u);
@@ -209,7 +209,7 @@ TEST(CheckpointFormat, NonFiniteOrImpossibleStateWithACorrectChecksumIsRefused) 
   }
   {
     System s = good;
-    s.pairs.record[0].bridge_volume = std::nan("");
+    s.pairs.bridge_volume[0] = std::nan("");
     expect_refused(encode_checkpoint(s, meta), "contact");
   }
   {

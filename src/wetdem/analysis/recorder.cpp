@@ -60,7 +60,7 @@ Frame make_frame(const System& s) {
     f.liquid[k] = liq.liquid[i];
   }
   for (std::size_t k = 0; k < s.pairs.size(); ++k) {
-    const double vb = s.pairs.record[k].bridge_volume;
+    const double vb = s.pairs.bridge_volume[k];
     if (!(vb > 0.0)) continue;
     const std::uint32_t a = p.id[s.pairs.first[k]], b = p.id[s.pairs.second[k]];
     f.bridge_a.push_back(std::min(a, b));

@@ -32,6 +32,7 @@ void PairTable::finish_topology(std::size_t n) {
 #pragma omp section
     {
       record.assign(p, {});
+      bridge_volume.assign(p, 0.0);
       gap.assign(p, 0.0);
       normal_force.assign(p, 0.0);
       capillary_force.assign(p, 0.0);
@@ -42,6 +43,7 @@ void PairTable::finish_topology(std::size_t n) {
       torque.assign(2 * p, {});
       event.assign(p, 0);
       active.assign(p, 0);
+      was_in_contact.assign(p, 0);
       rolling_spring.assign(rolling ? p : 0, {});
     }
   }
@@ -201,7 +203,7 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
             const std::uint32_t cj = c < c_end ? cand_partner[c] : none;
             const std::uint32_t oj = o < o_end ? table.second[o] : none;
             if (oj < cj) {  // an old pair no longer a candidate: kept while it has a record
-              if (table.record[o].was_in_contact) out.push_back({oj, o});
+              if (table.was_in_contact[o]) out.push_back({oj, o});
               ++o;
             } else if (cj < oj) {
               out.push_back({cj, none});
@@ -238,6 +240,8 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
   // order); new pairs start without one, as in rebuild_pair_table
   const std::size_t kept = std::max(p, table.record.size());
   resize_keeping(table.record, kept);
+  resize_keeping(table.bridge_volume, kept);
+  resize_keeping(table.was_in_contact, kept);
   resize_keeping(table.gap, kept);
   resize_keeping(table.active, kept);
   if (table.rolling) resize_keeping(table.rolling_spring, kept);
@@ -245,17 +249,23 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
       from, none,
       [&](std::size_t a, std::size_t k) {
         table.record[k] = table.record[a];
+        table.bridge_volume[k] = table.bridge_volume[a];
+        table.was_in_contact[k] = table.was_in_contact[a];
         table.gap[k] = table.gap[a];
         table.active[k] = table.active[a];
         if (table.rolling) table.rolling_spring[k] = table.rolling_spring[a];
       },
       [&](std::size_t k) {
         table.record[k] = {};
+        table.bridge_volume[k] = 0.0;
+        table.was_in_contact[k] = 0;
         table.gap[k] = 1.0;  // unknown: not touching
         table.active[k] = 0;
         if (table.rolling) table.rolling_spring[k] = {};
       });
   resize_keeping(table.record, p);
+  resize_keeping(table.bridge_volume, p);
+  resize_keeping(table.was_in_contact, p);
   resize_keeping(table.gap, p);
   resize_keeping(table.active, p);
   if (table.rolling) resize_keeping(table.rolling_spring, p);
@@ -292,7 +302,7 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
   const auto carried = collect_in_chunks<Carried>(
       old.size(), threads, [&](std::size_t b, std::size_t e, std::vector<Carried>& out) {
         for (std::size_t k = b; k < e; ++k) {
-          if (!old.record[k].was_in_contact) continue;
+          if (!old.was_in_contact[k]) continue;
           const std::uint32_t i = new_index[old.first[k]], j = new_index[old.second[k]];
           out.push_back({std::min(i, j), std::max(i, j)});
         }
@@ -358,13 +368,16 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
     const std::uint32_t oa = old_index[table.first[k]], ob = old_index[table.second[k]];
     const std::int64_t ok = old.find(std::min(oa, ob), std::max(oa, ob));
     if (ok >= 0) {
-      ContactRecord r = old.record[static_cast<std::size_t>(ok)];
+      const auto o = static_cast<std::size_t>(ok);
+      PairRecord r = old.record[o];
       if (oa > ob) {
         // the pair's roles swapped: the sliding spring is "first relative to second" and turns
         // over; the rolling displacement -r* (w_i - w_j) x n is symmetric and stays
         r.sliding_spring = -r.sliding_spring;
       }
       table.record[k] = r;
+      table.bridge_volume[k] = old.bridge_volume[o];
+      table.was_in_contact[k] = old.was_in_contact[o];
       table.gap[k] = old.gap[static_cast<std::size_t>(ok)];
       table.active[k] = old.active[static_cast<std::size_t>(ok)];
       if (table.rolling) table.rolling_spring[k] = old.rolling_spring[static_cast<std::size_t>(ok)];

@@ -20,10 +20,11 @@
 
 namespace wetdem {
 
-// One cache line per record. Besides V_b it keeps the parts of Eq. 4-7 that change only with V_b,
-// so that the force pass, where most bridged pairs are apart, needs no division by V_b and no
-// square root of it: S_c, F_max and sqrt(r / V_b) (all zero without liquid). set_bridge_volume
-// keeps them in step; checkpoints hold V_b and S_c, and System::restore recomputes the rest.
+// A particle-wall record, one cache line. Besides V_b it keeps the parts of Eq. 4-7 that change
+// only with V_b, so that the force pass, where most bridged entries are apart, needs no division
+// by V_b and no square root of it: S_c, F_max and sqrt(r / V_b) (all zero without liquid).
+// set_bridge_volume keeps them in step; checkpoints hold V_b and S_c, and System::restore
+// recomputes the rest. Pair records are the same history split over three arrays (PairTable).
 struct alignas(64) ContactRecord {
   Vec3 sliding_spring;            // xi [m] (the rolling spring lives beside, see rolling_spring)
   double bridge_volume = 0.0;     // V_b [m^3]
@@ -33,12 +34,26 @@ struct alignas(64) ContactRecord {
   std::uint8_t was_in_contact = 0;
 };
 
-// F_max and sqrt(r / V_b) of the record's V_b for bridges of `law` with pair radius r (Eq. 4, 5;
-// the same operations as capillary_force, so the same bits).
-inline void refresh_capillary_terms(ContactRecord& r, const BridgeLaw& law, double pair_radius) {
-  const bool has = r.bridge_volume > 0.0;
+// What the force pass reads of a particle pair's history, 48 bytes: the sliding spring and the
+// terms of Eq. 4-7 kept in step with V_b (as in ContactRecord). V_b itself and was_in_contact
+// live in arrays of their own (PairTable::bridge_volume, PairTable::was_in_contact): the force
+// pass never reads V_b, and a flag array is read contiguously. Most of a wet run's pairs have a
+// force, so the records are read densely: 48 bytes a pair instead of a 64-byte line.
+struct PairRecord {
+  Vec3 sliding_spring;            // xi [m]
+  double rupture_distance = 0.0;  // S_c(V_b) [m], Eq. 7
+  double capillary_max = 0.0;     // F_max while V_b > 0 [N], Eq. 4
+  double separation_scale = 0.0;  // sqrt(r / V_b) while V_b > 0 [1/m], Eq. 5
+};
+
+// F_max and sqrt(r / V_b) of volume V_b for bridges of `law` with pair radius r (Eq. 4, 5; the
+// same operations as capillary_force, so the same bits).
+template <class Record>
+inline void refresh_capillary_terms(Record& r, double volume, const BridgeLaw& law,
+                                    double pair_radius) {
+  const bool has = volume > 0.0;
   r.capillary_max = has ? law.force_per_radius * pair_radius : 0.0;
-  r.separation_scale = has ? std::sqrt(pair_radius / r.bridge_volume) : 0.0;
+  r.separation_scale = has ? std::sqrt(pair_radius / volume) : 0.0;
 }
 
 // Sets V_b and the terms kept in step with it: S_c (Eq. 7), F_max and sqrt(r / V_b).
@@ -46,7 +61,7 @@ inline void set_bridge_volume(ContactRecord& r, double volume, const BridgeLaw& 
                               double pair_radius) {
   r.bridge_volume = volume;
   r.rupture_distance = rupture_distance(law, volume);
-  refresh_capillary_terms(r, law, pair_radius);
+  refresh_capillary_terms(r, volume, law, pair_radius);
 }
 
 struct PairTable {
@@ -55,7 +70,10 @@ struct PairTable {
       row_start;  // size n+1; pairs of particle i: [row_start[i], row_start[i+1])
   std::vector<std::uint32_t> first;  // i < j, internal indices
   std::vector<std::uint32_t> second;
-  std::vector<ContactRecord> record;
+  // the history (see PairRecord)
+  std::vector<PairRecord> record;
+  std::vector<double> bridge_volume;         // V_b [m^3]
+  std::vector<std::uint8_t> was_in_contact;  // a bridge or an empty contact: carried until rupture
   // The pairs in which each particle is `second`, ascending. They all come before the particle's
   // own row (their `first` is smaller), so these then the row are all of its pairs in ascending
   // order: the fixed gather order.
@@ -82,6 +100,28 @@ struct PairTable {
   std::vector<Vec3> rolling_spring;
 
   std::size_t size() const { return first.size(); }
+  // Pair k's V_b and the terms kept in step with it (as set_bridge_volume).
+  void set_bridge_volume(std::size_t k, double volume, const BridgeLaw& law, double pair_radius) {
+    bridge_volume[k] = volume;
+    record[k].rupture_distance = rupture_distance(law, volume);
+    refresh_capillary_terms(record[k], volume, law, pair_radius);
+  }
+  // Pair k's history as one record (checkpoints keep this form), and back.
+  ContactRecord contact_record(std::size_t k) const {
+    ContactRecord r;
+    r.sliding_spring = record[k].sliding_spring;
+    r.bridge_volume = bridge_volume[k];
+    r.rupture_distance = record[k].rupture_distance;
+    r.capillary_max = record[k].capillary_max;
+    r.separation_scale = record[k].separation_scale;
+    r.was_in_contact = was_in_contact[k];
+    return r;
+  }
+  void set_contact_record(std::size_t k, const ContactRecord& r) {
+    record[k] = {r.sliding_spring, r.rupture_distance, r.capillary_max, r.separation_scale};
+    bridge_volume[k] = r.bridge_volume;
+    was_in_contact[k] = r.was_in_contact;
+  }
   // Calls f(k) for every pair k of particle p, in ascending order.
   template <class F>
   void for_each_pair(std::uint32_t p, F&& f) const {

@@ -183,7 +183,8 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put_vector(s.pairs.row_start);
   w.put_vector(s.pairs.first);
   w.put_vector(s.pairs.second);
-  w.put_vector(s.pairs.record);
+  w.put<std::uint64_t>(s.pairs.size());  // the pair history in one record each, as walls'
+  for (std::size_t k = 0; k < s.pairs.size(); ++k) w.put(s.pairs.contact_record(k));
   w.put_vector(s.pairs.gap);
   w.put_vector(s.pairs.active);
   w.put<std::uint64_t>(s.wall_table.walls);
@@ -323,7 +324,7 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
     for (const std::uint8_t a : *flags)
       if (a > 1) r.fail("an active flag is neither 0 nor 1");
   t.finish_topology(n);
-  t.record = std::move(records);
+  for (std::size_t k = 0; k < np; ++k) t.set_contact_record(k, records[k]);
   t.gap = std::move(gap);
   t.active = std::move(active);
   s.wall_table.walls = walls;

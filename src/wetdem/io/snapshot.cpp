@@ -11,12 +11,12 @@ ParticleLiquid particle_liquid(const System& s) {
   out.bridges.assign(n, 0.0);
   out.empty_contacts.assign(n, 0.0);
   for (std::size_t k = 0; k < s.pairs.size(); ++k) {
-    const auto& r = s.pairs.record[k];
+    const double vb = s.pairs.bridge_volume[k];
     for (const std::uint32_t p : {s.pairs.first[k], s.pairs.second[k]}) {
-      out.liquid[p] += 0.5 * r.bridge_volume;
-      if (r.bridge_volume > 0.0)
+      out.liquid[p] += 0.5 * vb;
+      if (vb > 0.0)
         out.bridges[p] += 1.0;
-      else if (r.was_in_contact)
+      else if (s.pairs.was_in_contact[k])
         out.empty_contacts[p] += 1.0;
     }
   }
@@ -92,9 +92,8 @@ VtuMesh contact_mesh(const System& s) {
     m.types.push_back(3);
   };
   for (std::size_t k = 0; k < t.size(); ++k) {
-    const auto& r = t.record[k];
     const double gap = t.gap[k];
-    if (!(gap < 0.0) && !r.was_in_contact) continue;
+    if (!(gap < 0.0) && !t.was_in_contact[k]) continue;
     const std::uint32_t i = t.first[k], j = t.second[k];
     line(p.position[i], p.position[j]);
     a.push_back(p.id[i]);
@@ -102,7 +101,7 @@ VtuMesh contact_mesh(const System& s) {
     overlap.push_back(-gap);
     fn.push_back(t.normal_force[k]);
     fcap.push_back(t.capillary_force[k]);
-    vb.push_back(r.bridge_volume);
+    vb.push_back(t.bridge_volume[k]);
     const double r_star = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
     radius.push_back(gap < 0.0 ? std::sqrt(-gap * r_star) : 0.0);
     const Vec3 d = p.position[i] - p.position[j];

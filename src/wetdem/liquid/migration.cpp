@@ -32,8 +32,8 @@ namespace wetdem {
 
 namespace {
 
-inline bool exists(const ContactRecord& r, bool count_empty) {
-  return r.bridge_volume > 0.0 || (count_empty && r.was_in_contact);
+inline bool exists(double bridge_volume, std::uint8_t was_in_contact, bool count_empty) {
+  return bridge_volume > 0.0 || (count_empty && was_in_contact);
 }
 
 // Calls f(k) for every k in [b, e) with flag[k] != 0, ascending.
@@ -130,12 +130,14 @@ void System::bridge_stage() {
                                 std::int64_t skip_wall, bool with_walls) {
     std::size_t count = 0;
     pairs.for_each_pair(p, [&](std::uint32_t k) {
-      if (k != skip_pair && exists(pairs.record[k], count_empty)) ++count;
+      if (k != skip_pair && exists(pairs.bridge_volume[k], pairs.was_in_contact[k], count_empty))
+        ++count;
     });
     if (with_walls) {
       for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
         if (static_cast<std::int64_t>(s) != skip_wall && model.walls[wall_table.wall[s]].bridges &&
-            exists(wall_table.record[s], count_empty))
+            exists(wall_table.record[s].bridge_volume, wall_table.record[s].was_in_contact,
+                   count_empty))
           ++count;
       }
     }
@@ -143,17 +145,18 @@ void System::bridge_stage() {
     const double q_each = share / static_cast<double>(count);
     double taken = 0.0;
     pairs.for_each_pair(p, [&](std::uint32_t k) {
-      ContactRecord& r = pairs.record[k];
-      if (k == skip_pair || !exists(r, count_empty)) return;
-      const double add = std::min(q_each, std::max(0.0, pair_vmax(k) - r.bridge_volume));
-      if (add > 0.0) set_bridge_volume(r, r.bridge_volume + add, liq.pair_law, pair_radius(k));
+      const double vb = pairs.bridge_volume[k];
+      if (k == skip_pair || !exists(vb, pairs.was_in_contact[k], count_empty)) return;
+      const double add = std::min(q_each, std::max(0.0, pair_vmax(k) - vb));
+      if (add > 0.0) pairs.set_bridge_volume(k, vb + add, liq.pair_law, pair_radius(k));
       taken += add;
     });
     if (with_walls) {
       for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
         ContactRecord& r = wall_table.record[s];
         const Wall& wall = model.walls[wall_table.wall[s]];
-        if (static_cast<std::int64_t>(s) == skip_wall || !wall.bridges || !exists(r, count_empty))
+        if (static_cast<std::int64_t>(s) == skip_wall || !wall.bridges ||
+            !exists(r.bridge_volume, r.was_in_contact, count_empty))
           continue;
         const double add = std::min(q_each, std::max(0.0, liq.v_max(rad[p]) - r.bridge_volume));
         if (add > 0.0) set_bridge_volume(r, r.bridge_volume + add, wall.bridge_law, 2.0 * rad[p]);
@@ -170,32 +173,31 @@ void System::bridge_stage() {
     const BridgeEvent& e = *next;
     if (!e.wall) {
       const std::uint32_t k = e.index;
-      ContactRecord& r = pairs.record[k];
       const double gap = pairs.gap[k];
       std::uint32_t i = pairs.first[k], j = pairs.second[k];
       if (id[j] < id[i]) std::swap(i, j);  // i: the smaller id, served first
-      if (!r.was_in_contact) {
+      if (!pairs.was_in_contact[k]) {
         if (!(gap <= 0.0)) continue;
-        r.was_in_contact = 1;
+        pairs.was_in_contact[k] = 1;
         const double v = film[i] + film[j];
         if (v <= 0.0) continue;  // an empty contact
         const double vmax = pair_vmax(k);
         if (v <= vmax) {
           film[i] = 0.0;
           film[j] = 0.0;
-          set_bridge_volume(r, v, liq.pair_law, pair_radius(k));
+          pairs.set_bridge_volume(k, v, liq.pair_law, pair_radius(k));
         } else {
           const double take_i = vmax * (film[i] / v);
           const double take_j = vmax * (film[j] / v);
           film[i] -= take_i;
           film[j] -= take_j;
-          set_bridge_volume(r, take_i + take_j, liq.pair_law, pair_radius(k));
+          pairs.set_bridge_volume(k, take_i + take_j, liq.pair_law, pair_radius(k));
         }
       } else {
-        if (!(gap >= r.rupture_distance)) continue;
-        const double vb = r.bridge_volume;
-        r.was_in_contact = 0;
-        r.sliding_spring = {};
+        if (!(gap >= pairs.record[k].rupture_distance)) continue;
+        const double vb = pairs.bridge_volume[k];
+        pairs.was_in_contact[k] = 0;
+        pairs.record[k].sliding_spring = {};
         if (pairs.rolling) pairs.rolling_spring[k] = {};
         if (vb > 0.0) {
           const double h = 0.5 * vb;
@@ -204,7 +206,7 @@ void System::bridge_stage() {
             film[p] += (1.0 - cd) * h + rest;
           }
         }
-        set_bridge_volume(r, 0.0, liq.pair_law, pair_radius(k));
+        pairs.set_bridge_volume(k, 0.0, liq.pair_law, pair_radius(k));
       }
     } else {
       const std::uint32_t s = e.index;

@@ -36,13 +36,18 @@ inline double lubrication_force(double viscosity, double r_star, double gap, dou
   return -6.0 * pi * viscosity * r_star * r_star * vn / s;
 }
 
-static_assert(sizeof(ContactRecord) == pair_record_stride * sizeof(double));
+static_assert(sizeof(PairRecord) == pair_record_stride * sizeof(double));
+static_assert(offsetof(PairRecord, sliding_spring) == 0);
+static_assert(offsetof(PairRecord, rupture_distance) == 3 * sizeof(double));
+static_assert(offsetof(PairRecord, capillary_max) == 4 * sizeof(double));
+static_assert(offsetof(PairRecord, separation_scale) == 5 * sizeof(double));
+static_assert(sizeof(ContactRecord) == wall_record_stride * sizeof(double));
 static_assert(offsetof(ContactRecord, sliding_spring) == 0);
 static_assert(offsetof(ContactRecord, bridge_volume) == 3 * sizeof(double));
 static_assert(offsetof(ContactRecord, rupture_distance) == 4 * sizeof(double));
 static_assert(offsetof(ContactRecord, capillary_max) == 5 * sizeof(double));
 static_assert(offsetof(ContactRecord, separation_scale) == 6 * sizeof(double));
-static_assert(offsetof(ContactRecord, was_in_contact) == pair_record_bonded_offset);
+static_assert(offsetof(ContactRecord, was_in_contact) == wall_record_bonded_offset);
 static_assert(sizeof(Vec3) == 3 * sizeof(double));
 
 // A Vec3 array as 3 doubles per element (null for an empty array, without touching it).
@@ -64,7 +69,7 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
   const double* x = d.position;
   const double* v = d.velocity;
   const double* w = d.angular_velocity;
-  ContactRecord* record = pairs.record.data();
+  PairRecord* record = pairs.record.data();
   for (std::size_t k = k0; k < k1; ++k) {
     const std::size_t i = d.first[k], j = d.second[k];
     lanes::PairIn<double, bool> in{};
@@ -77,8 +82,8 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
     d.gap[k] = gap;
     // was_in_contact implies active: an inactive pair that does not touch is not even read
     const bool active = d.active[k] != 0;
-    ContactRecord& rec = record[k];
-    in.bonded = active && rec.was_in_contact;
+    PairRecord& rec = record[k];
+    in.bonded = active && d.was_in_contact[k];
     if (!(gap < 0.0) && !in.bonded) {  // neither touching nor bridged: no force
       if (active) {                    // just ended: the record holds no spring from now on
         rec.sliding_spring = {};
@@ -135,7 +140,7 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
       ti -= tr;
       tj += tr;
     }
-    if (Lubrication && rec.bridge_volume > 0.0 && gap > 0.0) {
+    if (Lubrication && pairs.bridge_volume[k] > 0.0 && gap > 0.0) {
       f += lubrication_force(liq.viscosity, out.reduced_radius, gap, out.normal_velocity) * n;
     }
     rec.sliding_spring = {out.spring[0], out.spring[1], out.spring[2]};
@@ -185,6 +190,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   d.first = pairs.first.data();
   d.second = pairs.second.data();
   d.record = reinterpret_cast<double*>(pairs.record.data());
+  d.was_in_contact = pairs.was_in_contact.data();
   d.gap = pairs.gap.data();
   d.active = pairs.active.data();
   d.event = pairs.event.data();

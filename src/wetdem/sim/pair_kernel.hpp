@@ -21,12 +21,12 @@ struct PairKernelData {
   const double* radius;            // per particle [m]
   const std::uint32_t* first;      // per pair
   const std::uint32_t* second;
-  double* record;        // ContactRecord array, pair_record_stride doubles each (layout checked in
-                         // forces.cpp): sliding spring 0-2, V_b 3, S_c 4, F_max 5,
-                         // sqrt(r / V_b) 6, was_in_contact byte 56
-  double* gap;           // per pair [m]
-  std::uint8_t* active;  // per pair
-  std::uint8_t* event;   // per pair
+  double* record;  // PairRecord array, pair_record_stride doubles each (layout checked in
+                   // forces.cpp): sliding spring 0-2, S_c 3, F_max 4, sqrt(r / V_b) 5
+  const std::uint8_t* was_in_contact;  // per pair
+  double* gap;                         // per pair [m]
+  std::uint8_t* active;                // per pair
+  std::uint8_t* event;                 // per pair
   // The force on `first` of each pair with a force [N]: pair k's at force[3 (k - force_first)].
   // Between outputs that is the force pass's block scratch (only the block's sums read it);
   // otherwise the pair table's array, with force_first 0.
@@ -41,8 +41,9 @@ struct PairKernelData {
   lanes::PairLawParams law;
 };
 
-inline constexpr std::size_t pair_record_stride = 8;          // doubles per ContactRecord
-inline constexpr std::size_t pair_record_bonded_offset = 56;  // bytes to was_in_contact
+inline constexpr std::size_t pair_record_stride = 6;          // doubles per PairRecord
+inline constexpr std::size_t wall_record_stride = 8;          // doubles per ContactRecord
+inline constexpr std::size_t wall_record_bonded_offset = 56;  // bytes to was_in_contact
 
 // What a kernel call lists, in ascending order: the pairs that have a force after it (`active`),
 // and those touching (the only ones with torques), with their torques beside them: torque[c][a]
@@ -102,8 +103,10 @@ struct WallKernelData {
   std::size_t force_first;
   const std::uint32_t* particle;  // per entry
   const std::uint32_t* wall;      // per entry
-  double* record;                 // ContactRecord array, as in PairKernelData
-  double* gap;                    // per entry
+  double* record;  // ContactRecord array, wall_record_stride doubles each (layout checked in
+                   // forces.cpp): sliding spring 0-2, V_b 3, S_c 4, F_max 5, sqrt(r / V_b) 6,
+                   // was_in_contact byte 56
+  double* gap;     // per entry
   std::uint8_t* active;
   std::uint8_t* event;
   double* normal_force;

@@ -222,18 +222,16 @@ void end_pair(const PairKernelData& d, std::size_t k) {
 namespace {
 
 // Stage A over pairs [k0, k1): every gap; the touching pairs go to `work`, with their d (x, y, z)
-// and |d| in geometry[0-3] at the same places for stage B. Returns their count.
+// and |d| in geometry[0-3] and their was_in_contact (0 or 1) in `bonded_work` at the same places
+// for stage B. Returns their count.
 std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
-                        std::uint32_t* work, double* const geometry[4], PairLists& lists) {
+                        std::uint32_t* work, double* const geometry[4], std::uint32_t* bonded_work,
+                        PairLists& lists) {
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  VI bonded_lane;  // bytes from record k to the was_in_contact of record k + 8 q + l
-  VI lane_rec;     // doubles from pair k's record to that of pair k + 8 q + l
+  VI lane_rec;  // doubles from pair k's record to that of pair k + 8 q + l
   for (int q = 0; q < P; ++q) {
     const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
-    bonded_lane.v[q] = _mm256_add_epi32(
-        _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(8 * pair_record_stride))),
-        _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
     lane_rec.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(pair_record_stride)));
   }
   const VD zero(0.0);
@@ -254,13 +252,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
 
     // which pairs have a force: touching, or with a record (was_in_contact implies active)
     const VM active = load_flags(d.active + k, n);
-    const char* rec_bytes = reinterpret_cast<const char*>(d.record + pair_record_stride * k);
     VM bonded;  // (only a wet run forms records)
-    for (int q = 0; q < P && d.law.wet; ++q) {
-      const __m256i word = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), active.m[q],
-                                                        bonded_lane.v[q], rec_bytes, 1);
-      bonded.m[q] = _mm256_mask_test_epi32_mask(active.m[q], word, _mm256_set1_epi32(0xFF));
-    }
+    if (d.law.wet) bonded = load_flags(d.was_in_contact + k, n) & active;
     const VM touching = (gap < zero) & lanes_in;
     const VM need = touching | bonded;
     bool any_apart = false;
@@ -274,6 +267,9 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
         _mm512_mask_compressstoreu_pd(geometry[c] + count, touching.m[q], dv[c].v[q]);
       _mm512_mask_compressstoreu_pd(geometry[3] + count, touching.m[q], dist.v[q]);
       _mm256_mask_compressstoreu_epi32(work + count, touching.m[q], index);
+      _mm256_mask_compressstoreu_epi32(
+          bonded_work + count, touching.m[q],
+          _mm256_mask_mov_epi32(_mm256_setzero_si256(), bonded.m[q], _mm256_set1_epi32(1)));
       count += static_cast<std::size_t>(__builtin_popcount(touching.m[q]));
       _mm256_mask_compressstoreu_epi32(lists.with_force + lists.n_with_force, need.m[q], index);
       lists.n_with_force += static_cast<std::size_t>(__builtin_popcount(need.m[q]));
@@ -285,8 +281,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       const VM apart = bonded & !touching;
       double* rec = d.record + pair_record_stride * k;
       VD f[3], fcap;
-      lanes::apart_force(dv, dist, gap, gather(apart, lane_rec, rec + 5),
-                         gather(apart, lane_rec, rec + 6), gather(apart, lane_rec, rec + 4), f,
+      lanes::apart_force(dv, dist, gap, gather(apart, lane_rec, rec + 4),
+                         gather(apart, lane_rec, rec + 5), gather(apart, lane_rec, rec + 3), f,
                          fcap, event);
       event = event & apart;
       for (int q = 0; q < P; ++q)
@@ -305,7 +301,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
 // Stage B over the pairs in work[0, count): the whole law, results scattered to their pairs.
 // Torques go to lists.torque at the work entry's place after lists.n_touching.
 void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
-                     const double* const geometry[4], std::size_t count, const PairLists& lists) {
+                     const double* const geometry[4], const std::uint32_t* bonded_work,
+                     std::size_t count, const PairLists& lists) {
   constexpr std::size_t W = 8 * P;
   for (std::size_t m = 0; m < count; m += W) {
     const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
@@ -338,18 +335,13 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     }
     in.ri = gather(lanes_in, i, d.radius);
     in.rj = gather(lanes_in, j, d.radius);
-    in.rupture_distance = gather(lanes_in, kr, d.record + 4);
-    in.capillary_max = gather(lanes_in, kr, d.record + 5);
-    in.separation_scale = gather(lanes_in, kr, d.record + 6);
-    const char* rec_bytes = reinterpret_cast<const char*>(d.record);
+    in.rupture_distance = gather(lanes_in, kr, d.record + 3);
+    in.capillary_max = gather(lanes_in, kr, d.record + 4);
+    in.separation_scale = gather(lanes_in, kr, d.record + 5);
     for (int q = 0; q < P; ++q) {
-      // byte offset of was_in_contact: 8 (stride k) + offset
-      const __m256i at =
-          _mm256_add_epi32(_mm256_slli_epi32(kr.v[q], 3),
-                           _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
-      const __m256i word =
-          _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), lanes_in.m[q], at, rec_bytes, 1);
-      in.bonded.m[q] = _mm256_mask_test_epi32_mask(lanes_in.m[q], word, _mm256_set1_epi32(0xFF));
+      const __m256i word = _mm256_maskz_loadu_epi32(
+          lanes_in.m[q], bonded_work + m + 8 * static_cast<std::size_t>(q));
+      in.bonded.m[q] = _mm256_mask_test_epi32_mask(lanes_in.m[q], word, word);
     }
     lanes::PairOut<VD, VM> out;
     lanes::pair_force(d.law, in, out);
@@ -376,14 +368,14 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
 
 void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists) {
   constexpr std::size_t block = 512;
-  std::uint32_t work[block];
+  std::uint32_t work[block], bonded_work[block];
   alignas(64) double geometry_store[4][block];
   double* const geometry[4] = {geometry_store[0], geometry_store[1], geometry_store[2],
                                geometry_store[3]};
   for (std::size_t b = k0; b < k1; b += block) {
     const std::size_t count =
-        find_forces(d, b, (b + block < k1 ? b + block : k1), work, geometry, lists);
-    evaluate_forces(d, work, geometry, count, lists);
+        find_forces(d, b, (b + block < k1 ? b + block : k1), work, geometry, bonded_work, lists);
+    evaluate_forces(d, work, geometry, bonded_work, count, lists);
     std::memcpy(lists.touching + lists.n_touching, work, count * sizeof(std::uint32_t));
     lists.n_touching += count;
   }
@@ -516,10 +508,10 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
   VI lane_rec, bonded_lane;
   for (int q = 0; q < P; ++q) {
     const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
-    lane_rec.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(pair_record_stride)));
+    lane_rec.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(wall_record_stride)));
     bonded_lane.v[q] = _mm256_add_epi32(
-        _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(8 * pair_record_stride))),
-        _mm256_set1_epi32(static_cast<int>(pair_record_bonded_offset)));
+        _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(8 * wall_record_stride))),
+        _mm256_set1_epi32(static_cast<int>(wall_record_bonded_offset)));
   }
   const VD zero(0.0), one(1.0), half(0.5), infinity(INFINITY);
   const VD k(d.stiffness), gamma(d.damping), gt(d.tangential_damping), mu_s(d.friction_static),
@@ -559,7 +551,7 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
 
     // entries with nothing to do: apart, and no record (a dry record ends here)
     const VM active = load_flags(d.active + s, n);
-    const char* rec_bytes = reinterpret_cast<const char*>(d.record + pair_record_stride * s);
+    const char* rec_bytes = reinterpret_cast<const char*>(d.record + wall_record_stride * s);
     VM bonded;
     for (int q = 0; q < P; ++q) {
       const __m256i word = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), in.m[q],
@@ -570,7 +562,7 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
     const VM idle = in & (!touching) & ((!active) | (!bonded));
     const VM go = in & !idle;
     const VM ended = idle & active;
-    double* rec = d.record + pair_record_stride * s;
+    double* rec = d.record + wall_record_stride * s;
     for (int c = 0; c < 3; ++c) scatter(ended, lane_rec, rec + c, zero);
     for (int q = 0; q < P; ++q) {
       const std::size_t at = s + 8 * static_cast<std::size_t>(q);

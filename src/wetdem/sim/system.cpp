@@ -45,10 +45,11 @@ void System::restore() {
   // the capillary terms kept beside V_b, which checkpoints do not hold
   const auto& rad = particles.radius;
   for (std::size_t k = 0; k < pairs.size(); ++k)
-    refresh_capillary_terms(pairs.record[k], model.liquid.pair_law,
+    refresh_capillary_terms(pairs.record[k], pairs.bridge_volume[k], model.liquid.pair_law,
                             bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]));
   for (std::size_t s = 0; s < wall_table.size(); ++s)
-    refresh_capillary_terms(wall_table.record[s], model.walls[wall_table.wall[s]].bridge_law,
+    refresh_capillary_terms(wall_table.record[s], wall_table.record[s].bridge_volume,
+                            model.walls[wall_table.wall[s]].bridge_law,
                             2.0 * rad[wall_table.particle[s]]);
   update_walls(time);
 }
@@ -191,7 +192,7 @@ void System::check_blow_up() const {
 double System::liquid_total() const {
   double film = 0.0, bridge = 0.0;
   for (double vf : particles.film_volume) film += vf;
-  for (const auto& r : pairs.record) bridge += r.bridge_volume;
+  for (double vb : pairs.bridge_volume) bridge += vb;
   for (const auto& r : wall_table.record) bridge += r.bridge_volume;
   return film + bridge;
 }
@@ -211,10 +212,10 @@ std::size_t System::memory_bytes() const {
                   bytes_of(p.film_volume) + bytes_of(p.position_at_build);
   const PairTable& t = pairs;
   b += bytes_of(t.row_start) + bytes_of(t.first) + bytes_of(t.second) + bytes_of(t.record) +
-       bytes_of(t.incidence_start) + bytes_of(t.incidence) + bytes_of(t.force) +
-       bytes_of(t.torque) + bytes_of(t.gap) + bytes_of(t.normal_force) +
-       bytes_of(t.capillary_force) + bytes_of(t.event) + bytes_of(t.active) +
-       bytes_of(t.rolling_spring);
+       bytes_of(t.bridge_volume) + bytes_of(t.was_in_contact) + bytes_of(t.incidence_start) +
+       bytes_of(t.incidence) + bytes_of(t.force) + bytes_of(t.torque) + bytes_of(t.gap) +
+       bytes_of(t.normal_force) + bytes_of(t.capillary_force) + bytes_of(t.event) +
+       bytes_of(t.active) + bytes_of(t.rolling_spring);
   const WallTable& w = wall_table;
   b += bytes_of(w.start) + bytes_of(w.particle) + bytes_of(w.wall) + bytes_of(w.record) +
        bytes_of(w.gap) + bytes_of(w.normal_force) + bytes_of(w.capillary_force) +
@@ -240,13 +241,13 @@ Diagnostics System::diagnostics() const {
   d.max_speed = std::sqrt(vmax2);
   d.pairs = static_cast<std::int64_t>(pairs.size());
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const auto& r = pairs.record[k];
+    const double vb = pairs.bridge_volume[k];
     if (pairs.gap[k] < 0.0) ++d.contacts;
-    if (r.bridge_volume > 0.0)
+    if (vb > 0.0)
       ++d.bridges;
-    else if (r.was_in_contact)
+    else if (pairs.was_in_contact[k])
       ++d.empty_contacts;
-    d.bridge_volume += r.bridge_volume;
+    d.bridge_volume += vb;
   }
   for (std::size_t s = 0; s < wall_table.size(); ++s) {
     const auto& r = wall_table.record[s];
