@@ -370,7 +370,8 @@ void scaling_row(System& s, const std::string& label, double resident_before, st
       static_cast<double>(s.memory_bytes()) / static_cast<double>(s.particles.size());
   fmt::print("| {} | {} |", label, s.particles.size());
   for (const double x : t) fmt::print(" {:.1f} |", x);
-  fmt::print(" {:.0f} | {:.0f} |\n", state, bytes);
+  // (a bed that fits in memory an earlier, larger one freed adds little or nothing: "-")
+  fmt::print(" {:.0f} | {} |\n", state, bytes > 0.0 ? fmt::format("{:.0f}", bytes) : "-");
   std::fflush(stdout);
 }
 
