@@ -56,12 +56,18 @@ inline void refresh_capillary_terms(Record& r, double volume, const BridgeLaw& l
   r.separation_scale = has ? std::sqrt(pair_radius / volume) : 0.0;
 }
 
-// Sets V_b and the terms kept in step with it: S_c (Eq. 7), F_max and sqrt(r / V_b).
+// The terms kept in step with volume V_b: S_c (Eq. 7), F_max and sqrt(r / V_b).
+template <class Record>
+inline void set_bridge_terms(Record& r, double volume, const BridgeLaw& law, double pair_radius) {
+  r.rupture_distance = rupture_distance(law, volume);
+  refresh_capillary_terms(r, volume, law, pair_radius);
+}
+
+// Sets V_b and the terms kept in step with it.
 inline void set_bridge_volume(ContactRecord& r, double volume, const BridgeLaw& law,
                               double pair_radius) {
   r.bridge_volume = volume;
-  r.rupture_distance = rupture_distance(law, volume);
-  refresh_capillary_terms(r, volume, law, pair_radius);
+  set_bridge_terms(r, volume, law, pair_radius);
 }
 
 struct PairTable {
@@ -103,8 +109,7 @@ struct PairTable {
   // Pair k's V_b and the terms kept in step with it (as set_bridge_volume).
   void set_bridge_volume(std::size_t k, double volume, const BridgeLaw& law, double pair_radius) {
     bridge_volume[k] = volume;
-    record[k].rupture_distance = rupture_distance(law, volume);
-    refresh_capillary_terms(record[k], volume, law, pair_radius);
+    set_bridge_terms(record[k], volume, law, pair_radius);
   }
   // Pair k's history as one record (checkpoints keep this form), and back.
   ContactRecord contact_record(std::size_t k) const {
