@@ -221,6 +221,37 @@ void end_pair(const PairKernelData& d, std::size_t k) {
 
 namespace {
 
+// Software prefetch (measured on the AMD machine, flowing drum of 1e6 particles, 2 threads: the
+// force pass 65-72 -> 40-45 ns per particle-step; 6112 particles: within the noise). Stage A
+// streams a dozen per-pair and per-particle arrays at once, more than the hardware prefetchers
+// follow, so beyond the caches most of its lines came as demand misses. It asks for the lines of
+// the pairs `stage_a_prefetch` ahead (64 was better than 32 or 128), and the finish for those of
+// the particles `finish_prefetch` ahead.
+constexpr std::size_t stage_a_prefetch = 64;
+constexpr std::size_t finish_prefetch = 32;
+
+inline void prefetch(const void* at) {
+  _mm_prefetch(static_cast<const char*>(at), _MM_HINT_T0);
+}
+
+// The lines stage A reads and writes for the W pairs from k: indices, gap, flags and, wet (where
+// most list pairs are bridged), the records.
+template <std::size_t W>
+inline void prefetch_pairs(const PairKernelData& d, std::size_t k) {
+  static_assert(W * sizeof(std::uint32_t) == 64 && W * sizeof(double) == 128);
+  if (d.law.wet) {  // (dry, only the few touching pairs read their records)
+    const double* rec = d.record + pair_record_stride * k;
+    for (std::size_t l = 0; l < W * pair_record_stride / 8; ++l) prefetch(rec + 8 * l);
+  }
+  prefetch(d.first + k);
+  prefetch(d.second + k);
+  prefetch(d.gap + k);
+  prefetch(d.gap + k + 8);
+  prefetch(d.active + k);
+  prefetch(d.was_in_contact + k);
+  prefetch(d.event + k);
+}
+
 // Stage A over pairs [k0, k1): every gap; the touching pairs go to `work`, with their d (x, y, z)
 // and |d| in geometry[0-3] and their was_in_contact (0 or 1) in `bonded_work` at the same places
 // for stage B. Returns their count.
@@ -240,6 +271,7 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
   for (std::size_t k = k0; k < k1; k += W) {
     const unsigned n = k1 - k < W ? static_cast<unsigned>(k1 - k) : static_cast<unsigned>(W);
     const VM lanes_in = first_lanes(n);
+    if (k + stage_a_prefetch < k1) prefetch_pairs<W>(d, k + stage_a_prefetch);
     const VI i = load_indices(lanes_in, d.first + k), j = load_indices(lanes_in, d.second + k);
     const VI i3 = times3(i), j3 = times3(j);
     VD dv[3];
@@ -446,6 +478,17 @@ void finish_avx512(const FinishData& d, std::size_t b, std::size_t e, FinishResu
   for (std::size_t p = b; p < e; p += 8) {
     const unsigned n = e - p < 8 ? static_cast<unsigned>(e - p) : 8u;
     const auto valid = static_cast<__mmask8>((1u << n) - 1u);
+    if (p + finish_prefetch < e) {  // (software prefetch: see stage_a_prefetch)
+      const std::size_t at = 3 * (p + finish_prefetch);
+      for (std::size_t l = 0; l < 3; ++l) {
+        prefetch(d.position_at_build + at + 8 * l);
+        prefetch(d.velocity + at + 8 * l);
+        prefetch(d.angular_velocity + at + 8 * l);
+        prefetch(d.position + at + 8 * l);
+      }
+      prefetch(d.inv_mass + p + finish_prefetch);
+      prefetch(d.inv_inertia + p + finish_prefetch);
+    }
     std::uint64_t bytes = 0;
     std::memcpy(&bytes, d.wait + p, n);
     const auto keep = static_cast<__mmask8>(
