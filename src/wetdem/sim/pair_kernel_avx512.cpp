@@ -234,24 +234,6 @@ inline void prefetch(const void* at) {
   _mm_prefetch(static_cast<const char*>(at), _MM_HINT_T0);
 }
 
-// The lines stage A reads and writes for the W pairs from k: indices, gap, flags and, wet (where
-// most list pairs are bridged), the records.
-template <std::size_t W>
-inline void prefetch_pairs(const PairKernelData& d, std::size_t k) {
-  static_assert(W * sizeof(std::uint32_t) == 64 && W * sizeof(double) == 128);
-  if (d.law.wet) {  // (dry, only the few touching pairs read their records)
-    const double* rec = d.record + pair_record_stride * k;
-    for (std::size_t l = 0; l < W * pair_record_stride / 8; ++l) prefetch(rec + 8 * l);
-  }
-  prefetch(d.first + k);
-  prefetch(d.second + k);
-  prefetch(d.gap + k);
-  prefetch(d.gap + k + 8);
-  prefetch(d.active + k);
-  prefetch(d.was_in_contact + k);
-  prefetch(d.event + k);
-}
-
 // Stage A over pairs [k0, k1): every gap; the touching pairs go to `work`, with their d (x, y, z)
 // and |d| in geometry[0-3] and their was_in_contact (0 or 1) in `bonded_work` at the same places
 // for stage B. Returns their count.
@@ -271,7 +253,25 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
   for (std::size_t k = k0; k < k1; k += W) {
     const unsigned n = k1 - k < W ? static_cast<unsigned>(k1 - k) : static_cast<unsigned>(W);
     const VM lanes_in = first_lanes(n);
-    if (k + stage_a_prefetch < k1) prefetch_pairs<W>(d, k + stage_a_prefetch);
+    if (k + stage_a_prefetch < k1) {
+      // the lines of the W pairs stage_a_prefetch ahead: indices, gap, flags and, wet (where
+      // most list pairs are bridged), the records (dry, only the few touching pairs read them).
+      // (Written out here: GCC 12 dropped these prefetches when they were in a helper.)
+      static_assert(W * sizeof(std::uint32_t) == 64 && W * sizeof(double) == 128);
+      const std::size_t ahead = k + stage_a_prefetch;
+      if (d.law.wet) {
+        const char* rec = reinterpret_cast<const char*>(d.record + pair_record_stride * ahead);
+        for (std::size_t l = 0; l < W * pair_record_stride / 8; ++l)
+          _mm_prefetch(rec + 64 * l, _MM_HINT_T0);
+      }
+      _mm_prefetch(reinterpret_cast<const char*>(d.first + ahead), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(d.second + ahead), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(d.gap + ahead), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(d.gap + ahead + 8), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(d.active + ahead), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(d.was_in_contact + ahead), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(d.event + ahead), _MM_HINT_T0);
+    }
     const VI i = load_indices(lanes_in, d.first + k), j = load_indices(lanes_in, d.second + k);
     const VI i3 = times3(i), j3 = times3(j);
     VD dv[3];
