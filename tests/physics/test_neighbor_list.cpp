@@ -7,13 +7,17 @@
 //  * contact history survives a rebuild with re-sort that permutes the particles and swaps the
 //    roles (first/second) of a sliding pair: the forces and torques afterwards are those of the
 //    same state without the rebuild.
+//  * the candidate list of the linked-cell search equals the O(N^2) list, row by row.
 // No expected numbers: these are invariants (exact set equality; forces to round-off).
 #include <gtest/gtest.h>
+#include <omp.h>
 
+#include <cmath>
 #include <random>
 #include <set>
 
 #include "scene.hpp"
+#include "wetdem/neighbor/linked_cells.hpp"
 
 using namespace wetdem;
 using namespace wetdem::test;
@@ -251,5 +255,60 @@ TEST(NeighborList, ContactHistorySurvivesRebuildAndResort) {
     const Vec3 f1 = s.particles.force[index_of(s, id)],
                f2 = same.particles.force[index_of(same, id)];
     EXPECT_LE(norm(f1 - f2), 1e-9 * norm(f2)) << "force on " << id;
+  }
+}
+
+// The candidate list itself against the O(N^2) list: every pair i < j with |x_i - x_j| at most
+// r_i + r_j + skin, rows sorted by partner. Polydisperse clouds, in the cell order of a re-sort
+// and in a random order (where many pairs are found from their larger index), on 1 and 2 threads
+// (the search takes the parallel path from 1024 particles).
+TEST(NeighborList, CandidateListEqualsBruteForce) {
+  const double skin = 0.1e-3;
+  const int threads_before = omp_get_max_threads();
+  for (const std::size_t n : {300u, 3000u}) {
+    for (const bool shuffled : {false, true}) {
+      std::mt19937_64 rng(20261217 + n + (shuffled ? 1 : 0));
+      std::uniform_real_distribution<double> along(0.0, 1.0);
+      std::vector<Vec3> x(n);
+      std::vector<double> r(n);
+      // a dense block and a sparse tail (the grid's cells then span more than the reach along
+      // one axis only where the points are few)
+      for (std::size_t i = 0; i < n; ++i) {
+        const double side = 0.9e-3 * std::cbrt(static_cast<double>(n));  // about packed
+        x[i] = {side * along(rng), side * along(rng),
+                side * along(rng) * (i % 10 == 0 ? 4.0 : 1.0)};
+        r[i] = 0.5e-3 * (0.8 + 0.4 * along(rng));
+      }
+      if (!shuffled) {
+        const auto order = sort_order(x, 2.0 * 0.6e-3 + skin, SortOrder::Cells);
+        std::vector<Vec3> xs(n);
+        std::vector<double> rs(n);
+        for (std::size_t k = 0; k < n; ++k) {
+          xs[k] = x[order[k]];
+          rs[k] = r[order[k]];
+        }
+        x = xs;
+        r = rs;
+      }
+      std::vector<std::uint32_t> want_start(n + 1, 0), want;
+      for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t j = i + 1; j < n; ++j) {
+          const double reach = r[i] + r[j] + skin;
+          if (norm2(x[j] - x[i]) <= reach * reach) want.push_back(static_cast<std::uint32_t>(j));
+        }
+        want_start[i + 1] = static_cast<std::uint32_t>(want.size());
+      }
+      ASSERT_GT(want.size(), n) << "too few pairs for a meaningful test";
+      for (const int threads : {1, 2}) {
+        omp_set_num_threads(threads);
+        std::vector<std::uint32_t> start, partner;
+        find_pairs(x, r, skin, start, partner);
+        EXPECT_EQ(start, want_start)
+            << n << " particles, shuffled " << shuffled << ", " << threads << " threads";
+        EXPECT_EQ(partner, want) << n << " particles, shuffled " << shuffled << ", " << threads
+                                 << " threads";
+      }
+      omp_set_num_threads(threads_before);
+    }
   }
 }

@@ -66,8 +66,9 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
   const CellGrid g = make_grid(position, 2.0 * r_max + skin);
   const std::size_t cells = g.cells();
 
-  // bin the particles (counting sort, ascending index inside each cell)
-  std::vector<std::uint32_t> cell_start(cells + 1, 0), cell_of(n), members(n);
+  // bin the particles (counting sort, ascending index inside each cell); slot[i]: i's place in
+  // `members`
+  std::vector<std::uint32_t> cell_start(cells + 1, 0), cell_of(n), members(n), slot(n);
   std::vector<int> coords(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
     cell_of[i] = static_cast<std::uint32_t>(g.cell_of(position[i], &coords[3 * i]));
@@ -76,76 +77,124 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
   for (std::size_t c = 0; c < cells; ++c) cell_start[c + 1] += cell_start[c];
   {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i) {
+      slot[i] = fill[cell_of[i]]++;
+      members[slot[i]] = static_cast<std::uint32_t>(i);
+    }
   }
 
-  // contiguous chunks of particles, taken by the threads as they come free (the cost per
-  // particle varies with the packing); the chunks' rows are joined in order, so the list is the
-  // same for any thread count
+  // Half the stencil: each pair is looked at once, from the particle in the cell with the
+  // smaller number (the same cell: from the smaller index). Those are i's own cell after i, the
+  // next cell of its row along the fastest axis, the three cells of the next row and the nine of
+  // the next plane: five runs of consecutive cells, whose members are consecutive. A pair found
+  // from its larger index (a particle that left the cell order since the last re-sort) goes to
+  // the other particle's row afterwards. Contiguous chunks of particles, taken by the threads as
+  // they come free; every row is sorted at the end, so the list is the same for any thread count.
   const int threads = n >= 1024 ? omp_get_max_threads() : 1;
   const std::size_t chunks = threads > 1 ? 16 * static_cast<std::size_t>(threads) : 1;
-  std::vector<std::vector<std::uint32_t>> part(chunks);
-  std::vector<std::uint32_t> count(n, 0);
+  struct Chunk {
+    std::vector<std::uint32_t> own;        // the rows of the chunk's particles, in order
+    std::vector<std::uint32_t> elsewhere;  // pairs (row, partner) found from their larger index
+  };
+  std::vector<Chunk> part(chunks);
+  std::vector<std::uint32_t> count(n, 0), foreign(n + 1, 0);
+  const int a0 = g.axis[0], a1 = g.axis[1], a2 = g.axis[2];
 #pragma omp parallel num_threads(threads)
   {
-    std::vector<std::uint32_t> row;
+    std::vector<std::uint32_t> larger, smaller;  // a particle's partners found, by side
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
       const std::size_t b = n * chunk / chunks, e = n * (chunk + 1) / chunks;
-      auto& out = part[chunk];
-      out.reserve(4 * (e - b));
+      Chunk& out = part[chunk];
+      out.own.reserve(4 * (e - b));
       for (std::size_t i = b; i < e; ++i) {
         const Vec3 xi = position[i];
         const double ri = radius[i];
         const int* c = &coords[3 * i];
-        // the three cells of a row along the fastest axis are consecutive, and so are their
-        // members
-        const int a0 = g.axis[0], a1 = g.axis[1], a2 = g.axis[2];
-        const int f0 = std::max(c[a0] - 1, 0), f1 = std::min(c[a0] + 1, g.n[a0] - 1);
-        std::size_t cnt = 0;
-        for (int d2 = -1; d2 <= 1; ++d2) {
-          const int s2 = c[a2] + d2;
-          if (s2 < 0 || s2 >= g.n[a2]) continue;
-          for (int d1 = -1; d1 <= 1; ++d1) {
-            const int s1 = c[a1] + d1;
-            if (s1 < 0 || s1 >= g.n[a1]) continue;
-            const std::size_t base =
-                (static_cast<std::size_t>(s2) * static_cast<std::size_t>(g.n[a1]) +
-                 static_cast<std::size_t>(s1)) *
-                static_cast<std::size_t>(g.n[a0]);
-            const std::uint32_t m0 = cell_start[base + static_cast<std::size_t>(f0)],
-                                m1 = cell_start[base + static_cast<std::size_t>(f1) + 1];
-            if (row.size() < cnt + (m1 - m0)) row.resize(2 * (cnt + (m1 - m0)));
-            std::uint32_t* r = row.data();
-            // without branches: every member is written, kept when j > i and within reach
-            for (std::uint32_t m = m0; m < m1; ++m) {
-              const std::uint32_t j = members[m];
-              const double reach = ri + radius[j] + skin;
-              r[cnt] = j;
-              cnt += static_cast<std::size_t>((j > i) & (norm2(position[j] - xi) <= reach * reach));
-            }
+        auto row_base = [&](int s2, int s1) {
+          return (static_cast<std::size_t>(s2) * static_cast<std::size_t>(g.n[a1]) +
+                  static_cast<std::size_t>(s1)) *
+                 static_cast<std::size_t>(g.n[a0]);
+        };
+        // the five runs of members: i's own cell after i and the next cell of the row; the
+        // next row of the plane; the three rows of the next plane
+        const auto f0 = static_cast<std::size_t>(std::max(c[a0] - 1, 0));
+        const auto f1 = static_cast<std::size_t>(std::min(c[a0] + 1, g.n[a0] - 1)) + 1;
+        std::uint32_t run[5][2];
+        int runs = 0;
+        run[runs][0] = slot[i] + 1;
+        run[runs++][1] = cell_start[row_base(c[a2], c[a1]) + f1];
+        if (c[a1] + 1 < g.n[a1]) {
+          const std::size_t base = row_base(c[a2], c[a1] + 1);
+          run[runs][0] = cell_start[base + f0];
+          run[runs++][1] = cell_start[base + f1];
+        }
+        if (c[a2] + 1 < g.n[a2]) {
+          for (int s1 = std::max(c[a1] - 1, 0); s1 <= std::min(c[a1] + 1, g.n[a1] - 1); ++s1) {
+            const std::size_t base = row_base(c[a2] + 1, s1);
+            run[runs][0] = cell_start[base + f0];
+            run[runs++][1] = cell_start[base + f1];
           }
         }
-        // rows are short (a few partners): insertion sort
-        std::uint32_t* r = row.data();
-        for (std::size_t a = 1; a < cnt; ++a) {
-          const std::uint32_t v = r[a];
-          std::size_t q = a;
-          for (; q > 0 && r[q - 1] > v; --q) r[q] = r[q - 1];
-          r[q] = v;
+        std::size_t total = 0;
+        for (int q = 0; q < runs; ++q) total += run[q][1] - run[q][0];
+        if (larger.size() < total) {
+          larger.resize(2 * total);
+          smaller.resize(2 * total);
         }
-        count[i] = static_cast<std::uint32_t>(cnt);
-        out.insert(out.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(cnt));
+        // without branches: every member is written to both, kept on its side when within reach
+        std::uint32_t* up = larger.data();
+        std::uint32_t* down = smaller.data();
+        std::size_t n_up = 0, n_down = 0;
+        for (int q = 0; q < runs; ++q) {
+          for (std::uint32_t m = run[q][0]; m < run[q][1]; ++m) {
+            const std::uint32_t j = members[m];
+            const double reach = ri + radius[j] + skin;
+            const bool near = norm2(position[j] - xi) <= reach * reach;
+            up[n_up] = j;
+            down[n_down] = j;
+            n_up += static_cast<std::size_t>(near & (j > i));
+            n_down += static_cast<std::size_t>(near & (j < i));
+          }
+        }
+        count[i] = static_cast<std::uint32_t>(n_up);
+        out.own.insert(out.own.end(), up, up + n_up);
+        for (std::size_t q = 0; q < n_down; ++q)
+          out.elsewhere.insert(out.elsewhere.end(), {down[q], static_cast<std::uint32_t>(i)});
       }
     }
   }
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i];
+  // rows: the pairs found from their smaller index, then those found from the larger one
+  for (const Chunk& c : part)
+    for (std::size_t q = 0; q < c.elsewhere.size(); q += 2) ++foreign[c.elsewhere[q] + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i] + foreign[i + 1];
   partner.resize(start[n]);
-  {
-    std::size_t at = 0;
-    for (const auto& p : part) {
-      std::copy(p.begin(), p.end(), partner.begin() + static_cast<std::ptrdiff_t>(at));
-      at += p.size();
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
+    const std::size_t b = n * chunk / chunks, e = n * (chunk + 1) / chunks;
+    const std::uint32_t* from = part[chunk].own.data();
+    for (std::size_t i = b; i < e; ++i) {
+      std::copy(from, from + count[i], partner.begin() + start[i]);
+      from += count[i];
+    }
+  }
+  if (start[n] > 0) {
+    std::vector<std::uint32_t> fill(n);
+    for (std::size_t i = 0; i < n; ++i) fill[i] = start[i] + count[i];
+    for (const Chunk& c : part)
+      for (std::size_t q = 0; q < c.elsewhere.size(); q += 2)
+        partner[fill[c.elsewhere[q]]++] = c.elsewhere[q + 1];
+  }
+  // rows are short (a few partners): insertion sort
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t* r = partner.data() + start[i];
+    const std::size_t len = start[i + 1] - start[i];
+    for (std::size_t a = 1; a < len; ++a) {
+      const std::uint32_t v = r[a];
+      std::size_t q = a;
+      for (; q > 0 && r[q - 1] > v; --q) r[q] = r[q - 1];
+      r[q] = v;
     }
   }
 }

@@ -1,6 +1,7 @@
 // Linked-cell neighbour search (O(N)) for the Verlet list: all pairs i < j whose surface gap
-// |x_i - x_j| - r_i - r_j is at most the skin. Cells are at least 2 r_max + skin wide, so only
-// the 27 surrounding cells are searched. Rows come out sorted by partner, identical for any thread
+// |x_i - x_j| - r_i - r_j is at most the skin. Cells are at least 2 r_max + skin wide, so a
+// particle's partners lie in the 27 cells around it; each pair is looked at once, from the half of
+// them with the larger cell numbers. Rows come out sorted by partner, identical for any thread
 // count. Also the orders in which particles are re-sorted for locality: the cell order (the
 // grid's own, default) and a Morton space-filling curve.
 #pragma once
