@@ -99,6 +99,12 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
   std::vector<Chunk> part(chunks);
   std::vector<std::uint32_t> count(n, 0), foreign(n + 1, 0);
   const int a0 = g.axis[0], a1 = g.axis[1], a2 = g.axis[2];
+  // the number of the first cell of row s1 of plane s2
+  auto row_base = [&](int s2, int s1) {
+    return (static_cast<std::size_t>(s2) * static_cast<std::size_t>(g.n[a1]) +
+            static_cast<std::size_t>(s1)) *
+           static_cast<std::size_t>(g.n[a0]);
+  };
 #pragma omp parallel num_threads(threads)
   {
     std::vector<std::uint32_t> larger, smaller;  // a particle's partners found, by side
@@ -111,11 +117,6 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
         const Vec3 xi = position[i];
         const double ri = radius[i];
         const int* c = &coords[3 * i];
-        auto row_base = [&](int s2, int s1) {
-          return (static_cast<std::size_t>(s2) * static_cast<std::size_t>(g.n[a1]) +
-                  static_cast<std::size_t>(s1)) *
-                 static_cast<std::size_t>(g.n[a0]);
-        };
         // the five runs of members: i's own cell after i and the next cell of the row; the
         // next row of the plane; the three rows of the next plane
         const auto f0 = static_cast<std::size_t>(std::max(c[a0] - 1, 0));

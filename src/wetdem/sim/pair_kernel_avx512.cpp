@@ -256,21 +256,20 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     if (k + stage_a_prefetch < k1) {
       // the lines of the W pairs stage_a_prefetch ahead: indices, gap, flags and, wet (where
       // most list pairs are bridged), the records (dry, only the few touching pairs read them).
-      // (Written out here: GCC 12 dropped these prefetches when they were in a helper.)
+      // (In the loop itself: GCC 12 dropped them when they were in a function of their own.)
       static_assert(W * sizeof(std::uint32_t) == 64 && W * sizeof(double) == 128);
       const std::size_t ahead = k + stage_a_prefetch;
       if (d.law.wet) {
-        const char* rec = reinterpret_cast<const char*>(d.record + pair_record_stride * ahead);
-        for (std::size_t l = 0; l < W * pair_record_stride / 8; ++l)
-          _mm_prefetch(rec + 64 * l, _MM_HINT_T0);
+        const double* rec = d.record + pair_record_stride * ahead;
+        for (std::size_t l = 0; l < W * pair_record_stride / 8; ++l) prefetch(rec + 8 * l);
       }
-      _mm_prefetch(reinterpret_cast<const char*>(d.first + ahead), _MM_HINT_T0);
-      _mm_prefetch(reinterpret_cast<const char*>(d.second + ahead), _MM_HINT_T0);
-      _mm_prefetch(reinterpret_cast<const char*>(d.gap + ahead), _MM_HINT_T0);
-      _mm_prefetch(reinterpret_cast<const char*>(d.gap + ahead + 8), _MM_HINT_T0);
-      _mm_prefetch(reinterpret_cast<const char*>(d.active + ahead), _MM_HINT_T0);
-      _mm_prefetch(reinterpret_cast<const char*>(d.was_in_contact + ahead), _MM_HINT_T0);
-      _mm_prefetch(reinterpret_cast<const char*>(d.event + ahead), _MM_HINT_T0);
+      prefetch(d.first + ahead);
+      prefetch(d.second + ahead);
+      prefetch(d.gap + ahead);
+      prefetch(d.gap + ahead + 8);
+      prefetch(d.active + ahead);
+      prefetch(d.was_in_contact + ahead);
+      prefetch(d.event + ahead);
     }
     const VI i = load_indices(lanes_in, d.first + k), j = load_indices(lanes_in, d.second + k);
     const VI i3 = times3(i), j3 = times3(j);
