@@ -28,11 +28,13 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "wetdem/io/checkpoint.hpp"
+#include "wetdem/neighbor/linked_cells.hpp"
 #include "wetdem/sim/config.hpp"
 #include "wetdem/sim/setup.hpp"
 
@@ -202,6 +204,56 @@ void drum_table(const std::string& cache, std::uint64_t steps, int repeats, cons
                wet ? "wet" : "dry", s.particles.size(), static_cast<double>(d.contacts) / n,
                static_cast<double>(d.bridges) / n, t1, t2, t1 / t2, peak_bytes() / 1e6);
     std::fflush(stdout);
+  }
+}
+
+// --rebuilds: the list build of the flowing drums, part by part, in ms per build (median of
+// `repeats` rounds of `builds` builds each) on each thread count: the linked-cell search, the
+// pair table rebuilt in place, the wall table, and whole builds without and with the re-sort
+// (System::rebuild_neighbors). Every build is from the same positions, so each part does the
+// work of a real build (the same list, the same records).
+void rebuild_table(const std::string& cache, int repeats, const std::string& only,
+                   const std::vector<int>& threads) {
+  constexpr int builds = 20;
+  fmt::print(
+      "\n| case | threads | search ms | pair table ms | wall table ms | build ms | sorted build "
+      "ms |\n|---|---|---|---|---|---|---|\n");
+  for (const bool wet : {false, true}) {
+    if (!only.empty() && only != (wet ? "wet" : "dry")) continue;
+    const System start = settled_drum(wet, cache);
+    for (const int th : threads) {
+      omp_set_num_threads(th);
+      System s = start;
+      std::vector<std::uint32_t> cand_start, partner;
+      auto median_ms = [&](auto&& build) {
+        std::vector<double> ms;
+        for (int r = 0; r < repeats; ++r) {
+          const double t0 = now();
+          for (int b = 0; b < builds; ++b) build();
+          ms.push_back((now() - t0) * 1e3 / builds);
+        }
+        std::sort(ms.begin(), ms.end());
+        return ms[ms.size() / 2];
+      };
+      const double search = median_ms([&] {
+        find_pairs(s.particles.position, s.particles.radius, s.model.skin, cand_start, partner);
+      });
+      const double table = median_ms(
+          [&] { rebuild_pair_table_in_place(s.pairs, cand_start, partner, s.particles.size()); });
+      std::vector<std::uint32_t> order(s.particles.size());
+      std::iota(order.begin(), order.end(), 0u);
+      const double walls = median_ms([&] {
+        WallTable fresh;
+        rebuild_wall_table(fresh, s.model.walls, s.particles.position, s.particles.radius,
+                           s.model.skin, s.wall_table, order);
+        s.wall_table = std::move(fresh);
+      });
+      const double whole = median_ms([&] { s.rebuild_neighbors(false); });
+      const double sorted = median_ms([&] { s.rebuild_neighbors(true); });
+      fmt::print("| {} drum | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n",
+                 wet ? "wet" : "dry", th, search, table, walls, whole, sorted);
+      std::fflush(stdout);
+    }
   }
 }
 
@@ -436,6 +488,7 @@ int main(int argc, char** argv) {
   std::uint64_t steps = 2000;
   int repeats = 3;
   std::string scaling;  // "", "drum", "lattice" or "both"
+  bool rebuilds = false;
   double min_particles = 0.0, max_particles = 1.1e6;
   std::string only;
   std::vector<int> threads = {1, 2};
@@ -469,6 +522,8 @@ int main(int argc, char** argv) {
         g_settings.push_back(next());
       else if (a == "--profile")
         g_profile = true;
+      else if (a == "--rebuilds")
+        rebuilds = true;
       else if (a == "--only")
         only = next();
       else if (a == "--threads")
@@ -478,7 +533,7 @@ int main(int argc, char** argv) {
                    "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
                    "[--scaling-bed drum|lattice|both] [--min-particles N] [--max-particles N] "
                    "[--only wet|dry] [--threads N] "
-                   "[--profile] [--set KEY=VALUE]\n");
+                   "[--profile] [--rebuilds] [--set KEY=VALUE]\n");
         return 2;
       }
     }
@@ -509,6 +564,10 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     fmt::print(stderr, "wetdem_bench: {}\n", e.what());
     return 2;
+  }
+  if (rebuilds) {
+    rebuild_table(cache, repeats, only, threads);
+    return 0;
   }
   drum_table(cache, steps, repeats, only, threads);
   if (!scaling.empty()) {

@@ -10,7 +10,8 @@ namespace wetdem {
 namespace {
 // Splits [0, n) into one contiguous chunk per thread and calls f(begin, end, out) for each, with
 // the thread's own output vector; the vectors come back in chunk order, so that their
-// concatenation is the same for any thread count.
+// concatenation is the same for any thread count. (Each thread fills a vector of its own and
+// moves it in at the end: the vectors side by side in the result share cache lines.)
 template <class T, class F>
 std::vector<std::vector<T>> collect_in_chunks(std::size_t n, int threads, F f) {
   std::vector<std::vector<T>> part(static_cast<std::size_t>(threads));
@@ -18,7 +19,9 @@ std::vector<std::vector<T>> collect_in_chunks(std::size_t n, int threads, F f) {
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-    f(n * t / nt, n * (t + 1) / nt, part[t]);
+    std::vector<T> out;
+    f(n * t / nt, n * (t + 1) / nt, out);
+    part[t] = std::move(out);
   }
   return part;
 }

@@ -111,7 +111,9 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
       const std::size_t b = n * chunk / chunks, e = n * (chunk + 1) / chunks;
-      Chunk& out = part[chunk];
+      // (filled here and moved in at the end: the threads' chunks, side by side in `part`,
+      // would share cache lines, written at every pair found)
+      Chunk out;
       out.own.reserve(4 * (e - b));
       for (std::size_t i = b; i < e; ++i) {
         const Vec3 xi = position[i];
@@ -163,6 +165,7 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
         for (std::size_t q = 0; q < n_down; ++q)
           out.elsewhere.insert(out.elsewhere.end(), {down[q], static_cast<std::uint32_t>(i)});
       }
+      part[chunk] = std::move(out);
     }
   }
   // rows: the pairs found from their smaller index, then those found from the larger one

@@ -115,7 +115,7 @@ class System {
   std::vector<double> wall_params_;  // force-pass scratch: the walls for the AVX-512 wall kernel
   // force-pass scratch, per thread: the particles that wait for the barrier, and a block's pairs
   // with a force and touching ones
-  struct ForceScratch {
+  struct alignas(64) ForceScratch {  // (a cache line of its own: the threads write theirs)
     std::vector<std::uint32_t> waiting, with_force, touching;
     std::vector<double> torque;  // six columns (PairLists::torque)
     std::vector<Vec3> force;     // a block's pair forces between outputs (PairKernelData::force)
