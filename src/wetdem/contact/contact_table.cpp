@@ -61,6 +61,11 @@ void PairTable::build_incidence(std::size_t n) {
   incidence.resize(p);
   std::vector<std::uint32_t> fill(incidence_start.begin(), incidence_start.end() - 1);
   for (std::size_t k = 0; k < p; ++k) incidence[fill[second[k]]++] = static_cast<std::uint32_t>(k);
+  lowest_partner.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    lowest_partner[i] = incidence_start[i] < incidence_start[i + 1]
+                            ? first[incidence[incidence_start[i]]]
+                            : static_cast<std::uint32_t>(i);
 }
 
 std::int64_t PairTable::find(std::uint32_t i, std::uint32_t j) const {

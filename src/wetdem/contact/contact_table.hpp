@@ -85,6 +85,10 @@ struct PairTable {
   // order: the fixed gather order.
   std::vector<std::uint32_t> incidence_start;
   std::vector<std::uint32_t> incidence;
+  // per particle the smallest `first` of its pairs as `second` (its own index where it has none):
+  // whether a particle has a pair in an earlier thread's range (it waits for the force pass's
+  // barrier) is then one comparison
+  std::vector<std::uint32_t> lowest_partner;
   // results of the last force pass
   // on `first` (the partner gets -force) [N]. Exact after a pass that is not fused (outputs
   // read only those); zero for pairs without a force. A fused pass keeps its blocks' forces in

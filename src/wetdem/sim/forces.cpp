@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "wetdem/core/constants.hpp"
+#include "wetdem/core/spin_barrier.hpp"
 #include "wetdem/liquid/capillary_willett.hpp"
 #include "wetdem/sim/pair_kernel.hpp"
 #include "wetdem/sim/system.hpp"
@@ -374,8 +375,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   double vmax2 = 0.0, disp2 = 0.0;
   std::uint64_t not_finite = 0;
   const std::uint32_t* rows = pairs.row_start.data();
-  const std::uint32_t* inc_first = pairs.incidence_start.data();
-  const std::uint32_t* inc = pairs.incidence.data();
+  const std::uint32_t* lowest_partner = pairs.lowest_partner.data();
   const std::uint32_t* first_of = pairs.first.data();
   const std::uint32_t* second_of = pairs.second.data();
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
@@ -448,6 +448,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
                                half,
                                dt,
                                drift};
+  SpinBarrier barrier;  // (see there: an omp barrier costs a system call here)
 #pragma omp parallel reduction(max : vmax2, disp2) reduction(+ : not_finite) \
     if (n >= parallel_threshold)
   {
@@ -468,11 +469,9 @@ System::KickResult System::force_pass(bool kick, bool drift) {
     ForceScratch& scratch = scratch_[t];
     std::vector<std::uint32_t>& waiting = scratch.waiting;
     waiting.clear();
-    for (std::size_t p = p_begin; p < p_end; ++p) {
-      const bool waits = inc_first[p] < inc_first[p + 1] && first_of[inc[inc_first[p]]] < p_begin;
-      wait_flag[p] = waits;
-      if (waits) waiting.push_back(static_cast<std::uint32_t>(p));
-    }
+    for (std::size_t p = p_begin; p < p_end; ++p) wait_flag[p] = lowest_partner[p] < p_begin;
+    for (std::size_t p = p_begin; p < p_end; ++p)
+      if (wait_flag[p]) waiting.push_back(static_cast<std::uint32_t>(p));
     std::size_t next_waiting = 0;  // the first of `waiting` not in an earlier block
     for (std::size_t b = p_begin; b < p_end; b += block) {
       const std::size_t b_end = std::min(b + block, p_end);
@@ -581,7 +580,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       }
     }
     if (balance_.seconds.size() == threads) balance_.seconds[t] = omp_get_wtime() - t_start;
-#pragma omp barrier
+    barrier.wait(static_cast<int>(threads));
     // the particles that waited, of all threads, shared out evenly (each is done the same way
     // whoever does it)
     std::size_t total = 0;

@@ -213,9 +213,9 @@ std::size_t System::memory_bytes() const {
   const PairTable& t = pairs;
   b += bytes_of(t.row_start) + bytes_of(t.first) + bytes_of(t.second) + bytes_of(t.record) +
        bytes_of(t.bridge_volume) + bytes_of(t.was_in_contact) + bytes_of(t.incidence_start) +
-       bytes_of(t.incidence) + bytes_of(t.force) + bytes_of(t.torque) + bytes_of(t.gap) +
-       bytes_of(t.normal_force) + bytes_of(t.capillary_force) + bytes_of(t.event) +
-       bytes_of(t.active) + bytes_of(t.rolling_spring);
+       bytes_of(t.incidence) + bytes_of(t.lowest_partner) + bytes_of(t.force) + bytes_of(t.torque) +
+       bytes_of(t.gap) + bytes_of(t.normal_force) + bytes_of(t.capillary_force) +
+       bytes_of(t.event) + bytes_of(t.active) + bytes_of(t.rolling_spring);
   const WallTable& w = wall_table;
   b += bytes_of(w.start) + bytes_of(w.particle) + bytes_of(w.wall) + bytes_of(w.record) +
        bytes_of(w.gap) + bytes_of(w.normal_force) + bytes_of(w.capillary_force) +

@@ -1,0 +1,45 @@
+// SpinBarrier: a barrier for the threads of one OpenMP parallel region that waits by spinning.
+// libgomp's `#pragma omp barrier` wakes its waiters with a futex system call, and a system call
+// costs about 1 us on the AMD machine (a virtual machine): measured there, 2 threads, an omp
+// barrier took 3,100-3,300 TSC cycles (1.5 us) and this one 450 (0.2 us). The force pass meets
+// one every step. A waiter that has spun for long (more threads than cores) yields its core.
+#pragma once
+
+#include <atomic>
+#include <thread>
+
+namespace wetdem {
+
+class SpinBarrier {
+ public:
+  // Returns when all `threads` threads of the region have called it (each passes the same
+  // count: omp_get_num_threads()). The writes of every thread before the call are seen by every
+  // thread after it.
+  void wait(int threads) {
+    if (threads <= 1) return;
+    const unsigned generation = generation_.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == threads) {
+      arrived_.store(0, std::memory_order_relaxed);  // (before the release below)
+      generation_.store(generation + 1, std::memory_order_release);
+      return;
+    }
+    for (unsigned spins = 0; generation_.load(std::memory_order_acquire) == generation; ++spins) {
+      if (spins < spins_before_yield)
+        pause();
+      else
+        std::this_thread::yield();
+    }
+  }
+
+ private:
+  static constexpr unsigned spins_before_yield = 1u << 12;  // (a pause: about 20 ns here)
+  static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
+  alignas(64) std::atomic<int> arrived_{0};
+  alignas(64) std::atomic<unsigned> generation_{0};
+};
+
+}  // namespace wetdem
