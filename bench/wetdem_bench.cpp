@@ -1,13 +1,15 @@
 // wetdem_bench: the benchmark suite of docs/performance.md.
 //
 //   wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] [--scaling-bed KIND]
-//                [--min-particles N] [--max-particles N]
+//                [--min-particles N] [--max-particles N] [--rebuilds]
 //
 // 1. The dry and the wet default drum (thesis Table 1, 25 RPM; wet: case 4, beta 0.6, C_D 0.5)
 //    in steady flow, after settling and 1.5 s of rotation (t = 2 s). These states are simulated
 //    once and cached as checkpoints in DIR (default: bench-cache in the build directory). From that
 //    state, N steps are timed R times on 1 and on 2 threads; the median wall time gives ns per
-//    particle-step.
+//    particle-step. Also timed R times: two 1-thread runs side by side, which give the capacity
+//    of two threads on this machine at the time (2.0: two cores of their own; see side_by_side),
+//    the bound of the speed-up.
 // 2. --scaling: larger drums of about 1e4, 1e5 and 1e6 particles: ns per particle-step (1 and 2
 //    threads, or --threads N) and bytes per particle. Two series (--scaling-bed picks one):
 //    drum: the flowing wet drum of 1. repeated along its axis in a longer drum (the same state
@@ -15,8 +17,10 @@
 //    in diameter and length around a dense lattice bed, just released.
 //    With the machine's main-memory bandwidth (a triad a[i] = b[i] + s c[i] over 3 x 512 MB, best
 //    of 5, on 1 and 2 threads), which bounds the largest drum.
+// 3. --rebuilds: instead, the list build of the two drums part by part (rebuild_table).
 // Prints a table in Markdown, ready for docs/performance.md.
 #include <fmt/format.h>
+#include <malloc.h>
 #include <omp.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -31,6 +35,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "wetdem/io/checkpoint.hpp"
@@ -54,10 +59,28 @@ double resident_bytes() {
   return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
 }
 
+// The peak resident memory (VmHWM) since the last restart_peak(), in bytes.
 double peak_bytes() {
-  rusage u{};
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  double kb = 0.0;
+  while (in >> key) {
+    if (key == "VmHWM:") {
+      in >> kb;
+      return kb * 1024.0;
+    }
+    in.ignore(4096, '\n');
+  }
+  rusage u{};  // (no /proc: the process's peak)
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) * 1024.0;
+}
+
+// Sets the peak to the resident memory now, after handing freed memory back (Linux: "5" to
+// /proc/self/clear_refs): each drum's peak without what an earlier timing held.
+void restart_peak() {
+  malloc_trim(0);
+  std::ofstream("/proc/self/clear_refs") << "5";
 }
 
 // --set KEY=VALUE: extra case keys for the timed runs (the cached settled states are shared, so
@@ -181,28 +204,80 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
   return ns[ns.size() / 2];
 }
 
+// Two runs of the same steps side by side, one thread each (their own copies of the state, on
+// two std::threads): the median over `repeats` of the slower one's ns per particle-step. What
+// two threads can do at best on this machine at this moment, for this work: where the two
+// cores share their caches, memory or (on a virtual machine) a physical core, the runs slow
+// each other down and 2 t1 / t_side, the capacity, falls below 2.
+double side_by_side(const System& start, std::uint64_t steps, int repeats) {
+  std::vector<double> ns;
+  for (int r = 0; r < repeats; ++r) {
+    double seconds[2] = {0.0, 0.0};
+    std::vector<System> copies(2, start);
+    auto run = [&](int c) {
+      omp_set_num_threads(1);
+      System& s = copies[static_cast<std::size_t>(c)];
+      const double t0 = now();
+      for (std::uint64_t k = 0; k < steps; ++k) s.advance(k + 1 < steps);
+      seconds[c] = now() - t0;
+    };
+    std::thread other(run, 1);
+    run(0);
+    other.join();
+    if (state_digest(copies[0]) != state_digest(copies[1]))
+      throw std::runtime_error("two runs side by side ended in different states");
+    ns.push_back(std::max(seconds[0], seconds[1]) * 1e9 /
+                 (static_cast<double>(steps) * static_cast<double>(start.particles.size())));
+  }
+  std::sort(ns.begin(), ns.end());
+  return ns[ns.size() / 2];
+}
+
 void drum_table(const std::string& cache, std::uint64_t steps, int repeats, const std::string& only,
                 std::vector<int> threads) {
+  const bool pair = threads.size() > 1;
   fmt::print(
       "| case | particles | contacts/particle | bridges/particle | 1 thread ns/particle-step | "
-      "2 threads ns/particle-step | speed-up | peak memory |\n");
-  fmt::print("|---|---|---|---|---|---|---|---|\n");
+      "2 threads ns/particle-step | speed-up |{} peak memory |\n",
+      pair ? " 2 runs side by side, ns/particle-step | capacity |" : "");
+  fmt::print("|---|---|---|---|---|---|---|---|{}\n", pair ? "---|---|" : "");
   for (const bool wet : {false, true}) {
     if (!only.empty() && only != (wet ? "wet" : "dry")) continue;
     const System s = settled_drum(wet, cache);
     const Diagnostics d = s.diagnostics();
     const double n = static_cast<double>(s.particles.size());
+    // the repeats of the three timings taken in turn (the machine's state drifts; the three
+    // medians then come from the same minutes)
+    restart_peak();
+    std::vector<double> t1s, t2s, tss;
     std::size_t h1 = 0, h2 = 0;
-    const double t1 = time_steps(s, threads[0], steps, repeats, h1);
-    const double t2 = threads.size() > 1 ? time_steps(s, threads[1], steps, repeats, h2) : t1;
-    if (threads.size() > 1 && h1 != h2)
-      throw std::runtime_error(
-          fmt::format("{} and {} threads ended in different states", threads[0], threads[1]));
+    double peak = 0.0;
+    for (int r = 0; r < repeats; ++r) {
+      t1s.push_back(time_steps(s, threads[0], steps, 1, h1));
+      if (!pair) continue;
+      t2s.push_back(time_steps(s, threads[1], steps, 1, h2));
+      if (h1 != h2)
+        throw std::runtime_error(
+            fmt::format("{} and {} threads ended in different states", threads[0], threads[1]));
+      if (r == 0) peak = peak_bytes();  // (before the side-by-side runs and their two copies)
+      tss.push_back(side_by_side(s, steps, 1));
+    }
+    if (!pair) peak = peak_bytes();
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    const double t1 = median(t1s), t2 = pair ? median(t2s) : t1;
     fmt::print(stderr, "{} drum after {} steps: state digest {:016x}\n", wet ? "wet" : "dry", steps,
                h1);
-    fmt::print("| {} drum | {} | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {:.2f} | {:.0f} MB |\n",
+    std::string side;
+    if (pair) {
+      const double ts = median(tss);
+      side = fmt::format(" {:.1f} | {:.2f} |", ts, 2.0 * t1 / ts);
+    }
+    fmt::print("| {} drum | {} | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {:.2f} |{} {:.0f} MB |\n",
                wet ? "wet" : "dry", s.particles.size(), static_cast<double>(d.contacts) / n,
-               static_cast<double>(d.bridges) / n, t1, t2, t1 / t2, peak_bytes() / 1e6);
+               static_cast<double>(d.bridges) / n, t1, t2, t1 / t2, side, peak / 1e6);
     std::fflush(stdout);
   }
 }
