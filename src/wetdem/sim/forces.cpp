@@ -425,6 +425,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
                                  wt_capillary_force,
                                  vec3_doubles(wt_tangential_force),
                                  wall_params_.data(),
+                                 model.walls.size(),
                                  pw.stiffness,
                                  pw.damping,
                                  pw.tangential_stiffness,

@@ -115,6 +115,7 @@ struct WallKernelData {
   // per wall: shape (0 plane, 1 cylinder), point 1-3, normal or axis 4-6, radius 7, velocity
   // 8-10, angular velocity 11-13, bridges (0 or 1) 14
   const double* walls;
+  std::size_t wall_count;
   double stiffness, damping, tangential_stiffness, tangential_damping, friction_static,
       friction_dynamic, dt;
   bool wet;

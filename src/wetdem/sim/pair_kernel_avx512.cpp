@@ -207,6 +207,54 @@ struct Interleave3 {
   }
 };
 
+// The position (x, y, z) and radius of the `first` particle of each lane in m, for the pairs
+// [k, k + 8 P) of stage A (i: their `first`, n of them), zero in the other lanes. The pairs are
+// in row order, so the eight lanes of a group have `first` in a run of a few consecutive
+// particles (3.2 pairs a row, dry): where the run spans at most eight particles, their
+// positions and radii are loaded as one block (masked to the run) and handed to the lanes by
+// permutations, elsewhere gathered; the same values either way. (Measured on the AMD machine: a
+// gather of eight doubles 11 TSC cycles, a permutation 1.7; stage A gathered eight times per
+// group, four of them for `first`.) In the flowing drums 99.7 % of the groups take the block
+// path; in DrumRuns.VectorKernelMatchesPortableKernelBitwise 8 % take the gathers.
+inline void load_first(const PairKernelData& d, std::size_t k, unsigned n, const VM& lanes_in,
+                       const VI& i, VD xi[3], VD& ri) {
+  auto first_lanes8 = [](unsigned count) {  // the first min(count, 8) of eight lanes
+    return static_cast<__mmask8>(count >= 8 ? 0xFFu : (1u << count) - 1u);
+  };
+  for (int q = 0; q < P; ++q) {
+    const unsigned nq = lanes_left(n, q);
+    const __mmask8 m = lanes_in.m[q];
+    const std::size_t at = k + 8 * static_cast<std::size_t>(q);
+    const std::uint32_t lo = nq > 0 ? d.first[at] : 0;
+    const std::uint32_t span = nq > 0 ? d.first[at + nq - 1] - lo + 1 : 0;  // particles
+    if (span <= 8) {
+      const double* x = d.position + 3 * static_cast<std::size_t>(lo);
+      const unsigned doubles = 3 * span;
+      const __m512d b0 = _mm512_maskz_loadu_pd(first_lanes8(doubles), x);
+      const __m512d b1 = _mm512_maskz_loadu_pd(first_lanes8(doubles > 8 ? doubles - 8 : 0), x + 8);
+      const __m512d b2 =
+          _mm512_maskz_loadu_pd(first_lanes8(doubles > 16 ? doubles - 16 : 0), x + 16);
+      // each lane's particle within the run (lanes not in m: any, zeroed below)
+      const __m512i offset = _mm512_maskz_cvtepu32_epi64(  // (unmasked warns)
+          0xFF, _mm256_sub_epi32(i.v[q], _mm256_set1_epi32(static_cast<int>(lo))));
+      const __m512i offset3 = _mm512_add_epi64(_mm512_add_epi64(offset, offset), offset);
+      for (int c = 0; c < 3; ++c) {
+        const __m512i place = _mm512_add_epi64(offset3, _mm512_set1_epi64(c));  // 0-23
+        const __m512d from01 = _mm512_permutex2var_pd(b0, place, b1);
+        const __mmask8 in2 = _mm512_cmpge_epu64_mask(place, _mm512_set1_epi64(16));
+        xi[c].v[q] = _mm512_maskz_mov_pd(m, _mm512_mask_permutexvar_pd(from01, in2, place, b2));
+      }
+      const __m512d r = _mm512_maskz_loadu_pd(first_lanes8(span), d.radius + lo);
+      ri.v[q] = _mm512_maskz_permutexvar_pd(m, offset, r);
+    } else {
+      const __m256i i3 = _mm256_add_epi32(_mm256_add_epi32(i.v[q], i.v[q]), i.v[q]);
+      for (int c = 0; c < 3; ++c)
+        xi[c].v[q] = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, i3, d.position + c, 8);
+      ri.v[q] = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, i.v[q], d.radius, 8);
+    }
+  }
+}
+
 // A pair that no longer has a force: its record holds no spring and its results are zero.
 void end_pair(const PairKernelData& d, std::size_t k) {
   double* rec = d.record + pair_record_stride * k;
@@ -272,12 +320,13 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       prefetch(d.event + ahead);
     }
     const VI i = load_indices(lanes_in, d.first + k), j = load_indices(lanes_in, d.second + k);
-    const VI i3 = times3(i), j3 = times3(j);
+    const VI j3 = times3(j);
+    VD xi[3], ri;
+    load_first(d, k, n, lanes_in, i, xi, ri);
     VD dv[3];
-    for (int c = 0; c < 3; ++c)
-      dv[c] = gather(lanes_in, i3, d.position + c) - gather(lanes_in, j3, d.position + c);
+    for (int c = 0; c < 3; ++c) dv[c] = xi[c] - gather(lanes_in, j3, d.position + c);
     VD dist;
-    const VD ri = gather(lanes_in, i, d.radius), rj = gather(lanes_in, j, d.radius);
+    const VD rj = gather(lanes_in, j, d.radius);
     const VD gap = lanes::gap_of(dv, ri, rj, dist);
     for (int q = 0; q < P; ++q) _mm512_mask_storeu_pd(d.gap + k + 8 * q, lanes_in.m[q], gap.v[q]);
 
@@ -562,20 +611,45 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
   const VD inv_kt(-1.0 / d.tangential_stiffness);
   const bool kt_positive = d.tangential_stiffness > 0.0;
   const Interleave3 interleave;
+  // Up to eight walls: each parameter of the walls in one register (column[f], lane u: wall u),
+  // handed to the lanes by permutations instead of gathers (measured on the AMD machine: 1.7 TSC
+  // cycles against 11; the law reads 15 parameters per lane).
+  const bool few_walls = d.wall_count <= 8;
+  __m512d column[wall_param_stride];
+  for (std::size_t f = 0; f < wall_param_stride; ++f) {
+    alignas(64) double v[8] = {};
+    for (std::size_t u = 0; few_walls && u < d.wall_count; ++u)
+      v[u] = d.walls[wall_param_stride * u + f];
+    column[f] = _mm512_load_pd(v);
+  }
   for (std::size_t s = s0; s < s1; s += W) {
     const unsigned n = s1 - s < W ? static_cast<unsigned>(s1 - s) : static_cast<unsigned>(W);
     const VM in = first_lanes(n);
     const VI p = load_indices(in, d.particle + s);
-    const VI wi = times(load_indices(in, d.wall + s), wall_param_stride);
+    const VI wall_index = load_indices(in, d.wall + s);
+    const VI wi = times(wall_index, wall_param_stride);
+    // wall parameter f of each lane in m (zero in the others): from the columns by a
+    // permutation where there are at most eight walls, else gathered
+    __m512i column_index[P];
+    for (int q = 0; q < P; ++q)
+      column_index[q] = _mm512_maskz_cvtepu32_epi64(0xFF, wall_index.v[q]);  // (unmasked warns)
+    auto param = [&](const VM& m, int f) {
+      VD r;
+      for (int q = 0; q < P; ++q)
+        r.v[q] = few_walls ? _mm512_maskz_permutexvar_pd(m.m[q], column_index[q], column[f])
+                           : _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m.m[q], wi.v[q],
+                                                      d.walls + f, 8);
+      return r;
+    };
     const VI p3 = times3(p);
     VD xp[3], point[3], normal[3];
     for (int c = 0; c < 3; ++c) {
       xp[c] = gather(in, p3, d.position + c);
-      point[c] = gather(in, wi, d.walls + 1 + c);
-      normal[c] = gather(in, wi, d.walls + 4 + c);
+      point[c] = param(in, 1 + c);
+      normal[c] = param(in, 4 + c);
     }
     const VD rp = gather(in, p, d.radius);
-    const VM plane = gather(in, wi, d.walls) < half;
+    const VM plane = param(in, 0) < half;
     // Wall::gap: a plane, or the inside of a cylinder (a sphere on its axis: no contact)
     const VD dd[3] = {xp[0] - point[0], xp[1] - point[1], xp[2] - point[2]};
     const VD along = dd[0] * normal[0] + dd[1] * normal[1] + dd[2] * normal[2];
@@ -584,7 +658,7 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
     const VD rho = sqrt_(radial[0] * radial[0] + radial[1] * radial[1] + radial[2] * radial[2]);
     const VM on_axis = (!plane) & (rho == zero);
     const VD inv_rho = VD(-1.0) / select(on_axis, one, rho);
-    VD gap = select(plane, along - rp, (gather(in, wi, d.walls + 7) - rho) - rp);
+    VD gap = select(plane, along - rp, (param(in, 7) - rho) - rp);
     gap = select(on_axis, infinity, gap);
     VD nrm[3];
     for (int c = 0; c < 3; ++c)
@@ -626,12 +700,12 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
       sp[c] = gather(go, lane_rec, rec + c);
       vp[c] = gather(go, p3, d.velocity + c);
       wp[c] = gather(go, p3, d.angular_velocity + c);
-      wall_v[c] = gather(go, wi, d.walls + 8 + c);
-      wall_w[c] = gather(go, wi, d.walls + 11 + c);
+      wall_v[c] = param(go, 8 + c);
+      wall_w[c] = param(go, 11 + c);
     }
     const VD vb = gather(go, lane_rec, rec + 3), sc = gather(go, lane_rec, rec + 4);
     const VD capmax = gather(go, lane_rec, rec + 5), sep = gather(go, lane_rec, rec + 6);
-    const VM bridges = gather(go, wi, d.walls + 14) > half;
+    const VM bridges = param(go, 14) > half;
     const VD a = rp + half * gap;
     const VD ma = -a;
     const VD arm[3] = {ma * nrm[0], ma * nrm[1], ma * nrm[2]};
