@@ -131,6 +131,82 @@ inline VI times3(const VI& a) {
   return r;
 }
 
+// Three consecutive doubles per lane, as three gathers (scatters) would read (write) them, but by
+// one masked load (store) of four doubles per lane and a transpose in registers. On the AMD
+// machine (Zen 5) a gather of eight doubles costs about 11 TSC cycles of throughput whatever the
+// data, and stage B made eighteen per eight pairs: without its twelve gathers of velocities it
+// took 2.4 TSC cycles per list pair instead of 7.7, and 5.2-6.0 with them from a few hot lines.
+// Lane l's vector is at base + stride index_l; lanes not in m read zero and write nothing. (A
+// masked-off lane's address must still be valid: on the AMD machine a store with its mask off
+// faulted where the address was not mapped.)
+struct Transpose3 {
+  __m512i pick_xy, pick_z, put_lo, put_hi;
+  Transpose3() {
+    // two lanes a register, [x y z - x y z -]: the x and y of four lanes, and their z
+    pick_xy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);
+    pick_z = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
+    // back: from the x and y of four lanes and their z (low half), two lanes a register
+    put_lo = _mm512_setr_epi64(0, 4, 8, 0, 1, 5, 9, 0);
+    put_hi = _mm512_setr_epi64(2, 6, 10, 0, 3, 7, 11, 0);
+  }
+  static __mmask8 lane_mask(__mmask8 m, unsigned l) {
+    return static_cast<__mmask8>(((m >> l) & 1u) * 7u);
+  }
+  void load(__mmask8 m, __m256i index, const double* base, std::size_t stride,
+            __m512d out[3]) const {
+    alignas(32) std::uint32_t at[8];  // (lanes not in m: at base itself, never beyond)
+    _mm256_store_si256(reinterpret_cast<__m256i*>(at), _mm256_maskz_mov_epi32(m, index));
+    __m512d two[4];
+    for (unsigned h = 0; h < 4; ++h) {
+      const unsigned l = 2 * h;
+      const __m256d a = _mm256_maskz_loadu_pd(lane_mask(m, l), base + stride * at[l]);
+      const __m256d b = _mm256_maskz_loadu_pd(lane_mask(m, l + 1), base + stride * at[l + 1]);
+      two[h] = _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(a), b, 1);
+    }
+    const __m512d xy0 = _mm512_permutex2var_pd(two[0], pick_xy, two[1]);
+    const __m512d xy1 = _mm512_permutex2var_pd(two[2], pick_xy, two[3]);
+    const __m512d z0 = _mm512_permutex2var_pd(two[0], pick_z, two[1]);
+    const __m512d z1 = _mm512_permutex2var_pd(two[2], pick_z, two[3]);
+    out[0] = _mm512_maskz_shuffle_f64x2(0xFF, xy0, xy1, 0x44);
+    out[1] = _mm512_maskz_shuffle_f64x2(0xFF, xy0, xy1, 0xEE);
+    out[2] = _mm512_maskz_shuffle_f64x2(0xFF, z0, z1, 0x44);
+  }
+  void store(__mmask8 m, __m256i index, double* base, std::size_t stride,
+             const __m512d in[3]) const {
+    alignas(32) std::uint32_t at[8];  // (lanes not in m: at base itself, never beyond)
+    _mm256_store_si256(reinterpret_cast<__m256i*>(at), _mm256_maskz_mov_epi32(m, index));
+    const __m512d xy0 =
+        _mm512_maskz_shuffle_f64x2(0xFF, in[0], in[1], 0x44);  // x and y of lanes 0-3
+    const __m512d xy1 = _mm512_maskz_shuffle_f64x2(0xFF, in[0], in[1], 0xEE);  // of lanes 4-7
+    const __m512d z_hi =
+        _mm512_maskz_shuffle_f64x2(0xFF, in[2], in[2], 0x4E);  // z of lanes 4-7 low
+    const __m512d two[4] = {
+        _mm512_permutex2var_pd(xy0, put_lo, in[2]), _mm512_permutex2var_pd(xy0, put_hi, in[2]),
+        _mm512_permutex2var_pd(xy1, put_lo, z_hi), _mm512_permutex2var_pd(xy1, put_hi, z_hi)};
+    for (unsigned h = 0; h < 4; ++h) {
+      const unsigned l = 2 * h;
+      _mm256_mask_storeu_pd(base + stride * at[l], lane_mask(m, l),
+                            _mm512_maskz_extractf64x4_pd(0xF, two[h], 0));
+      _mm256_mask_storeu_pd(base + stride * at[l + 1], lane_mask(m, l + 1),
+                            _mm512_maskz_extractf64x4_pd(0xF, two[h], 1));
+    }
+  }
+  // the same for the P groups of lanes
+  void load(const VM& m, const VI& index, const double* base, std::size_t stride, VD out[3]) const {
+    for (int q = 0; q < P; ++q) {
+      __m512d o[3];
+      load(m.m[q], index.v[q], base, stride, o);
+      for (int c = 0; c < 3; ++c) out[c].v[q] = o[c];
+    }
+  }
+  void store(const VM& m, const VI& index, double* base, std::size_t stride, const VD in[3]) const {
+    for (int q = 0; q < P; ++q) {
+      const __m512d v[3] = {in[0].v[q], in[1].v[q], in[2].v[q]};
+      store(m.m[q], index.v[q], base, stride, v);
+    }
+  }
+};
+
 // Lanes of group q among n lanes.
 inline unsigned lanes_left(unsigned n, int q) {
   const unsigned first = 8u * static_cast<unsigned>(q);
@@ -231,9 +307,11 @@ inline void load_first(const PairKernelData& d, std::size_t k, unsigned n, const
       const double* x = d.position + 3 * static_cast<std::size_t>(lo);
       const unsigned doubles = 3 * span;
       const __m512d b0 = _mm512_maskz_loadu_pd(first_lanes8(doubles), x);
-      const __m512d b1 = _mm512_maskz_loadu_pd(first_lanes8(doubles > 8 ? doubles - 8 : 0), x + 8);
-      const __m512d b2 =
-          _mm512_maskz_loadu_pd(first_lanes8(doubles > 16 ? doubles - 16 : 0), x + 16);
+      // (no load where none of its doubles is in the run: it could lie beyond the array)
+      const __m512d b1 = doubles > 8 ? _mm512_maskz_loadu_pd(first_lanes8(doubles - 8), x + 8)
+                                     : _mm512_setzero_pd();
+      const __m512d b2 = doubles > 16 ? _mm512_maskz_loadu_pd(first_lanes8(doubles - 16), x + 16)
+                                      : _mm512_setzero_pd();
       // each lane's particle within the run (lanes not in m: any, zeroed below)
       const __m512i offset = _mm512_maskz_cvtepu32_epi64(  // (unmasked warns)
           0xFF, _mm256_sub_epi32(i.v[q], _mm256_set1_epi32(static_cast<int>(lo))));
@@ -290,13 +368,11 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
                         PairLists& lists) {
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  VI lane_rec;  // doubles from pair k's record to that of pair k + 8 q + l
-  for (int q = 0; q < P; ++q) {
-    const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
-    lane_rec.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(pair_record_stride)));
-  }
+  VI lane_pair;  // pair k + 8 q + l from pair k
+  for (int q = 0; q < P; ++q) lane_pair.v[q] = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
   const VD zero(0.0);
   const Interleave3 interleave;
+  const Transpose3 transpose;
   std::size_t count = 0;
   for (std::size_t k = k0; k < k1; k += W) {
     const unsigned n = k1 - k < W ? static_cast<unsigned>(k1 - k) : static_cast<unsigned>(W);
@@ -320,11 +396,12 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       prefetch(d.event + ahead);
     }
     const VI i = load_indices(lanes_in, d.first + k), j = load_indices(lanes_in, d.second + k);
-    const VI j3 = times3(j);
     VD xi[3], ri;
     load_first(d, k, n, lanes_in, i, xi, ri);
     VD dv[3];
-    for (int c = 0; c < 3; ++c) dv[c] = xi[c] - gather(lanes_in, j3, d.position + c);
+    VD xj[3];
+    transpose.load(lanes_in, j, d.position, 3, xj);
+    for (int c = 0; c < 3; ++c) dv[c] = xi[c] - xj[c];
     VD dist;
     const VD rj = gather(lanes_in, j, d.radius);
     const VD gap = lanes::gap_of(dv, ri, rj, dist);
@@ -361,9 +438,9 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       const VM apart = bonded & !touching;
       double* rec = d.record + pair_record_stride * k;
       VD f[3], fcap;
-      lanes::apart_force(dv, dist, gap, gather(apart, lane_rec, rec + 4),
-                         gather(apart, lane_rec, rec + 5), gather(apart, lane_rec, rec + 3), f,
-                         fcap, event);
+      VD tail[3];  // S_c, F_max, sqrt(r / V_b)
+      transpose.load(apart, lane_pair, rec + 3, pair_record_stride, tail);
+      lanes::apart_force(dv, dist, gap, tail[1], tail[2], tail[0], f, fcap, event);
       event = event & apart;
       for (int q = 0; q < P; ++q)
         interleave.store(d.force + 3 * (k + 8 * q - d.force_first), apart.m[q], f[0].v[q],
@@ -384,6 +461,7 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
                      const double* const geometry[4], const std::uint32_t* bonded_work,
                      std::size_t count, const PairLists& lists) {
   constexpr std::size_t W = 8 * P;
+  const Transpose3 transpose;
   for (std::size_t m = 0; m < count; m += W) {
     const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
     const VM lanes_in = first_lanes(n);
@@ -398,8 +476,6 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     VI kf;  // the pairs' places in d.force
     for (int q = 0; q < P; ++q)
       kf.v[q] = _mm256_sub_epi32(kk.v[q], _mm256_set1_epi32(static_cast<int>(d.force_first)));
-    const VI k3 = times3(kf), kr = times(kk, pair_record_stride);
-    const VI i3 = times3(i), j3 = times3(j);
     lanes::PairIn<VD, VM> in;
     for (int q = 0; q < P; ++q) {  // d and |d| as stage A computed them
       const std::size_t at = m + 8 * static_cast<std::size_t>(q);
@@ -407,17 +483,19 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
         in.d[c].v[q] = _mm512_maskz_loadu_pd(lanes_in.m[q], geometry[c] + at);
       in.dist.v[q] = _mm512_maskz_loadu_pd(lanes_in.m[q], geometry[3] + at);
     }
-    for (int c = 0; c < 3; ++c) {
-      in.vij[c] = gather(lanes_in, i3, d.velocity + c) - gather(lanes_in, j3, d.velocity + c);
-      in.wi[c] = gather(lanes_in, i3, d.angular_velocity + c);
-      in.wj[c] = gather(lanes_in, j3, d.angular_velocity + c);
-      in.spring[c] = gather(lanes_in, kr, d.record + c);
-    }
+    VD vi[3], vj[3], tail[3];
+    transpose.load(lanes_in, i, d.velocity, 3, vi);
+    transpose.load(lanes_in, j, d.velocity, 3, vj);
+    for (int c = 0; c < 3; ++c) in.vij[c] = vi[c] - vj[c];
+    transpose.load(lanes_in, i, d.angular_velocity, 3, in.wi);
+    transpose.load(lanes_in, j, d.angular_velocity, 3, in.wj);
+    transpose.load(lanes_in, kk, d.record, pair_record_stride, in.spring);
+    transpose.load(lanes_in, kk, d.record + 3, pair_record_stride, tail);
     in.ri = gather(lanes_in, i, d.radius);
     in.rj = gather(lanes_in, j, d.radius);
-    in.rupture_distance = gather(lanes_in, kr, d.record + 3);
-    in.capillary_max = gather(lanes_in, kr, d.record + 4);
-    in.separation_scale = gather(lanes_in, kr, d.record + 5);
+    in.rupture_distance = tail[0];
+    in.capillary_max = tail[1];
+    in.separation_scale = tail[2];
     for (int q = 0; q < P; ++q) {
       const __m256i word = _mm256_maskz_loadu_epi32(
           lanes_in.m[q], bonded_work + m + 8 * static_cast<std::size_t>(q));
@@ -425,9 +503,9 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     }
     lanes::PairOut<VD, VM> out;
     lanes::pair_force(d.law, in, out);
+    transpose.store(lanes_in, kk, d.record, pair_record_stride, out.spring);
+    transpose.store(lanes_in, kf, d.force, 3, out.force);
     for (int c = 0; c < 3; ++c) {
-      scatter(lanes_in, kr, d.record + c, out.spring[c]);
-      scatter(lanes_in, k3, d.force + c, out.force[c]);
       for (int q = 0; q < P; ++q) {
         const std::size_t at = lists.n_touching + m + 8 * static_cast<std::size_t>(q);
         _mm512_mask_storeu_pd(lists.torque[c] + at, lanes_in.m[q], out.torque_i[c].v[q]);
