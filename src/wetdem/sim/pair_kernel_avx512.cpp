@@ -674,9 +674,10 @@ void finish_avx512(const FinishData& d, std::size_t b, std::size_t e, FinishResu
 void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  VI lane_rec, bonded_lane;
+  VI lane_entry, lane_rec, bonded_lane;  // entry s + 8 q + l from s; its record; its bonded byte
   for (int q = 0; q < P; ++q) {
     const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
+    lane_entry.v[q] = l;
     lane_rec.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(wall_record_stride)));
     bonded_lane.v[q] = _mm256_add_epi32(
         _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(8 * wall_record_stride))),
@@ -689,6 +690,7 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
   const VD inv_kt(-1.0 / d.tangential_stiffness);
   const bool kt_positive = d.tangential_stiffness > 0.0;
   const Interleave3 interleave;
+  const Transpose3 transpose;
   // Up to eight walls: each parameter of the walls in one register (column[f], lane u: wall u),
   // handed to the lanes by permutations instead of gathers (measured on the AMD machine: 1.7 TSC
   // cycles against 11; the law reads 15 parameters per lane).
@@ -719,10 +721,9 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
                                                       d.walls + f, 8);
       return r;
     };
-    const VI p3 = times3(p);
     VD xp[3], point[3], normal[3];
+    transpose.load(in, p, d.position, 3, xp);
     for (int c = 0; c < 3; ++c) {
-      xp[c] = gather(in, p3, d.position + c);
       point[c] = param(in, 1 + c);
       normal[c] = param(in, 4 + c);
     }
@@ -757,7 +758,8 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
     const VM go = in & !idle;
     const VM ended = idle & active;
     double* rec = d.record + wall_record_stride * s;
-    for (int c = 0; c < 3; ++c) scatter(ended, lane_rec, rec + c, zero);
+    const VD zeros[3] = {zero, zero, zero};
+    transpose.store(ended, lane_entry, rec, wall_record_stride, zeros);
     for (int q = 0; q < P; ++q) {
       const std::size_t at = s + 8 * static_cast<std::size_t>(q);
       _mm512_mask_storeu_pd(d.normal_force + at, ended.m[q], zero.v[q]);
@@ -773,16 +775,17 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
     }
 
     // the law (wall_entry, evaluate_contact)
-    VD sp[3], vp[3], wp[3], wall_v[3], wall_w[3];
+    VD sp[3], vp[3], wp[3], wall_v[3], wall_w[3], terms[3];
+    transpose.load(go, lane_entry, rec, wall_record_stride, sp);
+    transpose.load(go, p, d.velocity, 3, vp);
+    transpose.load(go, p, d.angular_velocity, 3, wp);
     for (int c = 0; c < 3; ++c) {
-      sp[c] = gather(go, lane_rec, rec + c);
-      vp[c] = gather(go, p3, d.velocity + c);
-      wp[c] = gather(go, p3, d.angular_velocity + c);
       wall_v[c] = param(go, 8 + c);
       wall_w[c] = param(go, 11 + c);
     }
-    const VD vb = gather(go, lane_rec, rec + 3), sc = gather(go, lane_rec, rec + 4);
-    const VD capmax = gather(go, lane_rec, rec + 5), sep = gather(go, lane_rec, rec + 6);
+    transpose.load(go, lane_entry, rec + 3, wall_record_stride, terms);  // V_b, S_c, F_max
+    const VD vb = terms[0], sc = terms[1], capmax = terms[2];
+    const VD sep = gather(go, lane_rec, rec + 6);
     const VM bridges = param(go, 14) > half;
     const VD a = rp + half * gap;
     const VD ma = -a;
@@ -826,7 +829,7 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
       ft[c] = select(touching, ft[c], zero);
     }
     const VD fn = select(touching, fn_touch, zero);
-    for (int c = 0; c < 3; ++c) scatter(touching, lane_rec, rec + c, spring[c]);
+    transpose.store(touching, lane_entry, rec, wall_record_stride, spring);
     // the wall bridge (Eq. 4-6), with the record's F_max and sqrt(r / V_b)
     const VM has_bridge = VM(d.wet) & go & (vb > zero);
     const VD fcap = select(has_bridge, lanes::capillary_magnitude(gap, capmax, sep), zero);
