@@ -360,12 +360,14 @@ inline void prefetch(const void* at) {
   _mm_prefetch(static_cast<const char*>(at), _MM_HINT_T0);
 }
 
-// Stage A over pairs [k0, k1): every gap; the touching pairs go to `work`, with their d (x, y, z)
-// and |d| in geometry[0-3] and their was_in_contact (0 or 1) in `bonded_work` at the same places
-// for stage B. Returns their count.
+// Stage A over pairs [k0, k1): every gap; the touching pairs go to `work`, with their
+// was_in_contact (0 or 1) in `bonded_work` at the same places, for stage B. Returns their count.
+// (Stage B computes their d and |d| again, as here: passing them on took four more
+// compress-stores per eight pairs, which cost more than the two transposed loads and the square
+// root of the touching pairs there. Measured on the AMD machine: doubling stage A's seven
+// compress-stores added 3.7-4 TSC cycles per list pair to its 10.5-11.5.)
 std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
-                        std::uint32_t* work, double* const geometry[4], std::uint32_t* bonded_work,
-                        PairLists& lists) {
+                        std::uint32_t* work, std::uint32_t* bonded_work, PairLists& lists) {
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   VI lane_pair;  // pair k + 8 q + l from pair k
@@ -420,16 +422,15 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
         end_pair(d, k + 8 * q + static_cast<unsigned>(__builtin_ctz(ended)));
       // the touching pairs get the whole law in stage B
       const __m256i index = _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(k + 8 * q)));
-      for (int c = 0; c < 3; ++c)
-        _mm512_mask_compressstoreu_pd(geometry[c] + count, touching.m[q], dv[c].v[q]);
-      _mm512_mask_compressstoreu_pd(geometry[3] + count, touching.m[q], dist.v[q]);
       _mm256_mask_compressstoreu_epi32(work + count, touching.m[q], index);
-      _mm256_mask_compressstoreu_epi32(
-          bonded_work + count, touching.m[q],
-          _mm256_mask_mov_epi32(_mm256_setzero_si256(), bonded.m[q], _mm256_set1_epi32(1)));
+      if (d.law.wet) {  // (dry, the pairs with a force are the touching ones: copied after)
+        _mm256_mask_compressstoreu_epi32(
+            bonded_work + count, touching.m[q],
+            _mm256_mask_mov_epi32(_mm256_setzero_si256(), bonded.m[q], _mm256_set1_epi32(1)));
+        _mm256_mask_compressstoreu_epi32(lists.with_force + lists.n_with_force, need.m[q], index);
+        lists.n_with_force += static_cast<std::size_t>(__builtin_popcount(need.m[q]));
+      }
       count += static_cast<std::size_t>(__builtin_popcount(touching.m[q]));
-      _mm256_mask_compressstoreu_epi32(lists.with_force + lists.n_with_force, need.m[q], index);
-      lists.n_with_force += static_cast<std::size_t>(__builtin_popcount(need.m[q]));
       any_apart = any_apart || (bonded.m[q] & ~touching.m[q]) != 0;
     }
     store_flags(d.active + k, n, need);
@@ -458,8 +459,7 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
 // Stage B over the pairs in work[0, count): the whole law, results scattered to their pairs.
 // Torques go to lists.torque at the work entry's place after lists.n_touching.
 void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
-                     const double* const geometry[4], const std::uint32_t* bonded_work,
-                     std::size_t count, const PairLists& lists) {
+                     const std::uint32_t* bonded_work, std::size_t count, const PairLists& lists) {
   constexpr std::size_t W = 8 * P;
   const Transpose3 transpose;
   for (std::size_t m = 0; m < count; m += W) {
@@ -477,12 +477,13 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     for (int q = 0; q < P; ++q)
       kf.v[q] = _mm256_sub_epi32(kk.v[q], _mm256_set1_epi32(static_cast<int>(d.force_first)));
     lanes::PairIn<VD, VM> in;
-    for (int q = 0; q < P; ++q) {  // d and |d| as stage A computed them
-      const std::size_t at = m + 8 * static_cast<std::size_t>(q);
-      for (int c = 0; c < 3; ++c)
-        in.d[c].v[q] = _mm512_maskz_loadu_pd(lanes_in.m[q], geometry[c] + at);
-      in.dist.v[q] = _mm512_maskz_loadu_pd(lanes_in.m[q], geometry[3] + at);
-    }
+    in.ri = gather(lanes_in, i, d.radius);
+    in.rj = gather(lanes_in, j, d.radius);
+    VD xi[3], xj[3];  // d and |d| as stage A computes them
+    transpose.load(lanes_in, i, d.position, 3, xi);
+    transpose.load(lanes_in, j, d.position, 3, xj);
+    for (int c = 0; c < 3; ++c) in.d[c] = xi[c] - xj[c];
+    (void)lanes::gap_of(in.d, in.ri, in.rj, in.dist);
     VD vi[3], vj[3], tail[3];
     transpose.load(lanes_in, i, d.velocity, 3, vi);
     transpose.load(lanes_in, j, d.velocity, 3, vj);
@@ -491,12 +492,10 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     transpose.load(lanes_in, j, d.angular_velocity, 3, in.wj);
     transpose.load(lanes_in, kk, d.record, pair_record_stride, in.spring);
     transpose.load(lanes_in, kk, d.record + 3, pair_record_stride, tail);
-    in.ri = gather(lanes_in, i, d.radius);
-    in.rj = gather(lanes_in, j, d.radius);
     in.rupture_distance = tail[0];
     in.capillary_max = tail[1];
     in.separation_scale = tail[2];
-    for (int q = 0; q < P; ++q) {
+    for (int q = 0; q < P && d.law.wet; ++q) {  // (dry: none)
       const __m256i word = _mm256_maskz_loadu_epi32(
           lanes_in.m[q], bonded_work + m + 8 * static_cast<std::size_t>(q));
       in.bonded.m[q] = _mm256_mask_test_epi32_mask(lanes_in.m[q], word, word);
@@ -527,13 +526,14 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
 void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists) {
   constexpr std::size_t block = 512;
   std::uint32_t work[block], bonded_work[block];
-  alignas(64) double geometry_store[4][block];
-  double* const geometry[4] = {geometry_store[0], geometry_store[1], geometry_store[2],
-                               geometry_store[3]};
   for (std::size_t b = k0; b < k1; b += block) {
     const std::size_t count =
-        find_forces(d, b, (b + block < k1 ? b + block : k1), work, geometry, bonded_work, lists);
-    evaluate_forces(d, work, geometry, bonded_work, count, lists);
+        find_forces(d, b, (b + block < k1 ? b + block : k1), work, bonded_work, lists);
+    evaluate_forces(d, work, bonded_work, count, lists);
+    if (!d.law.wet) {  // the pairs with a force: the touching ones (find_forces)
+      std::memcpy(lists.with_force + lists.n_with_force, work, count * sizeof(std::uint32_t));
+      lists.n_with_force += count;
+    }
     std::memcpy(lists.touching + lists.n_touching, work, count * sizeof(std::uint32_t));
     lists.n_touching += count;
   }
