@@ -207,6 +207,52 @@ struct Transpose3 {
   }
 };
 
+// Three consecutive fields, f0 to f0 + 2, of the records of eight consecutive pairs (the
+// records are contiguous, pair_record_stride doubles each): six plain loads of the 48 doubles
+// and, per field, a permutation of each of the three register pairs into the lanes whose value
+// lies there. Lanes at or beyond `lanes` read zero. (Measured on the AMD machine, wet: the same
+// by a masked load per lane and a transpose cost about 2 TSC cycles per list pair in stage A.)
+struct RecordFields {
+  static_assert(pair_record_stride == 6);
+  __m512i index[3][3];  // [field][register pair]: each lane's place in the pair
+  __mmask8 from[3][3];  // the lanes whose value lies in the register pair
+  explicit RecordFields(int f0) {
+    for (int c = 0; c < 3; ++c) {
+      long long at[3][8] = {};
+      unsigned m[3] = {0, 0, 0};
+      for (int l = 0; l < 8; ++l) {
+        const int place = 6 * l + f0 + c, t = place / 16;
+        at[t][l] = place % 16;
+        m[t] |= 1u << l;
+      }
+      for (int t = 0; t < 3; ++t) {
+        index[c][t] = _mm512_loadu_si512(at[t]);
+        from[c][t] = static_cast<__mmask8>(m[t]);
+      }
+    }
+  }
+  void load(const double* rec, unsigned lanes, __m512d out[3]) const {
+    const unsigned doubles = 6 * lanes;
+    __m512d r[6];
+    for (unsigned t = 0; t < 6; ++t) {
+      const unsigned first = 8 * t;
+      r[t] = doubles > first
+                 ? _mm512_maskz_loadu_pd(
+                       static_cast<__mmask8>(doubles - first >= 8 ? 0xFFu
+                                                                  : (1u << (doubles - first)) - 1u),
+                       rec + first)
+                 : _mm512_setzero_pd();
+    }
+    for (int c = 0; c < 3; ++c) {
+      __m512d v = _mm512_setzero_pd();
+      for (int t = 0; t < 3; ++t)
+        v = _mm512_mask_mov_pd(v, from[c][t],
+                               _mm512_permutex2var_pd(r[2 * t], index[c][t], r[2 * t + 1]));
+      out[c] = v;
+    }
+  }
+};
+
 // Lanes of group q among n lanes.
 inline unsigned lanes_left(unsigned n, int q) {
   const unsigned first = 8u * static_cast<unsigned>(q);
@@ -370,11 +416,10 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
                         std::uint32_t* work, std::uint32_t* bonded_work, PairLists& lists) {
   constexpr std::size_t W = 8 * P;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  VI lane_pair;  // pair k + 8 q + l from pair k
-  for (int q = 0; q < P; ++q) lane_pair.v[q] = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
   const VD zero(0.0);
   const Interleave3 interleave;
   const Transpose3 transpose;
+  const RecordFields record_tail(3);
   std::size_t count = 0;
   for (std::size_t k = k0; k < k1; k += W) {
     const unsigned n = k1 - k < W ? static_cast<unsigned>(k1 - k) : static_cast<unsigned>(W);
@@ -440,7 +485,12 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       double* rec = d.record + pair_record_stride * k;
       VD f[3], fcap;
       VD tail[3];  // S_c, F_max, sqrt(r / V_b)
-      transpose.load(apart, lane_pair, rec + 3, pair_record_stride, tail);
+      for (int q = 0; q < P; ++q) {
+        __m512d o[3];
+        record_tail.load(rec + pair_record_stride * 8 * static_cast<std::size_t>(q),
+                         lanes_left(n, q), o);
+        for (int c = 0; c < 3; ++c) tail[c].v[q] = o[c];
+      }
       lanes::apart_force(dv, dist, gap, tail[1], tail[2], tail[0], f, fcap, event);
       event = event & apart;
       for (int q = 0; q < P; ++q)
