@@ -476,18 +476,31 @@ double triad_bandwidth(int threads) {
 }
 
 // One row of a scaling table: the bed timed on each thread count (both must end in the same
-// state), with its state and resident bytes per particle.
+// state), with its state and resident bytes per particle. With a reference bed (the default
+// drum), the repeats of the row and of the reference are taken in turn, and the row's growth
+// against it (the ratio of their medians, per thread count) comes from the same minutes: the
+// machine's speed drifts more between the rows of a table than the rows differ.
 void scaling_row(System& s, const std::string& label, double resident_before, std::uint64_t steps,
-                 const std::vector<int>& threads) {
+                 const std::vector<int>& threads, System* reference) {
   const double bytes =
       (resident_bytes() - resident_before) / static_cast<double>(s.particles.size());
   omp_set_num_threads(threads.back());
   for (int k = 0; k < 20; ++k) s.advance();  // warm up
-  std::vector<double> t;
+  const std::uint64_t timed = std::max<std::uint64_t>(10, steps / 10);
+  std::vector<double> t, growth;
   std::size_t first_digest = 0;
   for (const int th : threads) {
-    std::size_t digest = 0;
-    t.push_back(time_steps(s, th, std::max<std::uint64_t>(10, steps / 10), 3, digest));
+    std::size_t digest = 0, reference_digest = 0;
+    std::vector<double> row, ref;
+    for (int r = 0; r < 3; ++r) {
+      row.push_back(time_steps(s, th, timed, 1, digest));
+      if (reference != nullptr)
+        ref.push_back(time_steps(*reference, th, timed, 1, reference_digest));
+    }
+    std::sort(row.begin(), row.end());
+    std::sort(ref.begin(), ref.end());
+    t.push_back(row[1]);
+    if (reference != nullptr) growth.push_back(row[1] / ref[1]);
     if (t.size() == 1) first_digest = digest;
     if (digest != first_digest)
       throw std::runtime_error(
@@ -497,16 +510,26 @@ void scaling_row(System& s, const std::string& label, double resident_before, st
       static_cast<double>(s.memory_bytes()) / static_cast<double>(s.particles.size());
   fmt::print("| {} | {} |", label, s.particles.size());
   for (const double x : t) fmt::print(" {:.1f} |", x);
+  if (reference != nullptr) {
+    std::string g;
+    for (const double x : growth) g += fmt::format("{}{:.2f}", g.empty() ? "" : " / ", x);
+    fmt::print(" {} |", g);
+  }
   // (a bed that fits in memory an earlier, larger one freed adds little or nothing: "-")
   fmt::print(" {:.0f} | {} |\n", state, bytes > 0.0 ? fmt::format("{:.0f}", bytes) : "-");
   std::fflush(stdout);
 }
 
-void scaling_header(const std::string& first_column, const std::vector<int>& threads) {
+void scaling_header(const std::string& first_column, const std::vector<int>& threads, bool growth) {
   fmt::print("\n| {} | particles |", first_column);
   for (const int t : threads) fmt::print(" {} thread{} ns/particle-step |", t, t > 1 ? "s" : "");
+  if (growth) {
+    std::string counts;
+    for (const int t : threads) counts += fmt::format("{}{}", counts.empty() ? "" : " / ", t);
+    fmt::print(" growth against 1 copy, same minutes ({} threads) |", counts);
+  }
   fmt::print(" state bytes/particle | resident bytes/particle |\n|---|---|");
-  for (std::size_t u = 0; u < threads.size(); ++u) fmt::print("---|");
+  for (std::size_t u = 0; u < threads.size() + (growth ? 1 : 0); ++u) fmt::print("---|");
   fmt::print("---|---|\n");
 }
 
@@ -518,14 +541,17 @@ void tiled_scaling_table(const std::string& cache, std::uint64_t steps, double m
   const System drum = settled_drum(true, cache);
   const double n = static_cast<double>(drum.particles.size());
   fmt::print("\nflowing wet drum (t = {} s) repeated along its axis:\n", flowing_time);
-  scaling_header("copies of the drum", threads);
+  scaling_header("copies of the drum", threads, true);
+  System reference = tiled_drum(drum, 1, true);  // the default drum, timed beside every row
+  omp_set_num_threads(threads.back());
+  for (int k = 0; k < 20; ++k) reference.advance();  // warm up, as scaling_row does
   for (const double target : scaling_targets) {
     const int copies = std::max(1, static_cast<int>(std::lround(target / n)));
     if (copies * n > max_particles) break;
     if (copies * n < min_particles) continue;
     const double before = resident_bytes();
     System s = tiled_drum(drum, copies, true);
-    scaling_row(s, fmt::format("{}", copies), before, steps, threads);
+    scaling_row(s, fmt::format("{}", copies), before, steps, threads, &reference);
   }
 }
 
@@ -533,7 +559,7 @@ void tiled_scaling_table(const std::string& cache, std::uint64_t steps, double m
 void lattice_scaling_table(std::uint64_t steps, double min_particles, double max_particles,
                            const std::vector<int>& threads) {
   fmt::print("\nlattice beds in drums scaled in diameter and length:\n");
-  scaling_header("drum scale", threads);
+  scaling_header("drum scale", threads, false);
   for (const double target : scaling_targets) {
     if (target > max_particles) break;
     if (target < min_particles) continue;
@@ -543,7 +569,7 @@ void lattice_scaling_table(std::uint64_t steps, double min_particles, double max
     const double before = resident_bytes();
     System s = scaled_drum(scale, true);
     s.initialize();
-    scaling_row(s, fmt::format("{:.3f}", scale), before, steps, threads);
+    scaling_row(s, fmt::format("{:.3f}", scale), before, steps, threads, nullptr);
   }
 }
 
