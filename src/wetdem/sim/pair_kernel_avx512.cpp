@@ -136,9 +136,8 @@ inline VI times3(const VI& a) {
 // machine (Zen 5) a gather of eight doubles costs about 11 TSC cycles of throughput whatever the
 // data, and stage B made eighteen per eight pairs: without its twelve gathers of velocities it
 // took 2.4 TSC cycles per list pair instead of 7.7, and 5.2-6.0 with them from a few hot lines.
-// Lane l's vector is at base + stride index_l; lanes not in m read zero and write nothing. (A
-// masked-off lane's address must still be valid: on the AMD machine a store with its mask off
-// faulted where the address was not mapped.)
+// Lane l's vector is at base + stride index_l; lanes not in m read zero and write nothing (and
+// use base itself as their address: a masked-off lane of a wild address faulted, below).
 struct Transpose3 {
   __m512i pick_xy, pick_z, put_lo, put_hi;
   Transpose3() {
@@ -183,12 +182,14 @@ struct Transpose3 {
     const __m512d two[4] = {
         _mm512_permutex2var_pd(xy0, put_lo, in[2]), _mm512_permutex2var_pd(xy0, put_hi, in[2]),
         _mm512_permutex2var_pd(xy1, put_lo, z_hi), _mm512_permutex2var_pd(xy1, put_hi, z_hi)};
+    // (full-width masked stores: GCC turns a masked store of a register's upper half into
+    // vextractf64x4 to memory with a mask, and on the AMD machine that instruction faults on
+    // masked-out doubles beyond a mapped page, as a plain masked store does not; checked)
     for (unsigned h = 0; h < 4; ++h) {
       const unsigned l = 2 * h;
-      _mm256_mask_storeu_pd(base + stride * at[l], lane_mask(m, l),
-                            _mm512_maskz_extractf64x4_pd(0xF, two[h], 0));
-      _mm256_mask_storeu_pd(base + stride * at[l + 1], lane_mask(m, l + 1),
-                            _mm512_maskz_extractf64x4_pd(0xF, two[h], 1));
+      const __m512d upper = _mm512_maskz_shuffle_f64x2(0xFF, two[h], two[h], 0x4E);
+      _mm512_mask_storeu_pd(base + stride * at[l], lane_mask(m, l), two[h]);
+      _mm512_mask_storeu_pd(base + stride * at[l + 1], lane_mask(m, l + 1), upper);
     }
   }
   // the same for the P groups of lanes
