@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <iostream>
@@ -264,4 +265,26 @@ TEST(DrumRuns, VectorKernelMatchesPortableKernelBitwise) {
   }
   EXPECT_GT(dry_a.diagnostics().contacts, 300);
   expect_identical(dry_a, dry_b, "dry: AVX-512 vs portable");
+  // radii of a normal distribution (the kernels read the radii; with one radius for all they
+  // read none), wet
+  System poly_a = build_system(
+      small_wet_drum(1500,
+                     {"drum.rotation_start=0.0", "particles.radius_distribution=normal",
+                      "particles.radius_std=1.5e-4"},
+                     0.09));
+  poly_a.initialize();
+  while (poly_a.time < 0.12) poly_a.advance();
+  ASSERT_NE(*std::min_element(poly_a.particles.radius.begin(), poly_a.particles.radius.end()),
+            *std::max_element(poly_a.particles.radius.begin(), poly_a.particles.radius.end()));
+  System poly_b = poly_a;
+  poly_b.use_simd = false;
+  std::uint64_t poly_events = 0;
+  for (int step = 0; step < 2000; ++step) {
+    poly_a.advance();
+    poly_b.advance();
+    for (const std::uint8_t e : poly_a.pairs.event) poly_events += e;
+  }
+  EXPECT_GT(poly_a.diagnostics().contacts, 300);
+  EXPECT_GT(poly_events, 0u) << "no bridge events in the compared steps: a weak test";
+  expect_identical(poly_a, poly_b, "normal radii, wet: AVX-512 vs portable");
 }

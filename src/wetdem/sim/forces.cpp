@@ -183,11 +183,19 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   const ContactParams& pp = model.particle_particle;
   const LiquidModel& liq = model.liquid;
   const bool lubrication = liq.enabled && liq.lubrication;
+  // one radius for all particles (the drums of the thesis): the AVX-512 kernels read no radii
+  double uniform_radius = particles.radius.empty() ? 0.0 : particles.radius[0];
+  {
+    bool same = true;
+    for (const double r : particles.radius) same &= r == uniform_radius;
+    if (!same || !(uniform_radius > 0.0)) uniform_radius = 0.0;
+  }
   PairKernelData d{};
   d.position = vec3_doubles(particles.position);
   d.velocity = vec3_doubles(particles.velocity);
   d.angular_velocity = vec3_doubles(particles.angular_velocity);
   d.radius = particles.radius.data();
+  d.uniform_radius = uniform_radius;
   d.first = pairs.first.data();
   d.second = pairs.second.data();
   d.record = reinterpret_cast<double*>(pairs.record.data());
@@ -412,6 +420,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
                                  vec3_doubles(v),
                                  vec3_doubles(w),
                                  rad,
+                                 uniform_radius,
                                  vec3_doubles(force_out),
                                  vec3_doubles(torque_out),
                                  0,

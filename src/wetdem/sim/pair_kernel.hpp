@@ -19,7 +19,10 @@ struct PairKernelData {
   const double* velocity;          // 3 per particle [m/s]
   const double* angular_velocity;  // 3 per particle [1/s]
   const double* radius;            // per particle [m]
-  const std::uint32_t* first;      // per pair
+  // the radius of every particle where all have the same (the kernels then read no radii),
+  // else 0
+  double uniform_radius;
+  const std::uint32_t* first;  // per pair
   const std::uint32_t* second;
   double* record;  // PairRecord array, pair_record_stride doubles each (layout checked in
                    // forces.cpp): sliding spring 0-2, S_c 3, F_max 4, sqrt(r / V_b) 5
@@ -97,9 +100,10 @@ struct WallKernelData {
   const double* velocity;
   const double* angular_velocity;
   const double* radius;
-  double* force;   // 3 per particle: the entries' forces are added; particle p's at
-                   // force[3 (p - force_first)] (as in FinishData)
-  double* torque;  // 3 per particle, as force
+  double uniform_radius;  // as PairKernelData::uniform_radius
+  double* force;          // 3 per particle: the entries' forces are added; particle p's at
+                          // force[3 (p - force_first)] (as in FinishData)
+  double* torque;         // 3 per particle, as force
   std::size_t force_first;
   const std::uint32_t* particle;  // per entry
   const std::uint32_t* wall;      // per entry

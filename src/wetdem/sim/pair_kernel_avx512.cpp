@@ -330,6 +330,17 @@ struct Interleave3 {
   }
 };
 
+// The radii of the particles `index` of the lanes in m (zero in the others): where all particles
+// have the same radius (the drums of the thesis), that radius, without a gather.
+inline VD radii(const VM& m, const VI& index, const double* radius, double uniform) {
+  if (uniform > 0.0) {
+    VD r;
+    for (int q = 0; q < P; ++q) r.v[q] = _mm512_maskz_mov_pd(m.m[q], _mm512_set1_pd(uniform));
+    return r;
+  }
+  return gather(m, index, radius);
+}
+
 // The position (x, y, z) and radius of the `first` particle of each lane in m, for the pairs
 // [k, k + 8 P) of stage A (i: their `first`, n of them), zero in the other lanes. The pairs are
 // in row order, so the eight lanes of a group have `first` in a run of a few consecutive
@@ -369,8 +380,12 @@ inline void load_first(const PairKernelData& d, std::size_t k, unsigned n, const
         const __mmask8 in2 = _mm512_cmpge_epu64_mask(place, _mm512_set1_epi64(16));
         xi[c].v[q] = _mm512_maskz_mov_pd(m, _mm512_mask_permutexvar_pd(from01, in2, place, b2));
       }
-      const __m512d r = _mm512_maskz_loadu_pd(first_lanes8(span), d.radius + lo);
-      ri.v[q] = _mm512_maskz_permutexvar_pd(m, offset, r);
+      if (d.uniform_radius > 0.0) {
+        ri.v[q] = _mm512_maskz_mov_pd(m, _mm512_set1_pd(d.uniform_radius));
+      } else {
+        const __m512d r = _mm512_maskz_loadu_pd(first_lanes8(span), d.radius + lo);
+        ri.v[q] = _mm512_maskz_permutexvar_pd(m, offset, r);
+      }
     } else {
       const __m256i i3 = _mm256_add_epi32(_mm256_add_epi32(i.v[q], i.v[q]), i.v[q]);
       for (int c = 0; c < 3; ++c)
@@ -451,7 +466,7 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     transpose.load(lanes_in, j, d.position, 3, xj);
     for (int c = 0; c < 3; ++c) dv[c] = xi[c] - xj[c];
     VD dist;
-    const VD rj = gather(lanes_in, j, d.radius);
+    const VD rj = radii(lanes_in, j, d.radius, d.uniform_radius);
     const VD gap = lanes::gap_of(dv, ri, rj, dist);
     for (int q = 0; q < P; ++q) _mm512_mask_storeu_pd(d.gap + k + 8 * q, lanes_in.m[q], gap.v[q]);
 
@@ -528,8 +543,8 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     for (int q = 0; q < P; ++q)
       kf.v[q] = _mm256_sub_epi32(kk.v[q], _mm256_set1_epi32(static_cast<int>(d.force_first)));
     lanes::PairIn<VD, VM> in;
-    in.ri = gather(lanes_in, i, d.radius);
-    in.rj = gather(lanes_in, j, d.radius);
+    in.ri = radii(lanes_in, i, d.radius, d.uniform_radius);
+    in.rj = radii(lanes_in, j, d.radius, d.uniform_radius);
     VD xi[3], xj[3];  // d and |d| as stage A computes them
     transpose.load(lanes_in, i, d.position, 3, xi);
     transpose.load(lanes_in, j, d.position, 3, xj);
@@ -778,7 +793,7 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
       point[c] = param(in, 1 + c);
       normal[c] = param(in, 4 + c);
     }
-    const VD rp = gather(in, p, d.radius);
+    const VD rp = radii(in, p, d.radius, d.uniform_radius);
     const VM plane = param(in, 0) < half;
     // Wall::gap: a plane, or the inside of a cylinder (a sphere on its axis: no contact)
     const VD dd[3] = {xp[0] - point[0], xp[1] - point[1], xp[2] - point[2]};
