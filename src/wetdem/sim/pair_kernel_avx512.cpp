@@ -125,11 +125,6 @@ inline VD gather(const VM& m, const VI& index, const double* base) {
 inline void scatter(const VM& m, const VI& index, double* base, const VD& value) {
   for (int q = 0; q < P; ++q) _mm512_mask_i32scatter_pd(base, m.m[q], index.v[q], value.v[q], 8);
 }
-inline VI times3(const VI& a) {
-  VI r;
-  for (int q = 0; q < P; ++q) r.v[q] = _mm256_add_epi32(_mm256_add_epi32(a.v[q], a.v[q]), a.v[q]);
-  return r;
-}
 
 // Three consecutive doubles per lane, as three gathers (scatters) would read (write) them, but by
 // one masked load (store) of four doubles per lane and a transpose in registers. On the AMD
