@@ -52,6 +52,12 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// The median of a set of timings (the upper one of an even count).
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
 double resident_bytes() {
   std::ifstream in("/proc/self/statm");
   double pages = 0, resident = 0;
@@ -200,8 +206,7 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
       throw std::runtime_error("two repeats of the same steps ended in different states");
     digest = h;
   }
-  std::sort(ns.begin(), ns.end());
-  return ns[ns.size() / 2];
+  return median(ns);
 }
 
 // Two runs of the same steps side by side, one thread each (their own copies of the state, on
@@ -229,8 +234,7 @@ double side_by_side(const System& start, std::uint64_t steps, int repeats) {
     ns.push_back(std::max(seconds[0], seconds[1]) * 1e9 /
                  (static_cast<double>(steps) * static_cast<double>(start.particles.size())));
   }
-  std::sort(ns.begin(), ns.end());
-  return ns[ns.size() / 2];
+  return median(ns);
 }
 
 void drum_table(const std::string& cache, std::uint64_t steps, int repeats, const std::string& only,
@@ -263,10 +267,6 @@ void drum_table(const std::string& cache, std::uint64_t steps, int repeats, cons
       tss.push_back(side_by_side(s, steps, 1));
     }
     if (!pair) peak = peak_bytes();
-    auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      return v[v.size() / 2];
-    };
     const double t1 = median(t1s), t2 = pair ? median(t2s) : t1;
     fmt::print(stderr, "{} drum after {} steps: state digest {:016x}\n", wet ? "wet" : "dry", steps,
                h1);
@@ -307,8 +307,7 @@ void rebuild_table(const std::string& cache, int repeats, const std::string& onl
           for (int b = 0; b < builds; ++b) build();
           ms.push_back((now() - t0) * 1e3 / builds);
         }
-        std::sort(ms.begin(), ms.end());
-        return ms[ms.size() / 2];
+        return median(ms);
       };
       const double search = median_ms([&] {
         find_pairs(s.particles.position, s.particles.radius, s.model.skin, cand_start, partner);
@@ -497,10 +496,8 @@ void scaling_row(System& s, const std::string& label, double resident_before, st
       if (reference != nullptr)
         ref.push_back(time_steps(*reference, th, timed, 1, reference_digest));
     }
-    std::sort(row.begin(), row.end());
-    std::sort(ref.begin(), ref.end());
-    t.push_back(row[1]);
-    if (reference != nullptr) growth.push_back(row[1] / ref[1]);
+    t.push_back(median(row));
+    if (reference != nullptr) growth.push_back(median(row) / median(ref));
     if (t.size() == 1) first_digest = digest;
     if (digest != first_digest)
       throw std::runtime_error(
