@@ -145,7 +145,7 @@ System settled_drum(bool wet, const std::string& cache) {
   s = build_system(c);
   s.initialize();
   const auto steps = static_cast<std::uint64_t>(std::llround(flowing_time / s.model.dt));
-  while (s.step < steps) s.advance(s.step + 1 < steps);
+  s.advance_many(steps - s.step);
   fs::create_directories(cache);
   CheckpointMeta meta;
   meta.case_text = c.to_string(false);
@@ -181,7 +181,7 @@ double time_steps(const System& start, int threads, std::uint64_t steps, int rep
     rusage u0{};
     getrusage(RUSAGE_SELF, &u0);
     const double t0 = now();
-    for (std::uint64_t k = 0; k < steps; ++k) s.advance(k + 1 < steps);
+    s.advance_many(steps);
     const double t1 = now();
     rusage u1{};
     getrusage(RUSAGE_SELF, &u1);
@@ -223,7 +223,7 @@ double side_by_side(const System& start, std::uint64_t steps, int repeats) {
       omp_set_num_threads(1);
       System& s = copies[static_cast<std::size_t>(c)];
       const double t0 = now();
-      for (std::uint64_t k = 0; k < steps; ++k) s.advance(k + 1 < steps);
+      s.advance_many(steps);
       seconds[c] = now() - t0;
     };
     std::thread other(run, 1);

@@ -17,10 +17,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstring>
 #include <iostream>
 
 #include "scene.hpp"
+#include "wetdem/core/error.hpp"
 
 using namespace wetdem;
 using namespace wetdem::test;
@@ -150,16 +152,28 @@ const System& settling_bed() {
 // 3000 more steps of the settling bed on `threads` threads, with or without the AVX-512 kernel.
 // fused: every step but the last takes the next step's first half kick and drift in its force
 // pass (System::advance(true), as wetdem run does between outputs)
+// many: the steps by System::advance_many, `many` at a time (the last call fewer): on more than
+// one thread its runs of steps between list rebuilds share one parallel region
 // block: particles per block of the force pass (any size gives the same bits)
-System determinism_run(int threads, bool simd = true, bool fused = false,
-                       std::size_t block = 2048) {
+System determinism_run(int threads, bool simd = true, bool fused = false, std::size_t block = 2048,
+                       std::uint64_t many = 0) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   System s = settling_bed();
   s.use_simd = simd;
   s.force_block = block;
   s.bridge_parallel_from = 0;  // the bridge stage's events found by all threads, merged
-  for (int step = 0; step < 3000; ++step) s.advance(fused && step + 1 < 3000);
+  constexpr std::uint64_t steps = 3000;
+  if (many > 0) {
+    for (std::uint64_t done = 0; done < steps;) {
+      const std::uint64_t count = std::min(many, steps - done);
+      EXPECT_EQ(s.advance_many(count), count);
+      EXPECT_FALSE(s.drifted()) << "after advance_many";
+      done += count;
+    }
+  } else {
+    for (std::uint64_t step = 0; step < steps; ++step) s.advance(fused && step + 1 < steps);
+  }
   EXPECT_FALSE(s.drifted());
   omp_set_num_threads(before);
   return s;
@@ -212,6 +226,45 @@ TEST(DrumRuns, DeterministicRepeatAndThreadCounts) {
   expect_identical(one, determinism_run(1, true, true), "1 thread: single vs fused steps");
   expect_identical(one, determinism_run(3, true, true), "1 vs 3 threads with fused steps");
   expect_identical(one, determinism_run(2, true, true, 37), "1 vs 2 threads, blocks of 37");
+  expect_identical(one, determinism_run(2, true, false, 2048, 3000),
+                   "1 vs 2 threads, advance_many of all steps");
+  expect_identical(one, determinism_run(3, true, false, 2048, 137),
+                   "1 vs 3 threads, advance_many of 137 steps");
+  expect_identical(one, determinism_run(2, false, false, 37, 1000),
+                   "1 vs 2 threads, advance_many, portable kernel, blocks of 37");
+}
+
+// advance_many takes `count` steps, ends early after one unfused step when asked to stop, and
+// passes a blow-up found inside its parallel region on as the RunError advance() throws.
+TEST(DrumRuns, AdvanceManyStopsAndReportsBlowUps) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  System s = settling_bed();
+  volatile std::sig_atomic_t stop = 0;
+  EXPECT_EQ(s.advance_many(250, &stop), 250u);
+  EXPECT_FALSE(s.drifted());
+  stop = 1;
+  const std::uint64_t at = s.step;
+  EXPECT_EQ(s.advance_many(250, &stop), 1u);
+  EXPECT_EQ(s.step, at + 1);
+  EXPECT_FALSE(s.drifted());
+  // A bed at rest, apart, falls freely: after the kick of step k every bead moves at g k dt.
+  // With simulation.max_speed at 5.5 g dt, step 6 is the first too fast (the team's fifth).
+  System fall = build_system(small_wet_drum(1500, {"drum.rotation_start=0.0"}));
+  fall.initialize();
+  ASSERT_EQ(fall.diagnostics().contacts, 0) << "the beads must start apart";
+  ASSERT_EQ(fall.diagnostics().max_speed, 0.0) << "the beads must start at rest";
+  const double g = norm(fall.model.gravity);
+  fall.model.max_speed = 5.5 * g * fall.model.dt;
+  try {
+    fall.advance_many(20);
+    ADD_FAILURE() << "no blow-up reported";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("numeric blow-up"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(step 6)"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(fall.step, 6u);
+  omp_set_num_threads(before);
 }
 
 // A fused step (advance(true)) leaves the state between steps, but its records and films are

@@ -2,7 +2,8 @@
 // libgomp's `#pragma omp barrier` wakes its waiters with a futex system call, and a system call
 // costs about 1 us on the AMD machine (a virtual machine): measured there, 2 threads, an omp
 // barrier took 3,100-3,300 TSC cycles (1.5 us) and this one 450 (0.2 us). The force pass meets
-// one every step. A waiter that has spun for long (more threads than cores) yields its core.
+// one every step, System::advance_many three. A waiter that has spun for long (more threads than
+// cores) yields its core.
 #pragma once
 
 #include <atomic>
@@ -12,6 +13,11 @@ namespace wetdem {
 
 class SpinBarrier {
  public:
+  SpinBarrier() = default;
+  // A barrier is in use only inside a parallel region: a copy (of an object that holds one)
+  // starts unused.
+  SpinBarrier(const SpinBarrier&) : SpinBarrier() {}
+  SpinBarrier& operator=(const SpinBarrier&) { return *this; }
   // Returns when all `threads` threads of the region have called it (each passes the same
   // count: omp_get_num_threads()). The writes of every thread before the call are seen by every
   // thread after it.

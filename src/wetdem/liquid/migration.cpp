@@ -57,37 +57,51 @@ bool serve_before(const BridgeEvent& x, const BridgeEvent& y) {
 }  // namespace
 
 void System::bridge_stage() {
-  const LiquidModel& liq = model.liquid;
-  auto& film = particles.film_volume;
-  const auto& rad = particles.radius;
-  const auto& id = particles.id;
-
   // The events, found by the threads in chunks of the pair and wall tables; each thread sorts
   // its own, and the sorted parts are merged as the events are applied. No two events have the
-  // same key, so the order is the same for any thread count. (The buffers are kept between
-  // steps: no allocation per step.)
+  // same key, so the order is the same for any thread count.
   const std::size_t n_pairs = pairs.size(), n_walls = liquid_walls_ ? wall_table.size() : 0;
   const int threads = n_pairs + n_walls >= bridge_parallel_from ? omp_get_max_threads() : 1;
-  if (event_parts_.size() < static_cast<std::size_t>(threads))
-    event_parts_.resize(static_cast<std::size_t>(threads));
+  prepare_bridge_events(static_cast<std::size_t>(threads));
   std::size_t parts = 1;
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     if (t == 0) parts = nt;
-    std::vector<BridgeEvent>& part = event_parts_[t];
-    part.clear();
-    for_each_flag(pairs.event, n_pairs * t / nt, n_pairs * (t + 1) / nt, [&](std::size_t k) {
-      const std::uint64_t a = id[pairs.first[k]], b = id[pairs.second[k]];
-      part.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
-    });
-    for_each_flag(wall_table.event, n_walls * t / nt, n_walls * (t + 1) / nt, [&](std::size_t w) {
-      part.push_back({id[wall_table.particle[w]], (std::uint64_t{1} << 32) + wall_table.wall[w],
-                      static_cast<std::uint32_t>(w), true});
-    });
-    std::sort(part.begin(), part.end(), serve_before);
+    find_bridge_events(t, nt);
   }
+  apply_bridge_events(parts);
+}
+
+void System::prepare_bridge_events(std::size_t threads) {
+  // (the buffers are kept between steps: no allocation per step)
+  if (event_parts_.size() < threads) event_parts_.resize(threads);
+}
+
+void System::find_bridge_events(std::size_t t, std::size_t threads) {
+  const auto& id = particles.id;
+  const std::size_t n_pairs = pairs.size(), n_walls = liquid_walls_ ? wall_table.size() : 0;
+  std::vector<BridgeEvent>& part = event_parts_[t];
+  part.clear();
+  for_each_flag(
+      pairs.event, n_pairs * t / threads, n_pairs * (t + 1) / threads, [&](std::size_t k) {
+        const std::uint64_t a = id[pairs.first[k]], b = id[pairs.second[k]];
+        part.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
+      });
+  for_each_flag(
+      wall_table.event, n_walls * t / threads, n_walls * (t + 1) / threads, [&](std::size_t w) {
+        part.push_back({id[wall_table.particle[w]], (std::uint64_t{1} << 32) + wall_table.wall[w],
+                        static_cast<std::uint32_t>(w), true});
+      });
+  std::sort(part.begin(), part.end(), serve_before);
+}
+
+void System::apply_bridge_events(std::size_t parts) {
+  const LiquidModel& liq = model.liquid;
+  auto& film = particles.film_volume;
+  const auto& rad = particles.radius;
+  const auto& id = particles.id;
   std::size_t total = 0;
   for (std::size_t t = 0; t < parts; ++t) total += event_parts_[t].size();
   if (total == 0) return;

@@ -178,18 +178,72 @@ bool System::simd_available() {
   return supported;
 }
 
+bool System::simd_pass() const {
+  const LiquidModel& liq = model.liquid;
+  return use_simd && simd_available() && !model.particle_particle.rolling &&
+         !(liq.enabled && liq.lubrication);
+}
+
+void System::prepare_force_pass() {
+  const std::size_t n = particles.size();
+  // one radius for all particles (the drums of the thesis): the AVX-512 kernels read no radii
+  double uniform_radius = particles.radius.empty() ? 0.0 : particles.radius[0];
+  bool same = true;
+  for (const double r : particles.radius) same &= r == uniform_radius;
+  pass_uniform_radius_ = same && uniform_radius > 0.0 ? uniform_radius : 0.0;
+  const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
+  if (scratch_.size() < max_threads) scratch_.resize(max_threads);
+  if (pass_parts_.size() < max_threads) pass_parts_.resize(max_threads);
+  balance_.prepare(n >= parallel_threshold ? max_threads : 1);
+  wait_flag_.resize(n);
+  pair_sums_.resize(2 * n);  // forces, then torques, per particle; all zero between passes
+  // the walls' parameters for the AVX-512 wall kernel (WallKernelData::walls)
+  if (simd_pass() && !model.particle_wall.rolling) {
+    const std::size_t walls_count = model.walls.size();
+    wall_params_.assign(wall_param_stride * walls_count, 0.0);
+    for (std::size_t u = 0; u < walls_count; ++u) {
+      const Wall& wall = model.walls[u];
+      double* q = wall_params_.data() + wall_param_stride * u;
+      auto put = [](double* at, const Vec3& a) {
+        at[0] = a.x;
+        at[1] = a.y;
+        at[2] = a.z;
+      };
+      q[0] = wall.shape == WallShape::Plane ? 0.0 : 1.0;
+      put(q + 1, wall.point);
+      put(q + 4, wall.normal);
+      q[7] = wall.radius;
+      put(q + 8, wall.velocity);
+      put(q + 11, wall.angular_velocity);
+      q[14] = wall.bridges ? 1.0 : 0.0;
+    }
+  }
+}
+
 System::KickResult System::force_pass(bool kick, bool drift) {
+  prepare_force_pass();
+  double vmax2 = 0.0, disp2 = 0.0;
+  std::uint64_t not_finite = 0;
+#pragma omp parallel reduction(max : vmax2, disp2) reduction(+ : not_finite) \
+    if (particles.size() >= parallel_threshold)
+  {
+    const PassPart r = force_pass_part(kick, drift);
+    vmax2 = std::max(vmax2, r.max_speed2);
+    disp2 = std::max(disp2, r.displacement2);
+    not_finite += r.not_finite;
+  }
+  balance_.update();
+  return {vmax2, not_finite == 0, disp2};
+}
+
+// The part of the force pass of the calling thread, one of omp_get_num_threads() that all call
+// it after prepare_force_pass() (in a parallel region of their own, or of System::advance_many).
+System::PassPart System::force_pass_part(bool kick, bool drift) {
   const std::size_t n = particles.size();
   const ContactParams& pp = model.particle_particle;
   const LiquidModel& liq = model.liquid;
   const bool lubrication = liq.enabled && liq.lubrication;
-  // one radius for all particles (the drums of the thesis): the AVX-512 kernels read no radii
-  double uniform_radius = particles.radius.empty() ? 0.0 : particles.radius[0];
-  {
-    bool same = true;
-    for (const double r : particles.radius) same &= r == uniform_radius;
-    if (!same || !(uniform_radius > 0.0)) uniform_radius = 0.0;
-  }
+  const double uniform_radius = pass_uniform_radius_;
   PairKernelData d{};
   d.position = vec3_doubles(particles.position);
   d.velocity = vec3_doubles(particles.velocity);
@@ -217,7 +271,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
            pp.friction_dynamic,
            model.dt,
            liq.enabled};
-  const bool simd = use_simd && simd_available() && !pp.rolling && !lubrication;
+  const bool simd = simd_pass();
   auto kernel = [&](const PairKernelData& db, std::size_t k0, std::size_t k1, PairLists& lists) {
     if (simd)
       pair_kernel_avx512(db, k0, k1, lists);
@@ -386,36 +440,10 @@ System::KickResult System::force_pass(bool kick, bool drift) {
   const std::uint32_t* lowest_partner = pairs.lowest_partner.data();
   const std::uint32_t* first_of = pairs.first.data();
   const std::uint32_t* second_of = pairs.second.data();
-  const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
-  if (scratch_.size() < max_threads) scratch_.resize(max_threads);
-  balance_.prepare(n >= parallel_threshold ? max_threads : 1);
-  wait_flag_.resize(n);
-  pair_sums_.resize(2 * n);  // forces, then torques, per particle; all zero between passes
   std::uint8_t* wait_flag = wait_flag_.data();
   Vec3* sum_f = pair_sums_.data();
   Vec3* sum_t = sum_f + n;
-  // the walls' parameters for the AVX-512 wall kernel (WallKernelData::walls)
-  const bool simd_walls = simd && !pw.rolling;
-  if (simd_walls) {
-    const std::size_t walls_count = model.walls.size();
-    wall_params_.assign(wall_param_stride * walls_count, 0.0);
-    for (std::size_t u = 0; u < walls_count; ++u) {
-      const Wall& wall = walls[u];
-      double* q = wall_params_.data() + wall_param_stride * u;
-      auto put = [](double* at, const Vec3& a) {
-        at[0] = a.x;
-        at[1] = a.y;
-        at[2] = a.z;
-      };
-      q[0] = wall.shape == WallShape::Plane ? 0.0 : 1.0;
-      put(q + 1, wall.point);
-      put(q + 4, wall.normal);
-      q[7] = wall.radius;
-      put(q + 8, wall.velocity);
-      put(q + 11, wall.angular_velocity);
-      q[14] = wall.bridges ? 1.0 : 0.0;
-    }
-  }
+  const bool simd_walls = simd && !pw.rolling;  // (wall_params_ from prepare_force_pass)
   const WallKernelData wall_data{vec3_doubles(x),
                                  vec3_doubles(v),
                                  vec3_doubles(w),
@@ -458,9 +486,6 @@ System::KickResult System::force_pass(bool kick, bool drift) {
                                half,
                                dt,
                                drift};
-  SpinBarrier barrier;  // (see there: an omp barrier costs a system call here)
-#pragma omp parallel reduction(max : vmax2, disp2) reduction(+ : not_finite) \
-    if (n >= parallel_threshold)
   {
     const auto threads = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -590,7 +615,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       }
     }
     if (balance_.seconds.size() == threads) balance_.seconds[t] = omp_get_wtime() - t_start;
-    barrier.wait(static_cast<int>(threads));
+    pass_barrier_.wait(static_cast<int>(threads));
     // the particles that waited, of all threads, shared out evenly (each is done the same way
     // whoever does it)
     std::size_t total = 0;
@@ -609,8 +634,7 @@ System::KickResult System::force_pass(bool kick, bool drift) {
       }
     }
   }
-  balance_.update();
-  return {vmax2, not_finite == 0, disp2};
+  return {vmax2, disp2, not_finite};
 }
 
 // Load balance of the force pass: the threads' ranges follow their measured times (the split

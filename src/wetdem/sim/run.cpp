@@ -212,12 +212,12 @@ class Runner {
       while (sys_.step < total) {
         // The state is looked at after a step that writes outputs or a checkpoint, reports
         // (every 100th), ends the run or stops it on a signal; every other step takes the first
-        // half kick and drift of the next one in its force pass (System::advance, same bits).
-        const std::uint64_t next = sys_.step + 1;
-        const bool looked_at = next % every == 0 || next == total || next % 100 == 0 ||
-                               (ck_every && next % ck_every == 0) || g_stop_signal != 0;
-        sys_.advance(!looked_at);
-        if (sys_.drifted()) continue;  // (a signal that came during the step: one more step)
+        // half kick and drift of the next one in its force pass (System::advance_many, same
+        // bits).
+        auto to_multiple = [&](std::uint64_t of) { return of - sys_.step % of; };
+        std::uint64_t count = std::min({to_multiple(every), to_multiple(100), total - sys_.step});
+        if (ck_every) count = std::min(count, to_multiple(ck_every));
+        sys_.advance_many(count, &g_stop_signal);
         const bool output_step = sys_.step % every == 0 || sys_.step == total;
         if (output_step) write_outputs();
         if (g_stop_signal != 0) {

@@ -1,10 +1,12 @@
 #include "wetdem/sim/system.hpp"
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <numeric>
 
 #include "wetdem/core/error.hpp"
@@ -132,7 +134,7 @@ void System::advance(bool fuse_next) {
   drifted_ = false;
   mark(stage_times.kick_drift);
   // 2. neighbour update, when any particle moved half the skin since the last build
-  if (disp2 > 0.25 * model.skin * model.skin) {
+  if (rebuild_due(disp2)) {
     const bool sort = model.sort_interval > 0 &&
                       (rebuilds % static_cast<std::uint64_t>(model.sort_interval)) == 0;
     rebuild_neighbors(sort);
@@ -145,19 +147,114 @@ void System::advance(bool fuse_next) {
   const KickResult k = force_pass(true, fuse_next);
   drifted_ = fuse_next;
   drift_disp2_ = k.displacement2;
-  if (!k.finite || !(k.max_speed2 <= model.max_speed * model.max_speed)) {
-    check_blow_up();
-    // a fused step has moved on to the half step, where the offending speed may have changed
-    throw RunError(fmt::format(
-        "numeric blow-up: a particle reached speed {:.4g} m/s (simulation.max_speed = {} m/s) "
-        "or a non-finite velocity at t = {:.9g} s (step {})",
-        std::sqrt(k.max_speed2), model.max_speed, time, step));
-  }
+  check_kick(k);
   mark(stage_times.force_pass);
   // 5. bridge stage
   if (model.liquid.enabled) bridge_stage();
   mark(stage_times.bridge_stage);
   stage_times.steps += profile;
+}
+
+void System::check_kick(const KickResult& k) const {
+  if (k.finite && k.max_speed2 <= model.max_speed * model.max_speed) return;
+  check_blow_up();
+  // a fused step has moved on to the half step, where the offending speed may have changed
+  throw RunError(fmt::format(
+      "numeric blow-up: a particle reached speed {:.4g} m/s (simulation.max_speed = {} m/s) "
+      "or a non-finite velocity at t = {:.9g} s (step {})",
+      std::sqrt(k.max_speed2), model.max_speed, time, step));
+}
+
+std::uint64_t System::advance_many(std::uint64_t count, const volatile std::sig_atomic_t* stop) {
+  const bool team = omp_get_max_threads() > 1 && particles.size() >= parallel_threshold;
+  std::uint64_t done = 0;
+  while (done < count) {
+    if (team && drifted_ && !rebuild_due(drift_disp2_)) {
+      done += team_steps(count - done, stop);
+      if (!drifted_) break;  // the last step, or stopped
+      continue;              // a rebuild is due: a step of its own
+    }
+    const bool fuse = done + 1 < count && !(stop != nullptr && *stop != 0);
+    advance(fuse);
+    ++done;
+    if (!fuse) break;
+  }
+  return done;
+}
+
+// The team: every thread runs each step's force pass part and finds its share of the bridge
+// events; between two spinning barriers thread 0 alone combines the results, applies the events
+// and prepares the next step (what advance() does between its parallel regions). The same
+// operations in the same order as advance(true) steps, so the same bits.
+std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_atomic_t* stop) {
+  const bool wet = model.liquid.enabled;
+  const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
+  std::uint64_t done = 0;
+  bool go = true, fuse = false;
+  std::exception_ptr error;
+  double clock = 0.0;
+  // thread 0, before each step's pass (steps 3, as advance() does them)
+  auto begin_step = [&] {
+    fuse = done + 1 < count && !(stop != nullptr && *stop != 0);
+    ++step;
+    time = static_cast<double>(step) * model.dt;
+    update_walls(time);
+    prepare_force_pass();
+    if (wet) prepare_bridge_events(max_threads);
+  };
+  if (profile) clock = wall_seconds();
+  begin_step();
+  // thread 0, after each step's pass (step 4's checks, step 5); decides whether a next one runs
+  auto end_step = [&](std::size_t threads) {
+    balance_.update();
+    KickResult k;
+    std::uint64_t not_finite = 0;
+    for (std::size_t t = 0; t < threads; ++t) {
+      k.max_speed2 = std::max(k.max_speed2, pass_parts_[t].max_speed2);
+      k.displacement2 = std::max(k.displacement2, pass_parts_[t].displacement2);
+      not_finite += pass_parts_[t].not_finite;
+    }
+    k.finite = not_finite == 0;
+    drifted_ = fuse;
+    drift_disp2_ = k.displacement2;
+    check_kick(k);
+    if (profile) {
+      const double now = wall_seconds();
+      stage_times.force_pass += now - clock;
+      clock = now;
+    }
+    if (wet) apply_bridge_events(threads);
+    ++done;
+    if (profile) {
+      const double now = wall_seconds();
+      stage_times.bridge_stage += now - clock;
+      clock = now;
+      ++stage_times.steps;
+    }
+    go = fuse && done < count && !rebuild_due(drift_disp2_);
+    if (go) begin_step();
+  };
+#pragma omp parallel
+  {
+    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    while (go) {  // (written by thread 0 alone, before the barrier that ends each step)
+      pass_parts_[t] = force_pass_part(true, fuse);
+      if (wet) find_bridge_events(t, threads);  // (after the pass's barrier: all flags set)
+      pass_barrier_.wait(static_cast<int>(threads));
+      if (t == 0) {
+        try {
+          end_step(threads);
+        } catch (...) {
+          error = std::current_exception();
+          go = false;
+        }
+      }
+      pass_barrier_.wait(static_cast<int>(threads));
+    }
+  }
+  if (error) std::rethrow_exception(error);
+  return done;
 }
 
 void System::check_blow_up() const {

@@ -6,10 +6,12 @@
 // same for any thread count.
 #pragma once
 
+#include <csignal>
 #include <cstdint>
 #include <vector>
 
 #include "wetdem/contact/contact_table.hpp"
+#include "wetdem/core/spin_barrier.hpp"
 #include "wetdem/sim/model.hpp"
 #include "wetdem/state/particles.hpp"
 
@@ -81,6 +83,12 @@ class System {
   // advance() pass true; drifted() says whether the state is in between.
   void advance(bool fuse_next = false);
   bool drifted() const { return drifted_; }
+  // `count` steps, every one but the last fused (as advance(true)), so the state can be looked
+  // at after it: the same bits as advance(k + 1 < count) for k < count. It ends early, after a
+  // step that is not fused, once `*stop` is nonzero; returns the steps taken. On more than one
+  // thread the steps between list rebuilds run in one parallel region (System::team_steps):
+  // starting a region costs about 3 us here (two system calls), two spinning barriers 0.4 us.
+  std::uint64_t advance_many(std::uint64_t count, const volatile std::sig_atomic_t* stop = nullptr);
 
   Diagnostics diagnostics() const;
   // Bytes held by the state arrays (particles, pair and wall tables), by their capacities.
@@ -105,6 +113,29 @@ class System {
   void bridge_stage();
 
  private:
+  // The parts of force_pass: the serial preparation, then each thread's share (the threads of
+  // a region of the pass's own or of team_steps), whose results the caller combines.
+  struct alignas(64) PassPart {  // (a cache line of its own: the threads write theirs)
+    double max_speed2 = 0.0, displacement2 = 0.0;
+    std::uint64_t not_finite = 0;
+  };
+  bool simd_pass() const;  // the AVX-512 kernels, for this model and processor
+  void prepare_force_pass();
+  PassPart force_pass_part(bool kick, bool drift);
+  // The parts of bridge_stage: each thread finds the events of its chunk of the tables, then
+  // they are applied in order on one thread.
+  void prepare_bridge_events(std::size_t threads);
+  void find_bridge_events(std::size_t t, std::size_t threads);
+  void apply_bridge_events(std::size_t parts);
+  // Steps 3 to 5 of advance() for a state that needs no kick-drift and no rebuild (drifted,
+  // the list good): fused steps, up to `count` of them, in one parallel region, until one needs
+  // a rebuild, is the last or `*stop` is set (the last step taken is then not fused).
+  std::uint64_t team_steps(std::uint64_t count, const volatile std::sig_atomic_t* stop);
+  // Throws RunError for a pass that made a velocity non-finite or too fast.
+  void check_kick(const KickResult& k) const;
+  bool rebuild_due(double displacement2) const {
+    return displacement2 > 0.25 * model.skin * model.skin;
+  }
   void check_blow_up() const;
   bool liquid_walls_ = false;
   bool drifted_ = false;      // advance(true): step 1 of the next step is done
@@ -112,7 +143,10 @@ class System {
   // bridge-stage scratch: the events each thread found, and where the merge is in each
   std::vector<std::vector<BridgeEvent>> event_parts_;
   std::vector<std::size_t> event_next_;
-  std::vector<double> wall_params_;  // force-pass scratch: the walls for the AVX-512 wall kernel
+  std::vector<double> wall_params_;   // force-pass scratch: the walls for the AVX-512 wall kernel
+  double pass_uniform_radius_ = 0.0;  // the radius of all particles, or 0 (PairKernelData)
+  std::vector<PassPart> pass_parts_;  // per thread, in team_steps
+  SpinBarrier pass_barrier_;          // (an omp barrier costs a system call here)
   // force-pass scratch, per thread: the particles that wait for the barrier, and a block's pairs
   // with a force and touching ones
   struct alignas(64) ForceScratch {  // (a cache line of its own: the threads write theirs)
