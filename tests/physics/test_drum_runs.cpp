@@ -333,10 +333,10 @@ TEST(DrumRuns, VectorKernelMatchesPortableKernelBitwise) {
   poly_b.use_simd = false;
   std::uint64_t poly_events = 0;
   for (int step = 0; step < 2000; ++step) {
-    poly_a.advance();
     poly_b.advance();
-    for (const std::uint8_t e : poly_a.pairs.event) poly_events += e;
+    for (const std::uint8_t e : poly_b.pairs.event) poly_events += e;
   }
+  EXPECT_EQ(poly_a.advance_many(2000), 2000u);  // (on more threads: in one parallel region)
   EXPECT_GT(poly_a.diagnostics().contacts, 300);
   EXPECT_GT(poly_events, 0u) << "no bridge events in the compared steps: a weak test";
   expect_identical(poly_a, poly_b, "normal radii, wet: AVX-512 vs portable");

@@ -184,13 +184,15 @@ bool System::simd_pass() const {
          !(liq.enabled && liq.lubrication);
 }
 
-void System::prepare_force_pass() {
+void System::prepare_force_pass(bool radii_as_before) {
   const std::size_t n = particles.size();
   // one radius for all particles (the drums of the thesis): the AVX-512 kernels read no radii
-  double uniform_radius = particles.radius.empty() ? 0.0 : particles.radius[0];
-  bool same = true;
-  for (const double r : particles.radius) same &= r == uniform_radius;
-  pass_uniform_radius_ = same && uniform_radius > 0.0 ? uniform_radius : 0.0;
+  if (!radii_as_before) {
+    double uniform_radius = particles.radius.empty() ? 0.0 : particles.radius[0];
+    bool same = true;
+    for (const double r : particles.radius) same &= r == uniform_radius;
+    pass_uniform_radius_ = same && uniform_radius > 0.0 ? uniform_radius : 0.0;
+  }
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
   if (scratch_.size() < max_threads) scratch_.resize(max_threads);
   if (pass_parts_.size() < max_threads) pass_parts_.resize(max_threads);

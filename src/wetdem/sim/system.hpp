@@ -120,7 +120,8 @@ class System {
     std::uint64_t not_finite = 0;
   };
   bool simd_pass() const;  // the AVX-512 kernels, for this model and processor
-  void prepare_force_pass();
+  // radii_as_before: no one can have changed the radii since the last pass (team_steps)
+  void prepare_force_pass(bool radii_as_before = false);
   PassPart force_pass_part(bool kick, bool drift);
   // The parts of bridge_stage: each thread finds the events of its chunk of the tables, then
   // they are applied in order on one thread.
