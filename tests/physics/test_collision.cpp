@@ -203,3 +203,31 @@ TEST(Collision, NoDampingNoFrictionConservesEnergyOverManyCollisions) {
   // a dense sequence: on average more than one contact at each of the 1000 sampled instants
   EXPECT_GT(sampled_contacts, 1000);
 }
+
+// Free fall, no contacts: every bead accelerates at g whatever its mass (the weight m g, divided
+// by m in the kick). Beads of three radii (masses 1 : 3.4 : 8), and three of one radius (whose
+// weight the force pass computes once), after 400 steps of 2.5 us: v_z = -g t and
+// z - z_0 = -g t^2 / 2 (velocity Verlet is exact for a constant force), to round-off.
+TEST(Collision, FreeFallIsTheSameForBeadsOfEveryMass) {
+  const double g = 9.81, dt = 2.5e-6;
+  for (const bool equal : {false, true}) {
+    const std::vector<double> radii =
+        equal ? std::vector<double>{r_p, r_p, r_p} : std::vector<double>{1e-3, 1.5e-3, 2e-3};
+    std::vector<Ball> balls;
+    for (std::uint32_t b = 0; b < 3; ++b)
+      balls.push_back({b, {0.01 * b, 0.0, 0.0}, {}, {}, radii[b]});
+    System s = make_scene(scene_config("", {"simulation.gravity=[0.0, 0.0, -9.81]",
+                                            fmt::format("simulation.time_step={:.17g}", dt)}),
+                          balls);
+    for (int step = 0; step < 400; ++step) s.advance();
+    const double t = 400 * dt;
+    for (std::uint32_t b = 0; b < 3; ++b) {
+      const std::size_t i = index_of(s, b);
+      EXPECT_NEAR(s.particles.velocity[i].z, -g * t, 1e-12 * g * t)
+          << "radius " << radii[b] << (equal ? " (equal beads)" : "");
+      EXPECT_NEAR(s.particles.position[i].z, -0.5 * g * t * t, 1e-10 * g * t * t)
+          << "radius " << radii[b];
+      EXPECT_EQ(s.particles.velocity[i].x, 0.0);
+    }
+  }
+}

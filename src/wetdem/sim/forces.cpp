@@ -184,14 +184,21 @@ bool System::simd_pass() const {
          !(liq.enabled && liq.lubrication);
 }
 
-void System::prepare_force_pass(bool radii_as_before) {
+void System::prepare_force_pass(bool bodies_as_before) {
   const std::size_t n = particles.size();
-  // one radius for all particles (the drums of the thesis): the AVX-512 kernels read no radii
-  if (!radii_as_before) {
+  if (!bodies_as_before) {
+    // one radius for all particles (the drums of the thesis): the AVX-512 kernels read no radii
     double uniform_radius = particles.radius.empty() ? 0.0 : particles.radius[0];
     bool same = true;
     for (const double r : particles.radius) same &= r == uniform_radius;
     pass_uniform_radius_ = same && uniform_radius > 0.0 ? uniform_radius : 0.0;
+    // one mass for all: the weight m g (the same product as per particle) without a division
+    // per particle
+    const double inv_mass = particles.inv_mass.empty() ? 0.0 : particles.inv_mass[0];
+    same = true;
+    for (const double im : particles.inv_mass) same &= im == inv_mass;
+    pass_uniform_mass_ = same && !particles.inv_mass.empty();
+    pass_weight_ = (1.0 / inv_mass) * model.gravity;
   }
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
   if (scratch_.size() < max_threads) scratch_.resize(max_threads);
@@ -246,6 +253,8 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   const LiquidModel& liq = model.liquid;
   const bool lubrication = liq.enabled && liq.lubrication;
   const double uniform_radius = pass_uniform_radius_;
+  const bool uniform_mass = pass_uniform_mass_;
+  const Vec3 weight = pass_weight_;
   PairKernelData d{};
   d.position = vec3_doubles(particles.position);
   d.velocity = vec3_doubles(particles.velocity);
@@ -506,9 +515,11 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
     ForceScratch& scratch = scratch_[t];
     std::vector<std::uint32_t>& waiting = scratch.waiting;
     waiting.clear();
-    for (std::size_t p = p_begin; p < p_end; ++p) wait_flag[p] = lowest_partner[p] < p_begin;
-    for (std::size_t p = p_begin; p < p_end; ++p)
-      if (wait_flag[p]) waiting.push_back(static_cast<std::uint32_t>(p));
+    for (std::size_t p = p_begin; p < p_end; ++p) {
+      const bool waits = lowest_partner[p] < p_begin;
+      wait_flag[p] = waits;
+      if (waits) waiting.push_back(static_cast<std::uint32_t>(p));
+    }
     std::size_t next_waiting = 0;  // the first of `waiting` not in an earlier block
     for (std::size_t b = p_begin; b < p_end; b += block) {
       const std::size_t b_end = std::min(b + block, p_end);
@@ -559,9 +570,16 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
         block_walls.force_first = block_finish.force_first = b;
       }
       // gravity, then the block's wall entries in a straight loop (ordered by particle and wall)
-      for (std::size_t p = b; p < b_end; ++p) {
-        block_f[p - particle_first] = (1.0 / inv_mass[p]) * g;
-        block_t[p - particle_first] = {};
+      if (uniform_mass) {
+        for (std::size_t p = b; p < b_end; ++p) {
+          block_f[p - particle_first] = weight;
+          block_t[p - particle_first] = {};
+        }
+      } else {
+        for (std::size_t p = b; p < b_end; ++p) {
+          block_f[p - particle_first] = (1.0 / inv_mass[p]) * g;
+          block_t[p - particle_first] = {};
+        }
       }
       if (simd_walls) {  // the same, sixteen entries at a time
         wall_kernel_avx512(block_walls, wt_start[b], wt_start[b_end]);

@@ -199,7 +199,7 @@ std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_at
     ++step;
     time = static_cast<double>(step) * model.dt;
     update_walls(time);
-    prepare_force_pass(done > 0);  // (nothing changes the radii within the region)
+    prepare_force_pass(done > 0);  // (nothing changes the bodies within the region)
     if (wet) prepare_bridge_events(max_threads);
   };
   if (profile) clock = wall_seconds();

@@ -120,8 +120,9 @@ class System {
     std::uint64_t not_finite = 0;
   };
   bool simd_pass() const;  // the AVX-512 kernels, for this model and processor
-  // radii_as_before: no one can have changed the radii since the last pass (team_steps)
-  void prepare_force_pass(bool radii_as_before = false);
+  // bodies_as_before: no one can have changed radii, masses or gravity since the last pass
+  // (team_steps)
+  void prepare_force_pass(bool bodies_as_before = false);
   PassPart force_pass_part(bool kick, bool drift);
   // The parts of bridge_stage: each thread finds the events of its chunk of the tables, then
   // they are applied in order on one thread.
@@ -146,6 +147,8 @@ class System {
   std::vector<std::size_t> event_next_;
   std::vector<double> wall_params_;   // force-pass scratch: the walls for the AVX-512 wall kernel
   double pass_uniform_radius_ = 0.0;  // the radius of all particles, or 0 (PairKernelData)
+  bool pass_uniform_mass_ = false;    // all particles of one mass, whose weight is pass_weight_
+  Vec3 pass_weight_;
   std::vector<PassPart> pass_parts_;  // per thread, in team_steps
   SpinBarrier pass_barrier_;          // (an omp barrier costs a system call here)
   // force-pass scratch, per thread: the particles that wait for the barrier, and a block's pairs
