@@ -675,7 +675,7 @@ void System::LoadBalance::update() {
   const std::size_t threads = seconds.size();
   if (threads < 2) return;
   // the time per unit of share of each thread; the new shares are inversely proportional
-  std::vector<double> speed(threads);
+  speed.resize(threads);  // (kept between passes: no allocation per step)
   double total = 0.0;
   for (std::size_t t = 0; t < threads; ++t) {
     const double width = share[t + 1] - share[t];

@@ -164,6 +164,7 @@ class System {
   struct LoadBalance {
     std::vector<double> seconds;  // per thread: time to the barrier in the last pass
     std::vector<double> share;    // cumulative pair fractions of the threads' ranges
+    std::vector<double> speed;    // update()'s scratch
     void prepare(std::size_t threads);
     void update();
   };
