@@ -397,13 +397,16 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   auto gather = [=](std::size_t p, Vec3& f, Vec3& t) {
     f = {};
     t = {};
+    // (a touching pair is active: the gap of the others is not read)
     for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
       const std::uint32_t k = incidence[q];
-      if (pair_active[k]) f -= pair_force[k];
+      if (!pair_active[k]) continue;
+      f -= pair_force[k];
       if (pair_gap[k] < 0.0) t += pair_torque[2 * k + 1];
     }
     for (std::uint32_t k = row_start[p]; k < row_start[p + 1]; ++k) {
-      if (pair_active[k]) f += pair_force[k];
+      if (!pair_active[k]) continue;
+      f += pair_force[k];
       if (pair_gap[k] < 0.0) t += pair_torque[2 * k];
     }
   };
