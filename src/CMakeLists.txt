@@ -14,6 +14,7 @@ add_library(wetdem_core STATIC
   wetdem/io/vtu.cpp
   wetdem/liquid/migration.cpp
   wetdem/neighbor/linked_cells.cpp
+  wetdem/neighbor/search_avx512.cpp
   wetdem/sim/config.cpp
   wetdem/sim/forces.cpp
   wetdem/sim/pair_kernel_avx512.cpp
@@ -22,10 +23,10 @@ add_library(wetdem_core STATIC
   wetdem/sim/system.cpp
   wetdem/state/particles.cpp
 )
-# The AVX-512 pair kernel is built for AVX-512 and called only on processors that have it
-# (sim/pair_kernel.hpp); every other unit stays portable.
-set_source_files_properties(wetdem/sim/pair_kernel_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mbmi2")
+# The AVX-512 pair kernel and search test are built for AVX-512 and called only on processors
+# that have it (sim/pair_kernel.hpp, neighbor/search_kernel.hpp); every other unit stays portable.
+set_source_files_properties(wetdem/sim/pair_kernel_avx512.cpp wetdem/neighbor/search_avx512.cpp
+  PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mbmi2")
 target_include_directories(wetdem_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 # the figures script of `wetdem analyze`, built into the binary
 set(WETDEM_FIGURES_SCRIPT ${PROJECT_SOURCE_DIR}/scripts/wetdem_figures.py)

@@ -299,14 +299,18 @@ TEST(NeighborList, CandidateListEqualsBruteForce) {
         want_start[i + 1] = static_cast<std::uint32_t>(want.size());
       }
       ASSERT_GT(want.size(), n) << "too few pairs for a meaningful test";
-      for (const int threads : {1, 2}) {
-        omp_set_num_threads(threads);
-        std::vector<std::uint32_t> start, partner;
-        find_pairs(x, r, skin, start, partner);
-        EXPECT_EQ(start, want_start)
-            << n << " particles, shuffled " << shuffled << ", " << threads << " threads";
-        EXPECT_EQ(partner, want) << n << " particles, shuffled " << shuffled << ", " << threads
-                                 << " threads";
+      // both candidate tests: the AVX-512 one (where the processor has it) and the portable
+      for (const bool simd : {true, false}) {
+        for (const int threads : {1, 2}) {
+          omp_set_num_threads(threads);
+          std::vector<std::uint32_t> start, partner;
+          find_pairs(x, r, skin, start, partner, simd);
+          const std::string what =
+              fmt::format("{} particles, shuffled {}, {} threads, {}", n, shuffled, threads,
+                          simd && search_simd_available() ? "AVX-512" : "portable");
+          EXPECT_EQ(start, want_start) << what;
+          EXPECT_EQ(partner, want) << what;
+        }
       }
       omp_set_num_threads(threads_before);
     }

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numeric>
+#include <string_view>
 
 #include "wetdem/core/error.hpp"
+#include "wetdem/neighbor/search_kernel.hpp"
 
 namespace wetdem {
 
@@ -56,8 +59,19 @@ CellGrid make_grid(const std::vector<Vec3>& position, double min_cell) {
   return g;
 }
 
+bool search_simd_available() {
+  static const bool supported = [] {
+    __builtin_cpu_init();
+    const char* env = std::getenv("WETDEM_SIMD");
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+           !(env != nullptr && std::string_view(env) == "0");
+  }();
+  return supported;
+}
+
 void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin,
-                std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& partner) {
+                std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& partner, bool simd) {
+  simd = simd && search_simd_available();
   const std::size_t n = position.size();
   start.assign(n + 1, 0);
   partner.clear();
@@ -69,6 +83,8 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
   // bin the particles (counting sort, ascending index inside each cell); slot[i]: i's place in
   // `members`
   std::vector<std::uint32_t> cell_start(cells + 1, 0), cell_of(n), members(n), slot(n);
+  // the members' positions and radii in member order, for the AVX-512 candidate test
+  std::vector<double> member_xyzr(simd ? 4 * n : 0);
   std::vector<int> coords(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
     cell_of[i] = static_cast<std::uint32_t>(g.cell_of(position[i], &coords[3 * i]));
@@ -82,6 +98,17 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
       members[slot[i]] = static_cast<std::uint32_t>(i);
     }
   }
+  if (simd) {
+    for (std::size_t m = 0; m < n; ++m) {
+      const std::uint32_t i = members[m];
+      member_xyzr[m] = position[i].x;
+      member_xyzr[n + m] = position[i].y;
+      member_xyzr[2 * n + m] = position[i].z;
+      member_xyzr[3 * n + m] = radius[i];
+    }
+  }
+  const CellMembers member_view{members.data(), member_xyzr.data(), member_xyzr.data() + n,
+                                member_xyzr.data() + 2 * n, member_xyzr.data() + 3 * n};
 
   // Half the stencil: each pair is looked at once, from the particle in the cell with the
   // smaller number (the same cell: from the smaller index). Those are i's own cell after i, the
@@ -141,15 +168,21 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
         }
         std::size_t total = 0;
         for (int q = 0; q < runs; ++q) total += run[q][1] - run[q][0];
-        if (larger.size() < total) {
-          larger.resize(2 * total);
-          smaller.resize(2 * total);
+        if (larger.size() < total + 8) {  // (the AVX-512 test writes eight at a time)
+          larger.resize(2 * total + 8);
+          smaller.resize(2 * total + 8);
         }
         // without branches: every member is written to both, kept on its side when within reach
         std::uint32_t* up = larger.data();
         std::uint32_t* down = smaller.data();
         std::size_t n_up = 0, n_down = 0;
-        for (int q = 0; q < runs; ++q) {
+        if (simd) {
+          const double x3[3] = {xi.x, xi.y, xi.z};
+          for (int q = 0; q < runs; ++q)
+            near_members_avx512(member_view, run[q][0], run[q][1], static_cast<std::uint32_t>(i),
+                                x3, ri, skin, up, n_up, down, n_down);
+        }
+        for (int q = 0; q < runs && !simd; ++q) {
           for (std::uint32_t m = run[q][0]; m < run[q][1]; ++m) {
             const std::uint32_t j = members[m];
             const double reach = ri + radius[j] + skin;

@@ -40,9 +40,13 @@ struct CellGrid {
 // point (larger cells for sparse clouds).
 CellGrid make_grid(const std::vector<Vec3>& position, double min_cell);
 
-// Verlet list candidates in CSR form: partners of i in [start[i], start[i+1]).
+// Verlet list candidates in CSR form: partners of i in [start[i], start[i+1]). simd: the
+// candidate test eight at a time where the processor has AVX-512 (the same list; tests switch
+// it off to compare; WETDEM_SIMD=0 does too).
 void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin,
-                std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& partner);
+                std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& partner,
+                bool simd = true);
+bool search_simd_available();
 
 // How particles are re-sorted at list builds (neighbor.sort_order).
 enum class SortOrder {
