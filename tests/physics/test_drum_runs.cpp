@@ -239,7 +239,9 @@ TEST(DrumRuns, DeterministicRepeatAndThreadCounts) {
 TEST(DrumRuns, AdvanceManyStopsAndReportsBlowUps) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(2);
-  System s = settling_bed();
+  // (a fresh bed, falling: enough beads for the parallel region, and no settling to wait for)
+  System s = build_system(small_wet_drum(1500, {"drum.rotation_start=0.0"}));
+  s.initialize();
   volatile std::sig_atomic_t stop = 0;
   EXPECT_EQ(s.advance_many(250, &stop), 250u);
   EXPECT_FALSE(s.drifted());
