@@ -107,8 +107,11 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
       member_xyzr[3 * n + m] = radius[i];
     }
   }
-  const CellMembers member_view{members.data(), member_xyzr.data(), member_xyzr.data() + n,
-                                member_xyzr.data() + 2 * n, member_xyzr.data() + 3 * n};
+  CellMembers member_view{members.data(), nullptr, nullptr, nullptr, nullptr};
+  if (simd) {
+    const double* xyzr = member_xyzr.data();
+    member_view = {members.data(), xyzr, xyzr + n, xyzr + 2 * n, xyzr + 3 * n};
+  }
 
   // Half the stencil: each pair is looked at once, from the particle in the cell with the
   // smaller number (the same cell: from the smaller index). Those are i's own cell after i, the
