@@ -4,11 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <numeric>
-#include <string_view>
 
 #include "wetdem/core/error.hpp"
+#include "wetdem/core/simd.hpp"
 #include "wetdem/neighbor/search_kernel.hpp"
 
 namespace wetdem {
@@ -62,9 +61,8 @@ CellGrid make_grid(const std::vector<Vec3>& position, double min_cell) {
 bool search_simd_available() {
   static const bool supported = [] {
     __builtin_cpu_init();
-    const char* env = std::getenv("WETDEM_SIMD");
     return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-           !(env != nullptr && std::string_view(env) == "0");
+           simd_allowed_by_environment();
   }();
   return supported;
 }

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "wetdem/core/constants.hpp"
+#include "wetdem/core/simd.hpp"
 #include "wetdem/core/spin_barrier.hpp"
 #include "wetdem/liquid/capillary_willett.hpp"
 #include "wetdem/sim/pair_kernel.hpp"
@@ -171,10 +172,7 @@ bool avx512_pair_kernel_supported() {
 }
 
 bool System::simd_available() {
-  static const bool supported = [] {
-    const char* env = std::getenv("WETDEM_SIMD");
-    return avx512_pair_kernel_supported() && !(env != nullptr && std::string_view(env) == "0");
-  }();
+  static const bool supported = avx512_pair_kernel_supported() && simd_allowed_by_environment();
   return supported;
 }
 
