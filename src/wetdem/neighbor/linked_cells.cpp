@@ -116,10 +116,11 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
   // next cell of its row along the fastest axis, the three cells of the next row and the nine of
   // the next plane: five runs of consecutive cells, whose members are consecutive. A pair found
   // from its larger index (a particle that left the cell order since the last re-sort) goes to
-  // the other particle's row afterwards. Contiguous chunks of particles, taken by the threads as
-  // they come free; every row is sorted at the end, so the list is the same for any thread count.
+  // the other particle's row afterwards. One contiguous chunk of particles per thread (threads
+  // that take small chunks as they come free each touch the whole grid: 30 % slower here); every
+  // row is sorted at the end, so the list is the same for any thread count.
   const int threads = n >= 1024 ? omp_get_max_threads() : 1;
-  const std::size_t chunks = threads > 1 ? 16 * static_cast<std::size_t>(threads) : 1;
+  const auto chunks = static_cast<std::size_t>(threads);
   struct Chunk {
     std::vector<std::uint32_t> own;        // the rows of the chunk's particles, in order
     std::vector<std::uint32_t> elsewhere;  // pairs (row, partner) found from their larger index
@@ -136,7 +137,7 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
 #pragma omp parallel num_threads(threads)
   {
     std::vector<std::uint32_t> larger, smaller;  // a particle's partners found, by side
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(static)
     for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
       const std::size_t b = n * chunk / chunks, e = n * (chunk + 1) / chunks;
       // (filled here and moved in at the end: the threads' chunks, side by side in `part`,
@@ -207,7 +208,7 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
     for (std::size_t q = 0; q < c.elsewhere.size(); q += 2) ++foreign[c.elsewhere[q] + 1];
   for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i] + foreign[i + 1];
   partner.resize(start[n]);
-#pragma omp parallel for schedule(static, 1) num_threads(threads)
+#pragma omp parallel for schedule(static) num_threads(threads)  // (each its own chunks)
   for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
     const std::size_t b = n * chunk / chunks, e = n * (chunk + 1) / chunks;
     const std::uint32_t* from = part[chunk].own.data();
