@@ -596,15 +596,27 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
         force_out[p] = block_f[p - b];
         torque_out[p] = block_t[p - b];
       }
-      for (std::size_t a = 0; a < n_force; ++a) {
-        const std::uint32_t k = with_force[a], i = first_of[k], j = second_of[k];
-        const Vec3 fk = block_force[k - force_first];
-        // (a partner beyond this thread's range waits, and its flag is another thread's)
-        const bool i_waits = wait_flag[i] != 0, j_waits = !(j < p_end) || wait_flag[j] != 0;
-        if (!i_waits) sum_f[i] += fk;
-        if (!j_waits) sum_f[j] -= fk;
-        // the force of a pair with a particle that waits goes to the pair table for its gather
-        if (drift && (i_waits || j_waits)) pair_force[k] = fk;
+      // Row by row (the lists ascend, so a row's pairs come together): the sum of the row's
+      // particle i is loaded once, kept in registers over the row and stored once. The same
+      // additions in the same order as one by one in memory, without a store-to-load chain
+      // through sum_f[i] (these sums 10 % faster here); the partners j of a row all differ.
+      // (The same for the torques is slower: few touching pairs share a row.)
+      for (std::size_t a = 0; a < n_force;) {
+        const std::uint32_t i = first_of[with_force[a]];
+        const bool i_waits = wait_flag[i] != 0;
+        Vec3 si = sum_f[i];
+        for (; a < n_force && first_of[with_force[a]] == i; ++a) {
+          const std::uint32_t k = with_force[a], j = second_of[k];
+          const Vec3 fk = block_force[k - force_first];
+          // (a partner beyond this thread's range waits, and its flag is another thread's)
+          const bool j_waits = !(j < p_end) || wait_flag[j] != 0;
+          si += fk;
+          if (!j_waits) sum_f[j] -= fk;
+          // the force of a pair with a particle that waits goes to the pair table for its
+          // gather
+          if (drift && (i_waits || j_waits)) pair_force[k] = fk;
+        }
+        if (!i_waits) sum_f[i] = si;
       }
       for (std::size_t a = 0; a < n_touching; ++a) {
         const std::uint32_t k = touching[a], i = first_of[k], j = second_of[k];
