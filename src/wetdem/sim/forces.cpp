@@ -649,12 +649,22 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
     }
     if (balance_.seconds.size() == threads) balance_.seconds[t] = omp_get_wtime() - t_start;
     pass_barrier_.wait(static_cast<int>(threads));
-    // the particles that waited, of all threads, shared out evenly (each is done the same way
-    // whoever does it)
+    // the particles that waited, of all threads, shared out by the threads' measured speeds at
+    // them (each is done the same way whoever does it). Shared out evenly, the second thread
+    // took up to twice as long as the first for its half here, for reasons not found.
+    const double g_start = omp_get_wtime();
     std::size_t total = 0;
     for (std::size_t u = 0; u < threads; ++u) total += scratch_[u].waiting.size();
+    const std::vector<double>& gather_share = balance_.gather_share;
+    auto gather_bound = [&](std::size_t part) {
+      if (part == threads) return total;
+      const double at = gather_share.size() == threads + 1
+                            ? gather_share[part]
+                            : static_cast<double>(part) / static_cast<double>(threads);
+      return std::min(total, static_cast<std::size_t>(static_cast<double>(total) * at));
+    };
     std::size_t at = 0;
-    const std::size_t from = total * t / threads, to = total * (t + 1) / threads;
+    const std::size_t from = gather_bound(t), to = gather_bound(t + 1);
     for (std::size_t u = 0; u < threads && at < to; ++u) {
       const std::vector<std::uint32_t>& list = scratch_[u].waiting;
       for (std::size_t a = 0; a < list.size(); ++a, ++at) {
@@ -666,6 +676,8 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
         finish(p, force_out[p] + f, torque_out[p] + tq, vmax2, not_finite, disp2);
       }
     }
+    if (balance_.gather_seconds.size() == threads)
+      balance_.gather_seconds[t] = omp_get_wtime() - g_start;
   }
   return {vmax2, disp2, not_finite};
 }
@@ -675,31 +687,41 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
 // equalised the last pass's times.
 void System::LoadBalance::prepare(std::size_t threads) {
   if (seconds.size() == threads) {
-    std::fill(seconds.begin(), seconds.end(), 0.0);  // a thread that does not report: no update
+    // (a thread that does not report: no update)
+    std::fill(seconds.begin(), seconds.end(), 0.0);
+    std::fill(gather_seconds.begin(), gather_seconds.end(), 0.0);
     return;
   }
   seconds.assign(threads, 0.0);
+  gather_seconds.assign(threads, 0.0);
   share.assign(threads + 1, 0.0);
   for (std::size_t t = 0; t <= threads; ++t)
     share[t] = static_cast<double>(t) / static_cast<double>(threads);
+  gather_share = share;
 }
 
 void System::LoadBalance::update() {
-  const std::size_t threads = seconds.size();
-  if (threads < 2) return;
+  if (seconds.size() < 2) return;
+  rebalance(share, seconds);
+  rebalance(gather_share, gather_seconds);
+}
+
+void System::LoadBalance::rebalance(std::vector<double>& cumulative,
+                                    const std::vector<double>& time) {
+  const std::size_t threads = time.size();
   // the time per unit of share of each thread; the new shares are inversely proportional
   speed.resize(threads);  // (kept between passes: no allocation per step)
   double total = 0.0;
   for (std::size_t t = 0; t < threads; ++t) {
-    const double width = share[t + 1] - share[t];
-    if (!(seconds[t] > 0.0) || !(width > 0.0)) return;
-    speed[t] = width / seconds[t];
+    const double width = cumulative[t + 1] - cumulative[t];
+    if (!(time[t] > 0.0) || !(width > 0.0)) return;
+    speed[t] = width / time[t];
     total += speed[t];
   }
   double at = 0.0;
   for (std::size_t t = 0; t + 1 < threads; ++t) {
     at += speed[t] / total;
-    share[t + 1] = std::clamp(0.5 * share[t + 1] + 0.5 * at, 0.0, 1.0);
+    cumulative[t + 1] = std::clamp(0.5 * cumulative[t + 1] + 0.5 * at, 0.0, 1.0);
   }
 }
 

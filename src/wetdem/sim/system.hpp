@@ -164,9 +164,12 @@ class System {
   struct LoadBalance {
     std::vector<double> seconds;  // per thread: time to the barrier in the last pass
     std::vector<double> share;    // cumulative pair fractions of the threads' ranges
-    std::vector<double> speed;    // update()'s scratch
+    // the same for the particles that wait, finished after the barrier (fractions of them)
+    std::vector<double> gather_seconds, gather_share;
+    std::vector<double> speed;  // rebalance()'s scratch
     void prepare(std::size_t threads);
     void update();
+    void rebalance(std::vector<double>& cumulative, const std::vector<double>& time);
   };
   LoadBalance balance_;
   std::vector<Vec3> pair_sums_;  // per particle: pair force and torque sums (zero between)
