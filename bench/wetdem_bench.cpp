@@ -242,7 +242,7 @@ void drum_table(const std::string& cache, std::uint64_t steps, int repeats, cons
   const bool pair = threads.size() > 1;
   fmt::print(
       "| case | particles | contacts/particle | bridges/particle | 1 thread ns/particle-step | "
-      "2 threads ns/particle-step | speed-up |{} peak memory |\n",
+      "2 threads ns/particle-step | speed-up (rounds: lowest-highest) |{} peak memory |\n",
       pair ? " 2 runs side by side, ns/particle-step | capacity |" : "");
   fmt::print("|---|---|---|---|---|---|---|---|{}\n", pair ? "---|---|" : "");
   for (const bool wet : {false, true}) {
@@ -268,6 +268,17 @@ void drum_table(const std::string& cache, std::uint64_t steps, int repeats, cons
     }
     if (!pair) peak = peak_bytes();
     const double t1 = median(t1s), t2 = pair ? median(t2s) : t1;
+    // the speed-ups of the rounds, each from its two timings taken one after the other (the
+    // machine's speed drifts between rounds): their range beside the ratio of the medians
+    std::string rounds;
+    if (pair && repeats > 1) {
+      double lo = INFINITY, hi = 0.0;
+      for (int r = 0; r < repeats; ++r) {
+        lo = std::min(lo, t1s[static_cast<std::size_t>(r)] / t2s[static_cast<std::size_t>(r)]);
+        hi = std::max(hi, t1s[static_cast<std::size_t>(r)] / t2s[static_cast<std::size_t>(r)]);
+      }
+      rounds = fmt::format(" ({:.2f}-{:.2f})", lo, hi);
+    }
     fmt::print(stderr, "{} drum after {} steps: state digest {:016x}\n", wet ? "wet" : "dry", steps,
                h1);
     std::string side;
@@ -275,9 +286,9 @@ void drum_table(const std::string& cache, std::uint64_t steps, int repeats, cons
       const double ts = median(tss);
       side = fmt::format(" {:.1f} | {:.2f} |", ts, 2.0 * t1 / ts);
     }
-    fmt::print("| {} drum | {} | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {:.2f} |{} {:.0f} MB |\n",
+    fmt::print("| {} drum | {} | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {:.2f}{} |{} {:.0f} MB |\n",
                wet ? "wet" : "dry", s.particles.size(), static_cast<double>(d.contacts) / n,
-               static_cast<double>(d.bridges) / n, t1, t2, t1 / t2, side, peak / 1e6);
+               static_cast<double>(d.bridges) / n, t1, t2, t1 / t2, rounds, side, peak / 1e6);
     std::fflush(stdout);
   }
 }
