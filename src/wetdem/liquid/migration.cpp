@@ -36,10 +36,22 @@ inline bool exists(double bridge_volume, std::uint8_t was_in_contact, bool count
   return bridge_volume > 0.0 || (count_empty && was_in_contact);
 }
 
-// Calls f(k) for every k in [b, e) with flag[k] != 0, ascending.
+// Calls f(k) for every k in [b, e) with flag[k] != 0, ascending. (Events are few: the flags
+// are tested 64 at a time, which the compiler does in one vector.)
 template <class F>
 void for_each_flag(const std::vector<std::uint8_t>& flag, std::size_t b, std::size_t e, F&& f) {
   std::size_t k = b;
+  for (; k + 64 <= e; k += 64) {
+    std::uint64_t any = 0;
+    for (std::size_t c = 0; c < 64; c += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, flag.data() + k + c, 8);
+      any |= word;
+    }
+    if (any == 0) continue;
+    for (std::size_t c = 0; c < 64; ++c)
+      if (flag[k + c]) f(k + c);
+  }
   for (; k + 8 <= e; k += 8) {
     std::uint64_t word;
     std::memcpy(&word, flag.data() + k, 8);
