@@ -59,6 +59,7 @@ double median(std::vector<double> v) {
 }
 
 double resident_bytes() {
+  malloc_trim(0);  // (memory freed but kept by the allocator is not the state's)
   std::ifstream in("/proc/self/statm");
   double pages = 0, resident = 0;
   in >> pages >> resident;
