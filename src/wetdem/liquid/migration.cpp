@@ -37,7 +37,7 @@ inline bool exists(double bridge_volume, std::uint8_t was_in_contact, bool count
 }
 
 // Calls f(k) for every k in [b, e) with flag[k] != 0, ascending. (Events are few: the flags
-// are tested 64 at a time, which the compiler does in one vector.)
+// are tested 64 at a time, then 8.)
 template <class F>
 void for_each_flag(const std::vector<std::uint8_t>& flag, std::size_t b, std::size_t e, F&& f) {
   std::size_t k = b;

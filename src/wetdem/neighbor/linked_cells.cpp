@@ -208,7 +208,7 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
     for (std::size_t q = 0; q < c.elsewhere.size(); q += 2) ++foreign[c.elsewhere[q] + 1];
   for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i] + foreign[i + 1];
   partner.resize(start[n]);
-#pragma omp parallel for schedule(static) num_threads(threads)  // (each its own chunks)
+#pragma omp parallel for schedule(static) num_threads(threads)  // (each thread its own chunk)
   for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
     const std::size_t b = n * chunk / chunks, e = n * (chunk + 1) / chunks;
     const std::uint32_t* from = part[chunk].own.data();
