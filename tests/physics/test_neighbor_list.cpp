@@ -135,7 +135,7 @@ void random_rows(std::mt19937_64& rng, std::size_t n, const std::vector<std::uin
 
 // The in-place rebuild (particles in their old order) gives, array by array, the table that a
 // rebuild into a new table gives: rows with carried records, history moved up and down, new
-// pairs without history, the table growing and shrinking.
+// pairs without history, the table growing and shrinking, on any number of threads.
 TEST(NeighborList, InPlaceRebuildEqualsRebuildIntoNewTable) {
   const std::size_t n = 3000;
   for (const bool rolling : {false, true}) {
@@ -164,40 +164,47 @@ TEST(NeighborList, InPlaceRebuildEqualsRebuildIntoNewTable) {
       random_rows(rng, n, &start0, &partner0, 0.6, add, start1, partner1);
       PairTable fresh;
       rebuild_pair_table(fresh, start1, partner1, old, identity, n);
-      PairTable in_place = old;
-      rebuild_pair_table_in_place(in_place, start1, partner1, n);
       ASSERT_NE(fresh.size(), old.size());
-      EXPECT_EQ(in_place.row_start, fresh.row_start);
-      EXPECT_EQ(in_place.first, fresh.first);
-      EXPECT_EQ(in_place.second, fresh.second);
-      EXPECT_EQ(in_place.incidence_start, fresh.incidence_start);
-      EXPECT_EQ(in_place.incidence, fresh.incidence);
-      ASSERT_EQ(in_place.record.size(), fresh.size());
-      ASSERT_EQ(in_place.bridge_volume.size(), fresh.size());
-      ASSERT_EQ(in_place.was_in_contact.size(), fresh.size());
-      std::size_t carried = 0;
-      for (std::size_t k = 0; k < fresh.size(); ++k) {
-        const ContactRecord a = in_place.contact_record(k), b = fresh.contact_record(k);
-        ASSERT_EQ(a.sliding_spring.x, b.sliding_spring.x) << "pair " << k;
-        ASSERT_EQ(a.sliding_spring.y, b.sliding_spring.y) << "pair " << k;
-        ASSERT_EQ(a.sliding_spring.z, b.sliding_spring.z) << "pair " << k;
-        ASSERT_EQ(a.bridge_volume, b.bridge_volume) << "pair " << k;
-        ASSERT_EQ(a.rupture_distance, b.rupture_distance) << "pair " << k;
-        ASSERT_EQ(a.was_in_contact, b.was_in_contact) << "pair " << k;
-        ASSERT_EQ(in_place.gap[k], fresh.gap[k]) << "pair " << k;
-        ASSERT_EQ(in_place.active[k], fresh.active[k]) << "pair " << k;
-        ASSERT_EQ(in_place.force[k].x, 0.0) << "pair " << k;
-        if (rolling) {
-          ASSERT_EQ(in_place.rolling_spring[k].x, fresh.rolling_spring[k].x) << "pair " << k;
-          ASSERT_EQ(in_place.rolling_spring[k].z, fresh.rolling_spring[k].z) << "pair " << k;
+      // each thread moves the records of its chunk of particles: 1, 2, 3 and 5 chunks
+      for (const int threads : {1, 2, 3, 5}) {
+        SCOPED_TRACE(testing::Message() << threads << " threads");
+        const int threads_before = omp_get_max_threads();
+        omp_set_num_threads(threads);
+        PairTable in_place = old;
+        rebuild_pair_table_in_place(in_place, start1, partner1, n);
+        omp_set_num_threads(threads_before);
+        EXPECT_EQ(in_place.row_start, fresh.row_start);
+        EXPECT_EQ(in_place.first, fresh.first);
+        EXPECT_EQ(in_place.second, fresh.second);
+        EXPECT_EQ(in_place.incidence_start, fresh.incidence_start);
+        EXPECT_EQ(in_place.incidence, fresh.incidence);
+        ASSERT_EQ(in_place.record.size(), fresh.size());
+        ASSERT_EQ(in_place.bridge_volume.size(), fresh.size());
+        ASSERT_EQ(in_place.was_in_contact.size(), fresh.size());
+        std::size_t carried = 0;
+        for (std::size_t k = 0; k < fresh.size(); ++k) {
+          const ContactRecord a = in_place.contact_record(k), b = fresh.contact_record(k);
+          ASSERT_EQ(a.sliding_spring.x, b.sliding_spring.x) << "pair " << k;
+          ASSERT_EQ(a.sliding_spring.y, b.sliding_spring.y) << "pair " << k;
+          ASSERT_EQ(a.sliding_spring.z, b.sliding_spring.z) << "pair " << k;
+          ASSERT_EQ(a.bridge_volume, b.bridge_volume) << "pair " << k;
+          ASSERT_EQ(a.rupture_distance, b.rupture_distance) << "pair " << k;
+          ASSERT_EQ(a.was_in_contact, b.was_in_contact) << "pair " << k;
+          ASSERT_EQ(in_place.gap[k], fresh.gap[k]) << "pair " << k;
+          ASSERT_EQ(in_place.active[k], fresh.active[k]) << "pair " << k;
+          ASSERT_EQ(in_place.force[k].x, 0.0) << "pair " << k;
+          if (rolling) {
+            ASSERT_EQ(in_place.rolling_spring[k].x, fresh.rolling_spring[k].x) << "pair " << k;
+            ASSERT_EQ(in_place.rolling_spring[k].z, fresh.rolling_spring[k].z) << "pair " << k;
+          }
+          carried += b.was_in_contact;
         }
-        carried += b.was_in_contact;
+        EXPECT_EQ(in_place.force.size(), fresh.size());
+        EXPECT_EQ(in_place.torque.size(), 2 * fresh.size());
+        EXPECT_EQ(in_place.event.size(), fresh.size());
+        EXPECT_EQ(in_place.rolling_spring.size(), rolling ? fresh.size() : 0);
+        EXPECT_GT(carried, 100u) << "too few records carried for a meaningful test";
       }
-      EXPECT_EQ(in_place.force.size(), fresh.size());
-      EXPECT_EQ(in_place.torque.size(), 2 * fresh.size());
-      EXPECT_EQ(in_place.event.size(), fresh.size());
-      EXPECT_EQ(in_place.rolling_spring.size(), rolling ? fresh.size() : 0);
-      EXPECT_GT(carried, 100u) << "too few records carried for a meaningful test";
     }
   }
 }

@@ -170,19 +170,18 @@ void resize_keeping(std::vector<T>& v, std::size_t size) {
   if (v.capacity() > size + size / 8) v.shrink_to_fit();
 }
 
-// Moves element from[k] of each array to place k, for a map that is increasing where defined
-// (from[k] == none: a new pair, set by `fresh(k)` afterwards). Those moving to a lower place go
-// in ascending order, those moving up in descending order: with an increasing map no element is
-// overwritten before it has moved.
+// Moves element from[k] of each array to place k for k in [k0, k1), for a map that is
+// increasing where defined (from[k] == none: a new pair, set by `fresh(k)` afterwards). Those
+// moving to a lower place go in ascending order, those moving up in descending order: with an
+// increasing map no element is overwritten before it has moved.
 template <class Move, class Fresh>
-void move_in_place(const std::vector<std::uint32_t>& from, std::uint32_t none, Move move,
-                   Fresh fresh) {
-  const std::size_t p = from.size();
-  for (std::size_t k = 0; k < p; ++k)
+void move_in_place(const std::vector<std::uint32_t>& from, std::uint32_t none, std::size_t k0,
+                   std::size_t k1, Move move, Fresh fresh) {
+  for (std::size_t k = k0; k < k1; ++k)
     if (from[k] != none && from[k] > k) move(from[k], k);
-  for (std::size_t k = p; k-- > 0;)
+  for (std::size_t k = k1; k-- > k0;)
     if (from[k] != none && from[k] < k) move(from[k], k);
-  for (std::size_t k = 0; k < p; ++k)
+  for (std::size_t k = k0; k < k1; ++k)
     if (from[k] == none) fresh(k);
 }
 }  // namespace
@@ -242,35 +241,74 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
       std::fill(table.first.begin() + row_count[i], table.first.begin() + row_count[i + 1],
                 static_cast<std::uint32_t>(i));
   }
+  // each thread's chunk of particles: where its rows start in the new table and in the old
+  const std::size_t chunks = part.size();
+  std::vector<std::size_t> new_at(chunks + 1), old_at(chunks + 1);
+  for (std::size_t t = 0; t <= chunks; ++t) {
+    new_at[t] = row_count[n * t / chunks];
+    old_at[t] = table.row_start[n * t / chunks];
+  }
   table.row_start = std::move(row_count);
 
-  // the history moves in place (the same pair keeps its orientation: the particles kept their
-  // order); new pairs start without one, as in rebuild_pair_table
-  const std::size_t kept = std::max(p, table.record.size());
+  // The history moves in place (the same pair keeps its orientation: the particles kept their
+  // order); new pairs start without one, as in rebuild_pair_table. Each thread moves its
+  // chunk's records (its new rows come from its old rows). The places between a chunk's old
+  // and new start hold old records of one chunk that the other overwrites: those are copied
+  // aside first, and read from there.
+  const std::size_t old_size = table.record.size();
+  struct Saved {
+    PairRecord record;
+    double bridge_volume, gap;
+    Vec3 rolling_spring;
+    std::uint8_t was_in_contact, active;
+  };
+  std::vector<std::size_t> saved_from(chunks, 0), saved_to(chunks, 0);
+  std::vector<std::vector<Saved>> saved(chunks);
+  for (std::size_t b = 1; b < chunks; ++b) {
+    saved_from[b] = std::min(new_at[b], old_at[b]);
+    saved_to[b] = std::min(std::max(new_at[b], old_at[b]), old_size);
+    for (std::size_t a = saved_from[b]; a < saved_to[b]; ++a)
+      saved[b].push_back({table.record[a], table.bridge_volume[a], table.gap[a],
+                          table.rolling ? table.rolling_spring[a] : Vec3{}, table.was_in_contact[a],
+                          table.active[a]});
+  }
+  const std::size_t kept = std::max(p, old_size);
   resize_keeping(table.record, kept);
   resize_keeping(table.bridge_volume, kept);
   resize_keeping(table.was_in_contact, kept);
   resize_keeping(table.gap, kept);
   resize_keeping(table.active, kept);
   if (table.rolling) resize_keeping(table.rolling_spring, kept);
-  move_in_place(
-      from, none,
-      [&](std::size_t a, std::size_t k) {
-        table.record[k] = table.record[a];
-        table.bridge_volume[k] = table.bridge_volume[a];
-        table.was_in_contact[k] = table.was_in_contact[a];
-        table.gap[k] = table.gap[a];
-        table.active[k] = table.active[a];
-        if (table.rolling) table.rolling_spring[k] = table.rolling_spring[a];
-      },
-      [&](std::size_t k) {
-        table.record[k] = {};
-        table.bridge_volume[k] = 0.0;
-        table.was_in_contact[k] = 0;
-        table.gap[k] = 1.0;  // unknown: not touching
-        table.active[k] = 0;
-        if (table.rolling) table.rolling_spring[k] = {};
-      });
+  auto move = [&](std::size_t a, std::size_t k) {
+    for (std::size_t b = 1; b < chunks; ++b) {
+      if (a < saved_from[b] || a >= saved_to[b]) continue;
+      const Saved& s = saved[b][a - saved_from[b]];
+      table.record[k] = s.record;
+      table.bridge_volume[k] = s.bridge_volume;
+      table.was_in_contact[k] = s.was_in_contact;
+      table.gap[k] = s.gap;
+      table.active[k] = s.active;
+      if (table.rolling) table.rolling_spring[k] = s.rolling_spring;
+      return;
+    }
+    table.record[k] = table.record[a];
+    table.bridge_volume[k] = table.bridge_volume[a];
+    table.was_in_contact[k] = table.was_in_contact[a];
+    table.gap[k] = table.gap[a];
+    table.active[k] = table.active[a];
+    if (table.rolling) table.rolling_spring[k] = table.rolling_spring[a];
+  };
+  auto fresh = [&](std::size_t k) {
+    table.record[k] = {};
+    table.bridge_volume[k] = 0.0;
+    table.was_in_contact[k] = 0;
+    table.gap[k] = 1.0;  // unknown: not touching
+    table.active[k] = 0;
+    if (table.rolling) table.rolling_spring[k] = {};
+  };
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (std::size_t t = 0; t < chunks; ++t)
+    move_in_place(from, none, new_at[t], new_at[t + 1], move, fresh);
   resize_keeping(table.record, p);
   resize_keeping(table.bridge_volume, p);
   resize_keeping(table.was_in_contact, p);
