@@ -256,21 +256,34 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
   // and new start hold old records of one chunk that the other overwrites: those are copied
   // aside first, and read from there.
   const std::size_t old_size = table.record.size();
-  struct Saved {
+  struct History {  // a pair's entries that move with it
     PairRecord record;
     double bridge_volume, gap;
     Vec3 rolling_spring;
     std::uint8_t was_in_contact, active;
   };
+  auto take = [&](std::size_t a) {
+    return History{table.record[a],
+                   table.bridge_volume[a],
+                   table.gap[a],
+                   table.rolling ? table.rolling_spring[a] : Vec3{},
+                   table.was_in_contact[a],
+                   table.active[a]};
+  };
+  auto put = [&](std::size_t k, const History& h) {
+    table.record[k] = h.record;
+    table.bridge_volume[k] = h.bridge_volume;
+    table.was_in_contact[k] = h.was_in_contact;
+    table.gap[k] = h.gap;
+    table.active[k] = h.active;
+    if (table.rolling) table.rolling_spring[k] = h.rolling_spring;
+  };
   std::vector<std::size_t> saved_from(chunks, 0), saved_to(chunks, 0);
-  std::vector<std::vector<Saved>> saved(chunks);
+  std::vector<std::vector<History>> saved(chunks);
   for (std::size_t b = 1; b < chunks; ++b) {
     saved_from[b] = std::min(new_at[b], old_at[b]);
     saved_to[b] = std::min(std::max(new_at[b], old_at[b]), old_size);
-    for (std::size_t a = saved_from[b]; a < saved_to[b]; ++a)
-      saved[b].push_back({table.record[a], table.bridge_volume[a], table.gap[a],
-                          table.rolling ? table.rolling_spring[a] : Vec3{}, table.was_in_contact[a],
-                          table.active[a]});
+    for (std::size_t a = saved_from[b]; a < saved_to[b]; ++a) saved[b].push_back(take(a));
   }
   const std::size_t kept = std::max(p, old_size);
   resize_keeping(table.record, kept);
@@ -281,31 +294,12 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
   if (table.rolling) resize_keeping(table.rolling_spring, kept);
   auto move = [&](std::size_t a, std::size_t k) {
     for (std::size_t b = 1; b < chunks; ++b) {
-      if (a < saved_from[b] || a >= saved_to[b]) continue;
-      const Saved& s = saved[b][a - saved_from[b]];
-      table.record[k] = s.record;
-      table.bridge_volume[k] = s.bridge_volume;
-      table.was_in_contact[k] = s.was_in_contact;
-      table.gap[k] = s.gap;
-      table.active[k] = s.active;
-      if (table.rolling) table.rolling_spring[k] = s.rolling_spring;
-      return;
+      if (a >= saved_from[b] && a < saved_to[b]) return put(k, saved[b][a - saved_from[b]]);
     }
-    table.record[k] = table.record[a];
-    table.bridge_volume[k] = table.bridge_volume[a];
-    table.was_in_contact[k] = table.was_in_contact[a];
-    table.gap[k] = table.gap[a];
-    table.active[k] = table.active[a];
-    if (table.rolling) table.rolling_spring[k] = table.rolling_spring[a];
+    put(k, take(a));
   };
-  auto fresh = [&](std::size_t k) {
-    table.record[k] = {};
-    table.bridge_volume[k] = 0.0;
-    table.was_in_contact[k] = 0;
-    table.gap[k] = 1.0;  // unknown: not touching
-    table.active[k] = 0;
-    if (table.rolling) table.rolling_spring[k] = {};
-  };
+  // (gap 1: unknown, not touching)
+  auto fresh = [&](std::size_t k) { put(k, History{{}, 0.0, 1.0, {}, 0, 0}); };
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
   for (std::size_t t = 0; t < chunks; ++t)
     move_in_place(from, none, new_at[t], new_at[t + 1], move, fresh);
