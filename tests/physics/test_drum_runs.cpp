@@ -194,6 +194,12 @@ void expect_identical(const System& a, const System& b, const std::string& what)
   // the per-pair outputs (a fused step skips them; the step before an output writes them)
   EXPECT_TRUE(same_bits(a.pairs.normal_force, b.pairs.normal_force)) << what << ": f_n";
   EXPECT_TRUE(same_bits(a.pairs.capillary_force, b.pairs.capillary_force)) << what << ": F_cap";
+  EXPECT_TRUE(same_bits(a.wall_table.normal_force, b.wall_table.normal_force))
+      << what << ": wall f_n";
+  EXPECT_TRUE(same_bits(a.wall_table.capillary_force, b.wall_table.capillary_force))
+      << what << ": wall F_cap";
+  EXPECT_TRUE(same_bits(a.wall_table.tangential_force, b.wall_table.tangential_force))
+      << what << ": wall f_t";
 }
 
 }  // namespace

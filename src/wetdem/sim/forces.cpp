@@ -473,6 +473,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
                                  wt_normal_force,
                                  wt_capillary_force,
                                  vec3_doubles(wt_tangential_force),
+                                 !drift,  // (as the pair kernel's store_outputs)
                                  wall_params_.data(),
                                  model.walls.size(),
                                  pw.stiffness,

@@ -116,6 +116,9 @@ struct WallKernelData {
   double* normal_force;
   double* capillary_force;
   double* tangential_force;  // 3 per entry
+  // Whether to store normal_force, capillary_force and tangential_force of the entries with a
+  // force (as PairKernelData::store_outputs: an ended entry's are zeroed either way).
+  bool store_outputs;
   // per wall: shape (0 plane, 1 cylinder), point 1-3, normal or axis 4-6, radius 7, velocity
   // 8-10, angular velocity 11-13, bridges (0 or 1) 14
   const double* walls;

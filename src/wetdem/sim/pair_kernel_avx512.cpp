@@ -732,18 +732,22 @@ void finish_avx512(const FinishData& d, std::size_t b, std::size_t e, FinishResu
   result.not_finite = not_finite;
 }
 
+// The wall kernel in two stages over chunks of up to wall_chunk entries: stage A gives every
+// entry its gap and flags and ends the records of idle entries; the entries that need the law
+// (touching, or with a record: 45 % of them in the flowing wet drum, but at least one in 97 % of
+// the sixteen-entry groups) go, in order, to a list, and stage B evaluates the law sixteen of
+// them at a time. The law for every entry of a group with one such entry cost 56-81 thousand
+// TSC cycles per 1-thread pass of the wet drum on the AMD machine.
 void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   constexpr std::size_t W = 8 * P;
+  constexpr std::size_t wall_chunk = 512;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  VI lane_entry, lane_rec, bonded_lane;  // entry s + 8 q + l from s; its record; its bonded byte
-  for (int q = 0; q < P; ++q) {
-    const __m256i l = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * q));
-    lane_entry.v[q] = l;
-    lane_rec.v[q] = _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(wall_record_stride)));
+  VI bonded_lane;  // the was_in_contact byte of entry s + 8 q + l from the record of entry s
+  for (int q = 0; q < P; ++q)
     bonded_lane.v[q] = _mm256_add_epi32(
-        _mm256_mullo_epi32(l, _mm256_set1_epi32(static_cast<int>(8 * wall_record_stride))),
+        _mm256_mullo_epi32(_mm256_add_epi32(lane, _mm256_set1_epi32(8 * q)),
+                           _mm256_set1_epi32(static_cast<int>(8 * wall_record_stride))),
         _mm256_set1_epi32(static_cast<int>(wall_record_bonded_offset)));
-  }
   const VD zero(0.0), one(1.0), half(0.5), infinity(INFINITY);
   const VD k(d.stiffness), gamma(d.damping), gt(d.tangential_damping), mu_s(d.friction_static),
       mu_d(d.friction_dynamic), dt(d.dt);
@@ -763,170 +767,221 @@ void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1)
       v[u] = d.walls[wall_param_stride * u + f];
     column[f] = _mm512_load_pd(v);
   }
-  for (std::size_t s = s0; s < s1; s += W) {
-    const unsigned n = s1 - s < W ? static_cast<unsigned>(s1 - s) : static_cast<unsigned>(W);
-    const VM in = first_lanes(n);
-    const VI p = load_indices(in, d.particle + s);
-    const VI wall_index = load_indices(in, d.wall + s);
-    const VI wi = times(wall_index, wall_param_stride);
+  // The geometry of the entries (particle p, wall wall_index) of the lanes in `in`:
+  // Wall::gap, a plane or the inside of a cylinder (a sphere on its axis: no contact).
+  struct Geometry {
+    __m512i column_index[P];
+    VI wi;
+    VD xp[3], point[3], rp, gap, nrm[3];
+  };
+  auto param = [&](const Geometry& g, const VM& m, int f) {
     // wall parameter f of each lane in m (zero in the others): from the columns by a
     // permutation where there are at most eight walls, else gathered
-    __m512i column_index[P];
+    VD r;
     for (int q = 0; q < P; ++q)
-      column_index[q] = _mm512_maskz_cvtepu32_epi64(0xFF, wall_index.v[q]);  // (unmasked warns)
-    auto param = [&](const VM& m, int f) {
-      VD r;
-      for (int q = 0; q < P; ++q)
-        r.v[q] = few_walls ? _mm512_maskz_permutexvar_pd(m.m[q], column_index[q], column[f])
-                           : _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m.m[q], wi.v[q],
-                                                      d.walls + f, 8);
-      return r;
-    };
-    VD xp[3], point[3], normal[3];
-    transpose.load(in, p, d.position, 3, xp);
+      r.v[q] = few_walls ? _mm512_maskz_permutexvar_pd(m.m[q], g.column_index[q], column[f])
+                         : _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m.m[q], g.wi.v[q],
+                                                    d.walls + f, 8);
+    return r;
+  };
+  // (stage A reads the gap only: with_normal false leaves nrm undefined)
+  auto geometry = [&](const VM& in, const VI& p, const VI& wall_index, Geometry& g,
+                      bool with_normal) {
+    g.wi = times(wall_index, wall_param_stride);
+    for (int q = 0; q < P; ++q)
+      g.column_index[q] = _mm512_maskz_cvtepu32_epi64(0xFF, wall_index.v[q]);  // (unmasked warns)
+    VD normal[3];
+    transpose.load(in, p, d.position, 3, g.xp);
     for (int c = 0; c < 3; ++c) {
-      point[c] = param(in, 1 + c);
-      normal[c] = param(in, 4 + c);
+      g.point[c] = param(g, in, 1 + c);
+      normal[c] = param(g, in, 4 + c);
     }
-    const VD rp = radii(in, p, d.radius, d.uniform_radius);
-    const VM plane = param(in, 0) < half;
-    // Wall::gap: a plane, or the inside of a cylinder (a sphere on its axis: no contact)
-    const VD dd[3] = {xp[0] - point[0], xp[1] - point[1], xp[2] - point[2]};
+    g.rp = radii(in, p, d.radius, d.uniform_radius);
+    const VM plane = param(g, in, 0) < half;
+    const VD dd[3] = {g.xp[0] - g.point[0], g.xp[1] - g.point[1], g.xp[2] - g.point[2]};
     const VD along = dd[0] * normal[0] + dd[1] * normal[1] + dd[2] * normal[2];
     const VD radial[3] = {dd[0] - along * normal[0], dd[1] - along * normal[1],
                           dd[2] - along * normal[2]};
     const VD rho = sqrt_(radial[0] * radial[0] + radial[1] * radial[1] + radial[2] * radial[2]);
     const VM on_axis = (!plane) & (rho == zero);
+    g.gap = select(plane, along - g.rp, (param(g, in, 7) - rho) - g.rp);
+    g.gap = select(on_axis, infinity, g.gap);
+    if (!with_normal) return;
     const VD inv_rho = VD(-1.0) / select(on_axis, one, rho);
-    VD gap = select(plane, along - rp, (param(in, 7) - rho) - rp);
-    gap = select(on_axis, infinity, gap);
-    VD nrm[3];
     for (int c = 0; c < 3; ++c)
-      nrm[c] = select(plane, normal[c], select(on_axis, zero, inv_rho * radial[c]));
-    for (int q = 0; q < P; ++q) _mm512_mask_storeu_pd(d.gap + s + 8 * q, in.m[q], gap.v[q]);
-
-    // entries with nothing to do: apart, and no record (a dry record ends here)
-    const VM active = load_flags(d.active + s, n);
-    const char* rec_bytes = reinterpret_cast<const char*>(d.record + wall_record_stride * s);
-    VM bonded;
-    for (int q = 0; q < P; ++q) {
-      const __m256i word = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), in.m[q],
-                                                        bonded_lane.v[q], rec_bytes, 1);
-      bonded.m[q] = _mm256_mask_test_epi32_mask(in.m[q], word, _mm256_set1_epi32(0xFF));
-    }
-    const VM touching = (gap < zero) & in;
-    const VM idle = in & (!touching) & ((!active) | (!bonded));
-    const VM go = in & !idle;
-    const VM ended = idle & active;
-    double* rec = d.record + wall_record_stride * s;
-    const VD zeros[3] = {zero, zero, zero};
-    transpose.store(ended, lane_entry, rec, wall_record_stride, zeros);
-    for (int q = 0; q < P; ++q) {
-      const std::size_t at = s + 8 * static_cast<std::size_t>(q);
-      _mm512_mask_storeu_pd(d.normal_force + at, ended.m[q], zero.v[q]);
-      _mm512_mask_storeu_pd(d.capillary_force + at, ended.m[q], zero.v[q]);
-      interleave.store(d.tangential_force + 3 * at, ended.m[q], zero.v[q], zero.v[q], zero.v[q]);
-    }
-    bool any = false;
-    for (int q = 0; q < P; ++q) any = any || go.m[q] != 0;
-    if (!any) {
-      store_flags(d.active + s, n, active & !ended);
-      store_flags(d.event + s, n, VM(false));
-      continue;
-    }
-
-    // the law (wall_entry, evaluate_contact)
-    VD sp[3], vp[3], wp[3], wall_v[3], wall_w[3], terms[3];
-    transpose.load(go, lane_entry, rec, wall_record_stride, sp);
-    transpose.load(go, p, d.velocity, 3, vp);
-    transpose.load(go, p, d.angular_velocity, 3, wp);
-    for (int c = 0; c < 3; ++c) {
-      wall_v[c] = param(go, 8 + c);
-      wall_w[c] = param(go, 11 + c);
-    }
-    transpose.load(go, lane_entry, rec + 3, wall_record_stride, terms);  // V_b, S_c, F_max
-    const VD vb = terms[0], sc = terms[1], capmax = terms[2];
-    const VD sep = gather(go, lane_rec, rec + 6);
-    const VM bridges = param(go, 14) > half;
-    const VD a = rp + half * gap;
-    const VD ma = -a;
-    const VD arm[3] = {ma * nrm[0], ma * nrm[1], ma * nrm[2]};
-    const VD y[3] = {(xp[0] + arm[0]) - point[0], (xp[1] + arm[1]) - point[1],
-                     (xp[2] + arm[2]) - point[2]};
-    const VD sv[3] = {wall_v[0] + (wall_w[1] * y[2] - wall_w[2] * y[1]),
-                      wall_v[1] + (wall_w[2] * y[0] - wall_w[0] * y[2]),
-                      wall_v[2] + (wall_w[0] * y[1] - wall_w[1] * y[0])};
-    const VD vc[3] = {(vp[0] + (wp[1] * arm[2] - wp[2] * arm[1])) - sv[0],
-                      (vp[1] + (wp[2] * arm[0] - wp[0] * arm[2])) - sv[1],
-                      (vp[2] + (wp[0] * arm[1] - wp[1] * arm[0])) - sv[2]};
-    const VD vn = vc[0] * nrm[0] + vc[1] * nrm[1] + vc[2] * nrm[2];
-    const VD fn_touch = k * (-gap) - gamma * vn;
-    const VD fn_abs = abs_(fn_touch);
-    const VD vt[3] = {vc[0] - vn * nrm[0], vc[1] - vn * nrm[1], vc[2] - vn * nrm[2]};
-    // the sliding spring into the tangent plane, its length kept (none: as it is)
-    const VD before = sp[0] * sp[0] + sp[1] * sp[1] + sp[2] * sp[2];
-    const VD s_along = sp[0] * nrm[0] + sp[1] * nrm[1] + sp[2] * nrm[2];
-    VD spring[3] = {sp[0] - s_along * nrm[0], sp[1] - s_along * nrm[1], sp[2] - s_along * nrm[2]};
-    const VD after = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2];
-    const VM turned = after > zero;
-    const VD keep = sqrt_(before / select(turned, after, one));
-    const VM unchanged = before == zero;
-    for (int c = 0; c < 3; ++c) {
-      spring[c] = select(turned, spring[c] * keep, spring[c]);
-      spring[c] = select(unchanged, sp[c], spring[c]);
-      spring[c] = spring[c] + vt[c] * dt;  // spring-dashpot-slider
-    }
-    VD ft[3] = {minus_kt * spring[0] - gt * vt[0], minus_kt * spring[1] - gt * vt[1],
-                minus_kt * spring[2] - gt * vt[2]};
-    const VD f2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
-    const VD limit_static = mu_s * fn_abs;
-    const VM slips = f2 > limit_static * limit_static;
-    const VD scale = (mu_d * fn_abs) / sqrt_(select(slips, f2, one));
-    for (int c = 0; c < 3; ++c) {
-      const VD capped = ft[c] * scale;
-      const VD reset = kt_positive ? (capped + gt * vt[c]) * inv_kt : zero;
-      spring[c] = select(slips, reset, spring[c]);
-      ft[c] = select(slips, capped, ft[c]);
-      ft[c] = select(touching, ft[c], zero);
-    }
-    const VD fn = select(touching, fn_touch, zero);
-    transpose.store(touching, lane_entry, rec, wall_record_stride, spring);
-    // the wall bridge (Eq. 4-6), with the record's F_max and sqrt(r / V_b)
-    const VM has_bridge = VM(d.wet) & go & (vb > zero);
-    const VD fcap = select(has_bridge, lanes::capillary_magnitude(gap, capmax, sep), zero);
-    const VD f_along = -fcap;
-    const VM event = VM(d.wet) & go & bridges & ((!bonded) | (gap >= sc));
-    store_flags(d.event + s, n, event);
-    store_flags(d.active + s, n, (active & !ended) | go);
-    for (int q = 0; q < P; ++q) {
-      const std::size_t at = s + 8 * static_cast<std::size_t>(q);
-      _mm512_mask_storeu_pd(d.normal_force + at, go.m[q], fn.v[q]);
-      _mm512_mask_storeu_pd(d.capillary_force + at, go.m[q], fcap.v[q]);
-      interleave.store(d.tangential_force + 3 * at, go.m[q], ft[0].v[q], ft[1].v[q], ft[2].v[q]);
-    }
-    // the entries' force and torque onto their particles, in the order of the entries
-    alignas(64) double f_contact[3][W], t_contact[3][W], f_bridge[3][W];
-    for (int c = 0; c < 3; ++c) {
-      const VD fc = nrm[c] * fn + ft[c];
-      const VD fb = nrm[c] * f_along;
-      const int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
-      const VD tc = arm[c1] * ft[c2] - arm[c2] * ft[c1];
+      g.nrm[c] = select(plane, normal[c], select(on_axis, zero, inv_rho * radial[c]));
+  };
+  alignas(64) std::uint32_t go_entry[wall_chunk], go_particle[wall_chunk], go_wall[wall_chunk],
+      go_bonded[wall_chunk];
+  for (std::size_t c0 = s0; c0 < s1; c0 += wall_chunk) {
+    const std::size_t chunk_end = s1 - c0 < wall_chunk ? s1 : c0 + wall_chunk;
+    // stage A: every entry's gap; entries with nothing to do (apart, and no record: a dry
+    // record ends here) are idle, the others go to stage B
+    std::size_t n_go = 0;
+    for (std::size_t s = c0; s < chunk_end; s += W) {
+      const unsigned n =
+          chunk_end - s < W ? static_cast<unsigned>(chunk_end - s) : static_cast<unsigned>(W);
+      const VM in = first_lanes(n);
+      const VI p = load_indices(in, d.particle + s);
+      const VI wall_index = load_indices(in, d.wall + s);
+      Geometry g;
+      geometry(in, p, wall_index, g, false);
+      for (int q = 0; q < P; ++q) _mm512_mask_storeu_pd(d.gap + s + 8 * q, in.m[q], g.gap.v[q]);
+      const VM active = load_flags(d.active + s, n);
+      const char* rec_bytes = reinterpret_cast<const char*>(d.record + wall_record_stride * s);
+      VM bonded;
       for (int q = 0; q < P; ++q) {
-        _mm512_store_pd(f_contact[c] + 8 * q, fc.v[q]);
-        _mm512_store_pd(f_bridge[c] + 8 * q, fb.v[q]);
-        _mm512_store_pd(t_contact[c] + 8 * q, tc.v[q]);
+        const __m256i word = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), in.m[q],
+                                                          bonded_lane.v[q], rec_bytes, 1);
+        bonded.m[q] = _mm256_mask_test_epi32_mask(in.m[q], word, _mm256_set1_epi32(0xFF));
       }
-    }
-    for (int q = 0; q < P; ++q) {
-      for (unsigned m = go.m[q]; m != 0; m &= m - 1) {
-        const unsigned l = static_cast<unsigned>(__builtin_ctz(m)) + 8u * static_cast<unsigned>(q);
-        const std::size_t at = 3 * (static_cast<std::size_t>(d.particle[s + l]) - d.force_first);
-        if ((touching.m[q] >> (l - 8u * static_cast<unsigned>(q))) & 1u) {
-          for (int c = 0; c < 3; ++c) d.force[at + c] += f_contact[c][l];
-          for (int c = 0; c < 3; ++c) d.torque[at + c] += t_contact[c][l];
+      const VM touching = (g.gap < zero) & in;
+      const VM idle = in & (!touching) & ((!active) | (!bonded));
+      const VM go = in & !idle;
+      const VM ended = idle & active;
+      const VI entry = {{_mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(s))),
+                         _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(s + 8)))}};
+      bool any_ended = false;  // (rare: a few entries a step)
+      for (int q = 0; q < P; ++q) any_ended = any_ended || ended.m[q] != 0;
+      if (any_ended) {
+        const VD zeros[3] = {zero, zero, zero};
+        transpose.store(ended, entry, d.record, wall_record_stride, zeros);
+        for (int q = 0; q < P; ++q) {
+          const std::size_t at = s + 8 * static_cast<std::size_t>(q);
+          _mm512_mask_storeu_pd(d.normal_force + at, ended.m[q], zero.v[q]);
+          _mm512_mask_storeu_pd(d.capillary_force + at, ended.m[q], zero.v[q]);
+          interleave.store(d.tangential_force + 3 * at, ended.m[q], zero.v[q], zero.v[q],
+                           zero.v[q]);
         }
-        if ((has_bridge.m[q] >> (l - 8u * static_cast<unsigned>(q))) & 1u)
-          for (int c = 0; c < 3; ++c) d.force[at + c] += f_bridge[c][l];
+      }
+      for (int q = 0; q < P; ++q) {
+        _mm256_mask_compressstoreu_epi32(go_entry + n_go, go.m[q], entry.v[q]);
+        _mm256_mask_compressstoreu_epi32(go_particle + n_go, go.m[q], p.v[q]);
+        _mm256_mask_compressstoreu_epi32(go_wall + n_go, go.m[q], wall_index.v[q]);
+        _mm256_mask_compressstoreu_epi32(
+            go_bonded + n_go, go.m[q],
+            _mm256_mask_mov_epi32(_mm256_setzero_si256(), bonded.m[q], _mm256_set1_epi32(1)));
+        n_go += static_cast<std::size_t>(__builtin_popcount(go.m[q]));
+      }
+      store_flags(d.active + s, n, (active & !ended) | go);
+      store_flags(d.event + s, n, VM(false));
+    }
+
+    // stage B: the law (wall_entry, evaluate_contact) for the listed entries
+    for (std::size_t m = 0; m < n_go; m += W) {
+      const unsigned n = n_go - m < W ? static_cast<unsigned>(n_go - m) : static_cast<unsigned>(W);
+      const VM go = first_lanes(n);
+      const VI e = load_indices(go, go_entry + m);
+      const VI p = load_indices(go, go_particle + m);
+      const VI wall_index = load_indices(go, go_wall + m);
+      VM bonded;
+      for (int q = 0; q < P; ++q)
+        bonded.m[q] = _mm256_mask_test_epi32_mask(
+            go.m[q], _mm256_maskz_loadu_epi32(go.m[q], go_bonded + m + 8 * q),
+            _mm256_set1_epi32(1));
+      Geometry g;
+      geometry(go, p, wall_index, g, true);
+      const VD& gap = g.gap;
+      const VD* nrm = g.nrm;
+      const VM touching = (gap < zero) & go;
+      VD sp[3], vp[3], wp[3], wall_v[3], wall_w[3], terms[3];
+      transpose.load(go, e, d.record, wall_record_stride, sp);
+      transpose.load(go, p, d.velocity, 3, vp);
+      transpose.load(go, p, d.angular_velocity, 3, wp);
+      for (int c = 0; c < 3; ++c) {
+        wall_v[c] = param(g, go, 8 + c);
+        wall_w[c] = param(g, go, 11 + c);
+      }
+      transpose.load(go, e, d.record + 3, wall_record_stride, terms);  // V_b, S_c, F_max
+      const VD vb = terms[0], sc = terms[1], capmax = terms[2];
+      const VD sep = gather(go, times(e, wall_record_stride), d.record + 6);
+      const VM bridges = param(g, go, 14) > half;
+      const VD a = g.rp + half * gap;
+      const VD ma = -a;
+      const VD arm[3] = {ma * nrm[0], ma * nrm[1], ma * nrm[2]};
+      const VD y[3] = {(g.xp[0] + arm[0]) - g.point[0], (g.xp[1] + arm[1]) - g.point[1],
+                       (g.xp[2] + arm[2]) - g.point[2]};
+      const VD sv[3] = {wall_v[0] + (wall_w[1] * y[2] - wall_w[2] * y[1]),
+                        wall_v[1] + (wall_w[2] * y[0] - wall_w[0] * y[2]),
+                        wall_v[2] + (wall_w[0] * y[1] - wall_w[1] * y[0])};
+      const VD vc[3] = {(vp[0] + (wp[1] * arm[2] - wp[2] * arm[1])) - sv[0],
+                        (vp[1] + (wp[2] * arm[0] - wp[0] * arm[2])) - sv[1],
+                        (vp[2] + (wp[0] * arm[1] - wp[1] * arm[0])) - sv[2]};
+      const VD vn = vc[0] * nrm[0] + vc[1] * nrm[1] + vc[2] * nrm[2];
+      const VD fn_touch = k * (-gap) - gamma * vn;
+      const VD fn_abs = abs_(fn_touch);
+      const VD vt[3] = {vc[0] - vn * nrm[0], vc[1] - vn * nrm[1], vc[2] - vn * nrm[2]};
+      // the sliding spring into the tangent plane, its length kept (none: as it is)
+      const VD before = sp[0] * sp[0] + sp[1] * sp[1] + sp[2] * sp[2];
+      const VD s_along = sp[0] * nrm[0] + sp[1] * nrm[1] + sp[2] * nrm[2];
+      VD spring[3] = {sp[0] - s_along * nrm[0], sp[1] - s_along * nrm[1], sp[2] - s_along * nrm[2]};
+      const VD after = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2];
+      const VM turned = after > zero;
+      const VD keep = sqrt_(before / select(turned, after, one));
+      const VM unchanged = before == zero;
+      for (int c = 0; c < 3; ++c) {
+        spring[c] = select(turned, spring[c] * keep, spring[c]);
+        spring[c] = select(unchanged, sp[c], spring[c]);
+        spring[c] = spring[c] + vt[c] * dt;  // spring-dashpot-slider
+      }
+      VD ft[3] = {minus_kt * spring[0] - gt * vt[0], minus_kt * spring[1] - gt * vt[1],
+                  minus_kt * spring[2] - gt * vt[2]};
+      const VD f2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
+      const VD limit_static = mu_s * fn_abs;
+      const VM slips = f2 > limit_static * limit_static;
+      const VD scale = (mu_d * fn_abs) / sqrt_(select(slips, f2, one));
+      for (int c = 0; c < 3; ++c) {
+        const VD capped = ft[c] * scale;
+        const VD reset = kt_positive ? (capped + gt * vt[c]) * inv_kt : zero;
+        spring[c] = select(slips, reset, spring[c]);
+        ft[c] = select(slips, capped, ft[c]);
+        ft[c] = select(touching, ft[c], zero);
+      }
+      const VD fn = select(touching, fn_touch, zero);
+      transpose.store(touching, e, d.record, wall_record_stride, spring);
+      // the wall bridge (Eq. 4-6), with the record's F_max and sqrt(r / V_b)
+      const VM has_bridge = VM(d.wet) & go & (vb > zero);
+      const VD fcap = select(has_bridge, lanes::capillary_magnitude(gap, capmax, sep), zero);
+      const VD f_along = -fcap;
+      const VM event = VM(d.wet) & go & bridges & ((!bonded) | (gap >= sc));
+      alignas(32) std::uint32_t at_entry[W];
+      for (int q = 0; q < P; ++q) {
+        _mm256_store_si256(reinterpret_cast<__m256i*>(at_entry + 8 * q), e.v[q]);
+        for (unsigned b = event.m[q]; b != 0; b &= b - 1)
+          d.event[at_entry[8 * q + static_cast<unsigned>(__builtin_ctz(b))]] = 1;
+      }
+      if (d.store_outputs) {
+        const VI e3 = times(e, 3);
+        scatter(go, e, d.normal_force, fn);
+        scatter(go, e, d.capillary_force, fcap);
+        for (int c = 0; c < 3; ++c) scatter(go, e3, d.tangential_force + c, ft[c]);
+      }
+      // the entries' force and torque onto their particles, in the order of the entries
+      alignas(64) double f_contact[3][W], t_contact[3][W], f_bridge[3][W];
+      for (int c = 0; c < 3; ++c) {
+        const VD fc = nrm[c] * fn + ft[c];
+        const VD fb = nrm[c] * f_along;
+        const int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+        const VD tc = arm[c1] * ft[c2] - arm[c2] * ft[c1];
+        for (int q = 0; q < P; ++q) {
+          _mm512_store_pd(f_contact[c] + 8 * q, fc.v[q]);
+          _mm512_store_pd(f_bridge[c] + 8 * q, fb.v[q]);
+          _mm512_store_pd(t_contact[c] + 8 * q, tc.v[q]);
+        }
+      }
+      for (int q = 0; q < P; ++q) {
+        for (unsigned b = go.m[q]; b != 0; b &= b - 1) {
+          const unsigned l = static_cast<unsigned>(__builtin_ctz(b));
+          const unsigned at_lane = l + 8u * static_cast<unsigned>(q);
+          const std::size_t at =
+              3 * (static_cast<std::size_t>(go_particle[m + at_lane]) - d.force_first);
+          if ((touching.m[q] >> l) & 1u) {
+            for (int c = 0; c < 3; ++c) d.force[at + c] += f_contact[c][at_lane];
+            for (int c = 0; c < 3; ++c) d.torque[at + c] += t_contact[c][at_lane];
+          }
+          if ((has_bridge.m[q] >> l) & 1u)
+            for (int c = 0; c < 3; ++c) d.force[at + c] += f_bridge[c][at_lane];
+        }
       }
     }
   }
