@@ -403,7 +403,6 @@ System tiled_drum(const System& drum, int copies, bool wet) {
     append(q.velocity, p.velocity);
     append(q.angular_velocity, p.angular_velocity);
     append(q.force, p.force);
-    append(q.torque, p.torque);
     append(q.radius, p.radius);
     append(q.inv_mass, p.inv_mass);
     append(q.inv_inertia, p.inv_inertia);
@@ -430,7 +429,6 @@ System tiled_drum(const System& drum, int copies, bool wet) {
   repeat(b.bridge_volume, a.bridge_volume);
   repeat(b.was_in_contact, a.was_in_contact);
   repeat(b.force, a.force);
-  repeat(b.torque, a.torque);
   repeat(b.gap, a.gap);
   repeat(b.normal_force, a.normal_force);
   repeat(b.capillary_force, a.capillary_force);

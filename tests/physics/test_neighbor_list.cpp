@@ -200,7 +200,6 @@ TEST(NeighborList, InPlaceRebuildEqualsRebuildIntoNewTable) {
           carried += b.was_in_contact;
         }
         EXPECT_EQ(in_place.force.size(), fresh.size());
-        EXPECT_EQ(in_place.torque.size(), 2 * fresh.size());
         EXPECT_EQ(in_place.event.size(), fresh.size());
         EXPECT_EQ(in_place.rolling_spring.size(), rolling ? fresh.size() : 0);
         EXPECT_GT(carried, 100u) << "too few records carried for a meaningful test";

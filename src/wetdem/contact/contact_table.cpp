@@ -43,7 +43,6 @@ void PairTable::finish_topology(std::size_t n) {
 #pragma omp section
     {
       force.assign(p, {});
-      torque.assign(2 * p, {});
       event.assign(p, 0);
       active.assign(p, 0);
       was_in_contact.assign(p, 0);
@@ -61,11 +60,10 @@ void PairTable::build_incidence(std::size_t n) {
   incidence.resize(p);
   std::vector<std::uint32_t> fill(incidence_start.begin(), incidence_start.end() - 1);
   for (std::size_t k = 0; k < p; ++k) incidence[fill[second[k]]++] = static_cast<std::uint32_t>(k);
-  lowest_partner.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    lowest_partner[i] = incidence_start[i] < incidence_start[i + 1]
-                            ? first[incidence[incidence_start[i]]]
-                            : static_cast<std::uint32_t>(i);
+  highest_partner.resize(n);
+  for (std::size_t i = 0; i < n; ++i) highest_partner[i] = static_cast<std::uint32_t>(i);
+  for (std::size_t k = 0; k < p; ++k)
+    highest_partner[first[k]] = std::max(highest_partner[first[k]], second[k]);
 }
 
 std::int64_t PairTable::find(std::uint32_t i, std::uint32_t j) const {
@@ -310,11 +308,10 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
   resize_keeping(table.active, p);
   if (table.rolling) resize_keeping(table.rolling_spring, p);
   // the results of the last pass: zero, as in a new table (the next pass writes those of the
-  // pairs with a force; torques and events are written before they are read)
+  // pairs with a force; events are written before they are read)
   resize_keeping(table.force, p);
   resize_keeping(table.normal_force, p);
   resize_keeping(table.capillary_force, p);
-  resize_keeping(table.torque, 2 * p);
   resize_keeping(table.event, p);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t k = 0; k < p; ++k) {

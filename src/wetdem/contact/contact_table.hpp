@@ -85,18 +85,15 @@ struct PairTable {
   // order: the fixed gather order.
   std::vector<std::uint32_t> incidence_start;
   std::vector<std::uint32_t> incidence;
-  // per particle the smallest `first` of its pairs as `second` (its own index where it has none):
-  // whether a particle has a pair in an earlier thread's range (it waits for the force pass's
-  // barrier) is then one comparison
-  std::vector<std::uint32_t> lowest_partner;
+  // per particle the largest `second` of its row (its own index where the row is empty): where
+  // a thread's range of rows begins to have pairs with a later range's particles (the force
+  // pass's region) is then one comparison per row
+  std::vector<std::uint32_t> highest_partner;
   // results of the last force pass
   // on `first` (the partner gets -force) [N]. Exact after a pass that is not fused (outputs
   // read only those); zero for pairs without a force. A fused pass keeps its blocks' forces in
-  // scratch and writes here only those of pairs with a particle that waits at the barrier.
+  // its scratch and writes none here.
   std::vector<Vec3> force;
-  // 2 per pair: 2 k on `first`, 2 k + 1 on `second` [N m]; written only for the touching pairs
-  // of particles that wait at the force pass's barrier (the others' torques never leave it)
-  std::vector<Vec3> torque;
   std::vector<double> gap;  // s = -delta [m]
   // f_n and F_cap [N]: only outputs read them, so the AVX-512 kernel skips them in fused steps
   std::vector<double> normal_force;

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <thread>
 
 namespace wetdem {
@@ -37,15 +38,38 @@ class SpinBarrier {
     }
   }
 
- private:
   static constexpr unsigned spins_before_yield = 1u << 12;  // (a pause: about 20 ns here)
   static void pause() {
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
 #endif
   }
+
+ private:
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<unsigned> generation_{0};
+};
+
+// SpinFlag: one thread says "done with pass `value`" (signal), others wait for it by spinning
+// (wait_for). The writes of the signalling thread before signal() are seen by a waiter after
+// wait_for(). A copy starts unsignalled.
+class alignas(64) SpinFlag {
+ public:
+  SpinFlag() = default;
+  SpinFlag(const SpinFlag&) : SpinFlag() {}
+  SpinFlag& operator=(const SpinFlag&) { return *this; }
+  void signal(std::uint64_t value) { value_.store(value, std::memory_order_release); }
+  void wait_for(std::uint64_t value) const {
+    for (unsigned spins = 0; value_.load(std::memory_order_acquire) != value; ++spins) {
+      if (spins < SpinBarrier::spins_before_yield)
+        SpinBarrier::pause();
+      else
+        std::this_thread::yield();
+    }
+  }
+
+ private:
+  std::atomic<std::uint64_t> value_{0};
 };
 
 }  // namespace wetdem

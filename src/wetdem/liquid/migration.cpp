@@ -81,7 +81,8 @@ void System::bridge_stage() {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     if (t == 0) parts = nt;
-    find_bridge_events(t, nt);
+    find_bridge_events(t, n_pairs * t / nt, n_pairs * (t + 1) / nt, n_walls * t / nt,
+                       n_walls * (t + 1) / nt);
   }
   apply_bridge_events(parts);
 }
@@ -91,21 +92,20 @@ void System::prepare_bridge_events(std::size_t threads) {
   if (event_parts_.size() < threads) event_parts_.resize(threads);
 }
 
-void System::find_bridge_events(std::size_t t, std::size_t threads) {
+void System::find_bridge_events(std::size_t t, std::size_t k0, std::size_t k1, std::size_t w0,
+                                std::size_t w1) {
   const auto& id = particles.id;
-  const std::size_t n_pairs = pairs.size(), n_walls = liquid_walls_ ? wall_table.size() : 0;
+  if (!liquid_walls_) w1 = w0;
   std::vector<BridgeEvent>& part = event_parts_[t];
   part.clear();
-  for_each_flag(
-      pairs.event, n_pairs * t / threads, n_pairs * (t + 1) / threads, [&](std::size_t k) {
-        const std::uint64_t a = id[pairs.first[k]], b = id[pairs.second[k]];
-        part.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
-      });
-  for_each_flag(
-      wall_table.event, n_walls * t / threads, n_walls * (t + 1) / threads, [&](std::size_t w) {
-        part.push_back({id[wall_table.particle[w]], (std::uint64_t{1} << 32) + wall_table.wall[w],
-                        static_cast<std::uint32_t>(w), true});
-      });
+  for_each_flag(pairs.event, k0, k1, [&](std::size_t k) {
+    const std::uint64_t a = id[pairs.first[k]], b = id[pairs.second[k]];
+    part.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
+  });
+  for_each_flag(wall_table.event, w0, w1, [&](std::size_t w) {
+    part.push_back({id[wall_table.particle[w]], (std::uint64_t{1} << 32) + wall_table.wall[w],
+                    static_cast<std::uint32_t>(w), true});
+  });
   std::sort(part.begin(), part.end(), serve_before);
 }
 

@@ -202,7 +202,8 @@ void System::prepare_force_pass(bool bodies_as_before) {
   if (scratch_.size() < max_threads) scratch_.resize(max_threads);
   if (pass_parts_.size() < max_threads) pass_parts_.resize(max_threads);
   balance_.prepare(n >= parallel_threshold ? max_threads : 1);
-  wait_flag_.resize(n);
+  if (region_ready_.size() < max_threads) region_ready_.resize(max_threads);
+  ++pass_sequence_;
   pair_sums_.resize(2 * n);  // forces, then torques, per particle; all zero between passes
   // the walls' parameters for the AVX-512 wall kernel (WallKernelData::walls)
   if (simd_pass() && !model.particle_wall.rolling) {
@@ -305,11 +306,6 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   const double* inv_inertia = particles.inv_inertia.data();
   Vec3* v = particles.velocity.data();
   Vec3* w = particles.angular_velocity.data();
-  const std::uint32_t* inc_start = pairs.incidence_start.data();
-  const std::uint32_t* incidence = pairs.incidence.data();
-  const std::uint32_t* row_start = pairs.row_start.data();
-  Vec3* pair_force = pairs.force.data();    // exact for all pairs after a pass that is not fused
-  Vec3* pair_torque = pairs.torque.data();  // only for pairs of particles that wait
   Vec3* force_out = particles.force.data();
   Vec3* torque_out = particles.torque.data();
   // the wall table's arrays as plain pointers: stores through them cannot move the arrays
@@ -325,7 +321,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   Vec3* wt_rolling_spring = wall_table.rolling_spring.data();
 
   // Step 3b (+ 4), per particle p: gravity, then its wall entries in order (`wall_entry`), plus
-  // the sums of its pair forces and torques (the block loop below, or `gather`), then, with kick,
+  // the sums of its pair forces and torques (the block loop below), then, with kick,
   // the second half kick (`finish`).
   // Wall entry `slot` of particle p: its force and torque added to f and t (which start from
   // gravity; entries in order of their walls).
@@ -387,27 +383,6 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
       wt_tangential_force[slot] = ft;
     }
   };
-  // The sums of the pair forces and torques of particle p, from zero, over its pairs with a
-  // force (torques: the touching ones; the others have none) by ascending pair index (those where
-  // p is `second`, then p's own row). One particle at a time: for those that wait.
-  const std::uint8_t* pair_active = pairs.active.data();
-  const double* pair_gap = pairs.gap.data();
-  auto gather = [=](std::size_t p, Vec3& f, Vec3& t) {
-    f = {};
-    t = {};
-    // (a touching pair is active: the gap of the others is not read)
-    for (std::uint32_t q = inc_start[p]; q < inc_start[p + 1]; ++q) {
-      const std::uint32_t k = incidence[q];
-      if (!pair_active[k]) continue;
-      f -= pair_force[k];
-      if (pair_gap[k] < 0.0) t += pair_torque[2 * k + 1];
-    }
-    for (std::uint32_t k = row_start[p]; k < row_start[p + 1]; ++k) {
-      if (!pair_active[k]) continue;
-      f += pair_force[k];
-      if (pair_gap[k] < 0.0) t += pair_torque[2 * k];
-    }
-  };
   Vec3* xw = particles.position.data();
   const Vec3* x_build = particles.position_at_build.data();
   // f, t: gravity and walls (force_out, torque_out) plus the pair sums.
@@ -440,19 +415,27 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
 
   // One sweep over blocks of particles: the pair kernel for the rows of a block, then the
   // particles of the block, whose pairs are all done by then (a particle's other pairs lie in
-  // earlier rows) and still in cache. A particle with a pair in a row of another thread's range
-  // waits for the barrier. Per block the pairs with a force, and the touching ones, are listed
-  // (without branches) and added in ascending order into per-particle sums that start from zero:
-  // each particle gets the same sums as `gather` gives it, and most list pairs, which have no
-  // force, cost nothing there.
+  // earlier rows) and still in cache. Per block the pairs with a force, and the touching ones,
+  // are listed (without branches) and added in ascending order into per-particle sums that start
+  // from zero: each particle gets the sums of its pairs in ascending pair order whatever the
+  // split, and most list pairs, which have no force, cost nothing there.
+  //
+  // Threads: thread t has the rows of particles [p_begin, p_end). Its last rows, from the first
+  // with a partner in a later thread's range (the region [c0, p_end): the 250-400 rows where the
+  // ranges meet in the drum), are computed first, and their terms for the later threads'
+  // particles are added to those particles' sums; then the thread says so (region_ready_). A
+  // thread adds to its own particles' sums (and so kicks and drifts them) only after every
+  // earlier thread has said so: by then no earlier thread reads its particles' positions or
+  // velocities any more, and their sums begin with the earlier threads' terms, which come first
+  // in pair order. The region's own particles come last in the thread's sweep. No particle
+  // waits for all threads (as the version before had some 190 wait for a barrier).
   const std::size_t block = std::max<std::size_t>(1, force_block);
   double vmax2 = 0.0, disp2 = 0.0;
   std::uint64_t not_finite = 0;
   const std::uint32_t* rows = pairs.row_start.data();
-  const std::uint32_t* lowest_partner = pairs.lowest_partner.data();
+  const std::uint32_t* highest_partner = pairs.highest_partner.data();
   const std::uint32_t* first_of = pairs.first.data();
   const std::uint32_t* second_of = pairs.second.data();
-  std::uint8_t* wait_flag = wait_flag_.data();
   Vec3* sum_f = pair_sums_.data();
   Vec3* sum_t = sum_f + n;
   const bool simd_walls = simd && !pw.rolling;  // (wall_params_ from prepare_force_pass)
@@ -495,7 +478,6 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
                                vec3_doubles(w),
                                vec3_doubles(xw),
                                vec3_doubles(x_build),
-                               wait_flag,
                                half,
                                dt,
                                drift};
@@ -514,48 +496,82 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
       return static_cast<std::size_t>(std::lower_bound(rows, rows + n, target) - rows);
     };
     const std::size_t p_begin = bound(t), p_end = bound(t + 1);
-    ForceScratch& scratch = scratch_[t];
-    std::vector<std::uint32_t>& waiting = scratch.waiting;
-    waiting.clear();
-    for (std::size_t p = p_begin; p < p_end; ++p) {
-      const bool waits = lowest_partner[p] < p_begin;
-      wait_flag[p] = waits;
-      if (waits) waiting.push_back(static_cast<std::uint32_t>(p));
+    // the region: the rows from the first with a partner in a later thread's range
+    std::size_t c0 = p_end;
+    for (std::size_t i = p_begin; p_end < n && i < p_end; ++i) {
+      if (highest_partner[i] >= p_end) {
+        c0 = i;
+        break;
+      }
     }
-    std::size_t next_waiting = 0;  // the first of `waiting` not in an earlier block
-    for (std::size_t b = p_begin; b < p_end; b += block) {
-      const std::size_t b_end = std::min(b + block, p_end);
+    ForceScratch& scratch = scratch_[t];
+    const std::uint64_t pass = pass_sequence_;
+    bool earlier_done = t == 0;
+    auto wait_for_earlier = [&] {  // the earlier threads' regions
+      for (std::size_t u = 0; !earlier_done && u < t; ++u) region_ready_[u].wait_for(pass);
+      earlier_done = true;
+    };
+    // The pair kernel for the rows of particles [b, b_end) into scratch s: the pairs with a
+    // force and the touching ones listed, ascending, and (between outputs) the forces kept in s.
+    struct BlockPairs {
+      PairLists lists;
+      const Vec3* force;  // pair k's at force[k - force_first]
+      std::size_t force_first;
+    };
+    auto pair_block = [&](PairScratch& s, std::size_t b, std::size_t b_end) {
       const std::uint32_t k0 = rows[b], k1 = rows[b_end];
-      // the kernel lists the block's pairs with a force and those touching (only these have
-      // torques), ascending
-      if (scratch.with_force.size() < k1 - k0) {
-        scratch.with_force.resize(k1 - k0);
-        scratch.touching.resize(k1 - k0);
-        scratch.torque.resize(6 * (k1 - k0));
+      if (s.with_force.size() < k1 - k0) {
+        s.with_force.resize(k1 - k0);
+        s.touching.resize(k1 - k0);
+        s.torque.resize(6 * (k1 - k0));
       }
       // Between outputs the block's pair forces stay in the thread's scratch (in cache): only
-      // the sums below read them, and they copy those of pairs with a particle that waits.
+      // the sums below read them.
       PairKernelData db = d;
       if (drift) {
-        if (scratch.force.size() < k1 - k0) scratch.force.resize(k1 - k0);
-        db.force = vec3_doubles(scratch.force);
+        if (s.force.size() < k1 - k0) s.force.resize(k1 - k0);
+        db.force = vec3_doubles(s.force);
         db.force_first = k0;
       }
-      const Vec3* block_force = reinterpret_cast<const Vec3*>(db.force);
-      const std::size_t force_first = db.force_first;
-      const std::size_t room = scratch.with_force.size();
-      double* columns = scratch.torque.data();
-      PairLists lists{scratch.with_force.data(),
-                      scratch.touching.data(),
-                      {columns, columns + room, columns + 2 * room, columns + 3 * room,
-                       columns + 4 * room, columns + 5 * room}};
-      kernel(db, k0, k1, lists);
-      const std::uint32_t* with_force = lists.with_force;
-      const std::uint32_t* touching = lists.touching;
-      const std::size_t n_force = lists.n_with_force, n_touching = lists.n_touching;
+      const std::size_t room = s.with_force.size();
+      double* columns = s.torque.data();
+      BlockPairs out{PairLists{s.with_force.data(),
+                               s.touching.data(),
+                               {columns, columns + room, columns + 2 * room, columns + 3 * room,
+                                columns + 4 * room, columns + 5 * room}},
+                     reinterpret_cast<const Vec3*>(db.force), db.force_first};
+      kernel(db, k0, k1, out.lists);
+      return out;
+    };
+    // The region first: its pairs, then their terms for later threads' particles, in ascending
+    // order (after the earlier threads' terms, which come first in pair order).
+    BlockPairs region{};
+    if (c0 < p_end) {
+      region = pair_block(scratch.region, c0, p_end);
+      wait_for_earlier();
+      const PairLists& lists = region.lists;
+      for (std::size_t a = 0; a < lists.n_with_force; ++a) {
+        const std::uint32_t k = lists.with_force[a], j = second_of[k];
+        if (j >= p_end) sum_f[j] -= region.force[k - region.force_first];
+      }
+      for (std::size_t a = 0; a < lists.n_touching; ++a) {
+        const std::uint32_t j = second_of[lists.touching[a]];
+        if (j >= p_end)
+          sum_t[j] += Vec3{lists.torque[3][a], lists.torque[4][a], lists.torque[5][a]};
+      }
+    }
+    if (threads > 1) region_ready_[t].signal(pass);
+
+    // The particles [b, b_end) of a block whose pairs are in `pk`: gravity, walls, the sums,
+    // the finish.
+    auto particles_of_block = [&](std::size_t b, std::size_t b_end, const BlockPairs& pk) {
+      const std::uint32_t* with_force = pk.lists.with_force;
+      const std::uint32_t* touching = pk.lists.touching;
+      const std::size_t n_force = pk.lists.n_with_force, n_touching = pk.lists.n_touching;
+      const Vec3* block_force = pk.force;
+      const std::size_t force_first = pk.force_first;
       // Between outputs the block's particle forces and torques stay in the thread's scratch too
-      // (no one reads them after a fused pass; the vector finish reads them from there); those
-      // of the particles that wait are copied out for their finish after the barrier.
+      // (no one reads them after a fused pass; the vector finish reads them from there).
       Vec3 *block_f = force_out, *block_t = torque_out;
       std::size_t particle_first = 0;
       WallKernelData block_walls = wall_data;
@@ -591,47 +607,30 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
           wall_entry(slot, block_f[p - particle_first], block_t[p - particle_first]);
         }
       }
-      for (; particle_scratch && next_waiting < waiting.size() && waiting[next_waiting] < b_end;
-           ++next_waiting) {
-        const std::uint32_t p = waiting[next_waiting];
-        force_out[p] = block_f[p - b];
-        torque_out[p] = block_t[p - b];
-      }
+      // the block's particles' sums may start with terms of earlier threads' regions
+      wait_for_earlier();
       // Row by row (the lists ascend, so a row's pairs come together): the sum of the row's
       // particle i is loaded once, kept in registers over the row and stored once. The same
       // additions in the same order as one by one in memory, without a store-to-load chain
       // through sum_f[i] (these sums 10 % faster here); the partners j of a row all differ.
-      // (The same for the torques is slower: few touching pairs share a row.)
+      // (The same for the torques is slower: few touching pairs share a row.) A partner in a
+      // later range got its term in the region's sums.
       for (std::size_t a = 0; a < n_force;) {
         const std::uint32_t i = first_of[with_force[a]];
-        const bool i_waits = wait_flag[i] != 0;
         Vec3 si = sum_f[i];
         for (; a < n_force && first_of[with_force[a]] == i; ++a) {
           const std::uint32_t k = with_force[a], j = second_of[k];
           const Vec3 fk = block_force[k - force_first];
-          // (a partner beyond this thread's range waits, and its flag is another thread's)
-          const bool j_waits = !(j < p_end) || wait_flag[j] != 0;
           si += fk;
-          if (!j_waits) sum_f[j] -= fk;
-          // the force of a pair with a particle that waits goes to the pair table for its
-          // gather
-          if (drift && (i_waits || j_waits)) pair_force[k] = fk;
+          if (j < p_end) sum_f[j] -= fk;
         }
-        if (!i_waits) sum_f[i] = si;
+        sum_f[i] = si;
       }
       for (std::size_t a = 0; a < n_touching; ++a) {
         const std::uint32_t k = touching[a], i = first_of[k], j = second_of[k];
-        const Vec3 ti{lists.torque[0][a], lists.torque[1][a], lists.torque[2][a]};
-        const Vec3 tj{lists.torque[3][a], lists.torque[4][a], lists.torque[5][a]};
-        // the torques of a particle that waits go to the pair table for its gather
-        if (!wait_flag[i])
-          sum_t[i] += ti;
-        else
-          pair_torque[2 * k] = ti;
-        if (j < p_end && !wait_flag[j])
-          sum_t[j] += tj;
-        else
-          pair_torque[2 * k + 1] = tj;
+        sum_t[i] += Vec3{pk.lists.torque[0][a], pk.lists.torque[1][a], pk.lists.torque[2][a]};
+        if (j < p_end)
+          sum_t[j] += Vec3{pk.lists.torque[3][a], pk.lists.torque[4][a], pk.lists.torque[5][a]};
       }
       if (simd && kick) {  // the same, eight particles at a time
         FinishResult r;
@@ -639,48 +638,23 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
         vmax2 = std::max(vmax2, r.max_speed2);
         disp2 = std::max(disp2, r.displacement2);
         not_finite += r.not_finite;
-        continue;
+        return;
       }
       for (std::size_t p = b; p < b_end; ++p) {
-        if (wait_flag[p]) continue;
         finish(p, force_out[p] + sum_f[p], torque_out[p] + sum_t[p], vmax2, not_finite, disp2);
         sum_f[p] = {};
         sum_t[p] = {};
       }
-    }
-    if (balance_.seconds.size() == threads) balance_.seconds[t] = omp_get_wtime() - t_start;
-    pass_barrier_.wait(static_cast<int>(threads));
-    // the particles that waited, of all threads, shared out by the threads' measured speeds at
-    // them (each is done the same way whoever does it). Shared out evenly, the second thread
-    // took up to twice as long as the first for its half here, for reasons not found.
-    const double g_start = omp_get_wtime();
-    std::size_t total = 0;
-    for (std::size_t u = 0; u < threads; ++u) total += scratch_[u].waiting.size();
-    const std::vector<double>& gather_share = balance_.gather_share;
-    auto gather_bound = [&](std::size_t part) {
-      if (part == threads) return total;
-      const double at = gather_share.size() == threads + 1
-                            ? gather_share[part]
-                            : static_cast<double>(part) / static_cast<double>(threads);
-      return std::min(total, static_cast<std::size_t>(static_cast<double>(total) * at));
     };
-    std::size_t at = 0;
-    const std::size_t from = gather_bound(t), to = gather_bound(t + 1);
-    for (std::size_t u = 0; u < threads && at < to; ++u) {
-      const std::vector<std::uint32_t>& list = scratch_[u].waiting;
-      for (std::size_t a = 0; a < list.size(); ++a, ++at) {
-        if (at < from) continue;
-        if (at >= to) break;
-        const std::uint32_t p = list[a];
-        Vec3 f, tq;
-        gather(p, f, tq);
-        finish(p, force_out[p] + f, torque_out[p] + tq, vmax2, not_finite, disp2);
-      }
+    for (std::size_t b = p_begin; b < c0; b += block) {
+      const std::size_t b_end = std::min(b + block, c0);
+      particles_of_block(b, b_end, pair_block(scratch.block, b, b_end));
     }
-    if (balance_.gather_seconds.size() == threads)
-      balance_.gather_seconds[t] = omp_get_wtime() - g_start;
+    if (c0 < p_end) particles_of_block(c0, p_end, region);
+    if (balance_.seconds.size() == threads) balance_.seconds[t] = omp_get_wtime() - t_start;
+    return PassPart{
+        vmax2, disp2, not_finite, rows[p_begin], rows[p_end], wt_start[p_begin], wt_start[p_end]};
   }
-  return {vmax2, disp2, not_finite};
 }
 
 // Load balance of the force pass: the threads' ranges follow their measured times (the split
@@ -690,21 +664,17 @@ void System::LoadBalance::prepare(std::size_t threads) {
   if (seconds.size() == threads) {
     // (a thread that does not report: no update)
     std::fill(seconds.begin(), seconds.end(), 0.0);
-    std::fill(gather_seconds.begin(), gather_seconds.end(), 0.0);
     return;
   }
   seconds.assign(threads, 0.0);
-  gather_seconds.assign(threads, 0.0);
   share.assign(threads + 1, 0.0);
   for (std::size_t t = 0; t <= threads; ++t)
     share[t] = static_cast<double>(t) / static_cast<double>(threads);
-  gather_share = share;
 }
 
 void System::LoadBalance::update() {
   if (seconds.size() < 2) return;
   rebalance(share, seconds);
-  rebalance(gather_share, gather_seconds);
 }
 
 void System::LoadBalance::rebalance(std::vector<double>& cumulative,

@@ -60,11 +60,11 @@ struct PairLists {
   std::size_t n_with_force = 0, n_touching = 0;
 };
 
-// The end of the force pass, with kick, for the particles [b, e) of a block that do not wait
-// (wait[p] == 0): f = force + sum_force and t = torque + sum_torque become the particle's force
-// and torque, then the second half kick and, with drift, the next step's first half kick and
-// drift; the sums are zeroed (System::force_pass, `finish`: the same operations, so the same
-// bits). Eight particles at a time. Vectors of three are stored x, y, z.
+// The end of the force pass, with kick, for the particles [b, e) of a block: f = force + sum_force
+// and t = torque + sum_torque become the particle's force and torque, then the second half kick
+// and, with drift, the next step's first half kick and drift; the sums are zeroed
+// (System::force_pass, `finish`: the same operations, so the same bits). Eight particles at a time.
+// Vectors of three are stored x, y, z.
 struct FinishData {
   double* force;   // 3 per particle: gravity and walls in, the total out [N]; particle p's at
                    // force[3 (p - force_first)] (between outputs the block's scratch)
@@ -78,7 +78,6 @@ struct FinishData {
   double* angular_velocity;
   double* position;
   const double* position_at_build;
-  const std::uint8_t* wait;  // per particle: 1 where it waits for the barrier
   double half_dt, dt;
   bool drift;
 };

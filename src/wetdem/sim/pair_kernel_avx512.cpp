@@ -676,10 +676,7 @@ void finish_avx512(const FinishData& d, std::size_t b, std::size_t e, FinishResu
       prefetch(d.inv_mass + p + finish_prefetch);
       prefetch(d.inv_inertia + p + finish_prefetch);
     }
-    std::uint64_t bytes = 0;
-    std::memcpy(&bytes, d.wait + p, n);
-    const auto keep = static_cast<__mmask8>(
-        valid & ~static_cast<unsigned>(_pext_u64(bytes, 0x0101010101010101ULL)));
+    const __mmask8 keep = valid;
     __mmask8 mk[3], mv[3];
     flat_masks(keep, mk);
     flat_masks(valid, mv);

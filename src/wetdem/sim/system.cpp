@@ -240,7 +240,10 @@ std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_at
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     while (go) {  // (written by thread 0 alone, before the barrier that ends each step)
       pass_parts_[t] = force_pass_part(true, fuse);
-      if (wet) find_bridge_events(t, threads);  // (after the pass's barrier: all flags set)
+      if (wet) {  // (the flags this thread's part of the pass set)
+        const PassPart& part = pass_parts_[t];
+        find_bridge_events(t, part.pair_begin, part.pair_end, part.wall_begin, part.wall_end);
+      }
       pass_barrier_.wait(static_cast<int>(threads));
       if (t == 0) {
         try {
@@ -310,9 +313,9 @@ std::size_t System::memory_bytes() const {
   const PairTable& t = pairs;
   b += bytes_of(t.row_start) + bytes_of(t.first) + bytes_of(t.second) + bytes_of(t.record) +
        bytes_of(t.bridge_volume) + bytes_of(t.was_in_contact) + bytes_of(t.incidence_start) +
-       bytes_of(t.incidence) + bytes_of(t.lowest_partner) + bytes_of(t.force) + bytes_of(t.torque) +
-       bytes_of(t.gap) + bytes_of(t.normal_force) + bytes_of(t.capillary_force) +
-       bytes_of(t.event) + bytes_of(t.active) + bytes_of(t.rolling_spring);
+       bytes_of(t.incidence) + bytes_of(t.highest_partner) + bytes_of(t.force) + bytes_of(t.gap) +
+       bytes_of(t.normal_force) + bytes_of(t.capillary_force) + bytes_of(t.event) +
+       bytes_of(t.active) + bytes_of(t.rolling_spring);
   const WallTable& w = wall_table;
   b += bytes_of(w.start) + bytes_of(w.particle) + bytes_of(w.wall) + bytes_of(w.record) +
        bytes_of(w.gap) + bytes_of(w.normal_force) + bytes_of(w.capillary_force) +

@@ -118,16 +118,20 @@ class System {
   struct alignas(64) PassPart {  // (a cache line of its own: the threads write theirs)
     double max_speed2 = 0.0, displacement2 = 0.0;
     std::uint64_t not_finite = 0;
+    // the thread's pairs [pair_begin, pair_end) and wall entries [wall_begin, wall_end): the
+    // rows of its particles, whose flags it set
+    std::size_t pair_begin = 0, pair_end = 0, wall_begin = 0, wall_end = 0;
   };
   bool simd_pass() const;  // the AVX-512 kernels, for this model and processor
   // bodies_as_before: no one can have changed radii, masses or gravity since the last pass
   // (team_steps)
   void prepare_force_pass(bool bodies_as_before = false);
   PassPart force_pass_part(bool kick, bool drift);
-  // The parts of bridge_stage: each thread finds the events of its chunk of the tables, then
-  // they are applied in order on one thread.
+  // The parts of bridge_stage: each thread finds the events of its chunk of the tables (pairs
+  // [k0, k1), wall entries [w0, w1)), then they are applied in order on one thread.
   void prepare_bridge_events(std::size_t threads);
-  void find_bridge_events(std::size_t t, std::size_t threads);
+  void find_bridge_events(std::size_t t, std::size_t k0, std::size_t k1, std::size_t w0,
+                          std::size_t w1);
   void apply_bridge_events(std::size_t parts);
   // Steps 3 to 5 of advance() for a state that needs no kick-drift and no rebuild (drifted,
   // the list good): fused steps, up to `count` of them, in one parallel region, until one needs
@@ -151,22 +155,27 @@ class System {
   Vec3 pass_weight_;
   std::vector<PassPart> pass_parts_;  // per thread, in team_steps
   SpinBarrier pass_barrier_;          // (an omp barrier costs a system call here)
-  // force-pass scratch, per thread: the particles that wait for the barrier, and a block's pairs
-  // with a force and touching ones
-  struct alignas(64) ForceScratch {  // (a cache line of its own: the threads write theirs)
-    std::vector<std::uint32_t> waiting, with_force, touching;
+  // force-pass scratch, per thread: the pairs of a block with a force and the touching ones,
+  // their torques and (between outputs) forces; one set for the blocks, one for the region
+  // (force_pass_part)
+  struct PairScratch {
+    std::vector<std::uint32_t> with_force, touching;
     std::vector<double> torque;  // six columns (PairLists::torque)
-    std::vector<Vec3> force;     // a block's pair forces between outputs (PairKernelData::force)
-    std::vector<Vec3> particle_force;  // and its particles' forces, then torques (FinishData)
+    std::vector<Vec3> force;     // the pair forces between outputs (PairKernelData::force)
+  };
+  struct alignas(64) ForceScratch {  // (a cache line of its own: the threads write theirs)
+    PairScratch block, region;
+    std::vector<Vec3> particle_force;  // a block's particles' forces, then torques (FinishData)
   };
   std::vector<ForceScratch> scratch_;
-  std::vector<std::uint8_t> wait_flag_;  // per particle: gathered after the barrier
+  // per thread: its region's terms for later threads' particles are in their sums (the pass's
+  // number, pass_sequence_)
+  std::vector<SpinFlag> region_ready_;
+  std::uint64_t pass_sequence_ = 0;
   struct LoadBalance {
-    std::vector<double> seconds;  // per thread: time to the barrier in the last pass
+    std::vector<double> seconds;  // per thread: its time for its part of the last pass
     std::vector<double> share;    // cumulative pair fractions of the threads' ranges
-    // the same for the particles that wait, finished after the barrier (fractions of them)
-    std::vector<double> gather_seconds, gather_share;
-    std::vector<double> speed;  // rebalance()'s scratch
+    std::vector<double> speed;    // rebalance()'s scratch
     void prepare(std::size_t threads);
     void update();
     void rebalance(std::vector<double>& cumulative, const std::vector<double>& time);
