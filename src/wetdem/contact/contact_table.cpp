@@ -55,15 +55,16 @@ void PairTable::finish_topology(std::size_t n) {
 void PairTable::build_incidence(std::size_t n) {
   const std::size_t p = first.size();
   incidence_start.assign(n + 1, 0);
-  for (std::size_t k = 0; k < p; ++k) ++incidence_start[second[k] + 1];
+  highest_partner.resize(n);
+  for (std::size_t i = 0; i < n; ++i) highest_partner[i] = static_cast<std::uint32_t>(i);
+  for (std::size_t k = 0; k < p; ++k) {
+    ++incidence_start[second[k] + 1];
+    highest_partner[first[k]] = std::max(highest_partner[first[k]], second[k]);
+  }
   for (std::size_t i = 0; i < n; ++i) incidence_start[i + 1] += incidence_start[i];
   incidence.resize(p);
   std::vector<std::uint32_t> fill(incidence_start.begin(), incidence_start.end() - 1);
   for (std::size_t k = 0; k < p; ++k) incidence[fill[second[k]]++] = static_cast<std::uint32_t>(k);
-  highest_partner.resize(n);
-  for (std::size_t i = 0; i < n; ++i) highest_partner[i] = static_cast<std::uint32_t>(i);
-  for (std::size_t k = 0; k < p; ++k)
-    highest_partner[first[k]] = std::max(highest_partner[first[k]], second[k]);
 }
 
 std::int64_t PairTable::find(std::uint32_t i, std::uint32_t j) const {
