@@ -403,6 +403,7 @@ System tiled_drum(const System& drum, int copies, bool wet) {
     append(q.velocity, p.velocity);
     append(q.angular_velocity, p.angular_velocity);
     append(q.force, p.force);
+    append(q.torque, p.torque);
     append(q.radius, p.radius);
     append(q.inv_mass, p.inv_mass);
     append(q.inv_inertia, p.inv_inertia);
