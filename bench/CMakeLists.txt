@@ -1,2 +1,16 @@
 add_executable(wetdem_bench wetdem_bench.cpp)
 target_link_libraries(wetdem_bench PRIVATE wetdem_core wetdem_warnings)
+
+# Every part of the bench once, from a drum run for 5 ms only (its own cache), a few steps each:
+# a check that the bench still runs (the timings mean nothing).
+if(WETDEM_TESTS)
+  add_test(NAME bench_smoke
+           COMMAND $<TARGET_FILE:wetdem_bench> --flowing-time 0.005
+                   --cache ${CMAKE_BINARY_DIR}/bench-smoke-cache --steps 3 --repeats 1
+                   --scaling --max-particles 20000)
+  add_test(NAME bench_smoke_rebuilds
+           COMMAND $<TARGET_FILE:wetdem_bench> --flowing-time 0.005
+                   --cache ${CMAKE_BINARY_DIR}/bench-smoke-cache --repeats 1 --rebuilds)
+  set_tests_properties(bench_smoke_rebuilds PROPERTIES DEPENDS bench_smoke)
+  set_tests_properties(bench_smoke bench_smoke_rebuilds PROPERTIES RESOURCE_LOCK bench_smoke_cache)
+endif()

@@ -1,7 +1,7 @@
 // wetdem_bench: the benchmark suite of docs/performance.md.
 //
 //   wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] [--scaling-bed KIND]
-//                [--min-particles N] [--max-particles N] [--rebuilds]
+//                [--min-particles N] [--max-particles N] [--rebuilds] [--flowing-time T]
 //
 // 1. The dry and the wet default drum (thesis Table 1, 25 RPM; wet: case 4, beta 0.6, C_D 0.5)
 //    in steady flow, after settling and 1.5 s of rotation (t = 2 s). These states are simulated
@@ -18,6 +18,8 @@
 //    With the machine's main-memory bandwidth (a triad a[i] = b[i] + s c[i] over 3 x 512 MB, best
 //    of 5, on 1 and 2 threads), which bounds the largest drum.
 // 3. --rebuilds: instead, the list build of the two drums part by part (rebuild_table).
+// --flowing-time T: start from t = T instead of 2 s (cached beside; ctest's bench_smoke runs
+// every part this way in seconds, so that the bench cannot break unseen).
 // Prints a table in Markdown, ready for docs/performance.md.
 #include <fmt/format.h>
 #include <malloc.h>
@@ -110,7 +112,9 @@ Config timed_case(bool wet) {
 // The drum state at t = flowing_time, simulated once and cached: the drum has turned for 1.5 s,
 // the bed flows steadily and, wet, the bridges per particle have levelled off (3.8 at 2 s in the
 // full default run, where the settled bed at 0.55 s had 1.0): the state a run spends its time in.
-constexpr double flowing_time = 2.0;
+// (--flowing-time: another time, for a quick check that the bench runs; cached beside.)
+constexpr double default_flowing_time = 2.0;
+double flowing_time = default_flowing_time;
 
 // A run re-sorts its particles every sort_interval-th list build, so the state it spends its time
 // in is in the order of its neighbor.sort_order: the cached state (written by whichever build
@@ -122,7 +126,11 @@ void sort_as_timed(System& s) {
 
 System settled_drum(bool wet, const std::string& cache) {
   const Config c = drum_case(wet);
-  const fs::path file = fs::path(cache) / (wet ? "wet_flowing.ckpt" : "dry_flowing.ckpt");
+  const std::string name = wet ? "wet" : "dry";
+  const fs::path file =
+      fs::path(cache) / (flowing_time == default_flowing_time
+                             ? name + "_flowing.ckpt"
+                             : fmt::format("{}_flowing_{}s.ckpt", name, flowing_time));
   System s;
   s.model = build_model(c);
   if (fs::exists(file)) {
@@ -637,12 +645,14 @@ int main(int argc, char** argv) {
         only = next();
       else if (a == "--threads")
         threads = {std::stoi(next())};
+      else if (a == "--flowing-time")
+        flowing_time = std::stod(next());
       else {
         fmt::print(stderr,
                    "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
                    "[--scaling-bed drum|lattice|both] [--min-particles N] [--max-particles N] "
                    "[--only wet|dry] [--threads N] "
-                   "[--profile] [--rebuilds] [--set KEY=VALUE]\n");
+                   "[--profile] [--rebuilds] [--set KEY=VALUE] [--flowing-time SECONDS]\n");
         return 2;
       }
     }
@@ -655,6 +665,11 @@ int main(int argc, char** argv) {
                "wetdem_bench: --steps, --repeats, --threads and --max-particles must be at least 1 "
                "(got {}, {}, {}, {})\n",
                steps, repeats, threads[0], max_particles);
+    return 2;
+  }
+  if (!(flowing_time > 0.0 && flowing_time <= 100.0)) {
+    fmt::print(stderr, "wetdem_bench: --flowing-time must be in (0, 100] s, got {}\n",
+               flowing_time);
     return 2;
   }
   if (!scaling.empty() && scaling != "both" && scaling != "drum" && scaling != "lattice") {
