@@ -1,6 +1,7 @@
 #include "wetdem/sim/run.hpp"
 
 #include <fmt/format.h>
+#include <malloc.h>
 #include <omp.h>
 #include <unistd.h>
 
@@ -207,6 +208,10 @@ class Runner {
     const auto t0 = clock::now();
     auto last_report = t0, last_checkpoint = t0;
     const std::uint64_t step0 = sys_.step;
+    // glibc keeps the heap memory that building the bed (or reading the checkpoint) freed;
+    // handed back, the run's resident memory stays near its state (the bench's 1e6 drum: about
+    // 200 bytes per particle less, docs/performance.md)
+    malloc_trim(0);
     RunResult res;
     try {
       while (sys_.step < total) {
