@@ -82,7 +82,7 @@ struct PairTable {
   std::vector<std::uint8_t> was_in_contact;  // a bridge or an empty contact: carried until rupture
   // The pairs in which each particle is `second`, ascending. They all come before the particle's
   // own row (their `first` is smaller), so these then the row are all of its pairs in ascending
-  // order: the fixed gather order.
+  // order (for_each_pair: the bridge stage's fixed order).
   std::vector<std::uint32_t> incidence_start;
   std::vector<std::uint32_t> incidence;
   // per particle the largest `second` of its row (its own index where the row is empty): where
