@@ -20,6 +20,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 
@@ -36,10 +37,20 @@ inline bool exists(double bridge_volume, std::uint8_t was_in_contact, bool count
   return bridge_volume > 0.0 || (count_empty && was_in_contact);
 }
 
-// Calls f(k) for every k in [b, e) with flag[k] != 0, ascending. (Events are few: the flags
-// are tested 64 at a time, then 8.)
+// Calls f(k) for every k in [b, e) with flag[k] != 0, ascending. Events are few: the flags are
+// tested 64 at a time, then a word of 8 at a time, whose nonzero bytes are found by their bits.
 template <class F>
 void for_each_flag(const std::vector<std::uint8_t>& flag, std::size_t b, std::size_t e, F&& f) {
+  static_assert(std::endian::native == std::endian::little, "byte c of a word is its bits 8c..");
+  constexpr std::uint64_t low7 = 0x7F7F7F7F7F7F7F7Full, high = 0x8080808080808080ull;
+  auto for_each_in_word = [&](std::size_t k) {
+    std::uint64_t word;
+    std::memcpy(&word, flag.data() + k, 8);
+    // the high bit of every nonzero byte
+    std::uint64_t nonzero = (((word & low7) + low7) | word) & high;
+    for (; nonzero != 0; nonzero &= nonzero - 1)
+      f(k + static_cast<std::size_t>(std::countr_zero(nonzero)) / 8);
+  };
   std::size_t k = b;
   for (; k + 64 <= e; k += 64) {
     std::uint64_t any = 0;
@@ -49,16 +60,9 @@ void for_each_flag(const std::vector<std::uint8_t>& flag, std::size_t b, std::si
       any |= word;
     }
     if (any == 0) continue;
-    for (std::size_t c = 0; c < 64; ++c)
-      if (flag[k + c]) f(k + c);
+    for (std::size_t c = 0; c < 64; c += 8) for_each_in_word(k + c);
   }
-  for (; k + 8 <= e; k += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, flag.data() + k, 8);
-    if (word == 0) continue;
-    for (std::size_t c = 0; c < 8; ++c)
-      if (flag[k + c]) f(k + c);
-  }
+  for (; k + 8 <= e; k += 8) for_each_in_word(k);
   for (; k < e; ++k)
     if (flag[k]) f(k);
 }
@@ -154,40 +158,39 @@ void System::apply_bridge_events(std::size_t parts) {
   // slot `skip_wall`; with_walls: wall bridges receive too. Returns what none could take.
   auto share_over_bridges = [&](std::uint32_t p, double share, std::int64_t skip_pair,
                                 std::int64_t skip_wall, bool with_walls) {
-    std::size_t count = 0;
+    // the receiving bridges, found once (sharing only grows V_b: none stops or starts existing)
+    std::vector<std::uint32_t>& to_pairs = share_pairs_;
+    std::vector<std::uint32_t>& to_walls = share_walls_;
+    to_pairs.clear();
+    to_walls.clear();
     pairs.for_each_pair(p, [&](std::uint32_t k) {
       if (k != skip_pair && exists(pairs.bridge_volume[k], pairs.was_in_contact[k], count_empty))
-        ++count;
+        to_pairs.push_back(k);
     });
     if (with_walls) {
       for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
         if (static_cast<std::int64_t>(s) != skip_wall && model.walls[wall_table.wall[s]].bridges &&
             exists(wall_table.record[s].bridge_volume, wall_table.record[s].was_in_contact,
                    count_empty))
-          ++count;
+          to_walls.push_back(s);
       }
     }
+    const std::size_t count = to_pairs.size() + to_walls.size();
     if (count == 0) return share;
     const double q_each = share / static_cast<double>(count);
     double taken = 0.0;
-    pairs.for_each_pair(p, [&](std::uint32_t k) {
+    for (const std::uint32_t k : to_pairs) {
       const double vb = pairs.bridge_volume[k];
-      if (k == skip_pair || !exists(vb, pairs.was_in_contact[k], count_empty)) return;
       const double add = std::min(q_each, std::max(0.0, pair_vmax(k) - vb));
       if (add > 0.0) pairs.set_bridge_volume(k, vb + add, liq.pair_law, pair_radius(k));
       taken += add;
-    });
-    if (with_walls) {
-      for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
-        ContactRecord& r = wall_table.record[s];
-        const Wall& wall = model.walls[wall_table.wall[s]];
-        if (static_cast<std::int64_t>(s) == skip_wall || !wall.bridges ||
-            !exists(r.bridge_volume, r.was_in_contact, count_empty))
-          continue;
-        const double add = std::min(q_each, std::max(0.0, liq.v_max(rad[p]) - r.bridge_volume));
-        if (add > 0.0) set_bridge_volume(r, r.bridge_volume + add, wall.bridge_law, 2.0 * rad[p]);
-        taken += add;
-      }
+    }
+    for (const std::uint32_t s : to_walls) {
+      ContactRecord& r = wall_table.record[s];
+      const Wall& wall = model.walls[wall_table.wall[s]];
+      const double add = std::min(q_each, std::max(0.0, liq.v_max(rad[p]) - r.bridge_volume));
+      if (add > 0.0) set_bridge_volume(r, r.bridge_volume + add, wall.bridge_law, 2.0 * rad[p]);
+      taken += add;
     }
     return share - taken;
   };

@@ -149,6 +149,8 @@ class System {
   // bridge-stage scratch: the events each thread found, and where the merge is in each
   std::vector<std::vector<BridgeEvent>> event_parts_;
   std::vector<std::size_t> event_next_;
+  // a rupture's share: the bridges of the particle that receive (kept: no allocation per step)
+  std::vector<std::uint32_t> share_pairs_, share_walls_;
   std::vector<double> wall_params_;   // force-pass scratch: the walls for the AVX-512 wall kernel
   double pass_uniform_radius_ = 0.0;  // the radius of all particles, or 0 (PairKernelData)
   bool pass_uniform_mass_ = false;    // all particles of one mass, whose weight is pass_weight_
