@@ -240,6 +240,75 @@ TEST(DrumRuns, DeterministicRepeatAndThreadCounts) {
                    "1 vs 2 threads, advance_many, portable kernel, blocks of 37");
 }
 
+// The bridge stage on several threads (System::team_steps): each thread applies the events
+// whose data lie in its particles' range, thread 0 the others at their place in the order.
+// Here every bridge of a settling bed (with a wall too) keeps 1e-12 of its liquid (S_c 1e-4 of
+// its own), so that all bridges between bodies apart rupture in the same step, each sharing its
+// liquid over the beads' other bridges, many of them where the threads' ranges meet; then the bed,
+// every bead given a velocity of up to 2 m/s, is blown apart and its bridges rupture and form anew.
+// The state must be that of one thread, to the bit.
+TEST(DrumRuns, BridgeEventsOnThreadsMatchOneThread) {
+  // (a fused step first: the runs below then start in team_steps, whose first pass finds the
+  // ruptures)
+  System burst = settling_bed();
+  burst.advance(true);
+  ASSERT_TRUE(burst.drifted());
+  const auto& rad = burst.particles.radius;
+  std::size_t apart = 0;
+  for (std::size_t k = 0; k < burst.pairs.size(); ++k) {
+    const double vb = burst.pairs.bridge_volume[k];
+    if (vb <= 0.0) continue;
+    burst.pairs.set_bridge_volume(
+        k, 1e-12 * vb, burst.model.liquid.pair_law,
+        bridge_pair_radius(rad[burst.pairs.first[k]], rad[burst.pairs.second[k]]));
+    apart += burst.pairs.gap[k] > 0.0;
+  }
+  for (std::size_t w = 0; w < burst.wall_table.size(); ++w) {
+    ContactRecord& r = burst.wall_table.record[w];
+    if (r.bridge_volume <= 0.0) continue;
+    set_bridge_volume(r, 1e-12 * r.bridge_volume,
+                      burst.model.walls[burst.wall_table.wall[w]].bridge_law,
+                      2.0 * rad[burst.wall_table.particle[w]]);
+  }
+  for (std::size_t i = 0; i < burst.particles.size(); ++i) {
+    // a velocity from the bead's id (splitmix64), components in [-2, 2) m/s
+    std::uint64_t h = burst.particles.id[i] + 0x9E3779B97F4A7C15ull;
+    auto next = [&h] {
+      h += 0x9E3779B97F4A7C15ull;
+      std::uint64_t z = h;
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      z ^= z >> 31;
+      return 2.0 * (static_cast<double>(z >> 11) / 4503599627370496.0 - 1.0);  // (2^52)
+    };
+    burst.particles.velocity[i] = {next(), next(), next()};
+  }
+  auto run = [&](int threads, std::uint64_t steps) {
+    const int was = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    System s = burst;
+    s.bridge_parallel_from = 0;
+    for (std::uint64_t done = 0; done < steps; done += 100)
+      EXPECT_EQ(s.advance_many(std::min<std::uint64_t>(100, steps - done)),
+                std::min<std::uint64_t>(100, steps - done));
+    omp_set_num_threads(was);
+    return s;
+  };
+  // (the flags of a pass: the events its bridge stage found)
+  const System first = run(1, 1);
+  std::size_t ruptures = 0;
+  for (std::size_t k = 0; k < first.pairs.size(); ++k)
+    ruptures += first.pairs.event[k] != 0 && burst.pairs.was_in_contact[k] != 0 &&
+                burst.pairs.bridge_volume[k] > 0.0;
+  std::cout << "[ burst ] " << apart << " bridges between beads apart, " << ruptures
+            << " of them rupture in the first step\n";
+  ASSERT_GT(ruptures, 300u) << "few bridges rupture at once: a weak test";
+  const System one = run(1, 1000);
+  expect_identical(one, run(2, 1000), "burst: 1 vs 2 threads");
+  expect_identical(one, run(3, 1000), "burst: 1 vs 3 threads");
+  expect_identical(one, run(4, 1000), "burst: 1 vs 4 threads");
+}
+
 // advance_many takes `count` steps, ends early after one unfused step when asked to stop, and
 // passes a blow-up found inside its parallel region on as the RunError advance() throws.
 TEST(DrumRuns, AdvanceManyStopsAndReportsBlowUps) {

@@ -17,6 +17,9 @@
 // (min id, max id) of the two bodies (a wall counts as id 2^32 + wall index), so the result does
 // not depend on the thread count or the particles' internal order. Each event's condition is
 // checked again when it is applied: liquid added by an earlier event only grows V_b and S_c.
+// Between list rebuilds (System::team_steps) the threads apply the events that touch only their
+// own particles' data side by side, and thread 0 the others in between: each datum sees the
+// same events in the same order (apply_bridge_events_team).
 #include <omp.h>
 
 #include <algorithm>
@@ -93,41 +96,65 @@ void System::bridge_stage() {
 
 void System::prepare_bridge_events(std::size_t threads) {
   // (the buffers are kept between steps: no allocation per step)
-  if (event_parts_.size() < threads) event_parts_.resize(threads);
+  if (bridge_scratch_.size() < threads) bridge_scratch_.resize(threads);
 }
 
 void System::find_bridge_events(std::size_t t, std::size_t k0, std::size_t k1, std::size_t w0,
-                                std::size_t w1) {
+                                std::size_t w1, const std::size_t* range) {
   const auto& id = particles.id;
   if (!liquid_walls_) w1 = w0;
-  std::vector<BridgeEvent>& part = event_parts_[t];
+  BridgeScratch& scratch = bridge_scratch_[t];
+  std::vector<BridgeEvent>& part = scratch.events;
+  std::vector<BridgeEvent>& cross = scratch.cross;
   part.clear();
+  cross.clear();
+  // With a range [p0, p1) (team_steps: the thread's particles, whose rows and wall entries
+  // these are), the events that may be applied beside other threads' are local, the others
+  // cross. A formation touches its own record and the films of its bodies: local when both
+  // lie in the range. A rupture (which may find liquid by the time it is applied) also touches
+  // every pair of its particles: local when, besides, none of them has a partner before the
+  // range. Two threads' local events then touch no datum in common: a pair both would touch
+  // joins a particle of the earlier range to one of the later, whose event is then cross.
+  const std::size_t p0 = range != nullptr ? range[0] : 0;
+  const std::size_t p1 = range != nullptr ? range[1] : particles.size();
+  auto no_earlier_partner = [&](std::uint32_t p) {
+    // (the incidence lists are ascending, so their first pair has the lowest partner)
+    const std::uint32_t q = pairs.incidence_start[p];
+    return q == pairs.incidence_start[p + 1] || pairs.first[pairs.incidence[q]] >= p0;
+  };
   for_each_flag(pairs.event, k0, k1, [&](std::size_t k) {
-    const std::uint64_t a = id[pairs.first[k]], b = id[pairs.second[k]];
-    part.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false});
+    const std::uint32_t i = pairs.first[k], j = pairs.second[k];
+    const std::uint64_t a = id[i], b = id[j];
+    const BridgeEvent e{std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false};
+    const bool local =
+        range == nullptr ||
+        (j < p1 && (!pairs.was_in_contact[k] || (no_earlier_partner(i) && no_earlier_partner(j))));
+    (local ? part : cross).push_back(e);
   });
   for_each_flag(wall_table.event, w0, w1, [&](std::size_t w) {
-    part.push_back({id[wall_table.particle[w]], (std::uint64_t{1} << 32) + wall_table.wall[w],
-                    static_cast<std::uint32_t>(w), true});
+    const std::uint32_t p = wall_table.particle[w];
+    const BridgeEvent e{id[p], (std::uint64_t{1} << 32) + wall_table.wall[w],
+                        static_cast<std::uint32_t>(w), true};
+    const bool local =
+        range == nullptr || !wall_table.record[w].was_in_contact || no_earlier_partner(p);
+    (local ? part : cross).push_back(e);
   });
   std::sort(part.begin(), part.end(), serve_before);
+  std::sort(cross.begin(), cross.end(), serve_before);
 }
 
 void System::apply_bridge_events(std::size_t parts) {
-  const LiquidModel& liq = model.liquid;
-  auto& film = particles.film_volume;
-  const auto& rad = particles.radius;
-  const auto& id = particles.id;
   std::size_t total = 0;
-  for (std::size_t t = 0; t < parts; ++t) total += event_parts_[t].size();
+  for (std::size_t t = 0; t < parts; ++t) total += bridge_scratch_[t].events.size();
   if (total == 0) return;
   // the next event: the first of the parts' next ones (merged as they are applied; with one
   // or two parts, as on this machine, without a search)
   std::vector<std::size_t>& at = event_next_;
   at.assign(parts, 0);
-  const BridgeEvent *a = event_parts_[0].data(), *a_end = a + event_parts_[0].size();
-  const BridgeEvent* b = parts > 1 ? event_parts_[1].data() : nullptr;
-  const BridgeEvent* b_end = parts > 1 ? b + event_parts_[1].size() : nullptr;
+  const std::vector<BridgeEvent>& first_part = bridge_scratch_[0].events;
+  const BridgeEvent *a = first_part.data(), *a_end = a + first_part.size();
+  const BridgeEvent* b = parts > 1 ? bridge_scratch_[1].events.data() : nullptr;
+  const BridgeEvent* b_end = parts > 1 ? b + bridge_scratch_[1].events.size() : nullptr;
   auto next_event = [&]() -> const BridgeEvent* {
     if (parts <= 2) {
       if (b == b_end) return a == a_end ? nullptr : a++;
@@ -137,7 +164,7 @@ void System::apply_bridge_events(std::size_t parts) {
     const BridgeEvent* best = nullptr;
     std::size_t from = 0;
     for (std::size_t t = 0; t < parts; ++t) {
-      const std::vector<BridgeEvent>& part = event_parts_[t];
+      const std::vector<BridgeEvent>& part = bridge_scratch_[t].events;
       if (at[t] < part.size() && (best == nullptr || serve_before(part[at[t]], *best))) {
         best = &part[at[t]];
         from = t;
@@ -146,132 +173,180 @@ void System::apply_bridge_events(std::size_t parts) {
     if (best != nullptr) ++at[from];
     return best;
   };
-
-  const double cd = liq.distribution_coefficient;
-  const bool count_empty = liq.count_empty_contacts;
-
-  auto pair_radius = [&](std::uint32_t k) {
-    return bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]);
-  };
-  auto pair_vmax = [&](std::uint32_t k) { return liq.v_max(pair_radius(k)); };
-  // Shares `share` evenly over particle p's existing bridges except pair `skip_pair` and wall
-  // slot `skip_wall`; with_walls: wall bridges receive too. Returns what none could take.
-  auto share_over_bridges = [&](std::uint32_t p, double share, std::int64_t skip_pair,
-                                std::int64_t skip_wall, bool with_walls) {
-    // the receiving bridges, found once (sharing only grows V_b: none stops or starts existing)
-    std::vector<std::uint32_t>& to_pairs = share_pairs_;
-    std::vector<std::uint32_t>& to_walls = share_walls_;
-    to_pairs.clear();
-    to_walls.clear();
-    pairs.for_each_pair(p, [&](std::uint32_t k) {
-      if (k != skip_pair && exists(pairs.bridge_volume[k], pairs.was_in_contact[k], count_empty))
-        to_pairs.push_back(k);
-    });
-    if (with_walls) {
-      for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
-        if (static_cast<std::int64_t>(s) != skip_wall && model.walls[wall_table.wall[s]].bridges &&
-            exists(wall_table.record[s].bridge_volume, wall_table.record[s].was_in_contact,
-                   count_empty))
-          to_walls.push_back(s);
-      }
-    }
-    const std::size_t count = to_pairs.size() + to_walls.size();
-    if (count == 0) return share;
-    const double q_each = share / static_cast<double>(count);
-    double taken = 0.0;
-    for (const std::uint32_t k : to_pairs) {
-      const double vb = pairs.bridge_volume[k];
-      const double add = std::min(q_each, std::max(0.0, pair_vmax(k) - vb));
-      if (add > 0.0) pairs.set_bridge_volume(k, vb + add, liq.pair_law, pair_radius(k));
-      taken += add;
-    }
-    for (const std::uint32_t s : to_walls) {
-      ContactRecord& r = wall_table.record[s];
-      const Wall& wall = model.walls[wall_table.wall[s]];
-      const double add = std::min(q_each, std::max(0.0, liq.v_max(rad[p]) - r.bridge_volume));
-      if (add > 0.0) set_bridge_volume(r, r.bridge_volume + add, wall.bridge_law, 2.0 * rad[p]);
-      taken += add;
-    }
-    return share - taken;
-  };
-
 #ifndef NDEBUG
   const double liquid_before = liquid_total();
 #endif
-  while (const BridgeEvent* next = next_event()) {
-    const BridgeEvent& e = *next;
-    if (!e.wall) {
-      const std::uint32_t k = e.index;
-      const double gap = pairs.gap[k];
-      std::uint32_t i = pairs.first[k], j = pairs.second[k];
-      if (id[j] < id[i]) std::swap(i, j);  // i: the smaller id, served first
-      if (!pairs.was_in_contact[k]) {
-        if (!(gap <= 0.0)) continue;
-        pairs.was_in_contact[k] = 1;
-        const double v = film[i] + film[j];
-        if (v <= 0.0) continue;  // an empty contact
-        const double vmax = pair_vmax(k);
-        if (v <= vmax) {
-          film[i] = 0.0;
-          film[j] = 0.0;
-          pairs.set_bridge_volume(k, v, liq.pair_law, pair_radius(k));
-        } else {
-          const double take_i = vmax * (film[i] / v);
-          const double take_j = vmax * (film[j] / v);
-          film[i] -= take_i;
-          film[j] -= take_j;
-          pairs.set_bridge_volume(k, take_i + take_j, liq.pair_law, pair_radius(k));
-        }
-      } else {
-        if (!(gap >= pairs.record[k].rupture_distance)) continue;
-        const double vb = pairs.bridge_volume[k];
-        pairs.was_in_contact[k] = 0;
-        pairs.record[k].sliding_spring = {};
-        if (pairs.rolling) pairs.rolling_spring[k] = {};
-        if (vb > 0.0) {
-          const double h = 0.5 * vb;
-          for (const std::uint32_t p : {i, j}) {
-            const double rest = share_over_bridges(p, cd * h, k, -1, false);
-            film[p] += (1.0 - cd) * h + rest;
-          }
-        }
-        pairs.set_bridge_volume(k, 0.0, liq.pair_law, pair_radius(k));
-      }
-    } else {
-      const std::uint32_t s = e.index;
-      const std::uint32_t p = wall_table.particle[s];
-      const Wall& wall = model.walls[wall_table.wall[s]];
-      ContactRecord& r = wall_table.record[s];
-      const double gap = wall_table.gap[s];
-      if (!r.was_in_contact) {
-        if (!(gap <= 0.0)) continue;
-        r.was_in_contact = 1;
-        const double v = film[p];
-        if (v <= 0.0) continue;
-        const double take = std::min(v, liq.v_max(rad[p]));
-        film[p] -= take;
-        set_bridge_volume(r, take, wall.bridge_law, 2.0 * rad[p]);
-      } else {
-        if (!(gap >= r.rupture_distance)) continue;
-        const double vb = r.bridge_volume;
-        r.was_in_contact = 0;
-        r.sliding_spring = {};
-        if (wall_table.rolling) wall_table.rolling_spring[s] = {};
-        if (vb > 0.0) {
-          const double rest = share_over_bridges(p, cd * vb, -1, s, true);
-          film[p] += (1.0 - cd) * vb + rest;
-        }
-        set_bridge_volume(r, 0.0, wall.bridge_law, 2.0 * rad[p]);
-      }
-    }
-  }
+  BridgeScratch& scratch = bridge_scratch_[0];
+  while (const BridgeEvent* next = next_event()) apply_bridge_event(*next, scratch);
 #ifndef NDEBUG
+  check_liquid_kept(liquid_before);
+#endif
+}
+
+void System::apply_bridge_events_team(std::size_t t, std::size_t threads) {
+  // Every thread applies its local events in their order; the cross events, merged from all
+  // threads (each thread merges them for itself, the same way), are applied by thread 0 between
+  // two barriers, at their place in the order: after every thread's local events before them
+  // and before those after them. No two threads' local events touch a datum in common, so each
+  // datum sees the events of apply_bridge_events in their order: the same bits.
+  BridgeScratch& scratch = bridge_scratch_[t];
+  std::vector<BridgeEvent>& crossing = scratch.crossing;
+  crossing.clear();
+  for (std::size_t u = 0; u < threads; ++u)
+    crossing.insert(crossing.end(), bridge_scratch_[u].cross.begin(),
+                    bridge_scratch_[u].cross.end());
+  std::sort(crossing.begin(), crossing.end(), serve_before);
+  // whether any thread has a local event between cross events x and y
+  auto local_between = [&](const BridgeEvent& x, const BridgeEvent& y) {
+    for (std::size_t u = 0; u < threads; ++u) {
+      const std::vector<BridgeEvent>& local = bridge_scratch_[u].events;
+      const auto it = std::upper_bound(local.begin(), local.end(), x, serve_before);
+      if (it != local.end() && serve_before(*it, y)) return true;
+    }
+    return false;
+  };
+  const std::vector<BridgeEvent>& local = scratch.events;
+  std::size_t at = 0;
+  for (std::size_t c = 0;;) {
+    const BridgeEvent* limit = c < crossing.size() ? &crossing[c] : nullptr;
+    for (; at < local.size() && (limit == nullptr || serve_before(local[at], *limit)); ++at)
+      apply_bridge_event(local[at], scratch);
+    if (limit == nullptr) break;
+    // the cross events up to the next local event of any thread, in one go
+    std::size_t c_end = c + 1;
+    while (c_end < crossing.size() && !local_between(crossing[c_end - 1], crossing[c_end])) ++c_end;
+    pass_barrier_.wait(static_cast<int>(threads));
+    if (t == 0)
+      for (std::size_t x = c; x < c_end; ++x) apply_bridge_event(crossing[x], scratch);
+    pass_barrier_.wait(static_cast<int>(threads));
+    c = c_end;
+  }
+}
+
+void System::check_liquid_kept(double liquid_before) const {
   // debug builds fail loudly when the bridge stage does not conserve liquid (SPEC section 3)
   const double liquid_after = liquid_total();
   if (std::fabs(liquid_after - liquid_before) > 1e-12 * std::max(liquid_before, 1e-300))
     throw RunError(fmt::format("liquid not conserved in the bridge stage at step {}: {} -> {} m^3",
                                step, liquid_before, liquid_after));
-#endif
+}
+
+// A rupture's share: `share` evenly over particle p's existing bridges except pair `skip_pair`
+// and wall slot `skip_wall`; with_walls: wall bridges receive too. Returns what none could take.
+double System::share_over_bridges(BridgeScratch& scratch, std::uint32_t p, double share,
+                                  std::int64_t skip_pair, std::int64_t skip_wall, bool with_walls) {
+  const LiquidModel& liq = model.liquid;
+  const auto& rad = particles.radius;
+  const bool count_empty = liq.count_empty_contacts;
+  // the receiving bridges, found once (sharing only grows V_b: none stops or starts existing)
+  std::vector<std::uint32_t>& to_pairs = scratch.share_pairs;
+  std::vector<std::uint32_t>& to_walls = scratch.share_walls;
+  to_pairs.clear();
+  to_walls.clear();
+  pairs.for_each_pair(p, [&](std::uint32_t k) {
+    if (k != skip_pair && exists(pairs.bridge_volume[k], pairs.was_in_contact[k], count_empty))
+      to_pairs.push_back(k);
+  });
+  if (with_walls) {
+    for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
+      if (static_cast<std::int64_t>(s) != skip_wall && model.walls[wall_table.wall[s]].bridges &&
+          exists(wall_table.record[s].bridge_volume, wall_table.record[s].was_in_contact,
+                 count_empty))
+        to_walls.push_back(s);
+    }
+  }
+  const std::size_t count = to_pairs.size() + to_walls.size();
+  if (count == 0) return share;
+  const double q_each = share / static_cast<double>(count);
+  double taken = 0.0;
+  for (const std::uint32_t k : to_pairs) {
+    const double vb = pairs.bridge_volume[k];
+    const double r = bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]);
+    const double add = std::min(q_each, std::max(0.0, liq.v_max(r) - vb));
+    if (add > 0.0) pairs.set_bridge_volume(k, vb + add, liq.pair_law, r);
+    taken += add;
+  }
+  for (const std::uint32_t s : to_walls) {
+    ContactRecord& r = wall_table.record[s];
+    const Wall& wall = model.walls[wall_table.wall[s]];
+    const double add = std::min(q_each, std::max(0.0, liq.v_max(rad[p]) - r.bridge_volume));
+    if (add > 0.0) set_bridge_volume(r, r.bridge_volume + add, wall.bridge_law, 2.0 * rad[p]);
+    taken += add;
+  }
+  return share - taken;
+}
+
+void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
+  const LiquidModel& liq = model.liquid;
+  auto& film = particles.film_volume;
+  const auto& rad = particles.radius;
+  const auto& id = particles.id;
+  const double cd = liq.distribution_coefficient;
+  if (!e.wall) {
+    const std::uint32_t k = e.index;
+    const double gap = pairs.gap[k];
+    std::uint32_t i = pairs.first[k], j = pairs.second[k];
+    const double r = bridge_pair_radius(rad[i], rad[j]);
+    if (id[j] < id[i]) std::swap(i, j);  // i: the smaller id, served first
+    if (!pairs.was_in_contact[k]) {
+      if (!(gap <= 0.0)) return;
+      pairs.was_in_contact[k] = 1;
+      const double v = film[i] + film[j];
+      if (v <= 0.0) return;  // an empty contact
+      const double vmax = liq.v_max(r);
+      if (v <= vmax) {
+        film[i] = 0.0;
+        film[j] = 0.0;
+        pairs.set_bridge_volume(k, v, liq.pair_law, r);
+      } else {
+        const double take_i = vmax * (film[i] / v);
+        const double take_j = vmax * (film[j] / v);
+        film[i] -= take_i;
+        film[j] -= take_j;
+        pairs.set_bridge_volume(k, take_i + take_j, liq.pair_law, r);
+      }
+    } else {
+      if (!(gap >= pairs.record[k].rupture_distance)) return;
+      const double vb = pairs.bridge_volume[k];
+      pairs.was_in_contact[k] = 0;
+      pairs.record[k].sliding_spring = {};
+      if (pairs.rolling) pairs.rolling_spring[k] = {};
+      if (vb > 0.0) {
+        const double h = 0.5 * vb;
+        for (const std::uint32_t p : {i, j}) {
+          const double rest = share_over_bridges(scratch, p, cd * h, k, -1, false);
+          film[p] += (1.0 - cd) * h + rest;
+        }
+      }
+      pairs.set_bridge_volume(k, 0.0, liq.pair_law, r);
+    }
+  } else {
+    const std::uint32_t s = e.index;
+    const std::uint32_t p = wall_table.particle[s];
+    const Wall& wall = model.walls[wall_table.wall[s]];
+    ContactRecord& r = wall_table.record[s];
+    const double gap = wall_table.gap[s];
+    if (!r.was_in_contact) {
+      if (!(gap <= 0.0)) return;
+      r.was_in_contact = 1;
+      const double v = film[p];
+      if (v <= 0.0) return;
+      const double take = std::min(v, liq.v_max(rad[p]));
+      film[p] -= take;
+      set_bridge_volume(r, take, wall.bridge_law, 2.0 * rad[p]);
+    } else {
+      if (!(gap >= r.rupture_distance)) return;
+      const double vb = r.bridge_volume;
+      r.was_in_contact = 0;
+      r.sliding_spring = {};
+      if (wall_table.rolling) wall_table.rolling_spring[s] = {};
+      if (vb > 0.0) {
+        const double rest = share_over_bridges(scratch, p, cd * vb, -1, s, true);
+        film[p] += (1.0 - cd) * vb + rest;
+      }
+      set_bridge_volume(r, 0.0, wall.bridge_law, 2.0 * rad[p]);
+    }
+  }
 }
 
 }  // namespace wetdem

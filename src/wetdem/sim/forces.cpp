@@ -652,8 +652,9 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
     }
     if (c0 < p_end) particles_of_block(c0, p_end, region);
     if (balance_.seconds.size() == threads) balance_.seconds[t] = omp_get_wtime() - t_start;
-    return PassPart{
-        vmax2, disp2, not_finite, rows[p_begin], rows[p_end], wt_start[p_begin], wt_start[p_end]};
+    return PassPart{vmax2,           disp2,           not_finite,
+                    rows[p_begin],   rows[p_end],     wt_start[p_begin],
+                    wt_start[p_end], {p_begin, p_end}};
   }
 }
 

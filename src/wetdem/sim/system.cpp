@@ -182,10 +182,12 @@ std::uint64_t System::advance_many(std::uint64_t count, const volatile std::sig_
   return done;
 }
 
-// The team: every thread runs each step's force pass part and finds its share of the bridge
-// events; between two spinning barriers thread 0 alone combines the results, applies the events
-// and prepares the next step (what advance() does between its parallel regions). The same
-// operations in the same order as advance(true) steps, so the same bits.
+// The team: every thread runs each step's force pass part and finds the bridge events of its
+// particles; after a spinning barrier thread 0 combines the results and checks them, every
+// thread applies its local events (thread 0 the cross ones, between barriers of their own), and
+// thread 0 prepares the next step, before the barrier that ends the step (what advance() does
+// between its parallel regions). The same operations in the same order as advance(true) steps,
+// so the same bits.
 std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_atomic_t* stop) {
   const bool wet = model.liquid.enabled;
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
@@ -193,6 +195,9 @@ std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_at
   bool go = true, fuse = false;
   std::exception_ptr error;
   double clock = 0.0;
+#ifndef NDEBUG
+  double liquid_before = 0.0;
+#endif
   // thread 0, before each step's pass (steps 3, as advance() does them)
   auto begin_step = [&] {
     fuse = done + 1 < count && !(stop != nullptr && *stop != 0);
@@ -204,7 +209,7 @@ std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_at
   };
   if (profile) clock = wall_seconds();
   begin_step();
-  // thread 0, after each step's pass (step 4's checks, step 5); decides whether a next one runs
+  // thread 0, after each step's pass: step 4's checks
   auto end_step = [&](std::size_t threads) {
     balance_.update();
     KickResult k;
@@ -223,7 +228,10 @@ std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_at
       stage_times.force_pass += now - clock;
       clock = now;
     }
-    if (wet) apply_bridge_events(threads);
+  };
+  // thread 0, after its share of the bridge events (all threads apply theirs): whether a next
+  // step runs, and its preparation, which touches no liquid (the others may still apply theirs)
+  auto next_step = [&] {
     ++done;
     if (profile) {
       const double now = wall_seconds();
@@ -242,7 +250,12 @@ std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_at
       pass_parts_[t] = force_pass_part(true, fuse);
       if (wet) {  // (the flags this thread's part of the pass set)
         const PassPart& part = pass_parts_[t];
-        find_bridge_events(t, part.pair_begin, part.pair_end, part.wall_begin, part.wall_end);
+        find_bridge_events(t, part.pair_begin, part.pair_end, part.wall_begin, part.wall_end,
+                           part.range);
+#ifndef NDEBUG
+        if (t == 0)
+          liquid_before = liquid_total();  // (no thread changes liquid before the barrier)
+#endif
       }
       pass_barrier_.wait(static_cast<int>(threads));
       if (t == 0) {
@@ -250,8 +263,26 @@ std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_at
           end_step(threads);
         } catch (...) {
           error = std::current_exception();
-          go = false;
         }
+      }
+      if (wet) apply_bridge_events_team(t, threads);  // (all threads, with error or not)
+#ifndef NDEBUG
+      if (wet) {
+        pass_barrier_.wait(static_cast<int>(threads));
+        if (t == 0 && !error) {
+          try {
+            check_liquid_kept(liquid_before);
+          } catch (...) {
+            error = std::current_exception();
+          }
+        }
+      }
+#endif
+      if (t == 0) {
+        if (error)
+          go = false;
+        else
+          next_step();
       }
       pass_barrier_.wait(static_cast<int>(threads));
     }
@@ -321,7 +352,9 @@ std::size_t System::memory_bytes() const {
        bytes_of(w.gap) + bytes_of(w.normal_force) + bytes_of(w.capillary_force) +
        bytes_of(w.tangential_force) + bytes_of(w.event) + bytes_of(w.active) +
        bytes_of(w.rolling_spring) + bytes_of(event_next_) + bytes_of(wall_params_);
-  for (const auto& part : event_parts_) b += bytes_of(part);
+  for (const auto& part : bridge_scratch_)
+    b += bytes_of(part.events) + bytes_of(part.cross) + bytes_of(part.crossing) +
+         bytes_of(part.share_pairs) + bytes_of(part.share_walls);
   return b;
 }
 

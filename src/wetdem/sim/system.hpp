@@ -121,6 +121,7 @@ class System {
     // the thread's pairs [pair_begin, pair_end) and wall entries [wall_begin, wall_end): the
     // rows of its particles, whose flags it set
     std::size_t pair_begin = 0, pair_end = 0, wall_begin = 0, wall_end = 0;
+    std::size_t range[2] = {0, 0};  // its particles [range[0], range[1])
   };
   bool simd_pass() const;  // the AVX-512 kernels, for this model and processor
   // bodies_as_before: no one can have changed radii, masses or gravity since the last pass
@@ -128,11 +129,19 @@ class System {
   void prepare_force_pass(bool bodies_as_before = false);
   PassPart force_pass_part(bool kick, bool drift);
   // The parts of bridge_stage: each thread finds the events of its chunk of the tables (pairs
-  // [k0, k1), wall entries [w0, w1)), then they are applied in order on one thread.
+  // [k0, k1), wall entries [w0, w1)), then they are applied in order on one thread
+  // (apply_bridge_events), or in team_steps, where the chunks are the threads' particles
+  // `range`, on all threads (apply_bridge_events_team, called by every thread).
+  struct BridgeScratch;
   void prepare_bridge_events(std::size_t threads);
   void find_bridge_events(std::size_t t, std::size_t k0, std::size_t k1, std::size_t w0,
-                          std::size_t w1);
+                          std::size_t w1, const std::size_t* range = nullptr);
   void apply_bridge_events(std::size_t parts);
+  void apply_bridge_events_team(std::size_t t, std::size_t threads);
+  void apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch);
+  double share_over_bridges(BridgeScratch& scratch, std::uint32_t p, double share,
+                            std::int64_t skip_pair, std::int64_t skip_wall, bool with_walls);
+  void check_liquid_kept(double liquid_before) const;  // (debug builds)
   // Steps 3 to 5 of advance() for a state that needs no kick-drift and no rebuild (drifted,
   // the list good): fused steps, up to `count` of them, in one parallel region, until one needs
   // a rebuild, is the last or `*stop` is set (the last step taken is then not fused).
@@ -146,11 +155,15 @@ class System {
   bool liquid_walls_ = false;
   bool drifted_ = false;      // advance(true): step 1 of the next step is done
   double drift_disp2_ = 0.0;  // its largest squared displacement since the list build
-  // bridge-stage scratch: the events each thread found, and where the merge is in each
-  std::vector<std::vector<BridgeEvent>> event_parts_;
-  std::vector<std::size_t> event_next_;
-  // a rupture's share: the bridges of the particle that receive (kept: no allocation per step)
-  std::vector<std::uint32_t> share_pairs_, share_walls_;
+  // bridge-stage scratch, per thread (kept between steps: no allocation per step)
+  struct alignas(64) BridgeScratch {
+    std::vector<BridgeEvent> events;    // those it found (team_steps: those local to its range)
+    std::vector<BridgeEvent> cross;     // team_steps: those that reach beyond its range
+    std::vector<BridgeEvent> crossing;  // team_steps: every thread's cross events, merged
+    std::vector<std::uint32_t> share_pairs, share_walls;  // a rupture's receiving bridges
+  };
+  std::vector<BridgeScratch> bridge_scratch_;
+  std::vector<std::size_t> event_next_;  // where the merge of the threads' events is in each
   std::vector<double> wall_params_;   // force-pass scratch: the walls for the AVX-512 wall kernel
   double pass_uniform_radius_ = 0.0;  // the radius of all particles, or 0 (PairKernelData)
   bool pass_uniform_mass_ = false;    // all particles of one mass, whose weight is pass_weight_
