@@ -10,7 +10,9 @@
 //  * Determinism: the same wet case run twice, and on 1, 2 and 3 OpenMP threads, gives bitwise
 //    identical state (positions, velocities, spins, films, every contact record) after 3000 steps
 //    of a wet drum bed that has fallen and started to settle (1500 beads, so that the loops run
-//    in parallel: the engine runs loops under 1024 items on one thread).
+//    in parallel: the engine runs loops under 1024 items on one thread); and after 1000 steps of
+//    that bed with most bridges rupturing in one step between list rebuilds, where every thread
+//    applies its own particles' bridge events.
 // Expected values: exact invariants (no numbers from the code).
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -296,6 +298,7 @@ TEST(DrumRuns, BridgeEventsOnThreadsMatchOneThread) {
   };
   // (the flags of a pass: the events its bridge stage found)
   const System first = run(1, 1);
+  ASSERT_EQ(first.rebuilds, burst.rebuilds) << "the pairs were renumbered: count them otherwise";
   std::size_t ruptures = 0;
   for (std::size_t k = 0; k < first.pairs.size(); ++k)
     ruptures += first.pairs.event[k] != 0 && burst.pairs.was_in_contact[k] != 0 &&
