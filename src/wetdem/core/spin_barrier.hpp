@@ -1,9 +1,10 @@
 // SpinBarrier: a barrier for the threads of one OpenMP parallel region that waits by spinning.
 // libgomp's `#pragma omp barrier` wakes its waiters with a futex system call, and a system call
 // costs about 1 us on the AMD machine (a virtual machine): measured there, 2 threads, an omp
-// barrier took 3,100-3,300 TSC cycles (1.5 us) and this one 450 (0.2 us). The force pass meets
-// one every step, System::advance_many three. A waiter that has spun for long (more threads than
-// cores) yields its core.
+// barrier took 3,100-3,300 TSC cycles (1.5 us) and this one 450 (0.2 us). A step of
+// System::team_steps meets two, and two more for each group of bridge events that thread 0
+// applies alone (0.3 a step in the flowing drum). A waiter that has spun for long (more threads
+// than cores) yields its core.
 #pragma once
 
 #include <atomic>
