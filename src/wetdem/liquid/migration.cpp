@@ -286,13 +286,17 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
     const std::uint32_t k = e.index;
     const double gap = pairs.gap[k];
     std::uint32_t i = pairs.first[k], j = pairs.second[k];
-    const double r = bridge_pair_radius(rad[i], rad[j]);
+    // (in the table's order, first then second, as everywhere; only where liquid moves)
+    auto pair_radius = [&] {
+      return bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]);
+    };
     if (id[j] < id[i]) std::swap(i, j);  // i: the smaller id, served first
     if (!pairs.was_in_contact[k]) {
       if (!(gap <= 0.0)) return;
       pairs.was_in_contact[k] = 1;
       const double v = film[i] + film[j];
       if (v <= 0.0) return;  // an empty contact
+      const double r = pair_radius();
       const double vmax = liq.v_max(r);
       if (v <= vmax) {
         film[i] = 0.0;
@@ -318,7 +322,7 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
           film[p] += (1.0 - cd) * h + rest;
         }
       }
-      pairs.set_bridge_volume(k, 0.0, liq.pair_law, r);
+      pairs.set_bridge_volume(k, 0.0, liq.pair_law, pair_radius());
     }
   } else {
     const std::uint32_t s = e.index;
