@@ -24,11 +24,21 @@ add_test(NAME docs_case_file_current
 
 # Every case file in cases/ must stay valid: `wetdem info` reads, validates and sets it up.
 file(GLOB_RECURSE WETDEM_CASE_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/*.toml)
+list(FILTER WETDEM_CASE_FILES EXCLUDE REGEX "/cases/studies/")
 foreach(case_file ${WETDEM_CASE_FILES})
   file(RELATIVE_PATH case_name ${PROJECT_SOURCE_DIR}/cases ${case_file})
   string(REGEX REPLACE "[/.]" "_" case_name "${case_name}")
   add_test(NAME case_info_${case_name} COMMAND $<TARGET_FILE:wetdem> info ${case_file})
   set_tests_properties(case_info_${case_name} PROPERTIES TIMEOUT 60)
+endforeach()
+
+# Every study file in cases/studies/ must stay valid: `wetdem study --check` resolves and sets up
+# each of its points.
+file(GLOB WETDEM_STUDY_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/studies/*.toml)
+foreach(study_file ${WETDEM_STUDY_FILES})
+  get_filename_component(study_name ${study_file} NAME_WE)
+  add_test(NAME study_check_${study_name} COMMAND $<TARGET_FILE:wetdem> study --check ${study_file})
+  set_tests_properties(study_check_${study_name} PROPERTIES TIMEOUT 120)
 endforeach()
 
 # The entry functions of the fuzz targets (tests/fuzz), without libFuzzer: test_fuzz_corpus.cpp

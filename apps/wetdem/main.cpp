@@ -3,6 +3,8 @@
 //   wetdem info [CASE.toml] [--json] [--set key=value ...]
 //   wetdem config
 //   wetdem analyze DIR [--no-figures] [--python PATH]
+//   wetdem study STUDY.toml [--out DIR] [--jobs N] [--threads N] | --check STUDY.toml
+//   wetdem study --status DIR | --compact DIR
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
@@ -15,6 +17,7 @@
 #include "wetdem/sim/config.hpp"
 #include "wetdem/sim/run.hpp"
 #include "wetdem/sim/setup.hpp"
+#include "wetdem/study/scheduler.hpp"
 
 namespace {
 
@@ -141,8 +144,64 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   ana->add_flag("--no-progress", no_progress, "no progress output");
 
+  std::string study_file, study_out, status_dir, compact_dir, check_file;
+  int jobs = 1;
+  auto* stu = app.add_subcommand(
+      "study",
+      "run a study: every point of a study file (cases/studies/*.toml) as a run directory "
+      "DIR/points/<name>/, then DIR/study.csv and DIR/figures/; run again to continue it");
+  stu->add_option("study", study_file, "study file (TOML)")->check(CLI::ExistingFile);
+  stu->add_option("--out,-o", study_out, "study directory (default: studies/<study name>)");
+  stu->add_option("--jobs,-j", jobs, "points run at once")->check(CLI::Range(1, 256));
+  stu->add_option("--threads,-t", threads,
+                  "threads per point (default: the study file's, else cores / jobs)")
+      ->check(CLI::Range(0, 1024));
+  stu->add_option("--check", check_file, "validate every point of a study file without running it")
+      ->check(CLI::ExistingFile);
+  stu->add_option("--status", status_dir, "print how far the study in DIR got");
+  stu->add_option("--compact", compact_dir,
+                  "strip the finished points of DIR to what its table and figures need");
+  stu->add_flag("--no-figures", no_figures, "write the data only, no PNG figures");
+  stu->add_flag("--no-progress", no_progress, "no progress output");
+  run->add_flag("--no-figures", no_figures, "analyze at the end without drawing PNG figures");
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (app.got_subcommand("study")) {
+      const int given =
+          !study_file.empty() + !check_file.empty() + !status_dir.empty() + !compact_dir.empty();
+      if (given != 1)
+        throw wetdem::InputError(
+            "wetdem study takes one of: STUDY.toml (run it), --check STUDY.toml, --status DIR, "
+            "--compact DIR");
+      if (!status_dir.empty()) {
+        std::cout << wetdem::study_status(status_dir);
+        return 0;
+      }
+      if (!compact_dir.empty()) {
+        const auto freed = wetdem::compact_study(compact_dir);
+        std::cout << fmt::format("compacted {}: {:.1f} MB freed\n", compact_dir,
+                                 static_cast<double>(freed) / 1e6);
+        return 0;
+      }
+      if (!check_file.empty()) {
+        const wetdem::Study st = wetdem::load_study(check_file);
+        wetdem::check_study(st);
+        std::cout << fmt::format("{}: study '{}', {} points, all valid\n", check_file, st.name,
+                                 st.points.size());
+        return 0;
+      }
+      const wetdem::Study st = wetdem::load_study(study_file);
+      wetdem::check_study(st);
+      wetdem::StudyOptions so;
+      so.out_dir = study_out;
+      so.jobs = jobs;
+      so.threads = threads;
+      so.progress = !no_progress;
+      so.figures = !no_figures;
+      so.python = analyze_opt.python;
+      return wetdem::run_study(st, so);
+    }
     if (app.got_subcommand("config")) {
       std::cout << wetdem::Config().to_string(true);
       return 0;
@@ -175,6 +234,7 @@ int main(int argc, char** argv) {
     if (!no_analyze && wetdem::analysis_at_end(opt.out_dir)) {
       try {
         analyze_opt.progress = !no_progress;
+        analyze_opt.figures = !no_figures;
         analyze(opt.out_dir, analyze_opt);
       } catch (const std::exception& e) {
         std::fprintf(stderr,

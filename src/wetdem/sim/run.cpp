@@ -301,13 +301,7 @@ class Runner {
   }
 
   void write_case() {
-    Config resolved = config_;
-    if (config_.get_string("particles.source") == "file") {
-      fs::path f = config_.get_string("particles.file");
-      if (f.is_relative()) f = fs::absolute(fs::path(config_.base_dir()) / f);
-      resolved.set("particles.file=" + fmt::format("\"{}\"", f.string()));
-    }
-    case_text_ = resolved.to_string(false);
+    case_text_ = resolved_case_text(config_);
     write_file_atomic((dir_ / "case.toml").string(),
                       "# resolved by wetdem: every key of the run\n" + case_text_);
   }
@@ -409,6 +403,16 @@ class Runner {
 };
 
 }  // namespace
+
+std::string resolved_case_text(const Config& config) {
+  Config resolved = config;
+  if (config.get_string("particles.source") == "file") {
+    fs::path f = config.get_string("particles.file");
+    if (f.is_relative()) f = fs::absolute(fs::path(config.base_dir()) / f);
+    resolved.set("particles.file=" + fmt::format("\"{}\"", f.string()));
+  }
+  return resolved.to_string(false);
+}
 
 bool resume_may_change(const std::string& key) {
   if (key.rfind("analysis.", 0) == 0)  // analysis settings, but not what the run records

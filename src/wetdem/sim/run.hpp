@@ -42,6 +42,10 @@ std::string timeseries_header(bool liquid);
 std::string timeseries_row(const Diagnostics& d, double drum_angle, bool liquid,
                            double angle_of_repose = std::numeric_limits<double>::quiet_NaN());
 
+// The case text a run of `config` writes to its case.toml (after one comment line): every key,
+// a particle file's path made absolute. A study compares it with a point's directory.
+std::string resolved_case_text(const Config& config);
+
 // Keys that may change on resume: they do not change the trajectory.
 bool resume_may_change(const std::string& key);
 

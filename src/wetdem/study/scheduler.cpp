@@ -1,0 +1,493 @@
+#include "wetdem/study/scheduler.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "wetdem/core/error.hpp"
+#include "wetdem/io/snapshot.hpp"
+#include "wetdem/sim/run.hpp"
+#include "wetdem_study_figures_script.hpp"
+
+namespace fs = std::filesystem;
+
+namespace wetdem {
+
+namespace {
+
+volatile std::sig_atomic_t g_study_signal = 0;
+extern "C" void on_study_signal(int sig) {
+  g_study_signal = sig;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "--";
+  const auto t = static_cast<long long>(s + 0.5);
+  if (t >= 3600) return fmt::format("{}h{:02}m", t / 3600, (t / 60) % 60);
+  if (t >= 60) return fmt::format("{}m{:02}s", t / 60, t % 60);
+  return fmt::format("{}s", t);
+}
+
+// The simulated time a run directory has reached: the first column of timeseries.csv's last row.
+double time_reached(const fs::path& dir) {
+  std::ifstream in(dir / "timeseries.csv", std::ios::binary | std::ios::ate);
+  if (!in) return 0.0;
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
+  in.seekg(from);
+  std::string tail(static_cast<std::size_t>(size - from), '\0');
+  in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  while (!tail.empty() && tail.back() == '\n') tail.pop_back();
+  const auto nl = tail.rfind('\n');
+  const std::string last = nl == std::string::npos ? tail : tail.substr(nl + 1);
+  char* end = nullptr;
+  const double t = std::strtod(last.c_str(), &end);
+  return end != last.c_str() && std::isfinite(t) ? t : 0.0;
+}
+
+bool run_finished(const fs::path& dir) {
+  if (!fs::exists(dir / "run.json")) return false;
+  const auto j = nlohmann::json::parse(read_text(dir / "run.json"), nullptr, false);
+  return j.is_object() && j.value("finished", false);
+}
+
+bool has_checkpoint(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir / "checkpoints", ec)) return false;
+  for (const auto& e : fs::directory_iterator(dir / "checkpoints", ec))
+    if (e.path().extension() == ".bin") return true;
+  return false;
+}
+
+// The first line where two case texts differ, for the message when a point's directory holds
+// another case.
+std::string first_difference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  while (true) {
+    const bool ga = static_cast<bool>(std::getline(sa, la));
+    const bool gb = static_cast<bool>(std::getline(sb, lb));
+    if (!ga && !gb) return "";
+    if (!ga) la = "(nothing)";
+    if (!gb) lb = "(nothing)";
+    if (la != lb) return fmt::format("'{}' there, '{}' in the study", la, lb);
+  }
+}
+
+nlohmann::json study_json(const Study& st, const std::vector<double>& end_times) {
+  nlohmann::ordered_json j;
+  j["study"] = st.name;
+  j["title"] = st.title;
+  j["thesis"] = st.thesis;
+  j["source"] = fs::absolute(st.path).string();
+  j["axes"] = st.axes;
+  j["points"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < st.points.size(); ++i) {
+    const auto& p = st.points[i];
+    nlohmann::ordered_json pj;
+    pj["name"] = p.name;
+    pj["case"] = p.case_file;
+    pj["set"] = p.sets;
+    nlohmann::ordered_json v = nlohmann::ordered_json::object();
+    for (const auto& c : p.values) v[c.axis] = c.text;
+    pj["values"] = v;
+    pj["end_time"] = end_times[i];
+    j["points"].push_back(pj);
+  }
+  j["figures"] = st.figures.value("figures", nlohmann::json::array());
+  if (st.figures.contains("maps")) j["maps"] = st.figures["maps"];
+  return j;
+}
+
+enum class Action { Skip, Fresh, Resume, Analyze };
+
+struct Job {
+  std::size_t point = 0;
+  Action action = Action::Fresh;
+  pid_t pid = -1;
+  bool signalled = false;
+  double start_time = 0.0;  // simulated time reached when this session started the point
+};
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> a = args;
+  std::vector<char*> argv;
+  for (auto& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // its own process group: a Ctrl-C on the terminal reaches the study only, which passes it on
+    // once (a second SIGINT would stop a run at once, without its checkpoint)
+    ::setpgid(0, 0);
+    ::signal(SIGINT, SIG_DFL);
+    ::signal(SIGTERM, SIG_DFL);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd < 0 || ::dup2(fd, 1) < 0 || ::dup2(fd, 2) < 0) ::_exit(126);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+std::string last_line(const fs::path& p) {
+  std::istringstream in(read_text(p));
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+std::string self_executable() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw InputError("cannot find the wetdem executable (/proc/self/exe)");
+  return p.string();
+}
+
+}  // namespace
+
+Study load_study_directory(const std::string& dir) {
+  const fs::path f = fs::path(dir) / "study.json";
+  if (!fs::exists(f))
+    throw InputError(
+        fmt::format("'{}' is not a study directory (no study.json; run wetdem study "
+                    "STUDY.toml --out {} first)",
+                    dir, dir));
+  const auto j = nlohmann::json::parse(read_text(f), nullptr, false);
+  if (!j.is_object() || !j.contains("points"))
+    throw InputError(fmt::format("'{}' cannot be read as a study's description", f.string()));
+  Study st;
+  st.path = j.value("source", std::string());
+  st.name = j.value("study", std::string());
+  st.title = j.value("title", st.name);
+  st.thesis = j.value("thesis", std::string());
+  for (const auto& a : j["axes"]) st.axes.push_back(a.get<std::string>());
+  for (const auto& pj : j["points"]) {
+    StudyPoint p;
+    p.name = pj.value("name", std::string());
+    for (const auto& a : st.axes) p.values.push_back({a, pj["values"].value(a, std::string())});
+    st.points.push_back(std::move(p));
+  }
+  st.figures = nlohmann::json::object();
+  st.figures["figures"] = j.value("figures", nlohmann::json::array());
+  if (j.contains("maps")) st.figures["maps"] = j["maps"];
+  return st;
+}
+
+void write_study_results(const Study& study, const std::string& dir, const StudyOptions& o) {
+  const fs::path d(dir);
+  write_file_atomic((d / "study.csv").string(), study_table(study, dir));
+  if (!o.figures) return;
+  std::error_code ec;
+  fs::create_directories(d / "figures", ec);
+  const fs::path script = d / "figures" / "study_figures.py";
+  write_file_atomic(script.string(), wetdem_study_figures_script);
+  if (!fs::exists(o.python)) {
+    std::fprintf(stderr,
+                 "wetdem study: figures not drawn: %s was not found (Debian: apt install "
+                 "python3-matplotlib); draw them later with: python3 %s %s\n",
+                 o.python.c_str(), script.c_str(), dir.c_str());
+    return;
+  }
+  const std::string cmd = "'" + o.python + "' '" + script.string() + "' '" + dir + "' > '" +
+                          (d / "figures" / "figures.log").string() + "' 2>&1";
+  if (std::system(cmd.c_str()) != 0)
+    std::fprintf(stderr, "wetdem study: the figures script failed; see %s\n",
+                 (d / "figures" / "figures.log").c_str());
+}
+
+int run_study(const Study& study, const StudyOptions& opt) {
+  const std::string dir = opt.out_dir.empty() ? "studies/" + study.name : opt.out_dir;
+  const fs::path d(dir);
+  const long cores = std::max(1L, sysconf(_SC_NPROCESSORS_ONLN));
+  if (opt.jobs < 1 || opt.jobs > 256)
+    throw InputError(fmt::format("--jobs {}: allowed 1 to 256 points at once", opt.jobs));
+  int threads = opt.threads > 0 ? opt.threads : study.threads;
+  if (threads <= 0) threads = static_cast<int>(std::max(1L, cores / opt.jobs));
+  if (static_cast<long>(threads) * opt.jobs > cores)
+    std::fprintf(stderr,
+                 "wetdem study: warning: %d jobs x %d threads exceed the %ld cores; the points "
+                 "will wait for each other (results are the same)\n",
+                 opt.jobs, threads, cores);
+
+  // --- the directory: this study's or new
+  std::error_code ec;
+  fs::create_directories(d / "points", ec);
+  if (!ec) fs::create_directories(d / "logs", ec);
+  if (ec)
+    throw InputError(
+        fmt::format("the study directory '{}' cannot be created: {}", dir, ec.message()));
+  if (fs::exists(d / "study.json")) {
+    const Study old = load_study_directory(dir);
+    if (old.name != study.name)
+      throw InputError(fmt::format("'{}' holds the study '{}', not '{}'; choose another --out", dir,
+                                   old.name, study.name));
+  }
+
+  // --- what each point needs; a directory of another case stops the study before it starts
+  std::vector<Action> actions(study.points.size(), Action::Fresh);
+  std::vector<double> end_times, weights;
+  for (std::size_t i = 0; i < study.points.size(); ++i) {
+    const auto& p = study.points[i];
+    const double end = p.config.get_float("simulation.end_time");
+    end_times.push_back(end);
+    weights.push_back(end / p.config.get_float("simulation.time_step"));
+    const fs::path pd = d / "points" / p.name;
+    if (!fs::exists(pd / "case.toml")) continue;
+    const std::string want = resolved_case_text(p.config);
+    std::string have;
+    try {
+      have = resolved_case_text(Config::from_file((pd / "case.toml").string()));
+    } catch (const InputError& e) {
+      throw InputError(
+          fmt::format("point '{}': its directory {} holds a case.toml that cannot "
+                      "be read ({}); move the directory away to run the point anew",
+                      p.name, pd.string(), e.what()));
+    }
+    if (have != want)
+      throw InputError(fmt::format(
+          "point '{}': its directory {} holds a run of another case ({}); the study file "
+          "changed? Move the directory away to run the point anew",
+          p.name, pd.string(), first_difference(have, want)));
+    if (fs::exists(pd / "summary.json"))
+      actions[i] = Action::Skip;
+    else if (run_finished(pd))
+      actions[i] = Action::Analyze;
+    else if (has_checkpoint(pd))
+      actions[i] = Action::Resume;
+  }
+  write_file_atomic((d / "study.toml").string(), study.text);
+  write_file_atomic((d / "study.json").string(), study_json(study, end_times).dump(2) + "\n");
+
+  const std::string exe = opt.executable.empty() ? self_executable() : opt.executable;
+  std::vector<std::size_t> queue;
+  double work_total = 0.0, work_done_before = 0.0;
+  std::size_t finished = 0;
+  for (std::size_t i = 0; i < study.points.size(); ++i) {
+    work_total += weights[i];
+    if (actions[i] == Action::Skip) {
+      ++finished;
+      work_done_before += weights[i];
+    } else {
+      queue.push_back(i);
+      if (actions[i] != Action::Fresh)
+        work_done_before +=
+            weights[i] * std::min(1.0, time_reached(d / "points" / study.points[i].name) /
+                                           std::max(end_times[i], 1e-300));
+    }
+  }
+  std::fprintf(stderr,
+               "wetdem study %s: %zu points (%zu finished, %zu to run), %d at a time x %d "
+               "threads, in %s\n",
+               study.name.c_str(), study.points.size(), finished, queue.size(), opt.jobs, threads,
+               dir.c_str());
+
+  struct sigaction sa {
+  }, old_int{}, old_term{};
+  g_study_signal = 0;
+  sa.sa_handler = on_study_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+
+  std::vector<Job> running;
+  std::vector<std::string> failures;
+  std::size_t next = 0;
+  int forwarded = 0;
+  const bool tty = opt.progress && isatty(fileno(stderr));
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  auto last_report = t0 - std::chrono::hours(1);
+  const double done_at_start = work_done_before;
+
+  while (true) {
+    if (g_study_signal != 0 && forwarded == 0) {
+      forwarded = g_study_signal;
+      for (auto& j : running) {
+        ::kill(j.pid, SIGINT);
+        j.signalled = true;
+      }
+    }
+    while (forwarded == 0 && next < queue.size() &&
+           running.size() < static_cast<std::size_t>(opt.jobs)) {
+      Job j;
+      j.point = queue[next++];
+      j.action = actions[j.point];
+      const auto& p = study.points[j.point];
+      const fs::path pd = d / "points" / p.name;
+      std::vector<std::string> args = {exe};
+      if (j.action == Action::Analyze) {
+        args.insert(args.end(), {"analyze", pd.string(), "--no-progress"});
+        if (!opt.figures) args.push_back("--no-figures");
+      } else if (j.action == Action::Resume) {
+        args.insert(args.end(), {"run", "--resume", pd.string()});
+      } else {
+        args.push_back("run");
+        if (!p.case_file.empty()) args.push_back(p.case_file);
+        for (const auto& s : study.points[j.point].sets) args.insert(args.end(), {"--set", s});
+        args.insert(args.end(), {"--out", pd.string()});
+      }
+      if (j.action != Action::Analyze) {
+        args.insert(args.end(), {"--threads", std::to_string(threads), "--no-progress"});
+        if (!opt.figures) args.push_back("--no-figures");
+      }
+      j.start_time = j.action == Action::Fresh ? 0.0 : time_reached(pd);
+      j.pid = spawn(args, d / "logs" / (p.name + ".txt"));
+      running.push_back(j);
+    }
+    if (running.empty()) break;
+
+    // collect the points that ended
+    for (std::size_t k = 0; k < running.size();) {
+      int st = 0;
+      const pid_t r = ::waitpid(running[k].pid, &st, WNOHANG);
+      if (r == running[k].pid) {
+        const auto& p = study.points[running[k].point];
+        const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        if (code == 0) {
+          ++finished;
+        } else if (!running[k].signalled) {
+          failures.push_back(fmt::format("point '{}' failed (exit {}): {}", p.name, code,
+                                         last_line(d / "logs" / (p.name + ".txt"))));
+          std::fprintf(stderr, "\nwetdem study: %s\n", failures.back().c_str());
+        }
+        running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
+      } else {
+        ++k;
+      }
+    }
+
+    const auto now = clock::now();
+    const double since = std::chrono::duration<double>(now - last_report).count();
+    if (opt.progress && (since >= (tty ? 1.0 : 30.0))) {
+      last_report = now;
+      double done = 0.0;
+      for (std::size_t i = 0; i < study.points.size(); ++i) {
+        const fs::path pd = d / "points" / study.points[i].name;
+        if (fs::exists(pd / "summary.json") || actions[i] == Action::Skip)
+          done += weights[i];
+        else
+          done += weights[i] * std::min(1.0, time_reached(pd) / std::max(end_times[i], 1e-300));
+      }
+      const double el = std::chrono::duration<double>(now - t0).count();
+      const double rate = (done - done_at_start) / std::max(el, 1e-9);
+      const double eta = rate > 0 ? (work_total - done) / rate : NAN;
+      std::string names;
+      for (const auto& j : running) {
+        const auto& p = study.points[j.point];
+        names += fmt::format(" {} {:.0f}%", p.name,
+                             100 * std::min(1.0, time_reached(d / "points" / p.name) /
+                                                     std::max(end_times[j.point], 1e-300)));
+      }
+      const std::string line =
+          fmt::format("study {}: {:5.1f}%  {}/{} points finished, running:{}  ETA {}", study.name,
+                      100 * done / std::max(work_total, 1e-300), finished, study.points.size(),
+                      names.empty() ? " -" : names, duration(eta));
+      if (tty)
+        std::fprintf(stderr, "\r%s   ", line.c_str());
+      else
+        std::fprintf(stderr, "%s\n", line.c_str());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+
+  write_study_results(study, dir,
+                      StudyOptions{opt.out_dir, opt.jobs, threads, opt.progress,
+                                   forwarded == 0 && opt.figures, opt.python, opt.executable});
+  if (forwarded != 0) {
+    std::fprintf(stderr,
+                 "wetdem study: stopped by %s; the running points wrote checkpoints. Continue "
+                 "with the same command (finished points are kept).\n",
+                 forwarded == SIGINT ? "SIGINT" : "SIGTERM");
+    return 128 + forwarded;
+  }
+  std::fprintf(stderr, "wetdem study %s: %zu of %zu points finished in %s; table %s\n",
+               study.name.c_str(), finished, study.points.size(),
+               duration(std::chrono::duration<double>(clock::now() - t0).count()).c_str(),
+               (d / "study.csv").c_str());
+  for (const auto& f : failures) std::fprintf(stderr, "wetdem study: %s\n", f.c_str());
+  return failures.empty() ? 0 : 1;
+}
+
+std::string study_status(const std::string& dir) {
+  const Study st = load_study_directory(dir);
+  const auto j = nlohmann::json::parse(read_text(fs::path(dir) / "study.json"));
+  std::string out = fmt::format("study {} ({}) in {}\n", st.name, st.title, dir);
+  std::size_t done = 0, partial = 0;
+  for (std::size_t i = 0; i < st.points.size(); ++i) {
+    const fs::path pd = fs::path(dir) / "points" / st.points[i].name;
+    const double end = j["points"][i].value("end_time", 0.0);
+    std::string state;
+    if (fs::exists(pd / "summary.json")) {
+      const auto s = nlohmann::json::parse(read_text(pd / "summary.json"), nullptr, false);
+      ++done;
+      state = s.is_object() && s["angle_of_repose_mean"].is_number()
+                  ? fmt::format("finished  angle of repose {:.2f} +- {:.2f} deg",
+                                s["angle_of_repose_mean"].get<double>(),
+                                s.value("angle_of_repose_std", 0.0))
+                  : "finished";
+    } else if (fs::exists(pd / "case.toml")) {
+      ++partial;
+      state = fmt::format("unfinished  t = {:.3f} of {} s{}", time_reached(pd), end,
+                          has_checkpoint(pd) ? " (resumes from its checkpoint)" : "");
+    } else {
+      state = "not started";
+    }
+    out += fmt::format("  {:<28} {}\n", st.points[i].name, state);
+  }
+  out += fmt::format("{} of {} points finished, {} unfinished, {} not started\n", done,
+                     st.points.size(), partial, st.points.size() - done - partial);
+  return out;
+}
+
+std::uintmax_t compact_study(const std::string& dir) {
+  const Study st = load_study_directory(dir);
+  std::uintmax_t freed = 0;
+  auto remove = [&](const fs::path& p) {
+    std::error_code ec;
+    if (!fs::exists(p, ec)) return;
+    if (fs::is_directory(p, ec)) {
+      for (const auto& e : fs::recursive_directory_iterator(p, ec))
+        if (e.is_regular_file(ec)) freed += e.file_size(ec);
+    } else {
+      freed += fs::file_size(p, ec);
+    }
+    fs::remove_all(p, ec);
+    if (ec)
+      throw RunError(fmt::format("compacting: cannot remove '{}': {}", p.string(), ec.message()));
+  };
+  for (const auto& p : st.points) {
+    const fs::path pd = fs::path(dir) / "points" / p.name;
+    if (!fs::exists(pd / "summary.json")) continue;  // unfinished points keep what they resume from
+    for (const char* name :
+         {"snapshots", "checkpoints", "frames.bin", "frames.bin.zst", "particles.pvd",
+          "contacts.pvd", "analysis/figures", "analysis/maps.vti", "analysis/figures.py"})
+      remove(pd / name);
+  }
+  return freed;
+}
+
+}  // namespace wetdem

@@ -1,0 +1,56 @@
+// A study: a base case and the axes the thesis varies over it (Hagen 2020, section 2.6 and
+// chapter 3: dry speed, wall friction, time step, beta x C_D x rupture rule, alpha, capillary
+// force). A study file names the base case, the `--set`-style overrides common to all points, the
+// axes (lists of values for case keys, crossed or zipped) and named points; this file expands it
+// into points, each an ordinary case with a name and its coordinates, and gathers the points'
+// summaries into one table. Running the points is study/scheduler.hpp.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "wetdem/sim/config.hpp"
+
+namespace wetdem {
+
+// One coordinate of a point: the axis name and the value as the study file wrote it.
+struct StudyValue {
+  std::string axis;
+  std::string text;  // "0.6", "true", "altered" (an axis label)
+};
+
+struct StudyPoint {
+  std::string name;                // directory name under DIR/points/
+  std::string case_file;           // the base case file (absolute), empty = the built-in case
+  std::vector<std::string> sets;   // key=value, applied in order on the base case
+  std::vector<StudyValue> values;  // coordinates, in the order of the study's axes
+  Config config;                   // the resolved case
+  int line = 0;                    // the study file's line that defines the point
+};
+
+struct Study {
+  std::string path;               // the study file
+  std::string name;               // [study] name
+  std::string title;              // [study] title
+  std::string thesis;             // [study] thesis: the section and figure it reproduces
+  std::vector<std::string> axes;  // axis names (coordinates of every point), in order
+  std::vector<StudyPoint> points;
+  int threads = 0;         // [study] threads per point (0: cores / jobs)
+  nlohmann::json figures;  // [[figure]] and [maps] as written, for the figures script
+  std::string text;        // the study file's text (copied into the study directory)
+};
+
+// Reads and expands a study file. Every point's case is resolved and checked against the case
+// schema; a bad key or value throws InputError naming the study file's line and the point.
+Study load_study(const std::string& path);
+// Also builds every point's system (what `wetdem info` checks: the bed, the derived numbers,
+// dt against t_c); throws InputError with the study file's line and the point's name.
+void check_study(const Study& study);
+
+// DIR/study.csv: one row per point (point, status, the axes, then every number and boolean of the
+// point's summary.json as a dotted column, e.g. bridges.fraction_at_vmax), numbers written as
+// summary.json writes them. Points without a summary have empty cells.
+std::string study_table(const Study& study, const std::string& dir);
+
+}  // namespace wetdem
