@@ -23,6 +23,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 # Warnings are errors from the first commit. -ffp-contract=off keeps a*b+c un-fused, so the
 # floating-point results do not depend on which instructions the compiler picks.

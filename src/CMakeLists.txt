@@ -45,4 +45,4 @@ configure_file(wetdem/study/study_figures_script.hpp.in
 target_include_directories(wetdem_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(wetdem_core
   PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::TOMLPP ZLIB::ZLIB wetdem_warnings)
+  PRIVATE PkgConfig::TOMLPP PkgConfig::ZSTD ZLIB::ZLIB wetdem_warnings)

@@ -73,8 +73,10 @@ TEST(Faults, RunThatCannotFitOnTheDiskIsRefusedBeforeAnyStep) {
 }
 
 TEST(Faults, WriteFailureMidRunStopsNamingTheFileAndTheLastCheckpoint) {
+  // uncompressed frames, so that frames.bin's growth per row is known
   const std::vector<std::string> sets = {"output.vtu_interval=0", "output.interval=0.0005",
-                                         "checkpoint.every=0.004", "simulation.end_time=0.03"};
+                                         "checkpoint.every=0.004", "simulation.end_time=0.03",
+                                         "analysis.frame_compression=\"none\""};
   const fs::path base = fresh_dir("write_failure");
   const fs::path full = base / "full", out = base / "out";
   ASSERT_EQ(run_wetdem(small_drum(full, sets)).status, 0);

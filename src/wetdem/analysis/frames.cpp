@@ -2,6 +2,7 @@
 #include "wetdem/analysis/frames.hpp"
 
 #include <fmt/format.h>
+#include <zstd.h>
 
 #include <bit>
 #include <cerrno>
@@ -20,7 +21,8 @@ namespace {
 constexpr char file_magic[8] = {'W', 'D', 'M', 'F', 'R', 'A', 'M', 'E'};
 constexpr char frame_tag[4] = {'F', 'R', 'A', 'M'};
 constexpr char end_tag[4] = {'E', 'N', 'D', 'F'};
-constexpr std::uint32_t version = 1;
+constexpr std::uint32_t version_raw = 1;   // frames as records, uncompressed
+constexpr std::uint32_t version_zstd = 2;  // each frame's body in columns, zstd-compressed
 constexpr std::size_t file_header_bytes = 32;
 constexpr std::size_t frame_header_bytes = 64;
 constexpr std::size_t trailer_bytes = 8;
@@ -59,9 +61,9 @@ double get_value(const char*& p, int vb) {
   return v;
 }
 
-std::string file_header(int vb) {
+std::string file_header(int vb, bool zstd) {
   std::string b(file_magic, 8);
-  put(b, version);
+  put(b, zstd ? version_zstd : version_raw);
   put(b, static_cast<std::uint32_t>(file_header_bytes));
   put(b, static_cast<std::uint32_t>(vb));
   put(b, std::uint32_t{0x01020304u});
@@ -69,8 +71,9 @@ std::string file_header(int vb) {
   return b;
 }
 
-// Checks the file header; returns the value bytes. Throws InputError naming the file.
-int read_file_header(std::FILE* f, const std::string& path) {
+// Checks the file header; returns the value bytes and whether the frames are compressed.
+// Throws InputError naming the file.
+int read_file_header(std::FILE* f, const std::string& path, bool* zstd = nullptr) {
   char h[file_header_bytes];
   if (std::fseek(f, 0, SEEK_SET) != 0 ||
       std::fread(h, 1, file_header_bytes, f) != file_header_bytes)
@@ -78,9 +81,10 @@ int read_file_header(std::FILE* f, const std::string& path) {
   if (std::memcmp(h, file_magic, 8) != 0)
     throw InputError(fmt::format("'{}' is not a wetdem frame file (no WDMFRAME header)", path));
   const auto ver = get<std::uint32_t>(h + 8);
-  if (ver != version)
-    throw InputError(fmt::format("'{}' is frame format version {}; this wetdem reads version {}",
-                                 path, ver, version));
+  if (ver != version_raw && ver != version_zstd)
+    throw InputError(fmt::format(
+        "'{}' is frame format version {}; this wetdem reads versions 1 and 2", path, ver));
+  if (zstd) *zstd = ver == version_zstd;
   const auto vb = get<std::uint32_t>(h + 16);
   if ((vb != 4 && vb != 8) || get<std::uint32_t>(h + 20) != 0x01020304u)
     throw InputError(fmt::format("'{}' has a damaged frame file header", path));
@@ -88,7 +92,7 @@ int read_file_header(std::FILE* f, const std::string& path) {
 }
 
 // Indexes the whole frames; stops at the first partial or damaged one and says so in `note`.
-void scan(std::FILE* f, std::uint64_t file_size, int vb, std::vector<FrameInfo>& index,
+void scan(std::FILE* f, std::uint64_t file_size, int vb, bool zstd, std::vector<FrameInfo>& index,
           std::string& note) {
   index.clear();
   note.clear();
@@ -114,8 +118,9 @@ void scan(std::FILE* f, std::uint64_t file_size, int vb, std::vector<FrameInfo>&
     fi.bridges = get<std::uint32_t>(h + 52);
     const std::uint64_t expect = frame_header_bytes + fi.particles * particle_bytes(vb) +
                                  fi.bridges * bridge_bytes(vb) + trailer_bytes;
+    const bool size_ok = zstd ? fi.bytes >= frame_header_bytes + trailer_bytes : fi.bytes == expect;
     if (std::memcmp(h, frame_tag, 4) != 0 || get<std::uint32_t>(h + 4) != frame_header_bytes ||
-        fi.bytes != expect) {
+        !size_ok) {
       note =
           fmt::format("frame {} at byte {} is damaged; it and the {} bytes after it were left out",
                       index.size(), off, left);
@@ -153,8 +158,9 @@ std::size_t cut(const std::string& path, std::size_t keep_frames, std::uint64_t 
   std::vector<FrameInfo> index;
   std::string note;
   try {
-    const int vb = read_file_header(f, path);
-    scan(f, size_of(path), vb, index, note);
+    bool zstd = false;
+    const int vb = read_file_header(f, path, &zstd);
+    scan(f, size_of(path), vb, zstd, index, note);
   } catch (const InputError& e) {
     std::fclose(f);
     throw RunError(e.what());
@@ -174,16 +180,134 @@ std::size_t cut(const std::string& path, std::size_t keep_frames, std::uint64_t 
   return keep;
 }
 
+// The body of a compressed frame before zstd: every column apart, each split into its byte
+// planes (the k-th byte of every value together), the particle ids and the first bridge ids as
+// differences to the one before. Floats' sign and exponent bytes then stand side by side and
+// compress; the values are kept bit for bit.
+void put_planes(std::string& out, const std::vector<std::uint64_t>& words, int bytes) {
+  const std::size_t n = words.size(), base = out.size();
+  out.resize(base + n * static_cast<std::size_t>(bytes));
+  for (int b = 0; b < bytes; ++b)
+    for (std::size_t i = 0; i < n; ++i)
+      out[base + static_cast<std::size_t>(b) * n + i] =
+          static_cast<char>((words[i] >> (8 * b)) & 0xFFu);
+}
+std::vector<std::uint64_t> get_planes(const char*& p, std::size_t n, int bytes) {
+  std::vector<std::uint64_t> w(n, 0);
+  for (int b = 0; b < bytes; ++b)
+    for (std::size_t i = 0; i < n; ++i)
+      w[i] |= static_cast<std::uint64_t>(
+                  static_cast<unsigned char>(p[static_cast<std::size_t>(b) * n + i]))
+              << (8 * b);
+  p += n * static_cast<std::size_t>(bytes);
+  return w;
+}
+std::uint64_t value_bits(double v, int vb) {
+  if (vb == 4) return std::bit_cast<std::uint32_t>(static_cast<float>(v));
+  return std::bit_cast<std::uint64_t>(v);
+}
+double value_of(std::uint64_t bits, int vb) {
+  if (vb == 4) return static_cast<double>(std::bit_cast<float>(static_cast<std::uint32_t>(bits)));
+  return std::bit_cast<double>(bits);
+}
+std::vector<std::uint64_t> differences(const std::vector<std::uint32_t>& ids) {
+  std::vector<std::uint64_t> w(ids.size());
+  std::uint32_t prev = 0;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    w[i] = static_cast<std::uint32_t>(ids[i] - prev);  // modulo 2^32, undone exactly
+    prev = ids[i];
+  }
+  return w;
+}
+std::vector<std::uint32_t> sums(const std::vector<std::uint64_t>& w) {
+  std::vector<std::uint32_t> ids(w.size());
+  std::uint32_t prev = 0;
+  for (std::size_t i = 0; i < w.size(); ++i)
+    ids[i] = prev = static_cast<std::uint32_t>(prev + w[i]);
+  return ids;
+}
+
+std::string column_body(const Frame& fr, int vb) {
+  const std::size_t n = fr.size(), m = fr.bridge_volume.size();
+  std::string out;
+  out.reserve(n * particle_bytes(vb) + m * bridge_bytes(vb));
+  put_planes(out, differences(fr.id), 4);
+  std::vector<std::uint64_t> w(n);
+  auto column = [&](auto value) {
+    for (std::size_t i = 0; i < n; ++i) w[i] = value_bits(value(i), vb);
+    put_planes(out, w, vb);
+  };
+  column([&](std::size_t i) { return fr.position[i].x; });
+  column([&](std::size_t i) { return fr.position[i].y; });
+  column([&](std::size_t i) { return fr.position[i].z; });
+  column([&](std::size_t i) { return fr.velocity[i].x; });
+  column([&](std::size_t i) { return fr.velocity[i].y; });
+  column([&](std::size_t i) { return fr.velocity[i].z; });
+  column([&](std::size_t i) { return fr.radius[i]; });
+  column([&](std::size_t i) { return fr.liquid[i]; });
+  put_planes(out, differences(fr.bridge_a), 4);
+  put_planes(out, std::vector<std::uint64_t>(fr.bridge_b.begin(), fr.bridge_b.end()), 4);
+  std::vector<std::uint64_t> v(m);
+  for (std::size_t k = 0; k < m; ++k) v[k] = value_bits(fr.bridge_volume[k], vb);
+  put_planes(out, v, vb);
+  return out;
+}
+
+void read_column_body(const std::string& body, Frame& fr, std::size_t n, std::size_t m, int vb) {
+  const char* p = body.data();
+  fr.id = sums(get_planes(p, n, 4));
+  fr.position.resize(n);
+  fr.velocity.resize(n);
+  std::vector<double>* scalars[] = {&fr.radius, &fr.liquid};
+  for (int c = 0; c < 8; ++c) {
+    const auto w = get_planes(p, n, vb);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = value_of(w[i], vb);
+      switch (c) {
+        case 0:
+          fr.position[i].x = v;
+          break;
+        case 1:
+          fr.position[i].y = v;
+          break;
+        case 2:
+          fr.position[i].z = v;
+          break;
+        case 3:
+          fr.velocity[i].x = v;
+          break;
+        case 4:
+          fr.velocity[i].y = v;
+          break;
+        case 5:
+          fr.velocity[i].z = v;
+          break;
+        default:
+          scalars[c - 6]->resize(n);
+          (*scalars[c - 6])[i] = v;
+      }
+    }
+  }
+  fr.bridge_a = sums(get_planes(p, m, 4));
+  const auto b = get_planes(p, m, 4);
+  fr.bridge_b.assign(b.begin(), b.end());
+  const auto v = get_planes(p, m, vb);
+  fr.bridge_volume.resize(m);
+  for (std::size_t k = 0; k < m; ++k) fr.bridge_volume[k] = value_of(v[k], vb);
+}
+
 }  // namespace
 
-FrameWriter::FrameWriter(const std::string& path, int value_bytes, bool append)
-    : path_(path), value_bytes_(value_bytes == 8 ? 8 : 4) {
+FrameWriter::FrameWriter(const std::string& path, int value_bytes, bool append, bool zstd)
+    : path_(path), value_bytes_(value_bytes == 8 ? 8 : 4), zstd_(zstd) {
   if (append && std::filesystem::exists(path)) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     int vb = 0;
     if (f) {
       try {
-        vb = read_file_header(f, path);
+        // a resumed run goes on in the file's own format (a run begun before compression
+        // existed stays uncompressed)
+        vb = read_file_header(f, path, &zstd_);
       } catch (const InputError& e) {
         std::fclose(f);
         throw RunError(fmt::format("cannot append to '{}': {}", path, e.what()));
@@ -200,7 +324,7 @@ FrameWriter::FrameWriter(const std::string& path, int value_bytes, bool append)
   } else {
     file_ = std::fopen(path.c_str(), "wb");
     if (file_) {
-      const std::string h = file_header(value_bytes_);
+      const std::string h = file_header(value_bytes_, zstd_);
       if (std::fwrite(h.data(), 1, h.size(), file_) != h.size() || std::fflush(file_) != 0) {
         std::fclose(file_);
         file_ = nullptr;
@@ -220,8 +344,19 @@ void FrameWriter::write(const Frame& fr) {
   const std::size_t n = fr.size(), m = fr.bridge_volume.size();
   std::string& b = buffer_;
   b.clear();
+  std::string packed;
+  if (zstd_) {
+    const std::string body = column_body(fr, vb);
+    packed.resize(ZSTD_compressBound(body.size()));
+    const std::size_t z = ZSTD_compress(packed.data(), packed.size(), body.data(), body.size(), 3);
+    if (ZSTD_isError(z))
+      throw RunError(
+          fmt::format("zstd failed on a frame of '{}': {}", path_, ZSTD_getErrorName(z)));
+    packed.resize(z);
+  }
   const std::uint64_t total =
-      frame_header_bytes + n * particle_bytes(vb) + m * bridge_bytes(vb) + trailer_bytes;
+      zstd_ ? frame_header_bytes + packed.size() + trailer_bytes
+            : frame_header_bytes + n * particle_bytes(vb) + m * bridge_bytes(vb) + trailer_bytes;
   b.reserve(total);
   b.append(frame_tag, 4);
   put(b, static_cast<std::uint32_t>(frame_header_bytes));
@@ -234,17 +369,18 @@ void FrameWriter::write(const Frame& fr) {
   put(b, static_cast<std::uint32_t>(m));
   put(b, fr.walls);
   put(b, std::uint32_t{0});
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; !zstd_ && i < n; ++i) {
     put(b, fr.id[i]);
     for (double v : {fr.position[i].x, fr.position[i].y, fr.position[i].z, fr.velocity[i].x,
                      fr.velocity[i].y, fr.velocity[i].z, fr.radius[i], fr.liquid[i]})
       put_value(b, v, vb);
   }
-  for (std::size_t k = 0; k < m; ++k) {
+  for (std::size_t k = 0; !zstd_ && k < m; ++k) {
     put(b, fr.bridge_a[k]);
     put(b, fr.bridge_b[k]);
     put_value(b, fr.bridge_volume[k], vb);
   }
+  b += packed;
   b.append(end_tag, 4);
   put(b, static_cast<std::uint32_t>(n));
   if (std::fwrite(b.data(), 1, b.size(), file_) != b.size() || std::fflush(file_) != 0)
@@ -260,8 +396,8 @@ FrameReader::FrameReader(const std::string& path) : path_(path) {
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) throw InputError(fmt::format("cannot read '{}': {}", path, std::strerror(errno)));
   try {
-    value_bytes_ = read_file_header(file_, path);
-    scan(file_, size_of(path), value_bytes_, index_, note_);
+    value_bytes_ = read_file_header(file_, path, &zstd_);
+    scan(file_, size_of(path), value_bytes_, zstd_, index_, note_);
   } catch (...) {
     std::fclose(file_);
     file_ = nullptr;
@@ -298,6 +434,19 @@ Frame FrameReader::read(std::size_t k) const {
   fr.velocity.resize(n);
   fr.radius.resize(n);
   fr.liquid.resize(n);
+  if (zstd_) {
+    const std::size_t raw = n * particle_bytes(vb) + m * bridge_bytes(vb);
+    std::string body(raw, '\0');
+    const std::size_t z = ZSTD_decompress(body.data(), raw, buf.data() + frame_header_bytes,
+                                          fi.bytes - frame_header_bytes - trailer_bytes);
+    if (ZSTD_isError(z) || z != raw)
+      throw InputError(
+          fmt::format("frame {} of '{}' is damaged (its compressed data do not "
+                      "unpack to {} particles and {} bridges)",
+                      k, path_, n, m));
+    read_column_body(body, fr, n, m, vb);
+    return fr;
+  }
   const char* p = buf.data() + frame_header_bytes;
   for (std::size_t i = 0; i < n; ++i) {
     fr.id[i] = get<std::uint32_t>(p);

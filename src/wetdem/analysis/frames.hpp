@@ -5,7 +5,7 @@
 // be analyzed too.
 //
 // Layout (little endian; docs/analysis.md has the table):
-//   file header, 32 bytes: "WDMFRAME", u32 version = 1, u32 header bytes = 32,
+//   file header, 32 bytes: "WDMFRAME", u32 version (1 raw, 2 compressed), u32 header bytes = 32,
 //                          u32 value bytes (4 = float32, 8 = float64), u32 0x01020304, u64 0
 //   frame, repeated:
 //     header, 64 bytes: "FRAM", u32 64, u64 frame bytes (all of the frame), u64 step,
@@ -15,6 +15,11 @@
 //                                liquid [m^3]
 //     M bridges with V_b > 0: u32 id a, u32 id b (a wall w: 0xFFFFFFFF - w), value V_b [m^3]
 //     trailer, 8 bytes: "ENDF", u32 N
+// Version 2 (analysis.frame_compression = "zstd", the default) keeps the frame header and trailer
+// and replaces the particles and bridges by one zstd frame of the same values in columns: the
+// id differences, x, y, z, vx, vy, vz, radius, liquid, the differences of the ids a, the ids b and
+// V_b, each column split into byte planes (all first bytes, then all second bytes, ...). The
+// values read back are bit for bit those written; the header's frame bytes give its length.
 // A frame is self-delimiting (its length is in its header and its trailer repeats N), so a reader
 // stops cleanly at a truncated last frame, and a resumed run cuts the file back to a whole frame.
 #pragma once
@@ -56,7 +61,8 @@ struct Frame {
 // cuts a partial last frame away first. Throws RunError when the file cannot be written.
 class FrameWriter {
  public:
-  FrameWriter(const std::string& path, int value_bytes, bool append);
+  // zstd: the frames compressed (file version 2); on append the file's own format is kept.
+  FrameWriter(const std::string& path, int value_bytes, bool append, bool zstd = false);
   ~FrameWriter();
   FrameWriter(const FrameWriter&) = delete;
   FrameWriter& operator=(const FrameWriter&) = delete;
@@ -65,6 +71,7 @@ class FrameWriter {
  private:
   std::string path_;
   int value_bytes_ = 4;
+  bool zstd_ = false;
   std::FILE* file_ = nullptr;
   std::string buffer_;
 };
@@ -88,6 +95,7 @@ class FrameReader {
   const std::vector<FrameInfo>& index() const { return index_; }
   std::size_t size() const { return index_.size(); }
   int value_bytes() const { return value_bytes_; }
+  bool compressed() const { return zstd_; }
   // Empty, or a sentence about a partial or damaged tail that was left out.
   const std::string& note() const { return note_; }
   Frame read(std::size_t k) const;
@@ -96,6 +104,7 @@ class FrameReader {
   std::string path_;
   std::FILE* file_ = nullptr;
   int value_bytes_ = 4;
+  bool zstd_ = false;
   std::vector<FrameInfo> index_;
   std::string note_;
 };

@@ -42,6 +42,7 @@ AnalysisOptions analysis_options(const Config& c) {
   o.pdf_wall_bridges = c.get_bool("analysis.pdf_wall_bridges");
   o.save_frames = c.get_bool("analysis.save_frames");
   o.frame_value_bytes = c.get_string("analysis.frame_precision") == "float64" ? 8 : 4;
+  o.frame_zstd = c.get_string("analysis.frame_compression") == "zstd";
   o.vtu_fields = c.get_bool("analysis.vtu_fields");
   o.at_end = c.get_bool("analysis.at_end");
   return o;

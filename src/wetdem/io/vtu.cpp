@@ -1,6 +1,7 @@
 #include "wetdem/io/vtu.hpp"
 
 #include <fmt/format.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <cstring>
@@ -13,10 +14,17 @@
 namespace wetdem {
 
 namespace {
+constexpr std::size_t zlib_block_bytes = 1 << 16;
+
 struct Appended {
   std::string bytes;
+  bool zlib = false;
   std::size_t add(const void* data, std::size_t size) {
     const std::size_t offset = bytes.size();
+    if (zlib) {
+      bytes += vtk_zlib_block(data, size);
+      return offset;
+    }
     const std::uint64_t header = size;
     bytes.append(reinterpret_cast<const char*>(&header), sizeof header);
     bytes.append(static_cast<const char*>(data), size);
@@ -45,18 +53,71 @@ void write_all(const std::string& path, const std::string& a, const std::string&
 }
 }  // namespace
 
+std::string vtk_zlib_block(const void* data, std::size_t size) {
+  const std::uint64_t full = size / zlib_block_bytes, last = size % zlib_block_bytes;
+  const std::uint64_t blocks = full + (last ? 1 : 0);
+  std::vector<std::uint64_t> header = {blocks, zlib_block_bytes, last};
+  std::string body;
+  const auto* in = static_cast<const Bytef*>(data);
+  std::string block(compressBound(zlib_block_bytes), '\0');
+  for (std::uint64_t k = 0; k < blocks; ++k) {
+    const std::size_t n = (k + 1 == blocks && last) ? last : zlib_block_bytes;
+    uLongf out = static_cast<uLongf>(block.size());
+    // level 1: most of level 6's gain on these doubles at a fraction of its time
+    if (compress2(reinterpret_cast<Bytef*>(block.data()), &out, in + k * zlib_block_bytes,
+                  static_cast<uLong>(n), 1) != Z_OK)
+      throw RunError("zlib failed to compress a VTU array");
+    header.push_back(out);
+    body.append(block.data(), out);
+  }
+  std::string result(reinterpret_cast<const char*>(header.data()),
+                     header.size() * sizeof(std::uint64_t));
+  return result + body;
+}
+
+std::string vtk_zlib_unblock(const char* data, std::size_t available, std::size_t* used) {
+  auto u64 = [&](std::size_t i) {
+    std::uint64_t v;
+    if ((i + 1) * 8 > available) throw RunError("VTU zlib header cut off");
+    std::memcpy(&v, data + i * 8, 8);
+    return v;
+  };
+  const std::uint64_t blocks = u64(0), block = u64(1), last = u64(2);
+  if (blocks > available / 8 || block == 0 || block > (1u << 30) || last > block)
+    throw RunError("VTU zlib header damaged");
+  std::size_t pos = (3 + blocks) * 8;
+  std::string out;
+  for (std::uint64_t k = 0; k < blocks; ++k) {
+    const std::uint64_t csize = u64(3 + k);
+    const std::uint64_t n = (k + 1 == blocks && last) ? last : block;
+    if (pos + csize > available) throw RunError("VTU zlib block cut off");
+    std::string b(n, '\0');
+    uLongf got = static_cast<uLongf>(n);
+    if (uncompress(reinterpret_cast<Bytef*>(b.data()), &got,
+                   reinterpret_cast<const Bytef*>(data + pos), static_cast<uLong>(csize)) != Z_OK ||
+        got != n)
+      throw RunError("VTU zlib block damaged");
+    out += b;
+    pos += csize;
+  }
+  if (used) *used = pos;
+  return out;
+}
+
 void write_file_atomic(const std::string& path, const std::string& text) {
   write_all(path, text);
 }
 
-void write_vtu(const std::string& path, const VtuMesh& mesh) {
+void write_vtu(const std::string& path, const VtuMesh& mesh, bool zlib) {
   Appended app;
+  app.zlib = zlib;
   std::ostringstream xml;
   const std::size_t np = mesh.points.size();
   const std::size_t nc = mesh.types.size();
   xml << "<?xml version=\"1.0\"?>\n"
          "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-         "header_type=\"UInt64\">\n<UnstructuredGrid>\n"
+         "header_type=\"UInt64\""
+      << (zlib ? " compressor=\"vtkZLibDataCompressor\"" : "") << ">\n<UnstructuredGrid>\n"
       << "<Piece NumberOfPoints=\"" << np << "\" NumberOfCells=\"" << nc << "\">\n";
   auto array = [&](const std::string& type, const std::string& name, int comps, const void* data,
                    std::size_t bytes) {

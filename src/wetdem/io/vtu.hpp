@@ -1,6 +1,8 @@
-// ParaView files: VTK XML UnstructuredGrid (.vtu) with raw appended binary data, every field
-// Float64 (thesis Appendix A: float32 loses small volumes), and the .pvd collection that lists a
-// time series of them. Files are written to a temporary name and renamed, so a reader never sees
+// ParaView files: VTK XML UnstructuredGrid (.vtu) with appended binary data, every field Float64
+// (thesis Appendix A: float32 loses small volumes), by default compressed with zlib as VTK's
+// vtkZLibDataCompressor writes it (UInt64 header: blocks, block size, size of a partial last
+// block, then each block's compressed size; blocks of 64 KiB), and the .pvd collection that lists
+// a time series of them. Files are written to a temporary name and renamed, so a reader never sees
 // half a file.
 #pragma once
 
@@ -27,8 +29,14 @@ struct VtuMesh {
   std::vector<VtuField> cell_fields;
 };
 
-// Throws RunError when the file cannot be written.
-void write_vtu(const std::string& path, const VtuMesh& mesh);
+// Throws RunError when the file cannot be written. `zlib`: the appended arrays compressed
+// (lossless; ParaView and VTK read them natively).
+void write_vtu(const std::string& path, const VtuMesh& mesh, bool zlib = false);
+
+// VTK's zlib-compressed block layout of one array (header and blocks), and its inverse; the
+// inverse throws RunError on damaged data. For the writer above and its tests.
+std::string vtk_zlib_block(const void* data, std::size_t size);
+std::string vtk_zlib_unblock(const char* data, std::size_t available, std::size_t* used = nullptr);
 
 // A .pvd collection; `add` appends one file and rewrites the collection atomically.
 class PvdSeries {

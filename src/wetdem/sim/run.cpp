@@ -142,7 +142,8 @@ class Runner {
         config_(std::move(config)),
         opt_(opt),
         dir_(opt.out_dir),
-        log_((dir_ / "wetdem.log").string()) {}
+        log_((dir_ / "wetdem.log").string()),
+        vtu_zlib_(config_.get_string("output.vtu_compression") == "zlib") {}
 
   void start_fresh() {
     const Model& m = sys_.model;
@@ -320,11 +321,11 @@ class Runner {
             : 0;
     if (vtu_every && sys_.step % vtu_every == 0) {
       const std::string pname = fmt::format("snapshots/particles_{:06}.vtu", snapshot_);
-      write_vtu((dir_ / pname).string(), analysis_->particle_mesh(sys_));
+      write_vtu((dir_ / pname).string(), analysis_->particle_mesh(sys_), vtu_zlib_);
       pvd_particles_.add(sys_.time, pname);
       if (m.output.contacts) {
         const std::string cname = fmt::format("snapshots/contacts_{:06}.vtu", snapshot_);
-        write_vtu((dir_ / cname).string(), contact_mesh(sys_));
+        write_vtu((dir_ / cname).string(), contact_mesh(sys_), vtu_zlib_);
         pvd_contacts_.add(sys_.time, cname);
       }
       ++snapshot_;
@@ -396,6 +397,7 @@ class Runner {
   std::ofstream ts_;
   PvdSeries pvd_particles_, pvd_contacts_;
   std::unique_ptr<AnalysisRecorder> analysis_;  // angle of repose, frames.bin, VTU fields
+  bool vtu_zlib_ = true;  // output.vtu_compression
   std::uint64_t snapshot_ = 0;
   std::string case_text_;
   std::string last_checkpoint_;
@@ -417,6 +419,7 @@ std::string resolved_case_text(const Config& config) {
 bool resume_may_change(const std::string& key) {
   if (key.rfind("analysis.", 0) == 0)  // analysis settings, but not what the run records
     return key != "analysis.save_frames" && key != "analysis.frame_precision" &&
+           key != "analysis.frame_compression" &&
            key != "analysis.vtu_fields";
   return key == "simulation.end_time" || key.rfind("checkpoint.", 0) == 0 ||
          key == "output.progress_interval";
@@ -477,7 +480,7 @@ RunResult resume_run(const RunOptions& opt) {
           throw InputError(fmt::format(
               "--set {} cannot be used with --resume: it would change the run; allowed on "
               "resume: simulation.end_time, output.progress_interval, checkpoint.*, analysis.* "
-              "(except save_frames, frame_precision, vtu_fields)",
+              "(except save_frames, frame_precision, frame_compression, vtu_fields)",
               key));
         config.set(s);
       }
