@@ -14,3 +14,7 @@ if(WETDEM_TESTS)
   set_tests_properties(bench_smoke_rebuilds PROPERTIES DEPENDS bench_smoke)
   set_tests_properties(bench_smoke bench_smoke_rebuilds PROPERTIES RESOURCE_LOCK bench_smoke_cache)
 endif()
+
+# What compressing a run's outputs costs and saves, on a run directory written uncompressed.
+add_executable(wetdem_bench_outputs output_compression.cpp)
+target_link_libraries(wetdem_bench_outputs PRIVATE wetdem_core wetdem_warnings)

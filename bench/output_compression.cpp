@@ -1,0 +1,118 @@
+// What compressing a run's outputs costs and saves, measured on a real run directory written
+// uncompressed (a run with analysis.frame_compression = "none" and output.vtu_compression =
+// "none", or any run made before compression existed):
+//
+//   wetdem_bench_outputs RUN_DIR [--frames N]
+//
+// Re-encodes up to N frames of RUN_DIR/frames.bin with the zstd frame writer and every appended
+// array of every VTU snapshot with the zlib block writer, and prints the bytes before and after
+// and the CPU time per frame and per snapshot (the time the run would spend on it; the run's own
+// time per frame and snapshot is in docs/performance.md).
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "wetdem/analysis/frames.hpp"
+#include "wetdem/io/vtu.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+double seconds_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: wetdem_bench_outputs RUN_DIR [--frames N]\n");
+    return 2;
+  }
+  const fs::path dir = argv[1];
+  std::size_t max_frames = 200;
+  for (int i = 2; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--frames") max_frames = std::stoul(argv[i + 1]);
+  try {
+    // frames
+    const wetdem::FrameReader in((dir / "frames.bin").string());
+    if (in.compressed()) {
+      std::fprintf(stderr, "%s/frames.bin is compressed already\n", dir.c_str());
+      return 2;
+    }
+    const std::size_t n = std::min(max_frames, in.size());
+    const std::size_t skip = in.size() - n;  // the last frames: the flowing drum
+    std::uint64_t raw = 0;
+    for (std::size_t k = skip; k < in.size(); ++k) raw += in.index()[k].bytes;
+    const fs::path out = fs::temp_directory_path() / "wetdem_bench_outputs_frames.bin";
+    double seconds = 0.0;
+    {
+      wetdem::FrameWriter w(out.string(), in.value_bytes(), false, true);
+      for (std::size_t k = skip; k < in.size(); ++k) {
+        const wetdem::Frame f = in.read(k);
+        const double t0 = seconds_now();
+        w.write(f);
+        seconds += seconds_now() - t0;
+      }
+    }
+    const double packed = static_cast<double>(fs::file_size(out)) - 32.0;
+    fs::remove(out);
+    std::printf(
+        "frames: %zu of %zu (the last), %.1f kB raw per frame, %.1f kB compressed "
+        "(ratio %.3f), %.2f ms per frame to compress and write\n",
+        n, in.size(), static_cast<double>(raw) / static_cast<double>(n) / 1e3,
+        packed / static_cast<double>(n) / 1e3, packed / static_cast<double>(raw),
+        1e3 * seconds / static_cast<double>(n));
+
+    // snapshots
+    const std::regex array(R"re(format="appended" offset="(\d+)")re");
+    std::size_t files = 0;
+    double vtu_raw = 0.0, vtu_packed = 0.0, vtu_seconds = 0.0;
+    for (const auto& e : fs::directory_iterator(dir / "snapshots")) {
+      if (e.path().extension() != ".vtu") continue;
+      const std::string file = slurp(e.path());
+      if (file.find("compressor=") != std::string::npos) continue;
+      const std::string tag = "<AppendedData encoding=\"raw\">\n_";
+      const auto start = file.find(tag);
+      if (start == std::string::npos) continue;
+      const std::size_t base = start + tag.size();
+      const std::string head = file.substr(0, start);
+      double packed_file = static_cast<double>(start + tag.size() + 30);
+      const double t0 = seconds_now();
+      for (auto it = std::sregex_iterator(head.begin(), head.end(), array);
+           it != std::sregex_iterator(); ++it) {
+        const std::size_t off = base + std::stoull((*it)[1]);
+        std::uint64_t bytes = 0;
+        std::memcpy(&bytes, file.data() + off, 8);
+        packed_file +=
+            static_cast<double>(wetdem::vtk_zlib_block(file.data() + off + 8, bytes).size());
+      }
+      vtu_seconds += seconds_now() - t0;
+      vtu_raw += static_cast<double>(file.size());
+      vtu_packed += packed_file;
+      ++files;
+    }
+    if (files > 0)
+      std::printf(
+          "snapshots: %zu files, %.1f kB raw per file, %.1f kB compressed (ratio %.3f), "
+          "%.2f ms per file to compress\n",
+          files, vtu_raw / static_cast<double>(files) / 1e3,
+          vtu_packed / static_cast<double>(files) / 1e3, vtu_packed / vtu_raw,
+          1e3 * vtu_seconds / static_cast<double>(files));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "wetdem_bench_outputs: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
