@@ -3,6 +3,7 @@ add_library(wetdem_core STATIC
   wetdem/analysis/fields.cpp
   wetdem/analysis/frames.cpp
   wetdem/analysis/maps.cpp
+  wetdem/analysis/migration.cpp
   wetdem/analysis/options.cpp
   wetdem/analysis/pdf.cpp
   wetdem/analysis/recorder.cpp

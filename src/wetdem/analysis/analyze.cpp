@@ -21,6 +21,7 @@
 #include "wetdem/analysis/fields.hpp"
 #include "wetdem/analysis/frames.hpp"
 #include "wetdem/analysis/maps.hpp"
+#include "wetdem/analysis/migration.hpp"
 #include "wetdem/analysis/options.hpp"
 #include "wetdem/analysis/pdf.hpp"
 #include "wetdem/analysis/recorder.hpp"
@@ -177,6 +178,9 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
   // --- 1. angle of repose of every frame
   say(fmt::format("{} frames, t = {} ... {} s", index.size(), index.front().time, t_last));
   std::vector<double> angle(index.size(), nan);
+  // liquid shells and ruptures over the mean window (analysis/migration.hpp)
+  std::vector<double> shell_sums(5, 0.0);
+  double shell_frames = 0.0, rupture_count = 0.0, rupture_time = 0.0, rupture_distance_sum = 0.0;
   double r_p = 0.0;
   std::size_t particles = 0;
   ReposeResult last_surface;
@@ -185,8 +189,42 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
         "time,angle_of_repose,slope,intercept,surface_points,fitted_points,in_mean_window\n";
     const double from = std::max(t_last - o.mean_window, t_rot);
     std::vector<double> window;
+    std::string shells_csv =
+        "# mean liquid per particle of 5 shells of equal particle count around the bed's centre, "
+        "over the mean of all (1 = uniform; shell_1 innermost); ruptures: particle-particle "
+        "bridges of the frame before gone in this one\n"
+        "time,shell_1,shell_2,shell_3,shell_4,shell_5,ruptures,rupture_distance\n";
+    Frame previous;
     for (std::size_t k = 0; k < index.size(); ++k) {
       const Frame f = frames.read(k);
+      if (model.liquid.enabled) {
+        const std::vector<double> sh = liquid_shells(f.position, f.liquid, 5);
+        const Vec3 c = bed_centre(f.position);
+        double rms = 0.0;
+        for (const auto& x : f.position)
+          rms += (x.x - c.x) * (x.x - c.x) + (x.y - c.y) * (x.y - c.y);
+        rms = std::sqrt(rms / std::max<double>(1.0, static_cast<double>(f.size())));
+        std::vector<Vec3> ruptured;
+        if (k > 0) ruptured = ruptured_between(previous, f);
+        double dist = 0.0;
+        for (const auto& x : ruptured)
+          dist += std::sqrt((x.x - c.x) * (x.x - c.x) + (x.y - c.y) * (x.y - c.y));
+        const double rdist = ruptured.empty() || !(rms > 0)
+                                 ? nan
+                                 : dist / static_cast<double>(ruptured.size()) / rms;
+        shells_csv += fmt::format("{},{},{},{},{},{},{},{}\n", f.time, sh[0], sh[1], sh[2], sh[3],
+                                  sh[4], k > 0 ? static_cast<double>(ruptured.size()) : nan, rdist);
+        if (f.time > t_rot + 1e-12 && f.time >= from - 1e-12) {
+          for (std::size_t q = 0; q < 5; ++q) shell_sums[q] += sh[q];
+          shell_frames += 1;
+          if (k > 0) {
+            rupture_count += static_cast<double>(ruptured.size());
+            rupture_time += f.time - previous.time;
+            rupture_distance_sum += dist / std::max(rms, 1e-300);
+          }
+        }
+        previous = f;
+      }
       if (k == 0) {
         // the case's radius when the frame agrees with it (frames may hold float32 radii)
         r_p = mean_radius(f.radius);
@@ -205,6 +243,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
       if (k + 1 == index.size()) last_surface = r;
     }
     write_text(out / "angle_of_repose.csv", csv);
+    if (model.liquid.enabled) write_text(out / "liquid_shells.csv", shells_csv);
     std::string surf = fmt::format(
         "# surface points of the last frame (t = {} s); fit v = {} + {} u; u horizontal, v up [m]\n"
         "bin,u,v,fitted\n",
@@ -229,6 +268,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
   const double w = o.cg_width * r_p;
   const double length = model.drum.enabled ? model.drum.length : 0.0;
   Maps maps;
+  Vec3 map_centre{0.0, 0.0, 0.0};
   double liquid_in_window = 0.0;
   {
     const double t_end = o.map_end > 0.0 ? std::min(o.map_end, t_last) : t_last;
@@ -273,6 +313,9 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     MapAccumulator acc(grid, w, o.cg_cutoff, L);
     for (std::size_t s = 0; s < fs_sel.size(); ++s) {
       const Frame& f = fs_sel[s];
+      map_centre = map_centre + (1.0 / static_cast<double>(fs_sel.size())) * bed_centre(f.position);
+      if (model.liquid.enabled && s > 0 && sel[s] == sel[s - 1] + 1)
+        acc.add_events(ruptured_between(fs_sel[s - 1], f), f.time - fs_sel[s - 1].time);
       const bool last = s + 1 == fs_sel.size();
       const ParticleAnalysis a =
           particle_analysis(f.position, f.velocity, f.drum_angular_velocity, r_p,
@@ -465,6 +508,36 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
                                  {"fit_from", o.repose.fit_from},
                                  {"fit_to", o.repose.fit_to},
                                  {"max_gap_radii", o.repose.max_gap}};
+  {
+    // the liquid's migration as numbers (analysis/migration.hpp)
+    nlohmann::ordered_json mg;
+    mg["bed_centre"] = {map_centre.x, map_centre.y};
+    const double slope = std::isfinite(res.angle_mean)
+                             ? last_surface.upper_side * std::tan(radians(res.angle_mean))
+                             : 0.0;
+    const Vec3 h = cross(up, Vec3{0.0, 0.0, 1.0});
+    Vec3 normal = up - slope * h;
+    normal = (1.0 / norm(normal)) * normal;
+    mg["flowing_layer_depth"] = flowing_layer_depth(maps, map_centre, normal, 0.25, 0.2);
+    mg["temperature_lower_half"] = lower_half_mean(maps, "granular_temperature", map_centre, up);
+    mg["strain_rate_distance"] = weighted_distance(maps, "strain_rate", map_centre);
+    mg["temperature_distance"] = weighted_distance(maps, "granular_temperature", map_centre);
+    if (model.liquid.enabled) {
+      std::vector<double> shells(5, nan);
+      if (shell_frames > 0)
+        for (std::size_t q = 0; q < 5; ++q) shells[q] = shell_sums[q] / shell_frames;
+      mg["liquid_shells"] = shells;
+      mg["core_liquid"] = shells[0];
+      mg["outer_liquid"] = shells[4];
+      mg["ruptures_per_second"] = rupture_time > 0 ? rupture_count / rupture_time : nan;
+      mg["rupture_distance"] = rupture_count > 0 ? rupture_distance_sum / rupture_count : nan;
+      mg["rupture_map_distance"] = weighted_distance(maps, "rupture_rate", map_centre);
+      mg["liquid_rupture_correlation"] =
+          map_correlation(maps, "liquid_per_particle", "rupture_rate");
+      mg["liquid_strain_correlation"] = map_correlation(maps, "liquid_per_particle", "strain_rate");
+    }
+    j["migration"] = mg;
+  }
   j["liquid_error_max"] = liquid_error_max;
   j["means_over_window"] = means;
   j["bridges"] = bridges_json;

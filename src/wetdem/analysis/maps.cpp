@@ -98,6 +98,13 @@ void MapAccumulator::add_frame(std::span<const Vec3> pos, std::span<const double
   }
 }
 
+void MapAccumulator::add_events(std::span<const Vec3> pos, double seconds) {
+  if (sevents_.empty()) sevents_.assign(g_.nodes(), 0.0);
+  for (const auto& x : pos)
+    spread(x, [&](std::size_t k, double wt, double, double) { sevents_[k] += wt; });
+  event_seconds_ += seconds;
+}
+
 void MapAccumulator::set_temperature(std::span<const Vec3> pos, std::span<const double> temp,
                                      double time) {
   std::fill(swt_.begin(), swt_.end(), 0.0);
@@ -154,8 +161,16 @@ Maps MapAccumulator::finish(double min_solid_fraction) const {
     const double dxy = 0.5 * (dyvx + dxvy);
     strain_cg.data[k] = std::sqrt((dxvx - dyvy) * (dxvx - dyvy) + 4.0 * dxy * dxy);
   }
+  const bool events = !sevents_.empty() && event_seconds_ > 0.0;
+  MapField ruptures{"rupture_rate", "1/(m^3 s)", 1, std::vector<double>(events ? n : 0)};
+  if (events)
+    for (std::size_t k = 0; k < n; ++k)
+      ruptures.data[k] = std::isfinite(speed.data[k]) || sevents_[k] > 0.0
+                             ? sevents_[k] / (length_ * event_seconds_)
+                             : nan;
   m.fields = {std::move(solid),       std::move(liquid), std::move(velocity), std::move(speed),
               std::move(temperature), std::move(lpp),    std::move(strain),   std::move(strain_cg)};
+  if (events) m.fields.push_back(std::move(ruptures));
   return m;
 }
 

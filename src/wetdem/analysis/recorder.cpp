@@ -80,9 +80,9 @@ Frame make_frame(const System& s) {
 AnalysisRecorder::AnalysisRecorder(const std::string& dir, const Config& config, bool append)
     : options_(analysis_options(config)) {
   if (options_.save_frames)
-    writer_ = std::make_unique<FrameWriter>((std::filesystem::path(dir) / "frames.bin").string(),
-                                            options_.frame_value_bytes, append,
-                                            options_.frame_zstd);
+    writer_ =
+        std::make_unique<FrameWriter>((std::filesystem::path(dir) / "frames.bin").string(),
+                                      options_.frame_value_bytes, append, options_.frame_zstd);
 }
 
 double AnalysisRecorder::record(const System& s) {

@@ -138,7 +138,7 @@ const std::set<std::string> figure_fields = {"name", "title",  "x",      "y",
                                              "ylog", "xlabel", "ylabel", "points"};
 const std::set<std::string> map_fields = {
     "flow_speed",  "granular_temperature", "liquid_per_particle", "liquid",
-    "strain_rate", "strain_rate_cg",       "solid_fraction"};
+    "strain_rate", "strain_rate_cg",       "solid_fraction",      "rupture_rate"};
 
 }  // namespace
 

@@ -1,0 +1,59 @@
+// Measures of the liquid's migration in the drum, as numbers rather than maps (thesis 3.2.3,
+// Figures 24-27; the conclusion: "the liquid migrating away from regions of high strain rate").
+//
+// Bed centre and shells: the bed's centre c is the mean in-plane position of its particles; the
+// particles, ranked by their distance to c, fall into `shells` shells of equal particle count
+// (shell 1 the innermost fifth for 5 shells). A shell's liquid is the mean liquid per particle
+// (V_f + 1/2 sum V_b, thesis 2.7.4) of its particles over the mean of all: 1 everywhere for a
+// uniform distribution; shell 1 > 1 when the liquid gathers in the bed's core (the thesis' low
+// capillary force), < 1 when the core dries (its high force, Figure 27).
+//
+// Ruptures between frames: a particle-particle bridge with V_b > 0 in one frame and none in the
+// next ruptured in between (V_b > 0 ends only by a rupture); its place is the midpoint of the
+// pair in the first frame. A bridge that forms and ruptures within one output interval is not
+// seen, so this undercounts short bridges; it shows where lasting bridges break.
+//
+// Map measures, over the nodes inside the bed (flow speed defined): the distance from the bed's
+// centre of a field's weight, sum f d / sum f, over the bed's rms radius (sqrt of sum phi d^2 /
+// sum phi, phi the solid fraction): below 1 when f sits nearer the centre than the bed's mass;
+// the Pearson correlation of two maps; the flowing layer's thickness along the surface normal
+// through the bed's centre (from the free surface down to where the flow speed falls below a
+// fraction of its largest value on that line); the mean granular temperature of the bed's lower
+// half (below its centre).
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "wetdem/analysis/frames.hpp"
+#include "wetdem/analysis/maps.hpp"
+#include "wetdem/core/vec3.hpp"
+
+namespace wetdem {
+
+// In-plane (x, y) mean of the positions.
+Vec3 bed_centre(std::span<const Vec3> positions);
+
+// Mean liquid per particle of each shell over the mean of all (see above); size `shells`.
+std::vector<double> liquid_shells(std::span<const Vec3> positions, std::span<const double> liquid,
+                                  int shells);
+
+// Midpoints (frame `a`'s positions) of the particle-particle bridges of `a` that `b` no longer
+// has. Both frames sorted by id (as frames.bin holds them).
+std::vector<Vec3> ruptured_between(const Frame& a, const Frame& b);
+
+// sum f d / sum f over the bed's nodes, over the bed's rms radius (NaN without weight).
+double weighted_distance(const Maps& maps, const std::string& field, const Vec3& centre);
+// Pearson correlation of two map fields over the nodes where both are finite.
+double map_correlation(const Maps& maps, const std::string& a, const std::string& b);
+// Depth [m] of the flowing layer on the line through `centre` along the surface normal `up_n`
+// (unit, pointing out of the bed): from the last node with solid fraction >= `solid_min` to the
+// first node below the free surface where the flow speed falls below `fraction` of its largest
+// value on the line. NaN when the line finds no bed.
+double flowing_layer_depth(const Maps& maps, const Vec3& centre, const Vec3& up_n, double solid_min,
+                           double fraction);
+// Mean of a map field over the bed's nodes below the centre's height (v = x . up).
+double lower_half_mean(const Maps& maps, const std::string& field, const Vec3& centre,
+                       const Vec3& up);
+
+}  // namespace wetdem
