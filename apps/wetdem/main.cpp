@@ -161,6 +161,10 @@ int main(int argc, char** argv) {
   stu->add_option("--status", status_dir, "print how far the study in DIR got");
   stu->add_option("--compact", compact_dir,
                   "strip the finished points of DIR to what its table and figures need");
+  bool table_only = false;
+  stu->add_flag(
+      "--table", table_only,
+      "run nothing: write DIR/study.csv and DIR/figures/ from the points finished so far");
   stu->add_flag("--no-figures", no_figures, "write the data only, no PNG figures");
   stu->add_flag("--no-progress", no_progress, "no progress output");
   run->add_flag("--no-figures", no_figures, "analyze at the end without drawing PNG figures");
@@ -200,6 +204,7 @@ int main(int argc, char** argv) {
       so.progress = !no_progress;
       so.figures = !no_figures;
       so.python = analyze_opt.python;
+      so.table_only = table_only;
       return wetdem::run_study(st, so);
     }
     if (app.got_subcommand("config")) {

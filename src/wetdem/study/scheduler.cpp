@@ -279,6 +279,12 @@ int run_study(const Study& study, const StudyOptions& opt) {
   write_file_atomic((d / "study.toml").string(), study.text);
   write_file_atomic((d / "study.json").string(), study_json(study, end_times).dump(2) + "\n");
 
+  if (opt.table_only) {
+    write_study_results(study, dir, opt);
+    std::fprintf(stderr, "wetdem study %s: table %s written from the finished points\n",
+                 study.name.c_str(), (d / "study.csv").c_str());
+    return 0;
+  }
   const std::string exe = opt.executable.empty() ? self_executable() : opt.executable;
   std::vector<std::size_t> queue;
   double work_total = 0.0, work_done_before = 0.0;
@@ -414,9 +420,9 @@ int run_study(const Study& study, const StudyOptions& opt) {
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
 
-  write_study_results(study, dir,
-                      StudyOptions{opt.out_dir, opt.jobs, threads, opt.progress,
-                                   forwarded == 0 && opt.figures, opt.python, opt.executable});
+  StudyOptions results = opt;
+  results.figures = forwarded == 0 && opt.figures;  // no figures of a study stopped half-way
+  write_study_results(study, dir, results);
   if (forwarded != 0) {
     std::fprintf(stderr,
                  "wetdem study: stopped by %s; the running points wrote checkpoints. Continue "

@@ -19,6 +19,7 @@ struct StudyOptions {
   bool figures = true;   // draw the points' and the study's figures
   std::string python = "/usr/bin/python3";
   std::string executable;  // the wetdem binary the points run with (default: this process)
+  bool table_only = false;  // run nothing; write the table and figures of the finished points
 };
 
 // Runs every unfinished point; returns the exit status: 0 all finished, 1 a point failed,
