@@ -184,7 +184,9 @@ TEST(Study, InterruptedJobs2StudyResumesToTheTableOfAnUninterruptedJobs1Study) {
     EXPECT_FALSE(fs::exists(a / "points" / p / "snapshots"));
     EXPECT_FALSE(fs::exists(a / "points" / p / "checkpoints"));
     EXPECT_TRUE(fs::exists(a / "points" / p / "summary.json"));
-    EXPECT_TRUE(fs::exists(a / "points" / p / "analysis" / "maps.csv"));
+    EXPECT_TRUE(fs::exists(a / "points" / p / "timeseries.csv.gz"));
+    EXPECT_TRUE(fs::exists(a / "points" / p / "analysis" / "angle_of_repose.csv.gz"));
+    EXPECT_FALSE(fs::exists(a / "points" / p / "analysis" / "maps.csv")) << "not in [maps]";
   }
   const std::string before = read_bytes(a / "study.csv");
   const RunResult after = run_wetdem(study_args(d, a, 2));

@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <chrono>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -485,13 +487,37 @@ std::uintmax_t compact_study(const std::string& dir) {
     if (ec)
       throw RunError(fmt::format("compacting: cannot remove '{}': {}", p.string(), ec.message()));
   };
+  std::set<std::string> map_points;
+  if (st.figures.contains("maps"))
+    for (const auto& n : st.figures["maps"]["points"]) map_points.insert(n.get<std::string>());
   for (const auto& p : st.points) {
     const fs::path pd = fs::path(dir) / "points" / p.name;
     if (!fs::exists(pd / "summary.json")) continue;  // unfinished points keep what they resume from
     for (const char* name :
-         {"snapshots", "checkpoints", "frames.bin", "frames.bin.zst", "particles.pvd",
-          "contacts.pvd", "analysis/figures", "analysis/maps.vti", "analysis/figures.py"})
+         {"snapshots", "checkpoints", "frames.bin", "particles.pvd", "contacts.pvd",
+          "analysis/figures", "analysis/maps.vti", "analysis/figures.py"})
       remove(pd / name);
+    // the maps only where the study's map panels show them
+    if (!map_points.count(p.name)) remove(pd / "analysis" / "maps.csv");
+    // the tables kept, gzipped (numpy.loadtxt and pandas read .csv.gz as they are)
+    std::vector<fs::path> tables = {pd / "timeseries.csv"};
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(pd / "analysis", ec))
+      if (e.path().extension() == ".csv") tables.push_back(e.path());
+    for (const auto& t : tables) {
+      if (!fs::exists(t)) continue;
+      const std::string text = read_text(t);
+      const std::string gz = t.string() + ".gz";
+      gzFile out = gzopen(gz.c_str(), "wb9");
+      bool ok = out != nullptr;
+      if (ok)
+        ok = gzwrite(out, text.data(), static_cast<unsigned>(text.size())) ==
+             static_cast<int>(text.size());
+      if (out && gzclose(out) != Z_OK) ok = false;
+      if (!ok) throw RunError(fmt::format("compacting: cannot write '{}'", gz));
+      freed += text.size() - std::min<std::uintmax_t>(text.size(), fs::file_size(gz));
+      fs::remove(t);
+    }
   }
   return freed;
 }

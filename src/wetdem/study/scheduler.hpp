@@ -34,9 +34,10 @@ void write_study_results(const Study& study, const std::string& dir, const Study
 // not started; returns the text.
 std::string study_status(const std::string& dir);
 
-// Strips the finished points of DIR to what study.csv and the figures need (summary.json,
-// case.toml, run.json, wetdem.log, timeseries.csv, analysis data): no snapshots, frames,
-// checkpoints or per-point figures. Returns the bytes freed. A study continues from it.
+// Strips the finished points of DIR to what study.csv and the figures need: summary.json,
+// case.toml, run.json, wetdem.log, and gzipped timeseries.csv and analysis tables (maps.csv only
+// of the points in [maps]); no snapshots, frames, checkpoints or per-point figures. Returns the
+// bytes freed. A study continues from it.
 std::uintmax_t compact_study(const std::string& dir);
 
 // The study as its directory keeps it (DIR/study.toml with the original file's directory).
