@@ -77,3 +77,24 @@ TEST(AnalysisRepose, TooFewPointsGiveNaN) {
   EXPECT_TRUE(std::isnan(angle_of_repose(one, r_p, +1, ReposeOptions{}).angle));
   EXPECT_TRUE(std::isnan(angle_of_repose({}, r_p, +1, ReposeOptions{}).angle));
 }
+
+TEST(AnalysisRepose, CentralWindowSeesTheSlopeBelowARoundedShoulder) {
+  // a cohesive bed's surface (docs/validation.md, finding 8): straight at 40 deg below
+  // u = 36 mm, then rounded over a shoulder that is level at the upper wall. The thesis' upper
+  // window (10-60 % from the upper end) takes part of the shoulder; the central one (20-80 %)
+  // sees the straight slope.
+  const double t = std::tan(radians(40.0)), b = 0.036, shoulder = 0.024;
+  auto h = [&](double u) {
+    if (u <= b) return t * u - 0.010;
+    const double s = std::min(u - b, shoulder);
+    return t * b - 0.010 + t * (s - s * s / (2 * shoulder));
+  };
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const auto bed = test_beds::bed_under(h, r_p, R, L, r_p, seed);
+    const ReposeResult r = angle_of_repose(bed, r_p, +1, ReposeOptions{});
+    EXPECT_LT(r.angle, 39.2) << "seed " << seed << ": the upper window should see the shoulder";
+    EXPECT_NEAR(angle_in_window(r, 20, 0.2, 0.8), 40.0, 0.5) << "seed " << seed;
+    // the same windows as the default fit give the default angle
+    EXPECT_DOUBLE_EQ(angle_in_window(r, 20, 0.1, 0.6), r.angle);
+  }
+}

@@ -178,6 +178,10 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
   // --- 1. angle of repose of every frame
   say(fmt::format("{} frames, t = {} ... {} s", index.size(), index.front().time, t_last));
   std::vector<double> angle(index.size(), nan);
+  std::vector<double> central_window;  // the angle fitted over the central section 0.2-0.8
+  const auto profile_bins = static_cast<std::size_t>(std::max(1, o.repose.bins));
+  std::vector<double> profile_sum(profile_bins, 0.0), profile_sq(profile_bins, 0.0),
+      profile_u(profile_bins, 0.0), profile_n(profile_bins, 0.0);
   // liquid shells and ruptures over the mean window (analysis/migration.hpp)
   std::vector<double> shell_sums(5, 0.0);
   double shell_frames = 0.0, rupture_count = 0.0, rupture_time = 0.0, rupture_distance_sum = 0.0;
@@ -235,7 +239,21 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
       const ReposeResult r = angle_of_repose(f.position, r_p, rot_sign, o.repose, up);
       angle[k] = r.angle;
       const bool in = f.time > t_rot + 1e-12 && f.time >= from - 1e-12 && std::isfinite(r.angle);
-      if (in) window.push_back(r.angle);
+      if (in) {
+        window.push_back(r.angle);
+        const double central = angle_in_window(r, o.repose.bins, 0.2, 0.8);
+        if (std::isfinite(central)) central_window.push_back(central);
+        // the mean surface: each bin's height, bins counted from the upper end
+        for (const auto& p : r.surface) {
+          const int from_upper = r.upper_side > 0 ? o.repose.bins - 1 - p.bin : p.bin;
+          if (from_upper < 0 || from_upper >= o.repose.bins) continue;
+          const auto b = static_cast<std::size_t>(from_upper);
+          profile_sum[b] += p.v;
+          profile_sq[b] += p.v * p.v;
+          profile_u[b] += p.u;
+          profile_n[b] += 1.0;
+        }
+      }
       int fitted = 0;
       for (const auto& p : r.surface) fitted += p.fitted ? 1 : 0;
       csv += fmt::format("{},{},{},{},{},{},{}\n", f.time, r.angle, r.slope, r.intercept,
@@ -251,6 +269,21 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     for (const auto& p : last_surface.surface)
       surf += fmt::format("{},{},{},{}\n", p.bin, p.u, p.v, p.fitted ? 1 : 0);
     write_text(out / "surface.csv", surf);
+    std::string prof = fmt::format(
+        "# the mean bed surface over the mean window ({} frames from t = {} s): per bin, counted "
+        "from the upper end, the mean horizontal position u and height v of its surface point "
+        "and the std of v [m]; bins split each frame's horizontal extent\n"
+        "bin_from_upper,fraction_from_upper,u,v,v_std,frames\n",
+        window.size(), from);
+    for (std::size_t b = 0; b < profile_bins; ++b) {
+      const double n = profile_n[b];
+      const double mv = n > 0 ? profile_sum[b] / n : nan;
+      const double sv = n > 1 ? std::sqrt(std::max(0.0, profile_sq[b] / n - mv * mv)) : nan;
+      prof += fmt::format("{},{},{},{},{},{}\n", b,
+                          (static_cast<double>(b) + 0.5) / static_cast<double>(profile_bins),
+                          n > 0 ? profile_u[b] / n : nan, mv, sv, n);
+    }
+    write_text(out / "surface_profile.csv", prof);
     res.angle_mean = mean_of(window);
     res.angle_std = std_of(window);
     const double span = t_last - t_rot;
@@ -503,6 +536,8 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
   j["angle_of_repose_mean"] = res.angle_mean;
   j["angle_of_repose_std"] = res.angle_std;
   j["angle_of_repose_last"] = angle.back();
+  j["angle_of_repose_central_mean"] = mean_of(central_window);
+  j["angle_of_repose_central_std"] = std_of(central_window);
   j["angle_of_repose_window"] = {mean_from, t_last};
   j["angle_of_repose_method"] = {{"bins", o.repose.bins},
                                  {"fit_from", o.repose.fit_from},

@@ -96,4 +96,16 @@ ReposeResult angle_of_repose(std::span<const Vec3> positions, double particle_ra
   return res;
 }
 
+double angle_in_window(const ReposeResult& r, int bins, double from, double to) {
+  std::vector<SurfacePoint> pts = r.surface;
+  const int nb = std::max(1, bins);
+  for (auto& p : pts) {
+    const double from_upper = r.upper_side > 0 ? (nb - p.bin - 0.5) / nb : (p.bin + 0.5) / nb;
+    p.fitted = from_upper >= from - 1e-12 && from_upper <= to + 1e-12;
+  }
+  const Fit f = line_fit(pts, true);
+  return f.ok ? degrees(std::atan(r.upper_side * f.slope))
+              : std::numeric_limits<double>::quiet_NaN();
+}
+
 }  // namespace wetdem

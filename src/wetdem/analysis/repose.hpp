@@ -41,4 +41,10 @@ ReposeResult angle_of_repose(std::span<const Vec3> positions, double particle_ra
                              int rotation_sign, const ReposeOptions& options,
                              const Vec3& up = {0.0, 1.0, 0.0});
 
+// The angle [deg] of a line fitted through the surface points of `r` whose bin centres lie
+// between `from` and `to` of the extent from the upper end (the same surface, another window:
+// `wetdem analyze` reports the central section 0.2-0.8 beside the thesis' upper section, see
+// docs/analysis.md). NaN with fewer than 2 points.
+double angle_in_window(const ReposeResult& r, int bins, double from, double to);
+
 }  // namespace wetdem
