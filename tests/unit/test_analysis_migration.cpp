@@ -127,3 +127,20 @@ TEST(Migration, FlowingLayerDepthOfALayerOfKnownThickness) {
       flowing_layer_depth(m, {0.0, -0.01, 0.0}, {std::sin(t), std::cos(t), 0.0}, 0.25, 0.2);
   EXPECT_NEAR(dt, 6e-3 / std::cos(t), 4e-4);
 }
+
+TEST(Migration, LiquidWhereAFieldIsHighestOverTheBedsMean) {
+  // a bed of 100 x 100 nodes; the field rises with x; the liquid is 2 in the highest tenth of
+  // the field (the 10 columns of largest x) and 1 elsewhere: 2 / 1.1 over the mean
+  Maps m = square_maps(100, 1e-3);
+  m.fields.push_back({"liquid_per_particle", "m^3", 1, std::vector<double>(m.grid.nodes())});
+  for (int j = 0; j < 100; ++j)
+    for (int i = 0; i < 100; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j * 100 + i);
+      field(m, "solid_fraction").data[k] = 0.5;
+      field(m, "flow_speed").data[k] = 0.1;
+      field(m, "a").data[k] = i;
+      field(m, "liquid_per_particle").data[k] = i >= 90 ? 2.0 : 1.0;
+    }
+  EXPECT_NEAR(liquid_where_highest(m, "a", 0.1), 2.0 / 1.1, 1e-12);
+  EXPECT_NEAR(liquid_where_highest(m, "a", 1.0), 1.0, 1e-12);
+}

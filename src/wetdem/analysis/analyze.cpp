@@ -569,6 +569,8 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
       mg["rupture_map_distance"] = weighted_distance(maps, "rupture_rate", map_centre);
       mg["liquid_rupture_correlation"] =
           map_correlation(maps, "liquid_per_particle", "rupture_rate");
+      mg["liquid_at_highest_strain_rate"] = liquid_where_highest(maps, "strain_rate", 0.1);
+      mg["liquid_at_highest_rupture_rate"] = liquid_where_highest(maps, "rupture_rate", 0.1);
       mg["liquid_strain_correlation"] = map_correlation(maps, "liquid_per_particle", "strain_rate");
     }
     j["migration"] = mg;

@@ -173,6 +173,34 @@ double flowing_layer_depth(const Maps& m, const Vec3& c, const Vec3& up_n, doubl
   return line.empty() ? nan : line.back().first;
 }
 
+double liquid_where_highest(const Maps& m, const std::string& field, double share) {
+  const MapField* f = m.find(field);
+  const MapField* lpp = m.find("liquid_per_particle");
+  const MapField* phi = m.find("solid_fraction");
+  if (!f || !lpp || !phi || f->components != 1) return nan;
+  std::vector<std::size_t> bed;
+  for (std::size_t k = 0; k < f->data.size(); ++k)
+    if (std::isfinite(f->data[k]) && std::isfinite(lpp->data[k])) bed.push_back(k);
+  if (bed.size() < 10) return nan;
+  std::vector<double> values;
+  for (auto k : bed) values.push_back(f->data[k]);
+  std::sort(values.begin(), values.end());
+  const auto cut =
+      static_cast<std::size_t>(std::clamp((1.0 - share) * static_cast<double>(values.size()), 0.0,
+                                          static_cast<double>(values.size() - 1)));
+  const double threshold = values[cut];
+  double all = 0, all_w = 0, top = 0, top_w = 0;
+  for (auto k : bed) {
+    all += phi->data[k] * lpp->data[k];
+    all_w += phi->data[k];
+    if (f->data[k] >= threshold) {
+      top += phi->data[k] * lpp->data[k];
+      top_w += phi->data[k];
+    }
+  }
+  return all_w > 0 && top_w > 0 && all > 0 ? (top / top_w) / (all / all_w) : nan;
+}
+
 double lower_half_mean(const Maps& m, const std::string& field, const Vec3& c, const Vec3& up) {
   const MapField* f = m.find(field);
   if (!f || f->components != 1) return nan;

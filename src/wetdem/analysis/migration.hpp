@@ -52,6 +52,10 @@ double map_correlation(const Maps& maps, const std::string& a, const std::string
 // value on the line. NaN when the line finds no bed.
 double flowing_layer_depth(const Maps& maps, const Vec3& centre, const Vec3& up_n, double solid_min,
                            double fraction);
+// The solid-fraction-weighted mean liquid per particle of the bed's nodes where `field` is in
+// its top `share` (0.1: the highest tenth of the nodes), over that mean of all the bed's nodes:
+// below 1 when the liquid has left the places where the field is highest.
+double liquid_where_highest(const Maps& maps, const std::string& field, double share);
 // Mean of a map field over the bed's nodes below the centre's height (v = x . up).
 double lower_half_mean(const Maps& maps, const std::string& field, const Vec3& centre,
                        const Vec3& up);
