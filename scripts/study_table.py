@@ -30,8 +30,8 @@ def main():
         cells = []
         for name, fmt, _ in columns:
             v = r.get(name, "")
-            if r["status"] != "finished" and name not in ("point", "status") and v == "":
-                v = r["status"]
+            if r["status"] != "finished" and name not in ("point", "status"):
+                v = "–" if v == "" else v
             elif fmt and v not in ("", None):
                 try:
                     v = format(float(v), fmt)
