@@ -148,6 +148,67 @@ void write_vtu(const std::string& path, const VtuMesh& mesh, bool zlib) {
   write_all(path, xml.str(), app.bytes, "\n</AppendedData>\n</VTKFile>\n");
 }
 
+VtuFile read_vtu(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("cannot read the VTU file '{}'", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string file = ss.str();
+  const std::string tag = "<AppendedData encoding=\"raw\">\n_";
+  const auto start = file.find(tag);
+  if (file.rfind("<?xml", 0) != 0 || start == std::string::npos ||
+      file.find("type=\"UnstructuredGrid\"") == std::string::npos ||
+      file.find("header_type=\"UInt64\"") == std::string::npos)
+    throw InputError(fmt::format(
+        "'{}' is not a VTU file as wetdem writes it (UnstructuredGrid, UInt64 headers, appended "
+        "raw data)",
+        path));
+  const bool zlib = file.find("compressor=\"vtkZLibDataCompressor\"") < start;
+  const std::size_t base = start + tag.size();
+  auto attribute = [](const std::string& element, const std::string& name) {
+    const auto p = element.find(" " + name + "=\"");
+    if (p == std::string::npos) return std::string();
+    const auto b = p + name.size() + 3;
+    return element.substr(b, element.find('"', b) - b);
+  };
+  VtuFile out;
+  const std::string head = file.substr(0, start);
+  if (const auto piece = head.find("<Piece "); piece != std::string::npos) {
+    const std::string el = head.substr(piece, head.find('>', piece) - piece);
+    out.points = std::stoull("0" + attribute(el, "NumberOfPoints"));
+    out.cells = std::stoull("0" + attribute(el, "NumberOfCells"));
+  }
+  std::string section;
+  for (std::size_t pos = 0; (pos = head.find('<', pos)) != std::string::npos; ++pos) {
+    const std::string el = head.substr(pos, head.find('>', pos) - pos);
+    for (const char* sec : {"PointData", "CellData", "Points", "Cells"})
+      if (el == std::string("<") + sec) section = sec;
+    if (el.rfind("<DataArray ", 0) != 0) continue;
+    VtuArray a;
+    a.name = attribute(el, "Name");
+    a.type = attribute(el, "type");
+    a.section = section;
+    a.components = std::max(1, std::atoi(attribute(el, "NumberOfComponents").c_str()));
+    const std::size_t off = base + std::stoull("0" + attribute(el, "offset"));
+    if (off + 8 > file.size())
+      throw InputError(fmt::format("'{}': array '{}' lies past the end of the file", path, a.name));
+    try {
+      if (zlib) {
+        a.bytes = vtk_zlib_unblock(file.data() + off, file.size() - off);
+      } else {
+        std::uint64_t n = 0;
+        std::memcpy(&n, file.data() + off, 8);
+        if (n > file.size() - off - 8) throw RunError("array cut off");
+        a.bytes = file.substr(off + 8, n);
+      }
+    } catch (const RunError& e) {
+      throw InputError(fmt::format("'{}': array '{}' is damaged: {}", path, a.name, e.what()));
+    }
+    out.arrays.push_back(std::move(a));
+  }
+  return out;
+}
+
 void PvdSeries::add(double time, const std::string& file) {
   entries_.emplace_back(time, file);
   write();

@@ -38,6 +38,21 @@ void write_vtu(const std::string& path, const VtuMesh& mesh, bool zlib = false);
 std::string vtk_zlib_block(const void* data, std::size_t size);
 std::string vtk_zlib_unblock(const char* data, std::size_t available, std::size_t* used = nullptr);
 
+// A VTU file as write_vtu writes it, read back: its arrays (point data, cell data, the points and
+// the cells) with their raw little-endian bytes, unpacked when zlib-compressed. For the Python
+// module and the tests; throws InputError naming the file for anything else.
+struct VtuArray {
+  std::string name, type;  // "Float64", "Int64", "UInt8"
+  std::string section;     // "PointData", "CellData", "Points", "Cells"
+  int components = 1;
+  std::string bytes;
+};
+struct VtuFile {
+  std::size_t points = 0, cells = 0;
+  std::vector<VtuArray> arrays;
+};
+VtuFile read_vtu(const std::string& path);
+
 // A .pvd collection; `add` appends one file and rewrites the collection atomically.
 class PvdSeries {
  public:

@@ -1,0 +1,35 @@
+#include "wetdem/sim/info.hpp"
+
+namespace wetdem {
+
+nlohmann::ordered_json derived_numbers(const System& s) {
+  const auto& d = s.model.derived;
+  const auto& m = s.model;
+  nlohmann::ordered_json j;
+  j["particles"] = s.particles.size();
+  j["particle_mass"] = d.particle_mass;
+  j["particle_radius"] = d.particle_radius;
+  j["stiffness_pp"] = d.stiffness_pp;
+  j["damping_pp"] = d.damping_pp;
+  j["collision_time_pp"] = d.collision_time_pp;
+  j["stiffness_pw"] = d.stiffness_pw;
+  j["damping_pw"] = d.damping_pw;
+  j["collision_time_pw"] = d.collision_time_pw;
+  j["time_step"] = m.dt;
+  j["dt_over_tc"] = d.dt_over_tc;
+  j["froude"] = d.froude;
+  j["fill_height"] = d.fill_height;
+  j["neighbour_range"] = d.neighbour_range;
+  j["liquid"] = m.liquid.enabled;
+  j["v_max"] = d.v_max;
+  j["film_volume_initial"] = d.film_volume_initial;
+  j["capillary_force_max"] = d.capillary_force_max;
+  j["rupture_distance_max"] = d.rupture_distance_max;
+  j["bond"] = d.bond;
+  j["capillary_number"] = d.capillary_number;
+  j["particle_steps"] = static_cast<double>(s.particles.size()) * (m.end_time / m.dt);
+  j["warnings"] = m.warnings;
+  return j;
+}
+
+}  // namespace wetdem
