@@ -14,7 +14,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -76,7 +75,6 @@ int main(int argc, char** argv) {
         1e3 * seconds / static_cast<double>(n));
 
     // snapshots
-    const std::regex array(R"re(format="appended" offset="(\d+)")re");
     std::size_t files = 0;
     double vtu_raw = 0.0, vtu_packed = 0.0, vtu_seconds = 0.0;
     for (const auto& e : fs::directory_iterator(dir / "snapshots")) {
@@ -90,9 +88,9 @@ int main(int argc, char** argv) {
       const std::string head = file.substr(0, start);
       double packed_file = static_cast<double>(start + tag.size() + 30);
       const double t0 = seconds_now();
-      for (auto it = std::sregex_iterator(head.begin(), head.end(), array);
-           it != std::sregex_iterator(); ++it) {
-        const std::size_t off = base + std::stoull((*it)[1]);
+      const std::string key = "format=\"appended\" offset=\"";
+      for (std::size_t at = head.find(key); at != std::string::npos; at = head.find(key, at + 1)) {
+        const std::size_t off = base + std::stoull(head.substr(at + key.size()));
         std::uint64_t bytes = 0;
         std::memcpy(&bytes, file.data() + off, 8);
         packed_file +=

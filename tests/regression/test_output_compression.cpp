@@ -8,7 +8,6 @@
 
 #include <cstring>
 #include <map>
-#include <regex>
 
 #include "regression/run_helpers.hpp"
 #include "wetdem/analysis/frames.hpp"
@@ -46,28 +45,10 @@ std::vector<std::string> args(const fs::path& out, bool compressed) {
   return a;
 }
 
-// name -> the bytes of each appended array of a VTU file, unpacked.
-std::map<std::string, std::string> vtu_arrays(const std::string& file, bool zlib) {
+// name -> the bytes of each array of a VTU file, unpacked (wetdem::read_vtu).
+std::map<std::string, std::string> vtu_arrays(const fs::path& path) {
   std::map<std::string, std::string> out;
-  const auto start = file.find("<AppendedData encoding=\"raw\">\n_");
-  EXPECT_NE(start, std::string::npos);
-  const std::size_t base = start + std::strlen("<AppendedData encoding=\"raw\">\n_");
-  const std::regex array(
-      R"re(<DataArray type="(\w+)" Name="(\w+)" NumberOfComponents="(\d)" format="appended" offset="(\d+)"/>)re");
-  const std::string head = file.substr(0, start);
-  for (auto it = std::sregex_iterator(head.begin(), head.end(), array);
-       it != std::sregex_iterator(); ++it) {
-    const std::size_t off = base + std::stoull((*it)[4]);
-    std::string bytes;
-    if (zlib) {
-      bytes = wetdem::vtk_zlib_unblock(file.data() + off, file.size() - off);
-    } else {
-      std::uint64_t n = 0;
-      std::memcpy(&n, file.data() + off, 8);
-      bytes = file.substr(off + 8, n);
-    }
-    out[(*it)[2]] = bytes;
-  }
+  for (auto& a : wetdem::read_vtu(path.string()).arrays) out[a.name] = std::move(a.bytes);
   return out;
 }
 
@@ -125,7 +106,7 @@ TEST(OutputCompression, FramesAndSnapshotsReadBackBitForBitAndAreSmaller) {
     expect_has(b, {"<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
                    "header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\">"});
     EXPECT_EQ(a.find("compressor="), std::string::npos);
-    const auto ra = vtu_arrays(a, false), rb = vtu_arrays(b, true);
+    const auto ra = vtu_arrays(raw / "snapshots" / f), rb = vtu_arrays(packed / "snapshots" / f);
     EXPECT_GE(ra.size(), 5u) << f;
     EXPECT_EQ(ra.size(), rb.size()) << f;
     for (const auto& [name, bytes] : ra) {
