@@ -190,3 +190,26 @@ def test_a_compacted_study_point_reads_from_its_gzipped_tables():
     assert m["liquid_per_particle"].shape == (len(m["y"]), len(m["x"]))
     shells = r.table("liquid_shells")
     assert shells["shell_1"][-1] > 1.0  # case 2: the liquid gathers in the core
+
+
+def test_a_scene_from_arrays_a_bead_resting_on_a_plane_wall(tmp_path):
+    # one glass bead dropped 0.5 mm onto the plane y = 0 bounces (e = 0.9: about 0.2 s) and
+    # settles at y = r - m g / k_pw
+    r = 1.25e-3
+    case = wetdem.Case.scene(
+        {"position": [[0.0, r + 5e-4, 0.0]], "radius": r},
+        walls=[{"name": "floor", "type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0]}],
+        directory=tmp_path / "scene",
+        **{"simulation.end_time": 0.5, "simulation.time_step": 2e-6, "liquid.enabled": False,
+           "output.interval": 0.01, "output.vtu_interval": 0.0})
+    info = case.info()
+    assert info["particles"] == 1
+    run = wetdem.run(case, out=tmp_path / "out", threads=1, progress=False, analyze=False)
+    state = wetdem.read_checkpoint(run.checkpoints()[0])
+    rest = r - info["particle_mass"] * 9.81 / info["stiffness_pw"]
+    assert state["position"][0, 1] == pytest.approx(rest, abs=1e-3 * (r - rest) + 1e-12)
+    assert abs(state["velocity"][0, 1]) < 1e-6
+    # a bad wall key is named
+    with pytest.raises(wetdem.InputError, match="unknown wall key 'norml'"):
+        wetdem.Case.scene({"position": [[0, 0.01, 0]], "radius": r},
+                          walls=[{"norml": [0, 1, 0]}], directory=tmp_path / "bad")

@@ -266,20 +266,86 @@ class Case:
 
     @classmethod
     def from_file(cls, path):
+        """The case of a case file (TOML); relative paths in it are taken from its directory."""
         return cls(_core.Config.from_file(str(path)))
 
     @classmethod
     def from_string(cls, text):
+        """The case of a TOML text."""
         return cls(_core.Config.from_string(text))
 
+    @classmethod
+    def scene(cls, particles, walls=(), directory=None, **keys):
+        """A generic scene (no drum): particles from arrays, walls from dicts, keys as in a case
+        file (with '__' for '.', e.g. simulation__end_time=0.1, or a dict via **{"a.b": v}).
+
+        particles: a dict (or structured array) with 'position' (N, 3) [m] and 'radius' (N,) or
+        a number [m]; optional 'id' (default 0..N-1), 'velocity', 'angular_velocity' (N, 3),
+        'film_volume' (N,) [m^3]. walls: dicts with the keys of a [[wall]] table (name, type
+        "plane" or "cylinder", point, normal or axis, radius, velocity, angular_velocity,
+        bridges, bridge_force_factor). The particles are written as a particle list (CSV) into
+        `directory` (default: a new temporary directory), which the case refers to; particles.radius
+        (the reference radius of the contact law) defaults to the particles' mean radius.
+        """
+        import tempfile
+
+        def field(name, default=None):
+            if isinstance(particles, dict):
+                return particles.get(name, default)
+            return particles[name] if name in particles.dtype.names else default
+
+        pos = np.asarray(field("position"), dtype=float).reshape(-1, 3)
+        n = len(pos)
+        radius = np.broadcast_to(np.asarray(field("radius"), dtype=float), (n,))
+        ids = np.asarray(field("id", np.arange(n)), dtype=np.int64)
+        vel = np.asarray(field("velocity", np.zeros((n, 3))), dtype=float).reshape(n, 3)
+        ang = np.asarray(field("angular_velocity", np.zeros((n, 3))), dtype=float).reshape(n, 3)
+        film = field("film_volume")
+        directory = directory or tempfile.mkdtemp(prefix="wetdem_scene_")
+        os.makedirs(directory, exist_ok=True)
+        path = os.path.abspath(os.path.join(directory, "particles.csv"))
+        with open_text(path, "w") as f:
+            f.write("id,x,y,z,vx,vy,vz,wx,wy,wz,radius" + (",film_volume" if film is not None
+                                                           else "") + "\n")
+            film_a = None if film is None else np.broadcast_to(np.asarray(film, float), (n,))
+            for k in range(n):
+                row = [str(int(ids[k]))] + [repr(float(v)) for v in (*pos[k], *vel[k], *ang[k])]
+                row.append(repr(float(radius[k])))
+                if film_a is not None:
+                    row.append(repr(float(film_a[k])))
+                f.write(",".join(row) + "\n")
+
+        def toml(v):
+            if isinstance(v, bool):
+                return "true" if v else "false"
+            if isinstance(v, str):
+                return json.dumps(v)
+            if np.ndim(v) > 0:
+                return "[" + ", ".join(repr(float(x)) for x in np.ravel(v)) + "]"
+            return repr(float(v)) if isinstance(v, float) else repr(v)
+
+        text = ("[drum]\nenabled = false\n[particles]\nsource = \"file\"\n"
+                f"file = {json.dumps(path)}\nradius = {float(np.mean(radius))!r}\n")
+        for w in walls:
+            text += "[[wall]]\n" + "".join(f"{k} = {toml(v)}\n" for k, v in w.items())
+        case = cls(_core.Config.from_string(text, "wetdem.Case.scene"))
+        for k, v in keys.items():
+            case.set(k.replace("__", "."), v)
+        return case
+
     def set(self, key, value):
+        """Sets a case key (e.g. "drum.rpm", 45); raises InputError naming a bad key or value and
+        the allowed range. Returns the case, so calls chain."""
         self._config.set(key, value)
         return self
 
     def get(self, key):
+        """The value of a case key (the default where it was not set)."""
         return self._config.get(key)
 
     def info(self):
+        """The derived numbers of `wetdem info` as a dict: particles, particle_mass, stiffness_pp,
+        collision_time_pp, dt_over_tc, froude, v_max, capillary_force_max, bond, warnings, ..."""
         return self._config.info()
 
     def __str__(self):
