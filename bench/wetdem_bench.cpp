@@ -40,10 +40,10 @@
 #include <thread>
 #include <vector>
 
+#include "wetdem/case/config.hpp"
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
-#include "wetdem/sim/config.hpp"
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/scene/setup.hpp"
 
 using namespace wetdem;
 namespace fs = std::filesystem;

@@ -15,13 +15,13 @@
 
 #include "wetdem/analysis/analyze.hpp"
 #include "wetdem/analysis/frames.hpp"
+#include "wetdem/case/config.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/vtu.hpp"
-#include "wetdem/sim/config.hpp"
-#include "wetdem/sim/info.hpp"
-#include "wetdem/sim/run.hpp"
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/run/info.hpp"
+#include "wetdem/run/run.hpp"
+#include "wetdem/scene/setup.hpp"
 #include "wetdem/study/scheduler.hpp"
 
 namespace py = pybind11;

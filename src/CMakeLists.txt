@@ -8,7 +8,11 @@ set(WETDEM_CORE_SOURCES
   wetdem/analysis/pdf.cpp
   wetdem/analysis/recorder.cpp
   wetdem/analysis/repose.cpp
+  wetdem/case/config.cpp
   wetdem/contact/contact_table.cpp
+  wetdem/engine/forces.cpp
+  wetdem/engine/pair_kernel_avx512.cpp
+  wetdem/engine/system.cpp
   wetdem/io/checkpoint.cpp
   wetdem/io/particle_csv.cpp
   wetdem/io/snapshot.cpp
@@ -16,13 +20,9 @@ set(WETDEM_CORE_SOURCES
   wetdem/liquid/migration.cpp
   wetdem/neighbor/linked_cells.cpp
   wetdem/neighbor/search_avx512.cpp
-  wetdem/sim/config.cpp
-  wetdem/sim/forces.cpp
-  wetdem/sim/info.cpp
-  wetdem/sim/pair_kernel_avx512.cpp
-  wetdem/sim/run.cpp
-  wetdem/sim/setup.cpp
-  wetdem/sim/system.cpp
+  wetdem/run/info.cpp
+  wetdem/run/run.cpp
+  wetdem/scene/setup.cpp
   wetdem/state/particles.cpp
   wetdem/study/scheduler.cpp
   wetdem/study/study.cpp
@@ -40,8 +40,8 @@ configure_file(wetdem/study/study_figures_script.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/wetdem_study_figures_script.hpp @ONLY)
 
 # The AVX-512 pair kernel and search test are built for AVX-512 and called only on processors that
-# have it (sim/pair_kernel.hpp, neighbor/search_kernel.hpp); every other unit stays portable.
-set_source_files_properties(wetdem/sim/pair_kernel_avx512.cpp wetdem/neighbor/search_avx512.cpp
+# have it (engine/pair_kernel.hpp, neighbor/search_kernel.hpp); every other unit stays portable.
+set_source_files_properties(wetdem/engine/pair_kernel_avx512.cpp wetdem/neighbor/search_avx512.cpp
   PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mbmi2")
 
 # The library; `name` PIC for the Python module (a copy: the command line's stays non-PIC).

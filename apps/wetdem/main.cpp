@@ -13,11 +13,11 @@
 #include <nlohmann/json.hpp>
 
 #include "wetdem/analysis/analyze.hpp"
+#include "wetdem/case/config.hpp"
 #include "wetdem/core/error.hpp"
-#include "wetdem/sim/config.hpp"
-#include "wetdem/sim/info.hpp"
-#include "wetdem/sim/run.hpp"
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/run/info.hpp"
+#include "wetdem/run/run.hpp"
+#include "wetdem/scene/setup.hpp"
 #include "wetdem/study/scheduler.hpp"
 
 namespace {

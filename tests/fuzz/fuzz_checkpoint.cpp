@@ -6,10 +6,10 @@
 #include <string>
 
 #include "fuzz/fuzz_targets.hpp"
+#include "wetdem/case/config.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/checkpoint.hpp"
-#include "wetdem/sim/config.hpp"
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/scene/setup.hpp"
 
 namespace wetdem::fuzz {
 

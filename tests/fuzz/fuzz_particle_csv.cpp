@@ -10,10 +10,10 @@
 #include <string>
 
 #include "fuzz/fuzz_targets.hpp"
+#include "wetdem/case/config.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/particle_csv.hpp"
-#include "wetdem/sim/config.hpp"
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/scene/setup.hpp"
 
 namespace wetdem::fuzz {
 

@@ -18,10 +18,10 @@
 
 #include <unistd.h>
 
+#include "wetdem/case/config.hpp"
 #include "wetdem/core/constants.hpp"
-#include "wetdem/sim/config.hpp"
-#include "wetdem/sim/setup.hpp"
-#include "wetdem/sim/system.hpp"
+#include "wetdem/engine/system.hpp"
+#include "wetdem/scene/setup.hpp"
 
 namespace wetdem::test {
 

@@ -11,10 +11,10 @@
 #include <iterator>
 
 #include "support/messages.hpp"
+#include "wetdem/case/config.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/checkpoint.hpp"
-#include "wetdem/sim/config.hpp"
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/scene/setup.hpp"
 
 using namespace wetdem;
 

@@ -12,11 +12,11 @@
 #include <fstream>
 
 #include "support/messages.hpp"
+#include "wetdem/case/config.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/particle_csv.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
-#include "wetdem/sim/config.hpp"
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/scene/setup.hpp"
 
 using namespace wetdem;
 using namespace wetdem::test;

@@ -26,11 +26,11 @@
 #include "wetdem/analysis/pdf.hpp"
 #include "wetdem/analysis/recorder.hpp"
 #include "wetdem/analysis/repose.hpp"
+#include "wetdem/case/config.hpp"
 #include "wetdem/core/constants.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/vtu.hpp"
-#include "wetdem/sim/config.hpp"
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/scene/setup.hpp"
 #include "wetdem_figures_script.hpp"
 
 namespace fs = std::filesystem;

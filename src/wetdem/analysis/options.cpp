@@ -1,10 +1,10 @@
-// Reads the [analysis] section (keys declared in sim/config.cpp, documented in docs/analysis.md).
+// Reads the [analysis] section (keys declared in case/config.cpp, documented in docs/analysis.md).
 #include "wetdem/analysis/options.hpp"
 
 #include <fmt/format.h>
 
+#include "wetdem/case/config.hpp"
 #include "wetdem/core/error.hpp"
-#include "wetdem/sim/config.hpp"
 
 namespace wetdem {
 

@@ -8,8 +8,8 @@
 
 #include "wetdem/analysis/fields.hpp"
 #include "wetdem/analysis/repose.hpp"
+#include "wetdem/case/config.hpp"
 #include "wetdem/io/snapshot.hpp"
-#include "wetdem/sim/config.hpp"
 
 namespace wetdem {
 

@@ -9,8 +9,8 @@
 
 #include "wetdem/analysis/frames.hpp"
 #include "wetdem/analysis/options.hpp"
+#include "wetdem/engine/system.hpp"
 #include "wetdem/io/vtu.hpp"
-#include "wetdem/sim/system.hpp"
 
 namespace wetdem {
 

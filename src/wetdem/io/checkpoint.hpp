@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "wetdem/sim/system.hpp"
+#include "wetdem/engine/system.hpp"
 
 namespace wetdem {
 

@@ -3,8 +3,8 @@
 
 #include <string>
 
+#include "wetdem/engine/system.hpp"
 #include "wetdem/io/vtu.hpp"
-#include "wetdem/sim/system.hpp"
 
 namespace wetdem {
 

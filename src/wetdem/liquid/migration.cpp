@@ -30,7 +30,7 @@
 #include <fmt/format.h>
 
 #include "wetdem/core/error.hpp"
-#include "wetdem/sim/system.hpp"
+#include "wetdem/engine/system.hpp"
 
 namespace wetdem {
 

@@ -21,7 +21,7 @@
 
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/snapshot.hpp"
-#include "wetdem/sim/run.hpp"
+#include "wetdem/run/run.hpp"
 #include "wetdem_study_figures_script.hpp"
 
 namespace fs = std::filesystem;

@@ -18,7 +18,7 @@ struct StudyOptions {
   bool progress = true;  // one progress line for the whole study on stderr
   bool figures = true;   // draw the points' and the study's figures
   std::string python = "/usr/bin/python3";
-  std::string executable;  // the wetdem binary the points run with (default: this process)
+  std::string executable;   // the wetdem binary the points run with (default: this process)
   bool table_only = false;  // run nothing; write the table and figures of the finished points
 };
 

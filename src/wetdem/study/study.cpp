@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "wetdem/core/error.hpp"
-#include "wetdem/sim/run.hpp"
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/run/run.hpp"
+#include "wetdem/scene/setup.hpp"
 
 namespace fs = std::filesystem;
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "wetdem/sim/config.hpp"
+#include "wetdem/case/config.hpp"
 
 namespace wetdem {
 

@@ -1,4 +1,4 @@
-#include "wetdem/sim/system.hpp"
+#include "wetdem/engine/system.hpp"
 
 #include <fmt/format.h>
 #include <omp.h>

@@ -1,15 +1,15 @@
 // The pair pass kernels: over a range of list pairs, the gap of every pair and the force law of
-// every pair with a force (sim/pair_lanes.hpp), written into the pair table (the forces of a fused
-// pass into the block's scratch, PairKernelData::force). Two kernels with the same bits: the
-// portable one (sim/forces.cpp, any options) and one for AVX-512 processors
-// (sim/pair_kernel_avx512.cpp, eight pairs at once; without rolling resistance and lubrication).
+// every pair with a force (engine/pair_lanes.hpp), written into the pair table (the forces of a
+// fused pass into the block's scratch, PairKernelData::force). Two kernels with the same bits: the
+// portable one (engine/forces.cpp, any options) and one for AVX-512 processors
+// (engine/pair_kernel_avx512.cpp, eight pairs at once; without rolling resistance and lubrication).
 // This header holds plain data only, as the AVX-512 unit includes it.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
-#include "wetdem/sim/pair_lanes.hpp"
+#include "wetdem/engine/pair_lanes.hpp"
 
 namespace wetdem {
 

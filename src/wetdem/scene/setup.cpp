@@ -1,4 +1,4 @@
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/scene/setup.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "wetdem/sim/config.hpp"
+#include "wetdem/case/config.hpp"
 
 #include <fmt/format.h>
 

@@ -1,8 +1,8 @@
 // The AVX-512 pair kernel: sixteen list pairs at once (two groups of eight) through the lane law
-// of sim/pair_lanes.hpp, with the same operations as the portable kernel and so the same bits;
+// of engine/pair_lanes.hpp, with the same operations as the portable kernel and so the same bits;
 // and the end of the force pass (finish_avx512: kick and drift) for eight particles at once, with
 // the operations of the portable `finish` in System::force_pass. Built with AVX-512 flags
-// (src/CMakeLists.txt) and called only where avx512_pair_kernel_supported() (sim/forces.cpp,
+// (src/CMakeLists.txt) and called only where avx512_pair_kernel_supported() (engine/forces.cpp,
 // portable) says so. Everything here but pair_kernel_avx512 and finish_avx512 has internal
 // linkage and no library template is used, so no AVX-512 code can stand in for portable code at
 // link time.
@@ -11,7 +11,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "wetdem/sim/pair_kernel.hpp"
+#include "wetdem/engine/pair_kernel.hpp"
 
 namespace wetdem {
 

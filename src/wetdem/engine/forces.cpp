@@ -1,10 +1,10 @@
 // The force pass (steps 3 and 4), one sweep over blocks of particles: the pair kernel for the
 // block's rows stores each pair's force (between outputs into the thread's block scratch, which
 // stays in cache) and torques (contact-centric; the law is in
-// sim/pair_lanes.hpp, the kernels here and in sim/pair_kernel_avx512.cpp), then each particle of
-// the block gets gravity and its wall contacts (walls in order), plus the sums of its pair forces
-// and torques (from zero, its pairs with a force by ascending index), and takes the second half
-// kick; between outputs also the next step's first half kick and drift (System::advance).
+// engine/pair_lanes.hpp, the kernels here and in engine/pair_kernel_avx512.cpp), then each particle
+// of the block gets gravity and its wall contacts (walls in order), plus the sums of its pair
+// forces and torques (from zero, its pairs with a force by ascending index), and takes the second
+// half kick; between outputs also the next step's first half kick and drift (System::advance).
 //
 // Speed: most list pairs are neither touching nor bridged. They cost a distance and a flag: only
 // pairs with a force (`active`) store one and enter the sums, and only touching ones have torques.
@@ -24,9 +24,9 @@
 #include "wetdem/core/constants.hpp"
 #include "wetdem/core/simd.hpp"
 #include "wetdem/core/spin_barrier.hpp"
+#include "wetdem/engine/pair_kernel.hpp"
+#include "wetdem/engine/system.hpp"
 #include "wetdem/liquid/capillary_willett.hpp"
-#include "wetdem/sim/pair_kernel.hpp"
-#include "wetdem/sim/system.hpp"
 
 namespace wetdem {
 namespace {

@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "wetdem/sim/system.hpp"
+#include "wetdem/engine/system.hpp"
 
 namespace wetdem {
 

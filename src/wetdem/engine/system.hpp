@@ -12,7 +12,7 @@
 
 #include "wetdem/contact/contact_table.hpp"
 #include "wetdem/core/spin_barrier.hpp"
-#include "wetdem/sim/model.hpp"
+#include "wetdem/engine/model.hpp"
 #include "wetdem/state/particles.hpp"
 
 namespace wetdem {

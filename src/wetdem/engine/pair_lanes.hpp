@@ -1,5 +1,5 @@
 // The particle-particle force law written once for a "lane" type: T = double (one pair, the scalar
-// kernel) or a SIMD vector of doubles (several pairs at once, sim/pair_kernel_avx512.cpp). Both
+// kernel) or a SIMD vector of doubles (several pairs at once, engine/pair_kernel_avx512.cpp). Both
 // kernels run this same sequence of IEEE operations (no fused multiply-add: -ffp-contract=off;
 // square root and division are correctly rounded in both), so they give the same bits.
 //

@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "wetdem/sim/config.hpp"
-#include "wetdem/sim/system.hpp"
+#include "wetdem/case/config.hpp"
+#include "wetdem/engine/system.hpp"
 
 namespace wetdem {
 

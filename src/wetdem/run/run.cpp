@@ -1,4 +1,4 @@
-#include "wetdem/sim/run.hpp"
+#include "wetdem/run/run.hpp"
 
 #include <fmt/format.h>
 #include <malloc.h>
@@ -21,7 +21,7 @@
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/snapshot.hpp"
 #include "wetdem/io/vtu.hpp"
-#include "wetdem/sim/setup.hpp"
+#include "wetdem/scene/setup.hpp"
 
 namespace fs = std::filesystem;
 
@@ -397,7 +397,7 @@ class Runner {
   std::ofstream ts_;
   PvdSeries pvd_particles_, pvd_contacts_;
   std::unique_ptr<AnalysisRecorder> analysis_;  // angle of repose, frames.bin, VTU fields
-  bool vtu_zlib_ = true;  // output.vtu_compression
+  bool vtu_zlib_ = true;                        // output.vtu_compression
   std::uint64_t snapshot_ = 0;
   std::string case_text_;
   std::string last_checkpoint_;
@@ -419,8 +419,7 @@ std::string resolved_case_text(const Config& config) {
 bool resume_may_change(const std::string& key) {
   if (key.rfind("analysis.", 0) == 0)  // analysis settings, but not what the run records
     return key != "analysis.save_frames" && key != "analysis.frame_precision" &&
-           key != "analysis.frame_compression" &&
-           key != "analysis.vtu_fields";
+           key != "analysis.frame_compression" && key != "analysis.vtu_fields";
   return key == "simulation.end_time" || key.rfind("checkpoint.", 0) == 0 ||
          key == "output.progress_interval";
 }

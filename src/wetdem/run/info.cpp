@@ -1,4 +1,4 @@
-#include "wetdem/sim/info.hpp"
+#include "wetdem/run/info.hpp"
 
 namespace wetdem {
 
