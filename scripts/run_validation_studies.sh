@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Runs (or continues) every study of the validation report, docs/validation.md, in the order that
+# answers its findings soonest, and publishes each study's finished points into docs/validation/.
+#   bash scripts/run_validation_studies.sh [STUDIES_DIR] [JOBS]
+# STUDIES_DIR (default /work/studies, outside the checkout: a checkout may be laid anew) holds
+# the full run directories; JOBS points run at once on one thread each (default: the cores).
+# Stop it with Ctrl-C at any time: the running points write checkpoints, and the same command
+# continues. The whole matrix is about 68 runs: some 30 hours of a 2-core machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+studies_dir=${1:-/work/studies}
+jobs=${2:-$(nproc)}
+wetdem=${WETDEM:-build/bin/wetdem}
+mkdir -p "$studies_dir"
+for study in capillary dry_speed case7_long wall_bridges wall_friction time_step \
+             liquid_parameters; do
+  "$wetdem" study "cases/studies/$study.toml" --out "$studies_dir/$study" --jobs "$jobs" \
+    --threads 1 || { rc=$?; [ "$rc" -ge 128 ] && exit "$rc"; }
+  WETDEM=$wetdem bash scripts/publish_study.sh "cases/studies/$study.toml" "$studies_dir/$study"
+done
+/usr/bin/python3 scripts/validation_figures.py docs/validation
