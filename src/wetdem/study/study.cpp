@@ -133,9 +133,9 @@ void resolve_point(const Where& w, StudyPoint& p, const std::vector<std::string>
   }
 }
 
-const std::set<std::string> figure_fields = {"name", "title",  "x",      "y",
-                                             "yerr", "lines",  "dashes", "xlog",
-                                             "ylog", "xlabel", "ylabel", "points"};
+const std::set<std::string> figure_fields = {"name",   "title",  "x",      "y",     "yerr",
+                                             "lines",  "dashes", "xlog",   "ylog",  "xlabel",
+                                             "ylabel", "points", "xscale", "yscale"};
 const std::set<std::string> map_fields = {
     "flow_speed",  "granular_temperature", "liquid_per_particle", "liquid",
     "strain_rate", "strain_rate_cg",       "solid_fraction",      "rupture_rate"};
@@ -357,6 +357,15 @@ Study load_study(const std::string& path) {
         if (key == "xlog" || key == "ylog") {
           if (!v.is_boolean()) w.fail(v, fmt::format("[[figure]] {} must be true or false", key));
           f[key] = v.as_boolean()->get();
+        } else if (key == "xscale" || key == "yscale") {
+          const double factor = v.is_floating_point() ? v.as_floating_point()->get()
+                                : v.is_integer()      ? static_cast<double>(v.as_integer()->get())
+                                                      : 0.0;
+          if (!(factor > 0.0))
+            w.fail(v, fmt::format("[[figure]] {} must be a positive number (the factor the "
+                                  "values are multiplied by, e.g. 1e3 for N -> mN)",
+                                  key));
+          f[key] = factor;
         } else if (key == "points") {
           const auto* pa = v.as_array();
           if (!pa) w.fail(v, "[[figure]] points must be a list of point names");

@@ -30,6 +30,9 @@ import numpy as np  # noqa: E402
 LABELS = {
     "angle_of_repose_mean": "angle of repose [deg]",
     "angle_of_repose_std": "std of the angle of repose [deg]",
+    "angle_of_repose_central_mean": "angle of repose, central section [deg]",
+    "migration.core_liquid": "liquid of the bed's core / mean [-]",
+    "migration.flowing_layer_depth": "flowing layer depth [m]",
     "maps.flow_speed_max": "largest flow speed [m/s]",
     "capillary_force_max": "capillary force F_max [N]",
     "bond": "Bond number Bo [-]",
@@ -86,6 +89,8 @@ def study_figure(rows, fig_spec, out):
             if not pts:
                 continue
             xs, ys, es = (np.array(v) for v in zip(*pts))
+            xs, ys = xs * fig_spec.get("xscale", 1.0), ys * fig_spec.get("yscale", 1.0)
+            es = es * fig_spec.get("yscale", 1.0)
             label = ", ".join(f"{k} = {v}" for k, v in ((lines, lv), (dashes, dv)) if v is not None)
             ax.errorbar(xs, ys, yerr=es if yerr else None, fmt="o", ls=styles[di % 4],
                         color=colours[li % len(colours)], capsize=3, label=label or None)
