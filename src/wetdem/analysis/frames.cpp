@@ -436,9 +436,16 @@ Frame FrameReader::read(std::size_t k) const {
   fr.liquid.resize(n);
   if (zstd_) {
     const std::size_t raw = n * particle_bytes(vb) + m * bridge_bytes(vb);
+    const char* packed = buf.data() + frame_header_bytes;
+    const std::size_t packed_bytes = fi.bytes - frame_header_bytes - trailer_bytes;
+    // the zstd frame states its content size: a damaged count cannot make the body huge
+    if (ZSTD_getFrameContentSize(packed, packed_bytes) != raw)
+      throw InputError(
+          fmt::format("frame {} of '{}' is damaged (its compressed data do not hold "
+                      "{} particles and {} bridges)",
+                      k, path_, n, m));
     std::string body(raw, '\0');
-    const std::size_t z = ZSTD_decompress(body.data(), raw, buf.data() + frame_header_bytes,
-                                          fi.bytes - frame_header_bytes - trailer_bytes);
+    const std::size_t z = ZSTD_decompress(body.data(), raw, packed, packed_bytes);
     if (ZSTD_isError(z) || z != raw)
       throw InputError(
           fmt::format("frame {} of '{}' is damaged (its compressed data do not "

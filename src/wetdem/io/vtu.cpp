@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <zlib.h>
 
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -90,7 +91,8 @@ std::string vtk_zlib_unblock(const char* data, std::size_t available, std::size_
   for (std::uint64_t k = 0; k < blocks; ++k) {
     const std::uint64_t csize = u64(3 + k);
     const std::uint64_t n = (k + 1 == blocks && last) ? last : block;
-    if (pos + csize > available) throw RunError("VTU zlib block cut off");
+    if (pos > available || csize > available - pos) throw RunError("VTU zlib block cut off");
+    if (n > csize * 1032 + 64) throw RunError("VTU zlib block damaged (impossible ratio)");
     std::string b(n, '\0');
     uLongf got = static_cast<uLongf>(n);
     if (uncompress(reinterpret_cast<Bytef*>(b.data()), &got,
@@ -175,8 +177,11 @@ VtuFile read_vtu(const std::string& path) {
   const std::string head = file.substr(0, start);
   if (const auto piece = head.find("<Piece "); piece != std::string::npos) {
     const std::string el = head.substr(piece, head.find('>', piece) - piece);
-    out.points = std::stoull("0" + attribute(el, "NumberOfPoints"));
-    out.cells = std::stoull("0" + attribute(el, "NumberOfCells"));
+    for (auto [key, target] :
+         {std::pair{"NumberOfPoints", &out.points}, std::pair{"NumberOfCells", &out.cells}}) {
+      const std::string t = attribute(el, key);
+      std::from_chars(t.data(), t.data() + t.size(), *target);
+    }
   }
   std::string section;
   for (std::size_t pos = 0; (pos = head.find('<', pos)) != std::string::npos; ++pos) {
@@ -189,9 +194,14 @@ VtuFile read_vtu(const std::string& path) {
     a.type = attribute(el, "type");
     a.section = section;
     a.components = std::max(1, std::atoi(attribute(el, "NumberOfComponents").c_str()));
-    const std::size_t off = base + std::stoull("0" + attribute(el, "offset"));
-    if (off + 8 > file.size())
-      throw InputError(fmt::format("'{}': array '{}' lies past the end of the file", path, a.name));
+    const std::string offset_text = attribute(el, "offset");
+    std::uint64_t offset = 0;
+    const auto parsed =
+        std::from_chars(offset_text.data(), offset_text.data() + offset_text.size(), offset);
+    if (parsed.ec != std::errc() || file.size() < base + 8 || offset > file.size() - base - 8)
+      throw InputError(
+          fmt::format("'{}': array '{}' has a bad offset '{}'", path, a.name, offset_text));
+    const std::size_t off = base + offset;
     try {
       if (zlib) {
         a.bytes = vtk_zlib_unblock(file.data() + off, file.size() - off);

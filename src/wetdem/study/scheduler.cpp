@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -67,12 +68,6 @@ double time_reached(const fs::path& dir) {
   return end != last.c_str() && std::isfinite(t) ? t : 0.0;
 }
 
-bool run_finished(const fs::path& dir) {
-  if (!fs::exists(dir / "run.json")) return false;
-  const auto j = nlohmann::json::parse(read_text(dir / "run.json"), nullptr, false);
-  return j.is_object() && j.value("finished", false);
-}
-
 bool has_checkpoint(const fs::path& dir) {
   std::error_code ec;
   if (!fs::exists(dir / "checkpoints", ec)) return false;
@@ -131,23 +126,35 @@ struct Job {
   double start_time = 0.0;  // simulated time reached when this session started the point
 };
 
+// Starts a child; -1 when fork fails. SIGINT, SIGTERM and SIGHUP are blocked across the fork, so
+// a signal in that window reaches the study (which passes it on), not a child still holding the
+// study's handler.
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   std::vector<std::string> a = args;
   std::vector<char*> argv;
   for (auto& s : a) argv.push_back(s.data());
   argv.push_back(nullptr);
+  sigset_t block, previous;
+  sigemptyset(&block);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&block, sig);
+  sigprocmask(SIG_BLOCK, &block, &previous);
+  const pid_t study = ::getpid();
   const pid_t pid = ::fork();
   if (pid == 0) {
     // its own process group: a Ctrl-C on the terminal reaches the study only, which passes it on
-    // once (a second SIGINT would stop a run at once, without its checkpoint)
+    // once (a second SIGINT would stop a run at once, without its checkpoint); a study that dies
+    // (even by SIGKILL) stops its points with a checkpoint
     ::setpgid(0, 0);
-    ::signal(SIGINT, SIG_DFL);
-    ::signal(SIGTERM, SIG_DFL);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::signal(sig, SIG_DFL);
+    ::prctl(PR_SET_PDEATHSIG, SIGINT);
+    if (::getppid() != study) ::_exit(130);
+    sigprocmask(SIG_SETMASK, &previous, nullptr);
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (fd < 0 || ::dup2(fd, 1) < 0 || ::dup2(fd, 2) < 0) ::_exit(126);
     ::execv(argv[0], argv.data());
     ::_exit(127);
   }
+  sigprocmask(SIG_SETMASK, &previous, nullptr);
   return pid;
 }
 
@@ -176,24 +183,31 @@ Study load_study_directory(const std::string& dir) {
                     "STUDY.toml --out {} first)",
                     dir, dir));
   const auto j = nlohmann::json::parse(read_text(f), nullptr, false);
-  if (!j.is_object() || !j.contains("points"))
+  if (!j.is_object() || !j.contains("points") || !j["points"].is_array() ||
+      !j.value("axes", nlohmann::json::array()).is_array())
     throw InputError(fmt::format("'{}' cannot be read as a study's description", f.string()));
-  Study st;
-  st.path = j.value("source", std::string());
-  st.name = j.value("study", std::string());
-  st.title = j.value("title", st.name);
-  st.thesis = j.value("thesis", std::string());
-  for (const auto& a : j["axes"]) st.axes.push_back(a.get<std::string>());
-  for (const auto& pj : j["points"]) {
-    StudyPoint p;
-    p.name = pj.value("name", std::string());
-    for (const auto& a : st.axes) p.values.push_back({a, pj["values"].value(a, std::string())});
-    st.points.push_back(std::move(p));
+  try {
+    Study st;
+    st.path = j.value("source", std::string());
+    st.name = j.value("study", std::string());
+    st.title = j.value("title", st.name);
+    st.thesis = j.value("thesis", std::string());
+    for (const auto& a : j.value("axes", nlohmann::json::array()))
+      st.axes.push_back(a.get<std::string>());
+    for (const auto& pj : j.at("points")) {
+      StudyPoint p;
+      p.name = pj.value("name", std::string());
+      const auto values = pj.value("values", nlohmann::json::object());
+      for (const auto& a : st.axes) p.values.push_back({a, values.value(a, std::string())});
+      st.points.push_back(std::move(p));
+    }
+    st.figures = nlohmann::json::object();
+    st.figures["figures"] = j.value("figures", nlohmann::json::array());
+    if (j.contains("maps")) st.figures["maps"] = j.at("maps");
+    return st;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("'{}' is damaged: {}", f.string(), e.what()));
   }
-  st.figures = nlohmann::json::object();
-  st.figures["figures"] = j.value("figures", nlohmann::json::array());
-  if (j.contains("maps")) st.figures["maps"] = j["maps"];
-  return st;
 }
 
 void write_study_results(const Study& study, const std::string& dir, const StudyOptions& o) {
@@ -271,7 +285,7 @@ int run_study(const Study& study, const StudyOptions& opt) {
           "point '{}': its directory {} holds a run of another case ({}); the study file "
           "changed? Move the directory away to run the point anew",
           p.name, pd.string(), first_difference(have, want)));
-    if (fs::exists(pd / "summary.json"))
+    if (point_finished(pd))
       actions[i] = Action::Skip;
     else if (run_finished(pd))
       actions[i] = Action::Analyze;
@@ -311,12 +325,13 @@ int run_study(const Study& study, const StudyOptions& opt) {
                dir.c_str());
 
   struct sigaction sa {
-  }, old_int{}, old_term{};
+  }, old_int{}, old_term{}, old_hup{};
   g_study_signal = 0;
   sa.sa_handler = on_study_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
+  sigaction(SIGHUP, &sa, &old_hup);
 
   std::vector<Job> running;
   std::vector<std::string> failures;
@@ -361,6 +376,12 @@ int run_study(const Study& study, const StudyOptions& opt) {
       }
       j.start_time = j.action == Action::Fresh ? 0.0 : time_reached(pd);
       j.pid = spawn(args, d / "logs" / (p.name + ".txt"));
+      if (j.pid < 0) {
+        failures.push_back(fmt::format("point '{}' could not be started: fork failed: {}", p.name,
+                                       std::strerror(errno)));
+        std::fprintf(stderr, "\nwetdem study: %s\n", failures.back().c_str());
+        continue;
+      }
       running.push_back(j);
     }
     if (running.empty()) break;
@@ -369,12 +390,19 @@ int run_study(const Study& study, const StudyOptions& opt) {
     for (std::size_t k = 0; k < running.size();) {
       int st = 0;
       const pid_t r = ::waitpid(running[k].pid, &st, WNOHANG);
-      if (r == running[k].pid) {
+      if (r == running[k].pid || (r < 0 && errno != EINTR)) {
         const auto& p = study.points[running[k].point];
-        const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        if (code == 0) {
+        const int code = r < 0 ? -1 : (WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st));
+        const bool stopped =
+            running[k].signalled && (code == 128 + SIGINT || code == 128 + SIGTERM);
+        if (code == 0 && point_finished(d / "points" / p.name)) {
           ++finished;
-        } else if (!running[k].signalled) {
+        } else if (code == 0) {
+          failures.push_back(
+              fmt::format("point '{}' ended without a summary (analysis.at_end = "
+                          "false?); analyze it with wetdem analyze {}",
+                          p.name, (d / "points" / p.name).string()));
+        } else if (!stopped) {
           failures.push_back(fmt::format("point '{}' failed (exit {}): {}", p.name, code,
                                          last_line(d / "logs" / (p.name + ".txt"))));
           std::fprintf(stderr, "\nwetdem study: %s\n", failures.back().c_str());
@@ -392,7 +420,7 @@ int run_study(const Study& study, const StudyOptions& opt) {
       double done = 0.0;
       for (std::size_t i = 0; i < study.points.size(); ++i) {
         const fs::path pd = d / "points" / study.points[i].name;
-        if (fs::exists(pd / "summary.json") || actions[i] == Action::Skip)
+        if (point_finished(pd) || actions[i] == Action::Skip)
           done += weights[i];
         else
           done += weights[i] * std::min(1.0, time_reached(pd) / std::max(end_times[i], 1e-300));
@@ -421,6 +449,7 @@ int run_study(const Study& study, const StudyOptions& opt) {
   if (tty) std::fprintf(stderr, "\n");
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
+  sigaction(SIGHUP, &old_hup, nullptr);
 
   StudyOptions results = opt;
   results.figures = forwarded == 0 && opt.figures;  // no figures of a study stopped half-way
@@ -449,7 +478,7 @@ std::string study_status(const std::string& dir) {
     const fs::path pd = fs::path(dir) / "points" / st.points[i].name;
     const double end = j["points"][i].value("end_time", 0.0);
     std::string state;
-    if (fs::exists(pd / "summary.json")) {
+    if (point_finished(pd)) {
       const auto s = nlohmann::json::parse(read_text(pd / "summary.json"), nullptr, false);
       ++done;
       state = s.is_object() && s["angle_of_repose_mean"].is_number()
@@ -492,7 +521,7 @@ std::uintmax_t compact_study(const std::string& dir) {
     for (const auto& n : st.figures["maps"]["points"]) map_points.insert(n.get<std::string>());
   for (const auto& p : st.points) {
     const fs::path pd = fs::path(dir) / "points" / p.name;
-    if (!fs::exists(pd / "summary.json")) continue;  // unfinished points keep what they resume from
+    if (!point_finished(pd)) continue;  // unfinished points keep what they resume from
     for (const char* name :
          {"snapshots", "checkpoints", "frames.bin", "particles.pvd", "contacts.pvd",
           "analysis/figures", "analysis/maps.vti", "analysis/figures.py"})
@@ -507,14 +536,23 @@ std::uintmax_t compact_study(const std::string& dir) {
     for (const auto& t : tables) {
       if (!fs::exists(t)) continue;
       const std::string text = read_text(t);
-      const std::string gz = t.string() + ".gz";
-      gzFile out = gzopen(gz.c_str(), "wb9");
+      if (text.size() != fs::file_size(t))
+        throw RunError(fmt::format("compacting: cannot read '{}'", t.string()));
+      const std::string gz = t.string() + ".gz", tmp = gz + ".tmp";
+      gzFile out = gzopen(tmp.c_str(), "wb9");
       bool ok = out != nullptr;
-      if (ok)
-        ok = gzwrite(out, text.data(), static_cast<unsigned>(text.size())) ==
-             static_cast<int>(text.size());
+      for (std::size_t at = 0; ok && at < text.size(); at += std::size_t{1} << 24) {
+        const auto n =
+            static_cast<unsigned>(std::min<std::size_t>(std::size_t{1} << 24, text.size() - at));
+        ok = gzwrite(out, text.data() + at, n) == static_cast<int>(n);
+      }
       if (out && gzclose(out) != Z_OK) ok = false;
-      if (!ok) throw RunError(fmt::format("compacting: cannot write '{}'", gz));
+      std::error_code rename_ec;
+      if (ok) fs::rename(tmp, gz, rename_ec);
+      if (!ok || rename_ec) {
+        fs::remove(tmp, rename_ec);
+        throw RunError(fmt::format("compacting: cannot write '{}'", gz));
+      }
       freed += text.size() - std::min<std::uintmax_t>(text.size(), fs::file_size(gz));
       fs::remove(t);
     }

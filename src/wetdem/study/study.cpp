@@ -168,7 +168,8 @@ Study load_study(const std::string& path) {
         path));
   check_keys(w, *head, "[study]", {"name", "title", "thesis", "case", "set", "combine", "threads"});
   st.name = get_string(w, *head, "name", fs::path(path).stem().string());
-  if (const auto* n = head->get("name")) check_name(w, *n, st.name, "[study] name");
+  check_name(w, head->get("name") ? *head->get("name") : static_cast<const toml::node&>(*head),
+             st.name, "[study] name");
   st.title = get_string(w, *head, "title", st.name);
   st.thesis = get_string(w, *head, "thesis", "");
   const std::string base_case = absolute_case(path, get_string(w, *head, "case", ""));
@@ -258,7 +259,11 @@ Study load_study(const std::string& path) {
   if (!axes.empty()) {
     std::size_t count = combine == "zip" ? axes.front().values.size() : 1;
     if (combine == "cross")
-      for (const auto& a : axes) count *= a.values.size();
+      for (const auto& a : axes) {
+        if (count > 100000 / a.values.size())
+          w.fail(a.line, "the axes cross into more than 100000 points; split the study");
+        count *= a.values.size();
+      }
     for (std::size_t k = 0; k < count; ++k) {
       StudyPoint p;
       p.case_file = base_case;
@@ -309,6 +314,7 @@ Study load_study(const std::string& path) {
             w.fail(v, fmt::format("point '{}': coordinate '{}' must be a number, boolean or "
                                   "string",
                                   p.name, k.str()));
+          check_name(w, v, std::string(k.str()), "coordinate name");
           given[std::string(k.str())] = coordinate_text(v);
           if (std::find(st.axes.begin(), st.axes.end(), std::string(k.str())) == st.axes.end())
             st.axes.push_back(std::string(k.str()));
@@ -435,7 +441,7 @@ namespace {
 
 // A CSV cell: quoted when it holds a comma, a quote or a line break (RFC 4180).
 std::string csv_cell(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string out = "\"";
   for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
   return out + "\"";
@@ -457,6 +463,17 @@ void flatten(const nlohmann::json& j, const std::string& prefix,
 
 }  // namespace
 
+bool run_finished(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "run.json");
+  if (!in) return false;
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_object() && j.value("finished", false);
+}
+
+bool point_finished(const std::filesystem::path& dir) {
+  return fs::exists(dir / "summary.json") && run_finished(dir);
+}
+
 std::string study_table(const Study& study, const std::string& dir) {
   std::vector<std::string> columns;
   std::set<std::string> seen;
@@ -466,7 +483,7 @@ std::string study_table(const Study& study, const std::string& dir) {
     const fs::path pd = fs::path(dir) / "points" / p.name;
     std::map<std::string, std::string> row;
     std::string state = "not started";
-    if (fs::exists(pd / "summary.json")) {
+    if (point_finished(pd)) {
       std::ifstream in(pd / "summary.json");
       const auto j = nlohmann::json::parse(in, nullptr, false);
       if (j.is_discarded() || !j.is_object()) {

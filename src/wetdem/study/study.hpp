@@ -6,6 +6,7 @@
 // summaries into one table. Running the points is study/scheduler.hpp.
 #pragma once
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -47,6 +48,11 @@ Study load_study(const std::string& path);
 // Also builds every point's system (what `wetdem info` checks: the bed, the derived numbers,
 // dt against t_c); throws InputError with the study file's line and the point's name.
 void check_study(const Study& study);
+
+// A point's run directory is finished when its run ended (run.json says so) and its analysis
+// wrote summary.json; `run_finished` alone: the run ended, the analysis may be missing.
+bool run_finished(const std::filesystem::path& dir);
+bool point_finished(const std::filesystem::path& dir);
 
 // DIR/study.csv: one row per point (point, status, the axes, then every number and boolean of the
 // point's summary.json as a dotted column, e.g. bridges.fraction_at_vmax), numbers written as
