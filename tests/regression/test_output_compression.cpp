@@ -87,10 +87,11 @@ TEST(OutputCompression, FramesAndSnapshotsReadBackBitForBitAndAreSmaller) {
     EXPECT_EQ(a.bridge_a, b.bridge_a);
     EXPECT_EQ(a.bridge_b, b.bridge_b);
     ASSERT_EQ(a.bridge_volume.size(), b.bridge_volume.size());
-    if (!a.bridge_volume.empty())  // memcmp of two empty vectors' null data is undefined
+    if (!a.bridge_volume.empty()) {  // memcmp of two empty vectors' null data is undefined
       EXPECT_EQ(std::memcmp(a.bridge_volume.data(), b.bridge_volume.data(),
                             a.bridge_volume.size() * sizeof(double)),
                 0);
+    }
     bridges += a.bridge_volume.size();
   }
   EXPECT_GT(bridges, 1000u) << "too few bridges to test their columns";
