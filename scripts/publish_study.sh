@@ -25,5 +25,5 @@ done
 "$wetdem" study "$study_file" --out "$target" --table --no-figures
 "$wetdem" study --compact "$target"
 "$wetdem" study "$study_file" --out "$target" --table
-rm -rf "$target/logs" "$target/figures/figures.log"
+rm -rf "$target/logs" "$target/figures/figures.log" "$target/figures/study_figures.py"
 du -sh "$target"

@@ -355,12 +355,21 @@ class Case:
         return f"<wetdem.Case {self._config.get('particles.source')} particles>"
 
 
-def _interrupted(result, out):
+def _finish(start, out, analyze, figures, progress):
+    """Runs `start` (the run keeps its own SIGINT handler while it steps, then Python's is put
+    back), raises KeyboardInterrupt when a signal stopped it, analyzes; returns the Run."""
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        result = start()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     if result["interrupted_by"]:
         raise KeyboardInterrupt(
             f"the run was stopped by signal {result['interrupted_by']}; a checkpoint was written: "
-            f"wetdem.resume({out!r}) continues it")
-    return result
+            f"wetdem.resume({str(out)!r}) continues it")
+    if analyze:
+        _core.analyze(str(out), figures, progress)
+    return Run(str(out))
 
 
 def run(case, out, threads=0, progress=True, analyze=True, figures=True):
@@ -368,29 +377,15 @@ def run(case, out, threads=0, progress=True, analyze=True, figures=True):
     checkpoint and raises KeyboardInterrupt; wetdem.resume(out) continues. Returns the Run."""
     if isinstance(case, (str, os.PathLike)):
         case = Case.from_file(case)
-    previous = signal.getsignal(signal.SIGINT)
-    try:
-        result = _core.run(case._config, str(out), threads, progress)
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    _interrupted(result, out)
-    if analyze:
-        _core.analyze(str(out), figures, progress)
-    return Run(str(out))
+    return _finish(lambda: _core.run(case._config, str(out), threads, progress), out, analyze,
+                   figures, progress)
 
 
 def resume(out, threads=0, progress=True, analyze=True, figures=True, end_time=None):
     """Continues the run in `out` from its newest valid checkpoint (as wetdem run --resume)."""
     sets = [] if end_time is None else [f"simulation.end_time={end_time!r}"]
-    previous = signal.getsignal(signal.SIGINT)
-    try:
-        result = _core.resume(str(out), threads, progress, sets)
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    _interrupted(result, out)
-    if analyze:
-        _core.analyze(str(out), figures, progress)
-    return Run(str(out))
+    return _finish(lambda: _core.resume(str(out), threads, progress, sets), out, analyze,
+                   figures, progress)
 
 
 def analyze(directory, figures=True, progress=False):

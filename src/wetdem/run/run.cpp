@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "wetdem/analysis/recorder.hpp"
+#include "wetdem/core/duration.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/snapshot.hpp"
@@ -76,14 +77,6 @@ class Log {
  private:
   std::ofstream file_;
 };
-
-std::string duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "--";
-  const auto t = static_cast<long long>(s + 0.5);
-  if (t >= 3600) return fmt::format("{}h{:02}m", t / 3600, (t / 60) % 60);
-  if (t >= 60) return fmt::format("{}m{:02}s", t / 60, t % 60);
-  return fmt::format("{}s", t);
-}
 
 void prepare_directory(const std::string& dir) {
   std::error_code ec;
@@ -276,7 +269,7 @@ class Runner {
     write_run_json(res);
     if (res.interrupted_by == 0)
       log_("done: {} steps in {} ({:.1f} ns per particle-step); results in {}", res.steps,
-           duration(res.wall_seconds), res.ns_per_particle_step, opt_.out_dir);
+           duration_text(res.wall_seconds), res.ns_per_particle_step, opt_.out_dir);
     return res;
   }
 
@@ -365,10 +358,10 @@ class Runner {
       std::fprintf(stderr, "\r[%s%s] %5.1f%%  t = %.3f / %.3f s  %.0f ns/particle-step  ETA %s   ",
                    std::string(static_cast<std::size_t>(fill), '#').c_str(),
                    std::string(static_cast<std::size_t>(width - fill), '.').c_str(), 100 * frac,
-                   sys_.time, sys_.model.end_time, nsps, duration(eta).c_str());
+                   sys_.time, sys_.model.end_time, nsps, duration_text(eta).c_str());
     } else {
       log_("progress {:5.1f}%  t = {:.3f} / {:.3f} s  {:.0f} ns/particle-step  ETA {}", 100 * frac,
-           sys_.time, sys_.model.end_time, nsps, duration(eta));
+           sys_.time, sys_.model.end_time, nsps, duration_text(eta));
     }
   }
 

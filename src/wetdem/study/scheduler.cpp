@@ -20,6 +20,7 @@
 #include <sstream>
 #include <thread>
 
+#include "wetdem/core/duration.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/snapshot.hpp"
 #include "wetdem/run/run.hpp"
@@ -41,14 +42,6 @@ std::string read_text(const fs::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-std::string duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "--";
-  const auto t = static_cast<long long>(s + 0.5);
-  if (t >= 3600) return fmt::format("{}h{:02}m", t / 3600, (t / 60) % 60);
-  if (t >= 60) return fmt::format("{}m{:02}s", t / 60, t % 60);
-  return fmt::format("{}s", t);
 }
 
 // The simulated time a run directory has reached: the first column of timeseries.csv's last row.
@@ -438,7 +431,7 @@ int run_study(const Study& study, const StudyOptions& opt) {
       const std::string line =
           fmt::format("study {}: {:5.1f}%  {}/{} points finished, running:{}  ETA {}", study.name,
                       100 * done / std::max(work_total, 1e-300), finished, study.points.size(),
-                      names.empty() ? " -" : names, duration(eta));
+                      names.empty() ? " -" : names, duration_text(eta));
       if (tty)
         std::fprintf(stderr, "\r%s   ", line.c_str());
       else
@@ -463,7 +456,7 @@ int run_study(const Study& study, const StudyOptions& opt) {
   }
   std::fprintf(stderr, "wetdem study %s: %zu of %zu points finished in %s; table %s\n",
                study.name.c_str(), finished, study.points.size(),
-               duration(std::chrono::duration<double>(clock::now() - t0).count()).c_str(),
+               duration_text(std::chrono::duration<double>(clock::now() - t0).count()).c_str(),
                (d / "study.csv").c_str());
   for (const auto& f : failures) std::fprintf(stderr, "wetdem study: %s\n", f.c_str());
   return failures.empty() ? 0 : 1;
