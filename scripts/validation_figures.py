@@ -7,6 +7,7 @@ studies in docs/validation/ (run with Debian's python3: matplotlib and numpy).
 Writes docs/validation/figures/:
   surface_profiles.png  the mean bed surface of the capillary points (analysis/surface_profile),
                         with the thesis' upper fit window and the central window marked
+  surface_profiles_dry.png  the same for the dry speeds
   liquid_core.png       the liquid per particle of the bed's core and outer shell over time
                         (analysis/liquid_shells), capillary points and case 7 for 100 s
 Points not finished yet are left out.
@@ -45,9 +46,20 @@ def main():
     out = os.path.join(root, "figures")
     os.makedirs(out, exist_ok=True)
 
+    for study, name in (("capillary", "surface_profiles.png"),
+                        ("dry_speed", "surface_profiles_dry.png")):
+        surface_profiles(root, study, os.path.join(out, name))
+
+    liquid_core(root, out)
+    print("figures in", out)
+
+
+def surface_profiles(root, study, path):
+    if not points(root, study):
+        return
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for p in points(root, "capillary"):
-        t = table(os.path.join(root, "capillary", "points", p, "analysis", "surface_profile.csv"))
+    for p in points(root, study):
+        t = table(os.path.join(root, study, "points", p, "analysis", "surface_profile.csv"))
         if t is None:
             continue
         u, v, f = t["u"] * 1e3, t["v"] * 1e3, t["fraction_from_upper"]
@@ -65,9 +77,11 @@ def main():
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "surface_profiles.png"), dpi=90)
+    fig.savefig(path, dpi=90)
     plt.close(fig)
 
+
+def liquid_core(root, out):
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for study in ("capillary", "case7_long"):
         for p in points(root, study):
@@ -87,7 +101,6 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(out, "liquid_core.png"), dpi=90)
     plt.close(fig)
-    print("figures in", out)
 
 
 if __name__ == "__main__":
