@@ -14,6 +14,13 @@ wetdem=${WETDEM:-build/bin/wetdem}
 mkdir -p "$studies_dir"
 for study in capillary dry_speed case7_long wall_bridges wall_friction time_step \
              liquid_parameters; do
+  # points already published (a fresh machine has only what was committed) count as finished
+  if [ -d "docs/validation/$study/points" ]; then
+    for point in docs/validation/"$study"/points/*/; do
+      dest=$studies_dir/$study/points/$(basename "$point")
+      [ -e "$dest" ] || { mkdir -p "$(dirname "$dest")"; cp -r "$point" "$dest"; }
+    done
+  fi
   "$wetdem" study "cases/studies/$study.toml" --out "$studies_dir/$study" --jobs "$jobs" \
     --threads 1 || { rc=$?; [ "$rc" -ge 128 ] && exit "$rc"; }
   WETDEM=$wetdem bash scripts/publish_study.sh "cases/studies/$study.toml" "$studies_dir/$study"
