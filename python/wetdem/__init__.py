@@ -155,11 +155,7 @@ class Run:
     def timeseries(self):
         """timeseries.csv as a structured array (one row per output; rows being written are left
         out). pandas.DataFrame(run.timeseries) gives a DataFrame."""
-        path = self._path("timeseries.csv")
-        text = _text(path)
-        if text is None:
-            raise InputError(f"'{path}' is missing")
-        return _csv_array(text, path)
+        return self._csv(self._path("timeseries.csv"), "")
 
     @property
     def frames(self):
@@ -171,10 +167,13 @@ class Run:
     def table(self, name):
         """An analysis table (analysis/NAME.csv, e.g. "angle_of_repose", "liquid_shells",
         "bridge_pdf", "surface_profile") as a structured array."""
-        path = self._path("analysis", name + ".csv")
+        return self._csv(self._path("analysis", name + ".csv"), " (analyze the run first)")
+
+    @staticmethod
+    def _csv(path, hint):
         text = _text(path)
         if text is None:
-            raise InputError(f"'{path}' is missing (analyze the run first)")
+            raise InputError(f"'{path}' is missing{hint}")
         return _csv_array(text, path)
 
     @property
