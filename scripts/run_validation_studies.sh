@@ -12,8 +12,10 @@ studies_dir=${1:-/work/studies}
 jobs=${2:-$(nproc)}
 wetdem=${WETDEM:-build/bin/wetdem}
 mkdir -p "$studies_dir"
-for study in capillary dry_speed case7_long wall_bridges wall_friction time_step \
-             liquid_parameters; do
+# case7_long (one 100 s point, some 5 hours) comes last: the studies before it answer more
+# findings per hour.
+for study in capillary dry_speed time_step wall_friction wall_bridges liquid_parameters \
+             case7_long; do
   # points already published (a fresh machine has only what was committed) count as finished
   if [ -d "docs/validation/$study/points" ]; then
     for point in docs/validation/"$study"/points/*/; do
