@@ -8,6 +8,7 @@ set(WETDEM_CORE_SOURCES
   wetdem/analysis/pdf.cpp
   wetdem/analysis/recorder.cpp
   wetdem/analysis/repose.cpp
+  wetdem/boundary/periodic.cpp
   wetdem/case/config.cpp
   wetdem/contact/contact_table.cpp
   wetdem/engine/forces.cpp

@@ -59,6 +59,11 @@ int info(const wetdem::Config& c, bool json) {
       s.particles.size(), d.particle_mass, d.particle_radius, d.stiffness_pp, d.damping_pp,
       d.collision_time_pp, d.stiffness_pw, d.damping_pw, d.collision_time_pw, m.dt, d.dt_over_tc,
       d.neighbour_range);
+  for (int a = 0; a < 3; ++a)
+    if (m.periodic.periodic[a])
+      std::cout << fmt::format("periodic along {}     period [{:.6g}, {:.6g}) m\n",
+                               static_cast<char>('x' + a), m.periodic.lower[a],
+                               m.periodic.upper(a));
   if (m.drum.enabled)
     std::cout << fmt::format(
         "Froude number        Fr = {:.4f}\n"

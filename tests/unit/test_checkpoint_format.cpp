@@ -1,7 +1,9 @@
 // The checkpoint reader on damaged and crafted files (issue 6: "a truncated or altered checkpoint
 // is refused with a clear message, never read as garbage"). The fixture is a real checkpoint of a
 // settled wet drum of 40 particles (tests/fuzz/corpus/checkpoint/wet_drum_40.bin: contacts,
-// bridges, wall records). Every damage must give a RunError "checkpoint '...' is unusable: <why>".
+// bridges, wall records), written in format version 4, in its version 5 form (version 4 plus
+// the periods each particle crossed, boundary/periodic.hpp). Every damage must give a RunError
+// "checkpoint '...' is unusable: <why>".
 #include <gtest/gtest.h>
 #include <zlib.h>
 
@@ -22,10 +24,27 @@ namespace {
 
 constexpr std::size_t header = 24;
 
-std::string fixture() {
+std::string fixture_v4() {
   std::ifstream in(std::string(WETDEM_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/wet_drum_40.bin",
                    std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::string reseal(std::string b);
+
+// Version 5 by hand: version 4's payload, then the images (a count, three int32 per particle,
+// all zero: no period crossed).
+std::string v5_of(const std::string& v4, std::uint64_t particles) {
+  std::string b = v4;
+  const std::uint32_t version = 5;
+  std::memcpy(b.data() + 8, &version, 4);
+  b.append(reinterpret_cast<const char*>(&particles), 8);
+  b.append(12 * particles, '\0');
+  return reseal(b);
+}
+
+std::string fixture() {
+  return v5_of(fixture_v4(), 40);
 }
 
 // The header's size and checksum made to match the payload again (a crafted file).
@@ -66,6 +85,19 @@ void expect_refused(const std::string& bytes, const std::string& why) {
 
 }  // namespace
 
+TEST(CheckpointFormat, Version4ReadsWithNoPeriodCrossedAndWritesAsVersion5) {
+  const std::string v4 = fixture_v4();
+  ASSERT_GT(v4.size(), 10000u);
+  std::uint32_t version;
+  std::memcpy(&version, v4.data() + 8, 4);
+  ASSERT_EQ(version, 4u);
+  CheckpointMeta meta;
+  System s = decoded(v4, meta);
+  ASSERT_EQ(s.particles.image.size(), 40u);
+  for (const Image& m : s.particles.image) EXPECT_EQ(m, Image{});
+  EXPECT_TRUE(encode_checkpoint(s, meta) == v5_of(v4, 40));
+}
+
 TEST(CheckpointFormat, RealCheckpointDecodesAndEncodesToTheSameBytes) {
   const std::string bytes = fixture();
   ASSERT_GT(bytes.size(), 10000u);
@@ -95,7 +127,7 @@ TEST(CheckpointFormat, WrongVersionIsRefused) {
   std::string b = fixture();
   const std::uint32_t v = checkpoint_format_version + 1;
   std::memcpy(b.data() + 8, &v, 4);
-  expect_refused(b, "format version " + std::to_string(v) + " (this wetdem reads version " +
+  expect_refused(b, "format version " + std::to_string(v) + " (this wetdem reads versions 4 and " +
                         std::to_string(checkpoint_format_version) + ")");
 }
 

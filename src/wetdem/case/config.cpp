@@ -192,11 +192,23 @@ std::vector<KeySpec> build_schema() {
   add(num("drum.packing_fraction", 0.58, "-",
           "bulk packing fraction assumed for the expected fill height in `wetdem info`", 0, 0.75,
           true));
+  add(boolean("drum.end_plates", true,
+              "the two end plates at z = 0 and z = L; false for a drum slice periodic along its "
+              "axis (domain.periodic = \"z\", the period [0, L]), free of end-wall effects"));
   add(boolean("drum.cylinder_bridges", true, "capillary bridges form with the cylinder wall"));
   add(boolean("drum.plate_bridges", false,
               "capillary bridges form with the end plates (FEP coated: false)"));
   add(num("drum.bridge_force_factor", 0.25, "-",
           "alpha: wall bridge F_max = alpha 2 pi r_p gamma cos(theta)", 0, 2));
+  // --- domain (boundary/periodic.hpp)
+  add(choice("domain.periodic", "", {"", "x", "y", "z", "xy", "xz", "yz", "xyz"},
+             "axes along which the domain repeats (periodic boundaries): contacts, friction "
+             "springs and capillary bridges act across them; \"\" = none"));
+  add(vec("domain.lower", {0.0, 0.0, 0.0}, "m",
+          "lower corner of the domain; along a periodic axis the period starts here (a drum "
+          "slice takes [0, drum.length] along z)"));
+  add(vec("domain.upper", {0.0, 0.0, 0.0}, "m",
+          "upper corner of the domain; along a periodic axis the period is upper - lower"));
   // --- liquid
   add(boolean("liquid.enabled", true, "liquid films and capillary bridges (thesis 2.2)"));
   add(num("liquid.total_volume", 4e-6, "m^3",

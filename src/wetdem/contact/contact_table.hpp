@@ -105,6 +105,9 @@ struct PairTable {
   // runs have none, and 24 bytes a record is a fifth of the table.
   bool rolling = false;
   std::vector<Vec3> rolling_spring;
+  // Periodic boundaries: per pair the shift s of its minimum image, d = (x_first - x_second) + s
+  // (boundary/periodic.hpp), set at every list build (System::set_image_shifts); else empty.
+  std::vector<Vec3> image_shift;
 
   std::size_t size() const { return first.size(); }
   // Pair k's V_b and the terms kept in step with it (as set_bridge_volume).

@@ -76,6 +76,8 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
     const std::size_t i = d.first[k], j = d.second[k];
     lanes::PairIn<double, bool> in{};
     for (int c = 0; c < 3; ++c) in.d[c] = x[3 * i + c] - x[3 * j + c];
+    if (d.image_shift != nullptr)  // across a periodic boundary: the pair's minimum image
+      for (int c = 0; c < 3; ++c) in.d[c] += d.image_shift[3 * k + c];
     in.ri = d.radius[i];
     in.rj = d.radius[j];
     double dist;
@@ -179,7 +181,7 @@ bool System::simd_available() {
 bool System::simd_pass() const {
   const LiquidModel& liq = model.liquid;
   return use_simd && simd_available() && !model.particle_particle.rolling &&
-         !(liq.enabled && liq.lubrication);
+         !(liq.enabled && liq.lubrication) && !model.periodic.any();
 }
 
 void System::prepare_force_pass(bool bodies_as_before) {
@@ -262,6 +264,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   d.uniform_radius = uniform_radius;
   d.first = pairs.first.data();
   d.second = pairs.second.data();
+  d.image_shift = pairs.image_shift.empty() ? nullptr : vec3_doubles(pairs.image_shift);
   d.record = reinterpret_cast<double*>(pairs.record.data());
   d.was_in_contact = pairs.was_in_contact.data();
   d.gap = pairs.gap.data();

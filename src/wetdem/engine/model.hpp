@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "wetdem/boundary/periodic.hpp"
 #include "wetdem/contact/contact_law.hpp"
 #include "wetdem/liquid/capillary_willett.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
@@ -80,7 +81,8 @@ struct Model {
   LiquidModel liquid;
   DrumModel drum;
   std::vector<Wall> walls;
-  double skin = 0.0;  // [m]
+  PeriodicBox periodic;  // domain.periodic: the periodic axes and their periods
+  double skin = 0.0;     // [m]
   int sort_interval = 20;
   SortOrder sort_order = SortOrder::Cells;
   OutputModel output;

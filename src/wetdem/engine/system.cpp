@@ -9,6 +9,7 @@
 #include <exception>
 #include <numeric>
 
+#include "wetdem/boundary/periodic.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
 
@@ -53,6 +54,9 @@ void System::restore() {
     refresh_capillary_terms(wall_table.record[s], wall_table.record[s].bridge_volume,
                             model.walls[wall_table.wall[s]].bridge_law,
                             2.0 * rad[wall_table.particle[s]]);
+  // the image shifts, which checkpoints do not hold: the minimum images of the saved positions
+  // are those of the last build (no pair moves half a period between builds)
+  set_image_shifts();
   update_walls(time);
 }
 
@@ -65,6 +69,11 @@ void System::update_walls(double t) {
 
 void System::rebuild_neighbors(bool sort) {
   const std::size_t n = particles.size();
+  const PeriodicBox& box = model.periodic;
+  // periodic boundaries: positions come back into the box here, and only here (a pair's image
+  // shift then holds until the next build)
+  if (box.any())
+    for (std::size_t i = 0; i < n; ++i) box.wrap(particles.position[i], particles.image[i]);
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   if (sort && n > 0) {
@@ -73,7 +82,10 @@ void System::rebuild_neighbors(bool sort) {
     particles.permute(order);
   }
   std::vector<std::uint32_t> start, partner;
-  find_pairs(particles.position, particles.radius, model.skin, start, partner);
+  if (box.any())
+    find_pairs_periodic(particles.position, particles.radius, model.skin, box, start, partner);
+  else
+    find_pairs(particles.position, particles.radius, model.skin, start, partner);
   // particles in their old order (no sort): the records move within the table (no new table,
   // whose fresh pages cost more than the moves where the table is large)
   if (sort || pairs.row_start.size() != n + 1) {
@@ -88,7 +100,20 @@ void System::rebuild_neighbors(bool sort) {
                      wall_table, order);
   wall_table = std::move(fresh_walls);
   particles.position_at_build = particles.position;
+  set_image_shifts();
   ++rebuilds;
+}
+
+void System::set_image_shifts() {
+  const PeriodicBox& box = model.periodic;
+  if (!box.any()) {
+    pairs.image_shift.clear();
+    return;
+  }
+  const auto& x = particles.position;
+  pairs.image_shift.resize(pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    pairs.image_shift[k] = box.shift_of(x[pairs.first[k]] - x[pairs.second[k]]);
 }
 
 namespace {
@@ -340,13 +365,13 @@ std::size_t System::memory_bytes() const {
   std::size_t b = bytes_of(p.id) + bytes_of(p.position) + bytes_of(p.velocity) +
                   bytes_of(p.angular_velocity) + bytes_of(p.force) + bytes_of(p.torque) +
                   bytes_of(p.radius) + bytes_of(p.inv_mass) + bytes_of(p.inv_inertia) +
-                  bytes_of(p.film_volume) + bytes_of(p.position_at_build);
+                  bytes_of(p.film_volume) + bytes_of(p.position_at_build) + bytes_of(p.image);
   const PairTable& t = pairs;
   b += bytes_of(t.row_start) + bytes_of(t.first) + bytes_of(t.second) + bytes_of(t.record) +
        bytes_of(t.bridge_volume) + bytes_of(t.was_in_contact) + bytes_of(t.incidence_start) +
        bytes_of(t.incidence) + bytes_of(t.highest_partner) + bytes_of(t.force) + bytes_of(t.gap) +
        bytes_of(t.normal_force) + bytes_of(t.capillary_force) + bytes_of(t.event) +
-       bytes_of(t.active) + bytes_of(t.rolling_spring);
+       bytes_of(t.active) + bytes_of(t.rolling_spring) + bytes_of(t.image_shift);
   const WallTable& w = wall_table;
   b += bytes_of(w.start) + bytes_of(w.particle) + bytes_of(w.wall) + bytes_of(w.record) +
        bytes_of(w.gap) + bytes_of(w.normal_force) + bytes_of(w.capillary_force) +

@@ -99,6 +99,8 @@ class System {
 
   // Stages, public for tests.
   void rebuild_neighbors(bool sort);
+  // The pair table's image shifts for the positions now (periodic boundaries; else none).
+  void set_image_shifts();
   void compute_forces();  // pair pass + particle pass, no kick
 
   struct KickResult {

@@ -44,6 +44,9 @@ class Writer {
     put<std::uint64_t>(v.size());
     for (const auto& x : v) put(x);
   }
+  void put(const Image& m) {
+    for (const std::int32_t c : m.n) put(c);
+  }
   void put(const ContactRecord& r) {
     put(r.sliding_spring);
     put(r.bridge_volume);
@@ -74,6 +77,9 @@ class Reader {
     need(n);
     s.assign(bytes_, pos_, n);
     pos_ += n;
+  }
+  void get(Image& m) {
+    for (std::int32_t& c : m.n) get(c);
   }
   void get(ContactRecord& r) {
     get(r.sliding_spring);
@@ -129,8 +135,9 @@ std::uint32_t crc(const char* data, std::size_t n) {
   return static_cast<std::uint32_t>(c);
 }
 
-// Checks the header and checksum; returns the payload offset.
-std::size_t check_header(const std::string& b, const std::string& origin) {
+// Checks the header and checksum; returns the payload offset (and the format version).
+std::size_t check_header(const std::string& b, const std::string& origin,
+                         std::uint32_t* version_out = nullptr) {
   Reader r(b, 0, origin);
   if (b.size() < header_size || std::memcmp(b.data(), magic, 8) != 0)
     r.fail("it is not a wetdem checkpoint (no WETDEMCP header)");
@@ -140,9 +147,10 @@ std::size_t check_header(const std::string& b, const std::string& origin) {
   std::memcpy(&version, b.data() + 8, 4);
   std::memcpy(&size, b.data() + 12, 8);
   std::memcpy(&sum, b.data() + 20, 4);
-  if (version != checkpoint_format_version)
-    r.fail(fmt::format("format version {} (this wetdem reads version {})", version,
+  if (version != checkpoint_format_version && version != 4)
+    r.fail(fmt::format("format version {} (this wetdem reads versions 4 and {})", version,
                        checkpoint_format_version));
+  if (version_out != nullptr) *version_out = version;
   if (size != b.size() - header_size)
     r.fail(fmt::format("{} payload bytes where the header says {} (truncated or padded)",
                        b.size() - header_size, size));
@@ -195,6 +203,7 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put_vector(s.wall_table.active);
   w.put_vector(s.pairs.rolling_spring);  // empty without rolling resistance
   w.put_vector(s.wall_table.rolling_spring);
+  w.put_vector(p.image);  // (version 5)
 
   std::string out(magic, 8);
   const std::uint32_t version = checkpoint_format_version;
@@ -216,7 +225,8 @@ std::string checkpoint_case_text(const std::string& bytes, const std::string& or
 
 void decode_checkpoint(const std::string& bytes, const std::string& origin, System& s,
                        CheckpointMeta& meta) {
-  Reader r(bytes, check_header(bytes, origin), origin);
+  std::uint32_t version = 0;
+  Reader r(bytes, check_header(bytes, origin, &version), origin);
   r.get(meta.case_text);
   std::uint64_t files;
   r.get(files);
@@ -273,6 +283,10 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   std::vector<Vec3> rolling, wall_rolling;
   r.get_vector(rolling);
   r.get_vector(wall_rolling);
+  if (version >= 5)
+    r.get_vector(p.image, n);
+  else  // (version 4, before periodic boundaries: no period was crossed)
+    p.image.assign(n, Image{});
   if (!rolling.empty() && rolling.size() != np)
     r.fail("the rolling springs do not match the pairs");
   if (!wall_rolling.empty() && wall_rolling.size() != nwe)

@@ -21,7 +21,7 @@
 
 namespace wetdem {
 
-inline constexpr std::uint32_t checkpoint_format_version = 4;
+inline constexpr std::uint32_t checkpoint_format_version = 5;
 
 struct CheckpointMeta {
   std::string case_text;                            // resolved case file (TOML)

@@ -73,6 +73,12 @@ VtuMesh particle_mesh(const System& s) {
   m.point_fields.push_back(scalar("liquid", std::move(liq.liquid)));
   m.point_fields.push_back(scalar("bridges", std::move(liq.bridges)));
   m.point_fields.push_back(scalar("empty_contacts", std::move(liq.empty_contacts)));
+  if (s.model.periodic.any()) {  // the periods crossed: unwrapped = position + image L
+    std::vector<double> image(3 * n);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a) image[3 * i + a] = p.image[i].n[a];
+    m.point_fields.push_back(VtuField{"image", 3, std::move(image)});
+  }
   return m;
 }
 
@@ -95,7 +101,10 @@ VtuMesh contact_mesh(const System& s) {
     const double gap = t.gap[k];
     if (!(gap < 0.0) && !t.was_in_contact[k]) continue;
     const std::uint32_t i = t.first[k], j = t.second[k];
-    line(p.position[i], p.position[j]);
+    // (across a periodic boundary: to the partner's image beside i)
+    const Vec3 d = t.image_shift.empty() ? p.position[i] - p.position[j]
+                                         : (p.position[i] - p.position[j]) + t.image_shift[k];
+    line(p.position[i], t.image_shift.empty() ? p.position[j] : p.position[i] - d);
     a.push_back(p.id[i]);
     b.push_back(p.id[j]);
     overlap.push_back(-gap);
@@ -104,7 +113,6 @@ VtuMesh contact_mesh(const System& s) {
     vb.push_back(t.bridge_volume[k]);
     const double r_star = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
     radius.push_back(gap < 0.0 ? std::sqrt(-gap * r_star) : 0.0);
-    const Vec3 d = p.position[i] - p.position[j];
     const Vec3 n = (1.0 / norm(d)) * d;
     ft.push_back(t.force[k] - dot(t.force[k], n) * n);
   }

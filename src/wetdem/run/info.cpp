@@ -20,6 +20,7 @@ nlohmann::ordered_json derived_numbers(const System& s) {
   j["froude"] = d.froude;
   j["fill_height"] = d.fill_height;
   j["neighbour_range"] = d.neighbour_range;
+  j["periodic"] = m.periodic.axes();  // the periodic axes ("" = none)
   j["liquid"] = m.liquid.enabled;
   j["v_max"] = d.v_max;
   j["film_volume_initial"] = d.film_volume_initial;

@@ -194,12 +194,16 @@ void place_from_file(Particles& ps, const Config& c, const Model& m, double dens
             w.name));
     }
   }
+  // (periodic boundaries: into the box first, and overlaps across the boundaries count)
+  const PeriodicBox& box = m.periodic;
+  for (std::size_t i = 0; i < ps.size(); ++i) box.wrap(ps.position[i], ps.image[i]);
   std::vector<std::uint32_t> start, partner;
-  find_pairs(ps.position, ps.radius, 0.0, start, partner);
+  find_pairs_periodic(ps.position, ps.radius, 0.0, box, start, partner);
   for (std::size_t i = 0; i < ps.size(); ++i)
     for (std::uint32_t q = start[i]; q < start[i + 1]; ++q) {
       const std::uint32_t j = partner[q];
-      const double overlap = ps.radius[i] + ps.radius[j] - norm(ps.position[i] - ps.position[j]);
+      const Vec3 d = ps.position[i] - ps.position[j];
+      const double overlap = ps.radius[i] + ps.radius[j] - norm(d + box.shift_of(d));
       const double r_star = ps.radius[i] * ps.radius[j] / (ps.radius[i] + ps.radius[j]);
       if (overlap > 0.1 * r_star)
         throw InputError(fmt::format(
@@ -207,6 +211,89 @@ void place_from_file(Particles& ps, const Config& c, const Model& m, double dens
             "radius, {} m)",
             file.string(), ps.id[i], ps.id[j], overlap, 0.1 * r_star));
     }
+}
+
+// domain.periodic, domain.lower and domain.upper (a drum slice: z over [0, drum.length]); the
+// walls must be the same along every periodic axis.
+PeriodicBox build_periodic_box(const Config& c, const Model& m) {
+  PeriodicBox box;
+  const std::string axes = c.get_string("domain.periodic");
+  const Vec3 lo = c.get_vec3("domain.lower"), hi = c.get_vec3("domain.upper");
+  const double* l = &lo.x;
+  const double* h = &hi.x;
+  const bool plates = c.get_bool("drum.end_plates");
+  for (const char a : axes) {
+    const int k = a - 'x';
+    box.periodic[k] = true;
+    if (m.drum.enabled) {
+      if (k != 2)
+        throw InputError(fmt::format(
+            "domain.periodic = \"{}\": the drum can be periodic only along its axis z (allowed: "
+            "\"z\")",
+            axes));
+      if (plates)
+        throw InputError(
+            "domain.periodic = \"z\" with drum.end_plates = true: the end plates would cut the "
+            "period; set drum.end_plates = false for a drum slice");
+      if (c.is_set("domain.lower") || c.is_set("domain.upper"))
+        throw InputError(
+            "domain.lower and domain.upper are not used by a drum slice: its period along z is "
+            "[0, drum.length]; leave them out");
+      box.lower[k] = 0.0;
+      box.length[k] = m.drum.length;
+      continue;
+    }
+    if (!(h[k] > l[k]))
+      throw InputError(fmt::format(
+          "domain.periodic = \"{}\" needs domain.upper.{} > domain.lower.{} (the period); got "
+          "lower {} m, upper {} m",
+          axes, a, a, l[k], h[k]));
+    box.lower[k] = l[k];
+    box.length[k] = h[k] - l[k];
+  }
+  if (m.drum.enabled && !plates && !box.periodic[2])
+    throw InputError(
+        "drum.end_plates = false leaves the drum open at its ends; it needs domain.periodic "
+        "= \"z\" (a drum slice periodic along its axis)");
+  // a wall must repeat with the period: planes parallel to the periodic axes, cylinders along them
+  for (const Wall& w : m.walls) {
+    const double* n = &w.normal.x;
+    for (int k = 0; k < 3; ++k) {
+      if (!box.periodic[k]) continue;
+      const char a = static_cast<char>('x' + k);
+      if (w.shape == WallShape::Plane && std::fabs(n[k]) > 1e-12)
+        throw InputError(fmt::format(
+            "wall '{}' is a plane whose normal has a component along the periodic axis {} "
+            "(domain.periodic = \"{}\"): it would cut the period. Allowed: planes parallel to "
+            "every periodic axis",
+            w.name, a, axes));
+      if (w.shape == WallShape::CylinderInner && std::fabs(std::fabs(n[k]) - 1.0) > 1e-12)
+        throw InputError(fmt::format(
+            "wall '{}' is a cylinder not along the periodic axis {} (domain.periodic = \"{}\"). "
+            "Allowed: cylinders whose axis is the periodic axis",
+            w.name, a, axes));
+    }
+  }
+  return box;
+}
+
+// Every period must be longer than twice the farthest reach of a pair (contact, skin and the
+// longest bridge), so that a pair has a single image within reach.
+void check_periods(const Particles& ps, const Model& m) {
+  const PeriodicBox& box = m.periodic;
+  if (!box.any() || ps.size() == 0) return;
+  const double r_max = *std::max_element(ps.radius.begin(), ps.radius.end());
+  const double bridge =
+      m.liquid.enabled ? rupture_distance(m.liquid.pair_law, m.liquid.v_max(r_max)) : 0.0;
+  const double reach = 2.0 * r_max + std::max(m.skin, bridge);
+  for (int k = 0; k < 3; ++k)
+    if (box.periodic[k] && !(box.length[k] > 2.0 * reach))
+      throw InputError(fmt::format(
+          "the period along {} is {} m (domain.lower to domain.upper{}); it must be longer than "
+          "{} m, twice the reach of a pair (2 r_max + max(skin, rupture distance) = {} m), so a "
+          "pair meets only one image of its partner",
+          static_cast<char>('x' + k), box.length[k], m.drum.enabled ? ", here drum.length" : "",
+          2.0 * reach, reach));
 }
 
 }  // namespace
@@ -339,7 +426,9 @@ Model build_model(const Config& c) {
     back.name = "back_plate";
     back.point = {0, 0, m.drum.length};
     back.normal = {0, 0, -1};
+    const bool plates = c.get_bool("drum.end_plates");
     for (Wall* w : {&cyl, &front, &back}) {
+      if (!plates && w != &cyl) continue;
       w->turns_with_drum = true;
       w->bridge_force_factor = alpha;
       w->bridge_law = wall_law(alpha);
@@ -368,6 +457,7 @@ Model build_model(const Config& c) {
   }
   if (!liq.enabled)
     for (auto& w : m.walls) w.bridges = false;
+  m.periodic = build_periodic_box(c, m);
 
   m.skin = c.get_float("neighbor.skin") * 2.0 * r;
   m.sort_interval =
@@ -403,6 +493,7 @@ System build_system(const Config& c) {
   } else {
     place_from_file(s.particles, c, s.model, density);
   }
+  check_periods(s.particles, s.model);
   auto& d = s.model.derived;
   const std::size_t n = s.particles.size();
   double volume = 0.0, film = 0.0;

@@ -16,6 +16,7 @@ void Particles::resize(std::size_t n) {
   inv_inertia.resize(n);
   film_volume.resize(n);
   position_at_build.resize(n);
+  image.resize(n);
 }
 
 void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r,
@@ -32,6 +33,7 @@ void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3&
   inv_inertia.push_back(1.0 / (0.4 * m * r * r));
   film_volume.push_back(film);
   position_at_build.push_back(x);
+  image.push_back({});
 }
 
 namespace {
@@ -58,6 +60,8 @@ void Particles::permute(const std::vector<std::uint32_t>& order) {
   apply(inv_inertia, order, td);
   apply(film_volume, order, td);
   apply(position_at_build, order, tv);
+  std::vector<Image> tim;
+  apply(image, order, tim);
 }
 
 }  // namespace wetdem

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "wetdem/boundary/periodic.hpp"
 #include "wetdem/core/vec3.hpp"
 
 namespace wetdem {
@@ -22,6 +23,7 @@ struct Particles {
   std::vector<double> inv_inertia;      // 1/(2/5 m r^2) [1/(kg m^2)]
   std::vector<double> film_volume;      // V_f [m^3], liquid film on the particle
   std::vector<Vec3> position_at_build;  // x at the last neighbour-list build [m]
+  std::vector<Image> image;             // periods crossed (periodic boundaries), else zeros
 
   std::size_t size() const { return id.size(); }
   void resize(std::size_t n);
