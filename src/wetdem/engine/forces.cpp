@@ -197,7 +197,7 @@ void System::prepare_force_pass(bool bodies_as_before) {
     const double inv_mass = particles.inv_mass.empty() ? 0.0 : particles.inv_mass[0];
     same = true;
     for (const double im : particles.inv_mass) same &= im == inv_mass;
-    pass_uniform_mass_ = same && !particles.inv_mass.empty();
+    pass_uniform_mass_ = same && !particles.inv_mass.empty() && inv_mass > 0.0;
     pass_weight_ = (1.0 / inv_mass) * model.gravity;
   }
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
@@ -598,7 +598,8 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
         }
       } else {
         for (std::size_t p = b; p < b_end; ++p) {
-          block_f[p - particle_first] = (1.0 / inv_mass[p]) * g;
+          // (a fixed particle, 1/m = 0, has no weight)
+          block_f[p - particle_first] = inv_mass[p] > 0.0 ? (1.0 / inv_mass[p]) * g : Vec3{};
           block_t[p - particle_first] = {};
         }
       }

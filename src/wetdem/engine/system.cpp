@@ -389,12 +389,13 @@ Diagnostics System::diagnostics() const {
   const std::size_t n = particles.size();
   double vmax2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
+    d.film_volume += particles.film_volume[i];
+    if (particles.fixed(i)) continue;  // (at rest; its mass is infinite)
     const double m = 1.0 / particles.inv_mass[i];
     const double v2 = norm2(particles.velocity[i]);
     d.kinetic_energy += 0.5 * m * v2;
     d.rotational_energy += 0.5 / particles.inv_inertia[i] * norm2(particles.angular_velocity[i]);
     vmax2 = std::max(vmax2, v2);
-    d.film_volume += particles.film_volume[i];
   }
   d.max_speed = std::sqrt(vmax2);
   d.pairs = static_cast<std::int64_t>(pairs.size());

@@ -322,7 +322,9 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
     const bool ok = finite(p.position[i]) && finite(p.velocity[i]) &&
                     finite(p.angular_velocity[i]) && finite(p.force[i]) && finite(p.torque[i]) &&
                     finite(p.position_at_build[i]) && positive(p.radius[i]) &&
-                    positive(p.inv_mass[i]) && positive(p.inv_inertia[i]) &&
+                    // (a fixed particle: both 0)
+                    ((positive(p.inv_mass[i]) && positive(p.inv_inertia[i])) ||
+                     (p.inv_mass[i] == 0.0 && p.inv_inertia[i] == 0.0)) &&
                     std::isfinite(p.film_volume[i]) && p.film_volume[i] >= 0.0;
     if (!ok) r.fail(fmt::format("particle {} has a non-finite or impossible value", p.id[i]));
   }

@@ -33,8 +33,8 @@ std::vector<std::string> split(const std::string& line) {
 }  // namespace
 
 ParticleList parse_particle_csv(const std::string& text, const std::string& origin) {
-  static const std::vector<std::string> known = {"id", "x",  "y",  "z",  "vx",     "vy",
-                                                 "vz", "wx", "wy", "wz", "radius", "film_volume"};
+  static const std::vector<std::string> known = {
+      "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "radius", "film_volume", "fixed"};
   std::istringstream in(text);
   std::string line;
   std::size_t line_no = 0;
@@ -55,7 +55,7 @@ ParticleList parse_particle_csv(const std::string& text, const std::string& orig
     if (!ok)
       throw InputError(fmt::format(
           "{}:{}: unknown column '{}'; the columns are id,x,y,z,vx,vy,vz,wx,wy,wz,radius and "
-          "optionally film_volume",
+          "optionally film_volume and fixed",
           origin, line_no, header[c]));
     if (column.count(header[c]))
       throw InputError(fmt::format("{}:{}: column '{}' appears twice", origin, line_no, header[c]));
@@ -115,6 +115,16 @@ ParticleList parse_particle_csv(const std::string& text, const std::string& orig
     if (r.film_volume < 0.0)
       throw InputError(
           fmt::format("{}:{}: film_volume = {} m^3 must be >= 0", origin, line_no, r.film_volume));
+    const double fixed = value("fixed", 0);
+    if (fixed != 0.0 && fixed != 1.0)
+      throw InputError(fmt::format("{}:{}: fixed = {} must be 0 or 1 (1: the particle never moves)",
+                                   origin, line_no, fixed));
+    r.fixed = fixed == 1.0;
+    if (r.fixed && !(r.velocity == Vec3{} && r.angular_velocity == Vec3{}))
+      throw InputError(fmt::format(
+          "{}:{}: particle {} is fixed (fixed = 1) but has a velocity or angular velocity; a "
+          "fixed particle never moves: give vx, vy, vz, wx, wy, wz = 0",
+          origin, line_no, r.id));
     list.rows.push_back(r);
   }
   if (list.rows.empty())

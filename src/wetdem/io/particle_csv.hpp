@@ -1,6 +1,8 @@
 // Particle list files (CSV): a header naming the columns, then one particle per line.
-//   id,x,y,z,vx,vy,vz,wx,wy,wz,radius[,film_volume]
+//   id,x,y,z,vx,vy,vz,wx,wy,wz,radius[,film_volume][,fixed]
 // SI units (m, m/s, rad/s, m^3). id, x, y, z and radius are required; the rest default to 0.
+// fixed = 1: the particle never moves (a rough base, a fixed obstacle); it has contacts and
+// bridges like any other (its velocities must be 0).
 #pragma once
 
 #include <cstdint>
@@ -16,6 +18,7 @@ struct ParticleRow {
   Vec3 position, velocity, angular_velocity;
   double radius = 0.0;
   double film_volume = 0.0;
+  bool fixed = false;
 };
 
 struct ParticleList {

@@ -73,6 +73,13 @@ VtuMesh particle_mesh(const System& s) {
   m.point_fields.push_back(scalar("liquid", std::move(liq.liquid)));
   m.point_fields.push_back(scalar("bridges", std::move(liq.bridges)));
   m.point_fields.push_back(scalar("empty_contacts", std::move(liq.empty_contacts)));
+  bool any_fixed = false;
+  for (std::size_t i = 0; i < n && !any_fixed; ++i) any_fixed = p.fixed(i);
+  if (any_fixed) {  // 1: a fixed particle (a rough base, an obstacle)
+    std::vector<double> fixed(n);
+    for (std::size_t i = 0; i < n; ++i) fixed[i] = p.fixed(i) ? 1.0 : 0.0;
+    m.point_fields.push_back(scalar("fixed", std::move(fixed)));
+  }
   if (s.model.periodic.any()) {  // the periods crossed: unwrapped = position + image L
     std::vector<double> image(3 * n);
     for (std::size_t i = 0; i < n; ++i)

@@ -180,7 +180,7 @@ void place_from_file(Particles& ps, const Config& c, const Model& m, double dens
           : 0.0;
   for (const auto& r : list.rows)
     ps.add(r.id, r.position, r.velocity, r.angular_velocity, r.radius, density,
-           m.liquid.enabled ? (list.has_film ? r.film_volume : film) : 0.0);
+           m.liquid.enabled ? (list.has_film ? r.film_volume : film) : 0.0, r.fixed);
   // particles inside the walls, no deep initial overlaps
   for (std::size_t i = 0; i < ps.size(); ++i) {
     for (const auto& w : m.walls) {

@@ -20,17 +20,17 @@ void Particles::resize(std::size_t n) {
 }
 
 void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r,
-                    double rho, double film) {
+                    double rho, double film, bool fixed) {
   const double m = rho * 4.0 / 3.0 * pi * r * r * r;
   id.push_back(pid);
   position.push_back(x);
-  velocity.push_back(v);
-  angular_velocity.push_back(w);
+  velocity.push_back(fixed ? Vec3{} : v);
+  angular_velocity.push_back(fixed ? Vec3{} : w);
   force.push_back({});
   torque.push_back({});
   radius.push_back(r);
-  inv_mass.push_back(1.0 / m);
-  inv_inertia.push_back(1.0 / (0.4 * m * r * r));
+  inv_mass.push_back(fixed ? 0.0 : 1.0 / m);
+  inv_inertia.push_back(fixed ? 0.0 : 1.0 / (0.4 * m * r * r));
   film_volume.push_back(film);
   position_at_build.push_back(x);
   image.push_back({});

@@ -13,12 +13,14 @@ namespace wetdem {
 
 struct Particles {
   std::vector<std::uint32_t> id;
-  std::vector<Vec3> position;           // x [m]
-  std::vector<Vec3> velocity;           // v [m/s]
-  std::vector<Vec3> angular_velocity;   // w [rad/s]
-  std::vector<Vec3> force;              // F [N], from the last force pass
-  std::vector<Vec3> torque;             // T [N m]
-  std::vector<double> radius;           // r [m]
+  std::vector<Vec3> position;          // x [m]
+  std::vector<Vec3> velocity;          // v [m/s]
+  std::vector<Vec3> angular_velocity;  // w [rad/s]
+  std::vector<Vec3> force;             // F [N], from the last force pass
+  std::vector<Vec3> torque;            // T [N m]
+  std::vector<double> radius;          // r [m]
+  // 1/m and 1/I; both 0 for a fixed particle (infinite mass: no force moves it, and it has no
+  // weight), which otherwise has contacts, bridges and liquid like any other
   std::vector<double> inv_mass;         // 1/m [1/kg]
   std::vector<double> inv_inertia;      // 1/(2/5 m r^2) [1/(kg m^2)]
   std::vector<double> film_volume;      // V_f [m^3], liquid film on the particle
@@ -27,12 +29,13 @@ struct Particles {
 
   std::size_t size() const { return id.size(); }
   void resize(std::size_t n);
-  // Adds a sphere of density rho at rest-state kinematics given.
+  // Adds a sphere of density rho with the kinematics given (fixed: at rest, never moving).
   void add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r, double rho,
-           double film);
+           double film, bool fixed = false);
+  bool fixed(std::size_t i) const { return inv_mass[i] == 0.0; }
   // Reorders: new index k holds what was at old index order[k].
   void permute(const std::vector<std::uint32_t>& order);
-  double mass(std::size_t i) const { return 1.0 / inv_mass[i]; }
+  double mass(std::size_t i) const { return 1.0 / inv_mass[i]; }  // (infinite when fixed)
 };
 
 }  // namespace wetdem
