@@ -23,6 +23,7 @@ set(WETDEM_CORE_SOURCES
   wetdem/neighbor/search_avx512.cpp
   wetdem/run/info.cpp
   wetdem/run/run.cpp
+  wetdem/scene/random_placement.cpp
   wetdem/scene/setup.cpp
   wetdem/state/particles.cpp
   wetdem/study/scheduler.cpp

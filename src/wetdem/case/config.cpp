@@ -155,8 +155,9 @@ std::vector<KeySpec> build_schema() {
   add(num("output.progress_interval", 5.0, "s",
           "wall-clock seconds between progress lines when not on a terminal", 0, inf, true));
   // --- particles
-  add(choice("particles.source", "drum_grid", {"drum_grid", "file"},
-             "drum_grid: square grid inside the drum (thesis 2.5); file: particles.file"));
+  add(choice("particles.source", "drum_grid", {"drum_grid", "file", "fill"},
+             "drum_grid: square grid inside the drum (thesis 2.5); file: particles.file; fill: "
+             "random non-overlapping positions in the [fill] region"));
   add(text("particles.file", "",
            "CSV particle list: id,x,y,z,vx,vy,vz,wx,wy,wz,radius[,film_volume] (SI units)"));
   add(choice("particles.radius_distribution", "single", {"single", "normal", "list"},
@@ -174,6 +175,28 @@ std::vector<KeySpec> build_schema() {
           "total particle mass m_T; sets the count (6112 for Table 1) when count = 0", 0, inf,
           true));
   add(integer("particles.count", 0, "-", "number of particles; 0 = from total_mass", 0, 5e7));
+  // --- fill (particles.source = "fill"; scene/random_placement.hpp)
+  add(choice("fill.shape", "box", {"box", "cylinder"},
+             "region filled: the box [fill.lower, fill.upper], or the cylinder inscribed in it "
+             "along fill.axis"));
+  add(vec("fill.lower", {0.0, 0.0, 0.0}, "m", "lower corner of the fill region"));
+  add(vec("fill.upper", {0.0, 0.0, 0.0}, "m", "upper corner of the fill region"));
+  add(choice("fill.axis", "y", {"x", "y", "z"}, "axis of a cylindrical fill region"));
+  add(num("fill.packing_fraction", 0.0, "-",
+          "fill the region to this solid fraction; 0 = particles.count or total_mass particles "
+          "(random placement jams near 0.38)",
+          0, 0.38));
+  add(vec("fill.velocity", {0.0, 0.0, 0.0}, "m/s", "initial velocity of the filled particles"));
+  // --- base (a rough base of fixed particles)
+  add(boolean("base.enabled", false,
+              "a rough base: a random layer of fixed particles with their centres on the plane "
+              "y = base.height, over domain.lower to domain.upper in x and z"));
+  add(num("base.height", 0.0, "m", "height y of the base particles' centres", -1e6, 1e6));
+  add(num("base.radius", 0.0, "m", "radius of the base particles; 0 = particles.radius", 0, 1));
+  add(num("base.coverage", 0.45, "-",
+          "area fraction of the plane covered by base particles (random placement jams near "
+          "0.547)",
+          0, 0.54, true));
   // --- contacts
   for (auto& k : contact_keys("particle_particle", 0, 0, false)) add(k);
   for (auto& k : contact_keys("particle_wall", 1.2e10, 0.3, true)) add(k);

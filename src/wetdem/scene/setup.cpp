@@ -12,6 +12,7 @@
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/particle_csv.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
+#include "wetdem/scene/random_placement.hpp"
 
 namespace wetdem {
 
@@ -53,20 +54,9 @@ ContactParams resolve_contact(const Config& c, const std::string& sec, double yo
   return p;
 }
 
-// Normal deviate by Box-Muller from the 64-bit engine: the same numbers on every platform.
-struct Random {
-  std::mt19937_64 engine;
-  explicit Random(std::uint64_t seed) : engine(seed) {}
-  double uniform() {  // (0, 1)
-    return (static_cast<double>(engine() >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-  }
-  double normal() {
-    const double u1 = uniform(), u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * pi * u2);
-  }
-};
-
-std::vector<double> draw_radii(const Config& c, double density) {
+// The radii of the particles: particles.count of them (or `count` when given), else as many as
+// particles.total_mass holds.
+std::vector<double> draw_radii(const Config& c, double density, std::int64_t count_given = 0) {
   const std::string dist = c.get_string("particles.radius_distribution");
   const double r0 = c.get_float("particles.radius");
   const double sigma = c.get_float("particles.radius_std");
@@ -93,7 +83,7 @@ std::vector<double> draw_radii(const Config& c, double density) {
     }
   };
   std::vector<double> radii;
-  const std::int64_t count = c.get_int("particles.count");
+  const std::int64_t count = count_given > 0 ? count_given : c.get_int("particles.count");
   if (count > 0) {
     for (std::int64_t i = 0; i < count; ++i) radii.push_back(next());
     return radii;
@@ -211,6 +201,84 @@ void place_from_file(Particles& ps, const Config& c, const Model& m, double dens
             "radius, {} m)",
             file.string(), ps.id[i], ps.id[j], overlap, 0.1 * r_star));
     }
+}
+
+// particles.source = "fill": particles.count (or total_mass, or fill.packing_fraction of the
+// region) particles at random non-overlapping positions in the [fill] region, clear of the walls
+// and of `scene`'s particles, numbered from `first_id`.
+Particles place_by_fill(PlacementScene& scene, const Config& c, const Model& m, double density,
+                        Random& rng, std::uint32_t first_id) {
+  PlacementRegion region;
+  region.shape = c.get_string("fill.shape") == "cylinder" ? PlacementRegion::Shape::Cylinder
+                                                          : PlacementRegion::Shape::Box;
+  region.lower = c.get_vec3("fill.lower");
+  region.upper = c.get_vec3("fill.upper");
+  region.axis = c.get_string("fill.axis")[0] - 'x';
+  const double* lo = &region.lower.x;
+  const double* hi = &region.upper.x;
+  for (int a = 0; a < 3; ++a)
+    if (!(hi[a] > lo[a]))
+      throw InputError(fmt::format(
+          "particles.source = \"fill\" needs fill.upper.{0} > fill.lower.{0} (the region); got "
+          "lower {1} m, upper {2} m",
+          static_cast<char>('x' + a), lo[a], hi[a]));
+  std::int64_t count = 0;
+  const double phi = c.get_float("fill.packing_fraction");
+  if (phi > 0.0)
+    count = std::max<std::int64_t>(
+        1, std::llround(phi * region.volume() / sphere_volume(c.get_float("particles.radius"))));
+  const std::vector<double> radii = draw_radii(c, density, count);
+  scene.walls = &m.walls;
+  const std::vector<Vec3> x = place_randomly(radii, region, scene, rng, "fill");
+  const double film = m.liquid.enabled
+                          ? c.get_float("liquid.total_volume") / static_cast<double>(radii.size())
+                          : 0.0;
+  const Vec3 v = c.get_vec3("fill.velocity");
+  Particles ps;
+  for (std::size_t k = 0; k < x.size(); ++k)
+    ps.add(first_id + static_cast<std::uint32_t>(k), x[k], v, {}, radii[k], density, film);
+  return ps;
+}
+
+// base.enabled: a layer of fixed particles (films 0) with centres on y = base.height, covering
+// base.coverage of the plane over the domain's x and z, clear of `scene`'s particles (not of the
+// walls: a glued base may sit in its floor), numbered from `first_id`.
+Particles place_rough_base(PlacementScene& scene, const Config& c, double density, Random& rng,
+                           std::uint32_t first_id) {
+  const Vec3 lo = c.get_vec3("domain.lower"), hi = c.get_vec3("domain.upper");
+  for (const char a : {'x', 'z'}) {
+    const int k = a - 'x';
+    if (!((&hi.x)[k] > (&lo.x)[k]))
+      throw InputError(fmt::format(
+          "base.enabled = true needs domain.upper.{0} > domain.lower.{0}: the base covers the "
+          "domain in x and z; got lower {1} m, upper {2} m",
+          a, (&lo.x)[k], (&hi.x)[k]));
+  }
+  const double rb = c.get_float("base.radius") > 0.0 ? c.get_float("base.radius")
+                                                     : c.get_float("particles.radius");
+  const double h = c.get_float("base.height");
+  PlacementRegion region;
+  region.centre_plane = true;
+  region.lower = {lo.x, h, lo.z};
+  region.upper = {hi.x, h, hi.z};
+  const auto count = static_cast<std::size_t>(std::max<long long>(
+      1, std::llround(c.get_float("base.coverage") * region.volume() / (pi * rb * rb))));
+  scene.walls = nullptr;
+  const std::vector<Vec3> x =
+      place_randomly(std::vector<double>(count, rb), region, scene, rng, "base");
+  Particles ps;
+  for (std::size_t k = 0; k < x.size(); ++k)
+    ps.add(first_id + static_cast<std::uint32_t>(k), x[k], {}, {}, rb, density, 0.0, true);
+  return ps;
+}
+
+void append(Particles& to, const Particles& from) {
+  for (std::size_t k = 0; k < from.size(); ++k) {
+    to.add(from.id[k], from.position[k], from.velocity[k], from.angular_velocity[k], from.radius[k],
+           1.0, from.film_volume[k], from.fixed(k));
+    to.inv_mass.back() = from.inv_mass[k];  // (the density given above is a placeholder)
+    to.inv_inertia.back() = from.inv_inertia[k];
+  }
 }
 
 // domain.periodic, domain.lower and domain.upper (a drum slice: z over [0, drum.length]); the
@@ -436,7 +504,8 @@ Model build_model(const Config& c) {
     }
     if (std::fabs(m.gravity.z) > 1e-12 * norm(m.gravity))
       m.warnings.push_back("simulation.gravity has a component along the drum axis z");
-  } else if (c.get_string("particles.source") == "drum_grid") {
+  } else if (c.get_string("particles.source") != "file" &&
+             c.get_string("particles.source") != "fill") {
     throw InputError(
         "particles.source = \"drum_grid\" needs drum.enabled = true; for a generic scene set "
         "particles.source = \"file\" and give particles.file");
@@ -488,10 +557,34 @@ System build_system(const Config& c) {
   System s;
   s.model = build_model(c);
   const double density = c.get_float("particles.density");
-  if (c.get_string("particles.source") == "drum_grid") {
+  const std::string source = c.get_string("particles.source");
+  if (source == "drum_grid") {
     place_in_drum(s.particles, draw_radii(c, density), c, s.model, density);
-  } else {
+  } else if (source == "file") {
     place_from_file(s.particles, c, s.model, density);
+  }
+  const bool base = c.get_bool("base.enabled");
+  if (base || source == "fill") {
+    if (s.model.drum.enabled)
+      throw InputError(
+          "base.enabled and particles.source = \"fill\" are for generic scenes; set "
+          "drum.enabled = false");
+    // one engine for the scene: the base first (clear of a file's particles), then the fill
+    // (clear of both); numbered: a file's particles, the fill, the base
+    Random rng(static_cast<std::uint64_t>(c.get_int("simulation.seed")));
+    PlacementScene scene;
+    scene.position = s.particles.position;
+    scene.radius = s.particles.radius;
+    scene.box = s.model.periodic;
+    std::uint32_t next_id = 0;
+    for (const std::uint32_t id : s.particles.id) next_id = std::max(next_id, id + 1);
+    Particles layer, filled;
+    if (base) layer = place_rough_base(scene, c, density, rng, 0);
+    if (source == "fill") filled = place_by_fill(scene, c, s.model, density, rng, next_id);
+    for (std::size_t k = 0; k < layer.size(); ++k)
+      layer.id[k] = next_id + static_cast<std::uint32_t>(filled.size() + k);
+    append(s.particles, filled);
+    append(s.particles, layer);
   }
   check_periods(s.particles, s.model);
   auto& d = s.model.derived;
