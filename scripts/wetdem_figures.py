@@ -12,6 +12,10 @@ bridge_pdf,bridge_pdf_log}.csv; writes DIR/analysis/figures/*.png:
   strain_rate.png           maps of the strain rate, Eq. 13 and coarse-grained (App. B)
   bridge_pdf.png            bridge-volume PDF on linear and log axes (Figs. 16-18)
   kinetic_energy.png        kinetic energy vs time, log axis
+  depth_profiles.png        a layer flow (chute): velocity, solid fraction, granular temperature
+                            and liquid against the depth (analysis/depth_profile.csv)
+  layer_flow.png            a layer flow: depth-averaged velocity, flow height and mass flow rate
+                            against time (analysis/layer_flow.csv)
 Built into wetdem (this file is embedded at build time and written next to the data).
 """
 import csv
@@ -213,6 +217,42 @@ def main(run_dir):
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
     save(fig, "kinetic_energy.png")
+
+    # a layer flow (chute): depth profiles and the bulk numbers against time
+    dp = os.path.join(ana, "depth_profile.csv")
+    if os.path.exists(dp):
+        d = read_table(dp)
+        lf = summary.get("layer_flow", {})
+        wet = case.get("liquid", False)
+        panels = [("velocity_x", "velocity $u_x$ [m/s]"), ("solid_fraction", "solid fraction"),
+                  ("temperature", "granular temperature [m$^2$/s$^2$]")]
+        if wet:
+            panels.append(("liquid_per_particle", "liquid per particle [nl]"))
+        fig, axs = plt.subplots(1, len(panels), figsize=(3.0 * len(panels), 4.2), sharey=True)
+        for ax, (name, label) in zip(axs, panels):
+            scale = 1e12 if name == "liquid_per_particle" else 1.0
+            ax.plot(d[name] * scale, d["y_over_d"], lw=1.3)
+            ax.set_xlabel(label)
+            ax.grid(alpha=0.3)
+        axs[0].set_ylabel("height above the base / d")
+        w0, w1 = lf.get("window", [float("nan")] * 2)
+        fig.suptitle("Depth profiles, coarse-grained across x and z, %.2f-%.2f s" % (w0, w1),
+                     fontsize=9)
+        save(fig, "depth_profiles.png")
+    fp = os.path.join(ana, "layer_flow.csv")
+    if os.path.exists(fp):
+        q = read_table(fp)
+        fig, axs = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True)
+        for ax, (name, label, scale) in zip(axs, [
+                ("depth_averaged_velocity", "depth-averaged $U$ [m/s]", 1.0),
+                ("flow_height", "flow height $h$ [mm]", 1e3),
+                ("mass_flow_rate", "mass flow rate $Q$ [kg/(m s)]", 1.0)]):
+            ax.plot(q["time"], q[name] * scale, lw=1.0)
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3)
+        axs[-1].set_xlabel("time [s]")
+        axs[0].set_title("Layer flow: bulk numbers of the free particles", fontsize=9)
+        save(fig, "layer_flow.png")
 
     for p in made:
         print("figure:", p)

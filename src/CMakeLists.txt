@@ -1,5 +1,6 @@
 set(WETDEM_CORE_SOURCES
   wetdem/analysis/analyze.cpp
+  wetdem/analysis/depth_profile.cpp
   wetdem/analysis/fields.cpp
   wetdem/analysis/frames.cpp
   wetdem/analysis/maps.cpp

@@ -27,9 +27,11 @@ int analyze(const std::string& dir, const wetdem::AnalyzeOptions& o) {
   if (!o.progress)
     for (const auto& n : r.notes) std::cout << "note: " << n << "\n";
   std::cout << fmt::format(
-      "angle of repose {:.2f} +- {:.2f} deg; summary {}/summary.json, data and "
-      "figures in {}/analysis ({:.1f} s)\n",
-      r.angle_mean, r.angle_std, dir, dir, r.seconds);
+      "{}; summary {}/summary.json, data and figures in {}/analysis ({:.1f} s)\n",
+      r.layer_flow.empty()
+          ? fmt::format("angle of repose {:.2f} +- {:.2f} deg", r.angle_mean, r.angle_std)
+          : r.layer_flow,
+      dir, dir, r.seconds);
   return 0;
 }
 

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "wetdem/analysis/depth_profile.hpp"
 #include "wetdem/analysis/fields.hpp"
 #include "wetdem/analysis/frames.hpp"
 #include "wetdem/analysis/maps.hpp"
@@ -483,6 +484,108 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
                : nan;
   };
 
+  // --- 4b. a layer flow (no drum, periodic along the flow x: a chute): depth profiles and the
+  // bulk numbers (analysis/depth_profile.hpp)
+  nlohmann::ordered_json layer_flow;
+  if (!model.drum.enabled && model.periodic.periodic[0]) {
+    say("layer flow: depth profiles");
+    const System initial = build_system(config);  // (which ids are fixed: the same setup)
+    std::vector<bool> fixed;
+    double y_base = -INFINITY, r_base = 0.0;
+    for (std::size_t i = 0; i < initial.particles.size(); ++i) {
+      const std::uint32_t id = initial.particles.id[i];
+      if (!initial.particles.fixed(i)) continue;
+      if (fixed.size() <= id) fixed.resize(id + 1, false);
+      fixed[id] = true;
+      if (initial.particles.position[i].y + initial.particles.radius[i] > y_base) {
+        y_base = initial.particles.position[i].y + initial.particles.radius[i];
+        r_base = initial.particles.radius[i];
+      }
+    }
+    const double density = config.get_float("particles.density");
+    const double lx = model.periodic.length[0];
+    // (profiles need the area across: periodic along z too)
+    const double lz = model.periodic.periodic[2] ? model.periodic.length[2] : 0.0;
+    const double r = r_p > 0 ? r_p : model.derived.particle_radius;
+    if (!std::isfinite(y_base)) y_base = 0.0;  // (no base: heights from y = 0)
+    std::string flow_csv =
+        "# the free particles' bulk numbers per frame: depth-averaged velocity U = sum m v_x / "
+        "sum m [m/s], flow height h = 2 (<y>_m - y_base) [m] above the base's top y_base, mass "
+        "flow rate per unit width Q = sum m v_x / L_x [kg/(m s)], kinetic energy [J]\n"
+        "time,depth_averaged_velocity,flow_height,mass_flow_rate,kinetic_energy\n";
+    const double from = std::max(t_last - o.mean_window, index.front().time);
+    std::vector<Frame> window;
+    std::vector<double> u_w, h_w, q_w;
+    double y_top = y_base;
+    for (std::size_t k = 0; k < index.size(); ++k) {
+      Frame f = frames.read(k);
+      const FlowNumbers fn = flow_numbers(f, fixed, density, y_base, lx);
+      flow_csv += fmt::format("{},{},{},{},{}\n", fn.time, fn.depth_averaged_velocity,
+                              fn.flow_height, fn.mass_flow_rate, fn.kinetic_energy);
+      if (f.time >= from - 1e-12) {
+        u_w.push_back(fn.depth_averaged_velocity);
+        h_w.push_back(fn.flow_height);
+        q_w.push_back(fn.mass_flow_rate);
+        for (std::size_t i = 0; i < f.size(); ++i)
+          y_top = std::max(y_top, f.position[i].y + f.radius[i]);
+        window.push_back(std::move(f));
+      }
+    }
+    write_text(out / "layer_flow.csv", flow_csv);
+    if (lz > 0.0) {
+      const double w_cg = o.cg_width * r;
+      DepthProfileAccumulator acc(y_base - 2.0 * r_base, y_top + 3.0 * w_cg, 0.25 * r, w_cg,
+                                  o.cg_cutoff, lx * lz, density, fixed);
+      for (const Frame& f : window) acc.add_frame(f);
+      const DepthProfile p = acc.result();
+      std::string csv = fmt::format(
+          "# depth profiles over {} frames from t = {} s, coarse-grained across x and z with a "
+          "Gaussian in y of width {} m (cut at {} widths); y_over_d: height above the base's top "
+          "y_base = {} m in particle diameters; velocities [m/s], temperature [m^2/s^2], liquid "
+          "per particle [m^3]\n"
+          "y,y_over_d,solid_fraction,velocity_x,velocity_y,temperature,liquid_per_particle,"
+          "bridges_per_particle\n",
+          p.frames, from, w_cg, o.cg_cutoff, y_base);
+      double surface_u = nan, phi_sum = 0.0, phi_n = 0.0;
+      const double h_mean = mean_of(h_w);
+      for (std::size_t k = 0; k < p.solid_fraction.size(); ++k) {
+        const double yk = p.y(k);
+        csv += fmt::format("{},{},{},{},{},{},{},{}\n", yk, (yk - y_base) / (2.0 * r),
+                           p.solid_fraction[k], p.velocity_x[k], p.velocity_y[k], p.temperature[k],
+                           p.liquid_per_particle[k], p.bridges_per_particle[k]);
+        // the bulk: the middle half of the flow height
+        if (yk > y_base + 0.25 * h_mean && yk < y_base + 0.75 * h_mean) {
+          phi_sum += p.solid_fraction[k];
+          phi_n += 1.0;
+        }
+        if (yk <= y_base + h_mean && std::isfinite(p.velocity_x[k])) surface_u = p.velocity_x[k];
+      }
+      write_text(out / "depth_profile.csv", csv);
+      layer_flow["window"] = {from, t_last};
+      layer_flow["frames"] = p.frames;
+      layer_flow["base_top"] = y_base;
+      layer_flow["depth_averaged_velocity"] = mean_of(u_w);
+      layer_flow["depth_averaged_velocity_std"] = std_of(u_w);
+      layer_flow["flow_height"] = h_mean;
+      layer_flow["flow_height_over_d"] = h_mean / (2.0 * r);
+      layer_flow["mass_flow_rate"] = mean_of(q_w);
+      layer_flow["mass_flow_rate_std"] = std_of(q_w);
+      layer_flow["surface_velocity"] = surface_u;
+      layer_flow["bulk_solid_fraction"] = phi_n > 0 ? phi_sum / phi_n : nan;
+      layer_flow["froude"] =
+          h_mean > 0 ? mean_of(u_w) / std::sqrt(norm(model.gravity) * h_mean) : nan;
+      res.layer_flow = fmt::format(
+          "layer flow: U = {:.4g} m/s, h = {:.3g} d, Q = {:.4g} kg/(m s), bulk solid fraction "
+          "{:.3f}",
+          mean_of(u_w), h_mean / (2.0 * r), mean_of(q_w), phi_n > 0 ? phi_sum / phi_n : nan);
+      if (u_w.size() > 1 && std::fabs(u_w.back() - u_w.front()) > 0.05 * std::fabs(mean_of(u_w)))
+        note(fmt::format(
+            "layer flow: the depth-averaged velocity changed from {:.4g} to {:.4g} m/s over the "
+            "window: the flow is not steady yet (a longer run, or an angle nearer the onset)",
+            u_w.front(), u_w.back()));
+    }
+  }
+
   // --- 5. summary.json
   const MapField* liq_map = maps.find("liquid");
   double liquid_map_integral = 0.0;
@@ -575,6 +678,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     }
     j["migration"] = mg;
   }
+  if (!layer_flow.empty()) j["layer_flow"] = layer_flow;
   j["liquid_error_max"] = liquid_error_max;
   j["means_over_window"] = means;
   j["bridges"] = bridges_json;
