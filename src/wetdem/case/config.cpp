@@ -661,8 +661,9 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
             w.name = *wv.value<std::string>();
           } else if (k == "type") {
             auto t = wv.value<std::string>();
-            if (!t || (*t != "plane" && *t != "cylinder"))
-              throw InputError(fmt::format("{}: wall.type must be \"plane\" or \"cylinder\"", loc));
+            if (!t || (*t != "plane" && *t != "cylinder" && *t != "orifice"))
+              throw InputError(
+                  fmt::format("{}: wall.type must be \"plane\", \"cylinder\" or \"orifice\"", loc));
             w.type = *t;
           } else if (k == "point") {
             w.point = get_vec();
@@ -691,6 +692,9 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
           throw InputError(fmt::format("{}: wall '{}' has a zero normal/axis", origin, w.name));
         if (w.type == "cylinder" && !(w.radius > 0.0))
           throw InputError(fmt::format("{}: cylinder wall '{}' needs radius > 0", origin, w.name));
+        if (w.type == "orifice" && !(w.radius > 0.0))
+          throw InputError(fmt::format("{}: orifice wall '{}' needs radius > 0 (the hole's radius)",
+                                       origin, w.name));
         walls_.push_back(w);
       }
       continue;

@@ -40,7 +40,7 @@ std::string nearest_key(const std::string& key);
 // One wall of a generic scene ([[wall]] in the case file).
 struct WallSpec {
   std::string name;
-  std::string type = "plane";         // "plane" | "cylinder"
+  std::string type = "plane";         // "plane" | "cylinder" | "orifice"
   Vec3 point;                         // plane: a point on it; cylinder: a point on the axis [m]
   Vec3 normal{0, 1, 0};               // plane: normal into the domain; cylinder: axis direction [-]
   double radius = 0.0;                // cylinder inner radius [m]

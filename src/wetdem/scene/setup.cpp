@@ -329,7 +329,7 @@ PeriodicBox build_periodic_box(const Config& c, const Model& m) {
     for (int k = 0; k < 3; ++k) {
       if (!box.periodic[k]) continue;
       const char a = static_cast<char>('x' + k);
-      if (w.shape == WallShape::Plane && std::fabs(n[k]) > 1e-12)
+      if (w.shape != WallShape::CylinderInner && std::fabs(n[k]) > 1e-12)
         throw InputError(fmt::format(
             "wall '{}' is a plane whose normal has a component along the periodic axis {} "
             "(domain.periodic = \"{}\"): it would cut the period. Allowed: planes parallel to "
@@ -513,7 +513,9 @@ Model build_model(const Config& c) {
   for (const auto& ws : c.walls()) {
     Wall w;
     w.name = ws.name;
-    w.shape = ws.type == "cylinder" ? WallShape::CylinderInner : WallShape::Plane;
+    w.shape = ws.type == "cylinder"  ? WallShape::CylinderInner
+              : ws.type == "orifice" ? WallShape::Orifice
+                                     : WallShape::Plane;
     w.point = ws.point;
     w.normal = (1.0 / norm(ws.normal)) * ws.normal;
     w.radius = ws.radius;

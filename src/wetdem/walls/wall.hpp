@@ -12,14 +12,21 @@
 
 namespace wetdem {
 
-enum class WallShape : int { Plane = 0, CylinderInner = 1 };
+// Plane: a half-space. CylinderInner: the inside of a cylinder. Orifice: a thin plate (two-sided,
+// of zero thickness) with a circular hole of `radius` centred at `point` (a silo's outlet): over
+// the plate the contact is with the plate's face, over the hole with the hole's rim, a circle,
+// which acts on a sphere as a torus of tube radius 0 (the force along the line from the rim's
+// nearest point to the centre).
+enum class WallShape : int { Plane = 0, CylinderInner = 1, Orifice = 2 };
 
 struct Wall {
   std::string name;
   WallShape shape = WallShape::Plane;
-  Vec3 point;             // plane: a point on it; cylinder: a point on the axis [m]
-  Vec3 normal;            // plane: unit normal into the domain; cylinder: unit axis [-]
-  double radius = 0;      // cylinder inner radius [m]
+  Vec3 point;             // plane: a point on it; cylinder: a point on the axis; orifice: the
+                          // hole's centre [m]
+  Vec3 normal;            // plane: unit normal into the domain; cylinder: unit axis; orifice:
+                          // the plate's unit normal (either side) [-]
+  double radius = 0;      // cylinder inner radius; orifice: the hole's radius [m]
   Vec3 velocity;          // [m/s]
   Vec3 angular_velocity;  // [rad/s], about `point`
   // Liquid (thesis 2.4, 3.2.2): whether bridges form, and the wall bridge law: the effective
@@ -42,6 +49,25 @@ struct Wall {
     if (shape == WallShape::Plane) {
       n = normal;
       s = dot(d, normal) - r;
+      return true;
+    }
+    if (shape == WallShape::Orifice) {
+      const double h = dot(d, normal);
+      const Vec3 radial = d - h * normal;
+      const double rho = norm(radial);
+      if (rho >= radius || rho == 0.0) {
+        // over the plate: its face on the sphere's side (on the hole's axis the rim is as near
+        // all around: the net force of the ring is along the axis)
+        n = h >= 0.0 ? normal : -1.0 * normal;
+        s = rho >= radius ? std::fabs(h) - r : std::sqrt(h * h + radius * radius) - r;
+        return true;
+      }
+      // over the hole: the rim's nearest point q = point + radius radial / rho
+      const Vec3 to_centre = d - (radius / rho) * radial;
+      const double dist = norm(to_centre);
+      if (dist == 0.0) return false;
+      n = (1.0 / dist) * to_centre;
+      s = dist - r;
       return true;
     }
     const Vec3 radial = d - dot(d, normal) * normal;

@@ -1,0 +1,85 @@
+// The orifice wall (a thin plate with a circular hole, walls/wall.hpp): over the plate a sphere
+// meets the plate's face on its own side; over the hole it meets the rim, a circle, which acts as
+// a torus of tube radius 0 centred on the hole's axis:
+//  * a sphere at rest pressed on the rim by delta gets k delta along the line from the rim's
+//    nearest point to its centre (k of particle_wall, no damping at rest);
+//  * pressed on the plate from above or from below, k delta along the face's normal;
+//  * a bead smaller than the hole falls through it freely (v = g t); one larger than it comes to
+//    rest on the rim at the height sqrt(r^2 - R^2) above the plate (to the overlap m g / k).
+#include <gtest/gtest.h>
+
+#include "scene.hpp"
+
+using namespace wetdem;
+using namespace wetdem::test;
+
+namespace {
+constexpr double hole = 3e-3;  // R [m]
+constexpr double delta = 1e-6;
+
+std::string orifice() {
+  return "[[wall]]\nname = \"outlet\"\ntype = \"orifice\"\npoint = [0.0, 0.0, 0.0]\n"
+         "normal = [0.0, 1.0, 0.0]\nradius = " +
+         fmt::format("{:.17g}", hole) + "\n";
+}
+
+Vec3 static_force(const Vec3& x, double radius = r_p) {
+  const Config c = scene_config(orifice(), {"liquid.enabled=false"});
+  System s = make_scene(c, {{0, x, {}, {}, radius, 0.0}});
+  s.compute_forces();
+  return s.particles.force[0];
+}
+
+double k_wall() {
+  const Config c = scene_config(orifice(), {"liquid.enabled=false"});
+  return make_scene(c, {{0, {0, 0.01, 0}, {}, {}, r_p, 0.0}}).model.particle_wall.stiffness;
+}
+}  // namespace
+
+TEST(Orifice, TheRimPushesAlongTheLineFromItsNearestPoint) {
+  const double k = k_wall();
+  // centre 0.5 mm inside the rim, above the plate, at distance r - delta from the rim point
+  const double u = 0.5e-3, y = std::sqrt((r_p - delta) * (r_p - delta) - u * u);
+  for (const double side : {1.0, -1.0}) {
+    const Vec3 f = static_force({hole - u, side * y, 0.0});
+    const Vec3 n = (1.0 / (r_p - delta)) * Vec3{-u, side * y, 0.0};
+    EXPECT_NEAR(norm(f), k * delta, 1e-6 * k * delta) << "side " << side;
+    EXPECT_NEAR(dot(f, n) / norm(f), 1.0, 1e-12) << "side " << side;
+  }
+}
+
+TEST(Orifice, ThePlatePushesFromEitherSide) {
+  const double k = k_wall();
+  for (const double side : {1.0, -1.0}) {
+    const Vec3 f = static_force({5e-3, side * (r_p - delta), 1e-3});
+    EXPECT_NEAR(f.y, side * k * delta, 1e-6 * k * delta);
+    EXPECT_NEAR(f.x, 0.0, 1e-12 * k * delta);
+    EXPECT_NEAR(f.z, 0.0, 1e-12 * k * delta);
+  }
+  // just outside the hole's radius the plate, not the rim: the same force as far out
+  const Vec3 g = static_force({hole + 1e-9, r_p - delta, 0.0});
+  EXPECT_NEAR(g.y, k * delta, 1e-6 * k * delta);
+}
+
+TEST(Orifice, SmallBeadFallsThroughLargeOneRestsOnTheRim) {
+  const Config c =
+      scene_config(orifice(), {"liquid.enabled=false", "simulation.gravity=[0.0, -9.81, 0.0]"});
+  {  // r = 1.25 mm < R = 3 mm, on the axis: no contact on the way down
+    System s = make_scene(c, {{0, {0, 5e-3, 0}, {}, {}, r_p, 0.0}});
+    for (int k = 0; k < 20000; ++k) s.advance();  // 50 ms: 12 mm down, through the hole
+    const double t = 20000 * s.model.dt;
+    EXPECT_NEAR(s.particles.velocity[0].y, -9.81 * t, 1e-9);
+    EXPECT_LT(s.particles.position[0].y, -5e-3);
+  }
+  {  // r = 4 mm > R: comes to rest in the hole, centre sqrt(r^2 - R^2) above the plate; let go
+    // 0.1 mm above the rim, 0.2 mm off the axis, below the plate's level (it cannot roll out)
+    const double big = 4e-3;
+    System s = make_scene(c, {{0, {0.2e-3, 3e-3, 0}, {}, {}, big, 0.0}});
+    for (int k = 0; k < 200000; ++k) s.advance();  // 0.5 s: settles on the rim
+    const double m = 1.0 / s.particles.inv_mass[0], kw = s.model.particle_wall.stiffness;
+    const double rest = std::sqrt(big * big - hole * hole);
+    EXPECT_NEAR(s.particles.position[0].y, rest, 4.0 * m * 9.81 / kw + 1e-7);
+    EXPECT_NEAR(std::hypot(s.particles.position[0].x, s.particles.position[0].z), 0.0, 1e-4);
+    EXPECT_LT(norm(s.particles.velocity[0]), 1e-4);
+  }
+}
