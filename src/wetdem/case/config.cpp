@@ -187,6 +187,20 @@ std::vector<KeySpec> build_schema() {
           "(random placement jams near 0.38)",
           0, 0.38));
   add(vec("fill.velocity", {0.0, 0.0, 0.0}, "m/s", "initial velocity of the filled particles"));
+  // --- outflow (removal through an outlet; engine/model.hpp OutflowModel)
+  add(boolean("outflow.enabled", false,
+              "particles whose centre is in the box [outflow.lower, outflow.upper] at a list build "
+              "leave (written to outflow.csv; their liquid leaves with them and is kept in the "
+              "audit)"));
+  add(vec("outflow.lower", {0.0, 0.0, 0.0}, "m", "lower corner of the outlet box"));
+  add(vec("outflow.upper", {0.0, 0.0, 0.0}, "m", "upper corner of the outlet box"));
+  add(boolean("outflow.reinsert", false,
+              "put leaving particles back at a random free place in [reinsert_lower, "
+              "reinsert_upper] with their liquid (a steady silo) instead of removing them"));
+  add(vec("outflow.reinsert_lower", {0.0, 0.0, 0.0}, "m", "lower corner of the reinsertion box"));
+  add(vec("outflow.reinsert_upper", {0.0, 0.0, 0.0}, "m", "upper corner of the reinsertion box"));
+  add(vec("outflow.reinsert_velocity", {0.0, 0.0, 0.0}, "m/s",
+          "velocity of a reinserted particle"));
   // --- base (a rough base of fixed particles)
   add(boolean("base.enabled", false,
               "a rough base: a random layer of fixed particles with their centres on the plane "

@@ -327,8 +327,9 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
                         const std::vector<std::uint32_t>& cand_partner, const PairTable& old,
                         const std::vector<std::uint32_t>& old_index, std::size_t n) {
   const int threads = n >= 1024 ? omp_get_max_threads() : 1;
-  // new index of each old particle
-  std::vector<std::uint32_t> new_index(n);
+  // new index of each old particle (particles removed since: none; they have no carried records)
+  const std::size_t n_old = old.row_start.empty() ? n : old.row_start.size() - 1;
+  std::vector<std::uint32_t> new_index(std::max(n, n_old), UINT32_MAX);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t k = 0; k < n; ++k) new_index[old_index[k]] = static_cast<std::uint32_t>(k);
 

@@ -172,7 +172,8 @@ struct WallTable {
 };
 
 // Rebuilds `table` from the candidate pairs of the new list (CSR rows in the new particle order)
-// and the records of `old` (in the old order). `old_index[k]` is the old index of new particle k.
+// and the records of `old` (in the old order). `old_index[k]` is the old index of new particle k;
+// old particles not in it were removed, and must have no record with was_in_contact left.
 // Records with history are found and copied; records with was_in_contact that are not among the
 // candidates are kept as extra pairs.
 void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand_start,

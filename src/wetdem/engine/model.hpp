@@ -50,6 +50,20 @@ struct DrumModel {
   }
 };
 
+// Removal of particles through an outlet (outflow.*): those whose centre lies in the box
+// [lower, upper] at a list build leave; their liquid leaves with them (the film, all of their
+// wall bridges, half of each bridge with a particle, the other half to the partner's film: a
+// rupture with C_D = 0). With `reinsert` they come back instead at a random free place in the
+// box [reinsert_lower, reinsert_upper] with `reinsert_velocity` and all that liquid as their
+// film (the classic steady silo: no mass or liquid leaves).
+struct OutflowModel {
+  bool enabled = false;
+  Vec3 lower, upper;
+  bool reinsert = false;
+  Vec3 reinsert_lower, reinsert_upper, reinsert_velocity;
+  std::uint64_t seed = 1;  // the reinsertion's random places: from the seed, id and count
+};
+
 struct OutputModel {
   double interval = 0.01;
   double vtu_interval = 0.1;
@@ -82,7 +96,8 @@ struct Model {
   DrumModel drum;
   std::vector<Wall> walls;
   PeriodicBox periodic;  // domain.periodic: the periodic axes and their periods
-  double skin = 0.0;     // [m]
+  OutflowModel outflow;
+  double skin = 0.0;  // [m]
   int sort_interval = 20;
   SortOrder sort_order = SortOrder::Cells;
   OutputModel output;

@@ -12,6 +12,7 @@
 #include "wetdem/boundary/periodic.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
+#include "wetdem/scene/random_placement.hpp"
 
 namespace wetdem {
 
@@ -68,7 +69,7 @@ void System::update_walls(double t) {
 }
 
 void System::rebuild_neighbors(bool sort) {
-  const std::size_t n = particles.size();
+  std::size_t n = particles.size();
   const PeriodicBox& box = model.periodic;
   // periodic boundaries: positions come back into the box here, and only here (a pair's image
   // shift then holds until the next build)
@@ -76,10 +77,25 @@ void System::rebuild_neighbors(bool sort) {
     for (std::size_t i = 0; i < n; ++i) box.wrap(particles.position[i], particles.image[i]);
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
+  // the outlet: particles leave (or come back at the top) here, before the list is built
+  bool removed = false;
+  if (model.outflow.enabled) {
+    std::vector<std::uint32_t> stay = apply_outflow();
+    if (stay.size() < n) {
+      particles.permute(stay);
+      order = std::move(stay);
+      n = particles.size();
+      removed = true;
+    }
+  }
   if (sort && n > 0) {
     const double r_max = *std::max_element(particles.radius.begin(), particles.radius.end());
-    order = sort_order(particles.position, 2.0 * r_max + model.skin, model.sort_order);
-    particles.permute(order);
+    const std::vector<std::uint32_t> sorted =
+        sort_order(particles.position, 2.0 * r_max + model.skin, model.sort_order);
+    particles.permute(sorted);
+    std::vector<std::uint32_t> composed(n);
+    for (std::size_t k = 0; k < n; ++k) composed[k] = order[sorted[k]];
+    order = std::move(composed);
   }
   std::vector<std::uint32_t> start, partner;
   if (box.any())
@@ -88,7 +104,7 @@ void System::rebuild_neighbors(bool sort) {
     find_pairs(particles.position, particles.radius, model.skin, start, partner);
   // particles in their old order (no sort): the records move within the table (no new table,
   // whose fresh pages cost more than the moves where the table is large)
-  if (sort || pairs.row_start.size() != n + 1) {
+  if (sort || removed || pairs.row_start.size() != n + 1) {
     PairTable fresh;
     rebuild_pair_table(fresh, start, partner, pairs, order, n);
     pairs = std::move(fresh);
@@ -102,6 +118,115 @@ void System::rebuild_neighbors(bool sort) {
   particles.position_at_build = particles.position;
   set_image_shifts();
   ++rebuilds;
+}
+
+std::vector<std::uint32_t> System::apply_outflow() {
+  const OutflowModel& o = model.outflow;
+  Particles& p = particles;
+  const std::size_t n = p.size();
+  auto inside = [](const Vec3& x, const Vec3& lo, const Vec3& hi) {
+    return x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
+  };
+  std::vector<std::uint32_t> leaving;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!p.fixed(i) && inside(p.position[i], o.lower, o.upper))
+      leaving.push_back(static_cast<std::uint32_t>(i));
+  std::vector<std::uint32_t> stay;
+  if (leaving.empty()) {
+    stay.resize(n);
+    std::iota(stay.begin(), stay.end(), 0u);
+    return stay;
+  }
+  // in the order of their ids (the liquid given to partners' films is summed in that order)
+  std::sort(leaving.begin(), leaving.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return p.id[a] < p.id[b]; });
+  std::vector<std::uint8_t> gone(n, 0);  // 1: left (or put back) already
+  std::vector<std::uint8_t> leaves(n, 0);
+  for (const std::uint32_t i : leaving) leaves[i] = 1;
+  // where a reinserted particle may go: clear of every particle that stays where it is
+  PlacementScene scene;
+  if (o.reinsert) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (!leaves[i]) {
+        scene.position.push_back(p.position[i]);
+        scene.radius.push_back(p.radius[i]);
+      }
+    scene.walls = &model.walls;
+    scene.box = model.periodic;
+  }
+  for (const std::uint32_t i : leaving) {
+    double liquid = p.film_volume[i];
+    // its bridges: half of each to the partner's film (all of it when the partner has gone)
+    pairs.for_each_pair(i, [&](std::uint32_t k) {
+      const std::uint32_t j = pairs.first[k] == i ? pairs.second[k] : pairs.first[k];
+      const double v = pairs.bridge_volume[k];
+      if (v > 0.0) {
+        if (gone[j]) {
+          liquid += v;
+        } else {
+          const double half = 0.5 * v;
+          liquid += half;
+          p.film_volume[j] += v - half;
+        }
+      }
+      pairs.record[k] = PairRecord{};
+      pairs.bridge_volume[k] = 0.0;
+      pairs.was_in_contact[k] = 0;
+      pairs.active[k] = 0;
+      pairs.force[k] = {};
+      pairs.normal_force[k] = 0.0;
+      pairs.capillary_force[k] = 0.0;
+      if (pairs.rolling) pairs.rolling_spring[k] = {};
+    });
+    for (std::uint32_t s = wall_table.start[i]; s < wall_table.start[i + 1]; ++s) {
+      liquid += wall_table.record[s].bridge_volume;
+      wall_table.record[s] = ContactRecord{};
+      wall_table.active[s] = 0;
+      wall_table.normal_force[s] = 0.0;
+      wall_table.capillary_force[s] = 0.0;
+      wall_table.tangential_force[s] = {};
+      if (wall_table.rolling) wall_table.rolling_spring[s] = {};
+    }
+    gone[i] = 1;
+    OutflowEvent e;
+    e.time = time;
+    e.id = p.id[i];
+    e.mass = p.mass(i);
+    e.liquid = liquid;
+    e.position = p.unwrapped_position(i, model.periodic);
+    e.velocity = p.velocity[i];
+    if (o.reinsert) {
+      // a random free place from the seed, the id and the count (no engine state to keep)
+      Random rng(o.seed ^ (0x9e3779b97f4a7c15ULL * (reinserted_count + 1)) ^
+                 (static_cast<std::uint64_t>(p.id[i]) << 32));
+      PlacementRegion region;
+      region.lower = o.reinsert_lower;
+      region.upper = o.reinsert_upper;
+      Vec3 x;
+      try {
+        x = place_randomly({p.radius[i]}, region, scene, rng, "outflow.reinsert", 1000)[0];
+      } catch (const InputError& err) {
+        throw RunError(fmt::format("at t = {:.6g} s particle {} cannot be reinserted: {}", time,
+                                   p.id[i], err.what()));
+      }
+      p.position[i] = x;
+      p.velocity[i] = o.reinsert_velocity;
+      p.angular_velocity[i] = {};
+      p.film_volume[i] = liquid;
+      p.image[i] = {};
+      ++reinserted_count;
+      e.reinserted = true;
+    } else {
+      p.film_volume[i] = 0.0;
+      removed_liquid += liquid;
+      removed_mass += e.mass;
+      ++removed_count;
+    }
+    outflow_events.push_back(e);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (!leaves[i] || o.reinsert) stay.push_back(static_cast<std::uint32_t>(i));
+  return stay;
 }
 
 void System::set_image_shifts() {
@@ -421,7 +546,10 @@ Diagnostics System::diagnostics() const {
     d.bridge_volume += r.bridge_volume;
   }
   d.liquid_total = d.film_volume + d.bridge_volume;
-  d.liquid_error = initial_liquid > 0.0 ? (d.liquid_total - initial_liquid) / initial_liquid : 0.0;
+  // (what left through the outlet is part of the audit: initial = now + removed)
+  d.liquid_error = initial_liquid > 0.0
+                       ? (d.liquid_total + removed_liquid - initial_liquid) / initial_liquid
+                       : 0.0;
   return d;
 }
 

@@ -39,6 +39,15 @@ struct StageTimes {
   std::uint64_t steps = 0;
 };
 
+// A particle that left through the outlet (or was put back at the top), for outflow.csv.
+struct OutflowEvent {
+  double time = 0;
+  std::uint32_t id = 0;
+  double mass = 0, liquid = 0;  // [kg], [m^3] (the liquid that left with it, or that it took)
+  Vec3 position, velocity;      // where it left, and how fast
+  bool reinserted = false;
+};
+
 // A formation or rupture candidate of the bridge stage, ordered by the ids of its two bodies.
 struct BridgeEvent {
   std::uint64_t key_a, key_b;
@@ -56,6 +65,10 @@ class System {
   std::uint64_t step = 0;
   std::uint64_t rebuilds = 0;
   double initial_liquid = 0.0;  // sum V_f + sum V_b at the start [m^3]
+  // what left through the outlet (outflow.*): the liquid audit is initial = now + removed
+  double removed_liquid = 0.0, removed_mass = 0.0;  // [m^3], [kg]
+  std::uint64_t removed_count = 0, reinserted_count = 0;
+  std::vector<OutflowEvent> outflow_events;  // since the caller last took them
   // Use the AVX-512 pair kernel where the processor has it (same bits as the portable one;
   // tests switch it off to compare). The environment variable WETDEM_SIMD=0 turns it off too.
   bool use_simd = true;
@@ -101,6 +114,10 @@ class System {
   void rebuild_neighbors(bool sort);
   // The pair table's image shifts for the positions now (periodic boundaries; else none).
   void set_image_shifts();
+  // Step 2's outlet (outflow.*): the particles in the outlet leave (their bridges given up as
+  // OutflowModel says) or are put back; returns the old indices of those that stay, ascending.
+  // Called by rebuild_neighbors.
+  std::vector<std::uint32_t> apply_outflow();
   void compute_forces();  // pair pass + particle pass, no kick
 
   struct KickResult {

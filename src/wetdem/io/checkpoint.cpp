@@ -203,7 +203,11 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put_vector(s.wall_table.active);
   w.put_vector(s.pairs.rolling_spring);  // empty without rolling resistance
   w.put_vector(s.wall_table.rolling_spring);
-  w.put_vector(p.image);  // (version 5)
+  w.put_vector(p.image);  // (version 5: the periods crossed, and what left through the outlet)
+  w.put(s.removed_liquid);
+  w.put(s.removed_mass);
+  w.put(s.removed_count);
+  w.put(s.reinserted_count);
 
   std::string out(magic, 8);
   const std::uint32_t version = checkpoint_format_version;
@@ -283,10 +287,17 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   std::vector<Vec3> rolling, wall_rolling;
   r.get_vector(rolling);
   r.get_vector(wall_rolling);
-  if (version >= 5)
+  if (version >= 5) {
     r.get_vector(p.image, n);
-  else  // (version 4, before periodic boundaries: no period was crossed)
+    r.get(s.removed_liquid);
+    r.get(s.removed_mass);
+    r.get(s.removed_count);
+    r.get(s.reinserted_count);
+  } else {  // (version 4, before periodic boundaries and outlets)
     p.image.assign(n, Image{});
+    s.removed_liquid = s.removed_mass = 0.0;
+    s.removed_count = s.reinserted_count = 0;
+  }
   if (!rolling.empty() && rolling.size() != np)
     r.fail("the rolling springs do not match the pairs");
   if (!wall_rolling.empty() && wall_rolling.size() != nwe)
@@ -316,6 +327,9 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   // values the time loop can use: a crafted file with a correct checksum is refused here too
   if (!std::isfinite(s.time) || s.time < 0.0)
     r.fail(fmt::format("the time {} s is not a time of a run", s.time));
+  if (!std::isfinite(s.removed_liquid) || s.removed_liquid < 0.0 ||
+      !std::isfinite(s.removed_mass) || s.removed_mass < 0.0)
+    r.fail("the liquid or mass that left through the outlet is not a volume or a mass");
   if (!std::isfinite(s.initial_liquid) || s.initial_liquid < 0.0)
     r.fail(fmt::format("the initial liquid {} m^3 is not a volume", s.initial_liquid));
   for (std::uint64_t i = 0; i < n; ++i) {

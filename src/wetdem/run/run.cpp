@@ -126,7 +126,14 @@ std::vector<fs::path> list_checkpoints(const fs::path& dir) {
   return out;
 }
 
-const char* const append_only_files[] = {"timeseries.csv", "frames.bin"};
+const char* const append_only_files[] = {"timeseries.csv", "frames.bin", "outflow.csv"};
+
+// outflow.csv: one row per particle that left through the outlet (or was put back at the top)
+const char* const outflow_header =
+    "# particles that left through the outlet (outflow.*): the time, id, mass, the liquid that "
+    "left with it (reinserted: that it took along as its film), where it left (unwrapped) and "
+    "its velocity; SI units\n"
+    "time,id,mass,liquid,x,y,z,vx,vy,vz,reinserted\n";
 
 class Runner {
  public:
@@ -156,6 +163,11 @@ class Runner {
     analysis_ = std::make_unique<AnalysisRecorder>(dir_.string(), config_);
     ts_.open((dir_ / "timeseries.csv").string(), std::ios::trunc);
     ts_ << timeseries_header(m.liquid.enabled);
+    if (m.outflow.enabled) {
+      outflow_.open((dir_ / "outflow.csv").string(), std::ios::trunc);
+      outflow_ << outflow_header;
+      write_outflow();  // (the first list build may have removed some)
+    }
     pvd_particles_ = PvdSeries((dir_ / "particles.pvd").string());
     pvd_contacts_ = PvdSeries((dir_ / "contacts.pvd").string());
     write_outputs();
@@ -181,6 +193,7 @@ class Runner {
     snapshot_ = meta.snapshot;
     analysis_ = std::make_unique<AnalysisRecorder>(dir_.string(), config_, true);
     ts_.open((dir_ / "timeseries.csv").string(), std::ios::app);
+    if (m.outflow.enabled) outflow_.open((dir_ / "outflow.csv").string(), std::ios::app);
     pvd_particles_ = PvdSeries((dir_ / "particles.pvd").string());
     pvd_contacts_ = PvdSeries((dir_ / "contacts.pvd").string());
     for (PvdSeries* p : {&pvd_particles_, &pvd_contacts_}) {
@@ -219,6 +232,7 @@ class Runner {
         std::uint64_t count = std::min({to_multiple(every), to_multiple(100), total - sys_.step});
         if (ck_every) count = std::min(count, to_multiple(ck_every));
         sys_.advance_many(count, &g_stop_signal);
+        write_outflow();
         const bool output_step = sys_.step % every == 0 || sys_.step == total;
         if (output_step) write_outputs();
         if (g_stop_signal != 0) {
@@ -327,8 +341,22 @@ class Runner {
     }
   }
 
+  void write_outflow() {
+    if (sys_.outflow_events.empty()) return;
+    for (const OutflowEvent& e : sys_.outflow_events)
+      outflow_ << fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", e.time, e.id, e.mass, e.liquid,
+                              e.position.x, e.position.y, e.position.z, e.velocity.x, e.velocity.y,
+                              e.velocity.z, e.reinserted ? 1 : 0);
+    sys_.outflow_events.clear();
+    outflow_.flush();
+    if (!outflow_)
+      throw RunError(
+          fmt::format("writing '{}' failed (disk full?)", (dir_ / "outflow.csv").string()));
+  }
+
   void write_checkpoint() {
     ts_.flush();
+    if (outflow_.is_open()) outflow_.flush();
     CheckpointMeta meta;
     meta.case_text = case_text_;
     meta.snapshot = snapshot_;
@@ -390,6 +418,7 @@ class Runner {
   fs::path dir_;
   Log log_;
   std::ofstream ts_;
+  std::ofstream outflow_;  // outflow.csv, when particles leave through an outlet
   PvdSeries pvd_particles_, pvd_contacts_;
   std::unique_ptr<AnalysisRecorder> analysis_;  // angle of repose, frames.bin, VTU fields
   bool vtu_zlib_ = true;                        // output.vtu_compression

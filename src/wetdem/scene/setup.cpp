@@ -529,6 +529,28 @@ Model build_model(const Config& c) {
   if (!liq.enabled)
     for (auto& w : m.walls) w.bridges = false;
   m.periodic = build_periodic_box(c, m);
+  auto& out = m.outflow;
+  out.enabled = c.get_bool("outflow.enabled");
+  if (out.enabled) {
+    out.lower = c.get_vec3("outflow.lower");
+    out.upper = c.get_vec3("outflow.upper");
+    out.reinsert = c.get_bool("outflow.reinsert");
+    out.reinsert_lower = c.get_vec3("outflow.reinsert_lower");
+    out.reinsert_upper = c.get_vec3("outflow.reinsert_upper");
+    out.reinsert_velocity = c.get_vec3("outflow.reinsert_velocity");
+    out.seed = static_cast<std::uint64_t>(c.get_int("simulation.seed"));
+    auto check_box = [](const char* lower, const char* upper, const Vec3& lo, const Vec3& hi) {
+      for (int a = 0; a < 3; ++a)
+        if (!((&hi.x)[a] > (&lo.x)[a]))
+          throw InputError(
+              fmt::format("{1}.{2} must exceed {0}.{2} (the box); got lower {3} m, upper {4} m",
+                          lower, upper, static_cast<char>('x' + a), (&lo.x)[a], (&hi.x)[a]));
+    };
+    check_box("outflow.lower", "outflow.upper", out.lower, out.upper);
+    if (out.reinsert)
+      check_box("outflow.reinsert_lower", "outflow.reinsert_upper", out.reinsert_lower,
+                out.reinsert_upper);
+  }
 
   m.skin = c.get_float("neighbor.skin") * 2.0 * r;
   m.sort_interval =

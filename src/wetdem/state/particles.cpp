@@ -39,7 +39,7 @@ void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3&
 namespace {
 template <class T>
 void apply(std::vector<T>& v, const std::vector<std::uint32_t>& order, std::vector<T>& tmp) {
-  tmp.resize(v.size());
+  tmp.resize(order.size());  // (shorter than v: the particles left out are removed)
   for (std::size_t k = 0; k < order.size(); ++k) tmp[k] = v[order[k]];
   v.swap(tmp);
 }

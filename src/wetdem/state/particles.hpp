@@ -33,7 +33,12 @@ struct Particles {
   void add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r, double rho,
            double film, bool fixed = false);
   bool fixed(std::size_t i) const { return inv_mass[i] == 0.0; }
-  // Reorders: new index k holds what was at old index order[k].
+  // the position as if no periodic boundary had wrapped it
+  Vec3 unwrapped_position(std::size_t i, const PeriodicBox& box) const {
+    return box.unwrapped(position[i], image[i]);
+  }
+  // Reorders: new index k holds what was at old index order[k] (the particles not in `order`
+  // are removed).
   void permute(const std::vector<std::uint32_t>& order);
   double mass(std::size_t i) const { return 1.0 / inv_mass[i]; }  // (infinite when fixed)
 };
