@@ -16,6 +16,8 @@ bridge_pdf,bridge_pdf_log}.csv; writes DIR/analysis/figures/*.png:
                             and liquid against the depth (analysis/depth_profile.csv)
   layer_flow.png            a layer flow: depth-averaged velocity, flow height and mass flow rate
                             against time (analysis/layer_flow.csv)
+  discharge.png             discharge through an outlet: mass flow rate against time
+                            (analysis/discharge.csv)
 Built into wetdem (this file is embedded at build time and written next to the data).
 """
 import csv
@@ -253,6 +255,25 @@ def main(run_dir):
         axs[-1].set_xlabel("time [s]")
         axs[0].set_title("Layer flow: bulk numbers of the free particles", fontsize=9)
         save(fig, "layer_flow.png")
+
+    # discharge through an outlet (a silo)
+    dc = os.path.join(ana, "discharge.csv")
+    if os.path.exists(dc):
+        q = read_table(dc)
+        ds = summary.get("discharge", {})
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.plot(q["time"], q["mass_flow_rate"] * 1e3, lw=1.2, marker=".", label="mass flow rate")
+        if ds.get("mass_flow_rate") is not None:
+            w0, w1 = ds["window"]
+            m, sd = ds["mass_flow_rate"] * 1e3, (ds.get("mass_flow_rate_std") or 0) * 1e3
+            ax.hlines(m, w0, w1, color="C1", label="mean %.3g $\\pm$ %.2g g/s" % (m, sd))
+            ax.fill_between([w0, w1], m - sd, m + sd, color="C1", alpha=0.2, lw=0)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("mass flow rate [g/s]")
+        ax.set_title("Discharge through the outlet", fontsize=9)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        save(fig, "discharge.png")
 
     for p in made:
         print("figure:", p)

@@ -52,13 +52,15 @@ struct Table {
   }
 };
 
-// A CSV of numbers with one header line; rows with the wrong number of fields (a row being
-// written) are skipped.
+// A CSV of numbers with one header line (after '#' comment lines); rows with the wrong number of
+// fields (a row being written) are skipped.
 Table read_csv(const fs::path& path) {
   Table t;
   std::ifstream in(path);
   std::string line;
-  if (!std::getline(in, line)) return t;
+  do {  // ('#' comment lines before the header are skipped)
+    if (!std::getline(in, line)) return t;
+  } while (!line.empty() && line[0] == '#');
   std::stringstream hs(line);
   for (std::string c; std::getline(hs, c, ',');) t.columns.push_back(c);
   while (std::getline(in, line)) {
@@ -586,6 +588,54 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     }
   }
 
+  // --- 4c. discharge through an outlet (outflow.csv): the mass flow rate against time, in bins
+  // of ten output intervals, and its mean and std over the mean window
+  nlohmann::ordered_json discharge;
+  if (fs::exists(dir / "outflow.csv")) {
+    const Table t = read_csv(dir / "outflow.csv");
+    const int ct = t.column("time"), cm = t.column("mass"), cl = t.column("liquid");
+    const double bin = 10.0 * model.output.interval;
+    const double t0 = index.front().time;
+    const auto bins = static_cast<std::size_t>(std::max(1.0, std::ceil((t_last - t0) / bin)));
+    std::vector<double> mass(bins, 0.0), liquid(bins, 0.0), count(bins, 0.0);
+    if (ct >= 0 && cm >= 0)
+      for (const auto& row : t.rows) {
+        const double tt = row[static_cast<std::size_t>(ct)];
+        if (!(tt >= t0) || tt > t_last) continue;
+        const auto k = std::min(bins - 1, static_cast<std::size_t>((tt - t0) / bin));
+        mass[k] += row[static_cast<std::size_t>(cm)];
+        if (cl >= 0) liquid[k] += row[static_cast<std::size_t>(cl)];
+        count[k] += 1.0;
+      }
+    std::string csv = fmt::format(
+        "# discharge through the outlet in bins of {} s: mass flow rate [kg/s], liquid flow rate "
+        "[m^3/s], particles per second\n"
+        "time,mass_flow_rate,liquid_flow_rate,particles_per_second\n",
+        bin);
+    const double from = std::max(t_last - o.mean_window, t0);
+    std::vector<double> rates;
+    for (std::size_t k = 0; k < bins; ++k) {
+      const double b0 = t0 + static_cast<double>(k) * bin, b1 = std::min(t_last, b0 + bin);
+      const double width = b1 - b0;
+      if (!(width > 0)) continue;
+      csv += fmt::format("{},{},{},{}\n", 0.5 * (b0 + b1), mass[k] / width, liquid[k] / width,
+                         count[k] / width);
+      if (b0 >= from - 1e-12 && width > 0.5 * bin) rates.push_back(mass[k] / width);
+    }
+    write_text(out / "discharge.csv", csv);
+    double total = 0.0;
+    for (const double m : mass) total += m;
+    discharge["window"] = {from, t_last};
+    discharge["bin"] = bin;
+    discharge["mass_flow_rate"] = mean_of(rates);
+    discharge["mass_flow_rate_std"] = std_of(rates);
+    discharge["mass_out"] = total;
+    discharge["particles_out"] = static_cast<double>(t.rows.size());
+    if (res.layer_flow.empty())
+      res.layer_flow = fmt::format("discharge: {:.4g} +- {:.2g} kg/s over {:.3g}-{:.3g} s",
+                                   mean_of(rates), std_of(rates), from, t_last);
+  }
+
   // --- 5. summary.json
   const MapField* liq_map = maps.find("liquid");
   double liquid_map_integral = 0.0;
@@ -679,6 +729,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     j["migration"] = mg;
   }
   if (!layer_flow.empty()) j["layer_flow"] = layer_flow;
+  if (!discharge.empty()) j["discharge"] = discharge;
   j["liquid_error_max"] = liquid_error_max;
   j["means_over_window"] = means;
   j["bridges"] = bridges_json;
