@@ -33,14 +33,15 @@ std::string fixture_v4() {
 std::string reseal(std::string b);
 
 // Version 5 by hand: version 4's payload, then the images (a count, three int32 per particle,
-// all zero: no period crossed) and what left through the outlet (two doubles, two counts: none).
+// all zero: no period crossed), what left through the outlet (two doubles, two counts: none) and
+// what was poured (a count and the first id: none).
 std::string v5_of(const std::string& v4, std::uint64_t particles) {
   std::string b = v4;
   const std::uint32_t version = 5;
   std::memcpy(b.data() + 8, &version, 4);
   b.append(reinterpret_cast<const char*>(&particles), 8);
   b.append(12 * particles, '\0');
-  b.append(8 * 4, '\0');
+  b.append(8 * 4 + 8 + 4, '\0');
   return reseal(b);
 }
 

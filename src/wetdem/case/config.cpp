@@ -155,9 +155,10 @@ std::vector<KeySpec> build_schema() {
   add(num("output.progress_interval", 5.0, "s",
           "wall-clock seconds between progress lines when not on a terminal", 0, inf, true));
   // --- particles
-  add(choice("particles.source", "drum_grid", {"drum_grid", "file", "fill"},
+  add(choice("particles.source", "drum_grid", {"drum_grid", "file", "fill", "none"},
              "drum_grid: square grid inside the drum (thesis 2.5); file: particles.file; fill: "
-             "random non-overlapping positions in the [fill] region"));
+             "random non-overlapping positions in the [fill] region; none: no particles at the "
+             "start (a rough base and pouring only)"));
   add(text("particles.file", "",
            "CSV particle list: id,x,y,z,vx,vy,vz,wx,wy,wz,radius[,film_volume] (SI units)"));
   add(choice("particles.radius_distribution", "single", {"single", "normal", "list"},
@@ -201,6 +202,16 @@ std::vector<KeySpec> build_schema() {
   add(vec("outflow.reinsert_upper", {0.0, 0.0, 0.0}, "m", "upper corner of the reinsertion box"));
   add(vec("outflow.reinsert_velocity", {0.0, 0.0, 0.0}, "m/s",
           "velocity of a reinserted particle"));
+  // --- pour (insertion during the run; engine/model.hpp PourModel)
+  add(boolean("pour.enabled", false,
+              "pour particles during the run: pour.count of them at pour.rate from pour.start, at "
+              "random free places in the box [pour.lower, pour.upper]"));
+  add(vec("pour.lower", {0.0, 0.0, 0.0}, "m", "lower corner of the pouring box"));
+  add(vec("pour.upper", {0.0, 0.0, 0.0}, "m", "upper corner of the pouring box"));
+  add(num("pour.rate", 1000.0, "1/s", "particles poured per second", 0, 1e9, true));
+  add(integer("pour.count", 0, "-", "how many particles to pour in all", 0, 5e7));
+  add(num("pour.start", 0.0, "s", "time the pouring starts", 0, inf));
+  add(vec("pour.velocity", {0.0, 0.0, 0.0}, "m/s", "velocity of a poured particle"));
   // --- base (a rough base of fixed particles)
   add(boolean("base.enabled", false,
               "a rough base: a random layer of fixed particles with their centres on the plane "

@@ -116,7 +116,7 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
       n, threads, [&](std::size_t b, std::size_t e, std::vector<Entry>& out) {
         for (std::size_t p = b; p < e; ++p) {
           const std::uint32_t op = old_index[p];
-          const bool had = op + 1 < old.start.size();
+          const bool had = op != no_old_index && op + 1 < old.start.size();
           std::uint32_t q = had ? old.start[op] : 0;
           const std::uint32_t q_end = had ? old.start[op + 1] : 0;
           const std::size_t before = out.size();
@@ -331,7 +331,8 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
   const std::size_t n_old = old.row_start.empty() ? n : old.row_start.size() - 1;
   std::vector<std::uint32_t> new_index(std::max(n, n_old), UINT32_MAX);
 #pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::size_t k = 0; k < n; ++k) new_index[old_index[k]] = static_cast<std::uint32_t>(k);
+  for (std::size_t k = 0; k < n; ++k)
+    if (old_index[k] != no_old_index) new_index[old_index[k]] = static_cast<std::uint32_t>(k);
 
   // live records (bridges and empty contacts) to carry, bucketed by their new row: found by the
   // threads in chunks of the old table (in order), then counted into rows
@@ -405,7 +406,9 @@ void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t k = 0; k < p; ++k) {
     const std::uint32_t oa = old_index[table.first[k]], ob = old_index[table.second[k]];
-    const std::int64_t ok = old.find(std::min(oa, ob), std::max(oa, ob));
+    const std::int64_t ok = oa == no_old_index || ob == no_old_index
+                                ? -1  // (a particle new since: no history)
+                                : old.find(std::min(oa, ob), std::max(oa, ob));
     if (ok >= 0) {
       const auto o = static_cast<std::size_t>(ok);
       PairRecord r = old.record[o];

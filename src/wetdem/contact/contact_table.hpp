@@ -171,9 +171,13 @@ struct WallTable {
   void finish_topology();
 };
 
+// The old index of a particle added since the last build (it has no history).
+inline constexpr std::uint32_t no_old_index = 0xFFFFFFFFu;
+
 // Rebuilds `table` from the candidate pairs of the new list (CSR rows in the new particle order)
-// and the records of `old` (in the old order). `old_index[k]` is the old index of new particle k;
-// old particles not in it were removed, and must have no record with was_in_contact left.
+// and the records of `old` (in the old order). `old_index[k]` is the old index of new particle k,
+// or no_old_index for one added since; old particles not in it were removed, and must have no
+// record with was_in_contact left.
 // Records with history are found and copied; records with was_in_contact that are not among the
 // candidates are kept as extra pairs.
 void rebuild_pair_table(PairTable& table, const std::vector<std::uint32_t>& cand_start,
@@ -188,7 +192,8 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
                                  std::size_t n_particles);
 // Rebuilds the wall table for the particles (x, r, in the new order): an entry for every
 // particle within `skin` of a wall, plus the entries of `old` (in the old order) that have a
-// record (was_in_contact) or a force, with their history. `old_index` as above.
+// record (was_in_contact) or a force, with their history. `old_index` as above (no_old_index: a
+// particle added since).
 void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
                         const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
                         const WallTable& old, const std::vector<std::uint32_t>& old_index);

@@ -64,6 +64,24 @@ struct OutflowModel {
   std::uint64_t seed = 1;  // the reinsertion's random places: from the seed, id and count
 };
 
+// Pouring during the run (pour.*): from `start` on, at `rate` particles per second up to `count`,
+// new particles appear at random free places in the box [lower, upper] with `velocity` and film
+// `film_volume`, at the list builds (those that find no place wait for the next build). Radii as
+// particles.radius_distribution, drawn per poured particle from the seed and its number.
+struct PourModel {
+  bool enabled = false;
+  Vec3 lower, upper, velocity;
+  double rate = 0.0, start = 0.0;  // [1/s], [s]
+  std::uint64_t count = 0;
+  double film_volume = 0.0;  // [m^3]
+  double density = 0.0;      // [kg/m^3]
+  // radii: "single" (radius), "normal" (radius, radius_std, cut at 3 std) or "list"
+  std::string distribution = "single";
+  double radius = 0.0, radius_std = 0.0;
+  std::vector<double> radius_list;
+  std::uint64_t seed = 1;
+};
+
 struct OutputModel {
   double interval = 0.01;
   double vtu_interval = 0.1;
@@ -97,6 +115,7 @@ struct Model {
   std::vector<Wall> walls;
   PeriodicBox periodic;  // domain.periodic: the periodic axes and their periods
   OutflowModel outflow;
+  PourModel pour;
   double skin = 0.0;  // [m]
   int sort_interval = 20;
   SortOrder sort_order = SortOrder::Cells;

@@ -23,9 +23,13 @@ void System::initialize() {
   liquid_walls_ = false;
   for (const auto& w : model.walls) liquid_walls_ = liquid_walls_ || w.bridges;
   update_walls(time);
+  pour_first_id = 0;
+  for (const std::uint32_t id : particles.id) pour_first_id = std::max(pour_first_id, id + 1);
   rebuild_neighbors(model.sort_interval > 0);
   compute_forces();
-  initial_liquid = liquid_total();
+  // (what the first list build poured is in the total; what it let out through the outlet is
+  // added back: the audit is initial + poured later = now + removed)
+  initial_liquid = liquid_total() + removed_liquid;
 }
 
 void System::restore() {
@@ -88,12 +92,18 @@ void System::rebuild_neighbors(bool sort) {
       removed = true;
     }
   }
+  if (model.pour.enabled) {
+    const std::size_t added = apply_pour();
+    for (std::size_t k = 0; k < added; ++k) order.push_back(no_old_index);
+    n = particles.size();
+    removed = removed || added > 0;  // (a table of another size: the fresh rebuild)
+  }
   if (sort && n > 0) {
     const double r_max = *std::max_element(particles.radius.begin(), particles.radius.end());
     const std::vector<std::uint32_t> sorted =
         sort_order(particles.position, 2.0 * r_max + model.skin, model.sort_order);
     particles.permute(sorted);
-    std::vector<std::uint32_t> composed(n);
+    std::vector<std::uint32_t> composed(n);  // (no_old_index stays: sorted[k] < n)
     for (std::size_t k = 0; k < n; ++k) composed[k] = order[sorted[k]];
     order = std::move(composed);
   }
@@ -227,6 +237,63 @@ std::vector<std::uint32_t> System::apply_outflow() {
   for (std::size_t i = 0; i < n; ++i)
     if (!leaves[i] || o.reinsert) stay.push_back(static_cast<std::uint32_t>(i));
   return stay;
+}
+
+bool System::pour_due_now() const {
+  const PourModel& o = model.pour;
+  if (poured_count >= o.count || time < o.start) return false;
+  const double now = std::floor(o.rate * (time - o.start));
+  const double before =
+      time - model.dt < o.start ? -1.0 : std::floor(o.rate * (time - model.dt - o.start));
+  return now > before;
+}
+
+std::size_t System::apply_pour() {
+  const PourModel& o = model.pour;
+  if (time < o.start || poured_count >= o.count) return 0;
+  const double due_d = std::floor(o.rate * (time - o.start)) + 1.0;  // (one at the start)
+  const auto due = std::min<std::uint64_t>(
+      o.count, due_d >= 1.8e19 ? o.count : static_cast<std::uint64_t>(due_d));
+  if (due <= poured_count) return 0;
+  PlacementScene scene;
+  scene.position = particles.position;
+  scene.radius = particles.radius;
+  scene.walls = &model.walls;
+  scene.box = model.periodic;
+  PlacementRegion region;
+  region.lower = o.lower;
+  region.upper = o.upper;
+  std::size_t added = 0;
+  while (poured_count < due) {
+    // the radius and the place from the seed and the particle's number (no engine state)
+    Random rng(o.seed ^ (0xd1b54a32d192ed03ULL * (poured_count + 1)));
+    double r = o.radius;
+    if (o.distribution == "list" && !o.radius_list.empty()) {
+      const auto k =
+          static_cast<std::size_t>(rng.uniform() * static_cast<double>(o.radius_list.size()));
+      r = o.radius_list[std::min(k, o.radius_list.size() - 1)];
+    } else if (o.distribution == "normal") {
+      for (;;) {
+        const double z = rng.normal();
+        if (std::fabs(z) <= 3.0) {
+          r = o.radius + o.radius_std * z;
+          break;
+        }
+      }
+    }
+    std::vector<Vec3> x;
+    try {
+      x = place_randomly({r}, region, scene, rng, "pour", 200);
+    } catch (const InputError&) {
+      break;  // the box is full now: the rest wait for the next list build
+    }
+    particles.add(pour_first_id + static_cast<std::uint32_t>(poured_count), x[0], o.velocity, {}, r,
+                  o.density, o.film_volume);
+    initial_liquid += o.film_volume;
+    ++poured_count;
+    ++added;
+  }
+  return added;
 }
 
 void System::set_image_shifts() {

@@ -68,6 +68,10 @@ class System {
   // what left through the outlet (outflow.*): the liquid audit is initial = now + removed
   double removed_liquid = 0.0, removed_mass = 0.0;  // [m^3], [kg]
   std::uint64_t removed_count = 0, reinserted_count = 0;
+  // pouring (pour.*): how many were poured, and the id of the first (ids after the setup's);
+  // their liquid is added to initial_liquid (the audit's "everything that came in")
+  std::uint64_t poured_count = 0;
+  std::uint32_t pour_first_id = 0;
   std::vector<OutflowEvent> outflow_events;  // since the caller last took them
   // Use the AVX-512 pair kernel where the processor has it (same bits as the portable one;
   // tests switch it off to compare). The environment variable WETDEM_SIMD=0 turns it off too.
@@ -118,6 +122,9 @@ class System {
   // OutflowModel says) or are put back; returns the old indices of those that stay, ascending.
   // Called by rebuild_neighbors.
   std::vector<std::uint32_t> apply_outflow();
+  // Step 2's pouring (pour.*): appends the particles due by now that find a free place; returns
+  // how many. Called by rebuild_neighbors, after the outlet.
+  std::size_t apply_pour();
   void compute_forces();  // pair pass + particle pass, no kick
 
   struct KickResult {
@@ -168,8 +175,11 @@ class System {
   // Throws RunError for a pass that made a velocity non-finite or too fast.
   void check_kick(const KickResult& k) const;
   bool rebuild_due(double displacement2) const {
-    return displacement2 > 0.25 * model.skin * model.skin;
+    return displacement2 > 0.25 * model.skin * model.skin || (model.pour.enabled && pour_due_now());
   }
+  // A particle of the pour fell due since the last step (from the time and the count alone, so
+  // a resumed run rebuilds at the same steps).
+  bool pour_due_now() const;
   void check_blow_up() const;
   bool liquid_walls_ = false;
   bool drifted_ = false;      // advance(true): step 1 of the next step is done

@@ -208,6 +208,8 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put(s.removed_mass);
   w.put(s.removed_count);
   w.put(s.reinserted_count);
+  w.put(s.poured_count);
+  w.put(s.pour_first_id);
 
   std::string out(magic, 8);
   const std::uint32_t version = checkpoint_format_version;
@@ -293,10 +295,13 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
     r.get(s.removed_mass);
     r.get(s.removed_count);
     r.get(s.reinserted_count);
+    r.get(s.poured_count);
+    r.get(s.pour_first_id);
   } else {  // (version 4, before periodic boundaries and outlets)
     p.image.assign(n, Image{});
     s.removed_liquid = s.removed_mass = 0.0;
-    s.removed_count = s.reinserted_count = 0;
+    s.removed_count = s.reinserted_count = s.poured_count = 0;
+    s.pour_first_id = 0;
   }
   if (!rolling.empty() && rolling.size() != np)
     r.fail("the rolling springs do not match the pairs");

@@ -230,9 +230,11 @@ Particles place_by_fill(PlacementScene& scene, const Config& c, const Model& m, 
   const std::vector<double> radii = draw_radii(c, density, count);
   scene.walls = &m.walls;
   const std::vector<Vec3> x = place_randomly(radii, region, scene, rng, "fill");
-  const double film = m.liquid.enabled
-                          ? c.get_float("liquid.total_volume") / static_cast<double>(radii.size())
-                          : 0.0;
+  // (with pouring the poured particles share liquid.total_volume: the same film for all)
+  const double sharing =
+      static_cast<double>(radii.size()) +
+      (c.get_bool("pour.enabled") ? static_cast<double>(c.get_int("pour.count")) : 0.0);
+  const double film = m.liquid.enabled ? c.get_float("liquid.total_volume") / sharing : 0.0;
   const Vec3 v = c.get_vec3("fill.velocity");
   Particles ps;
   for (std::size_t k = 0; k < x.size(); ++k)
@@ -504,8 +506,7 @@ Model build_model(const Config& c) {
     }
     if (std::fabs(m.gravity.z) > 1e-12 * norm(m.gravity))
       m.warnings.push_back("simulation.gravity has a component along the drum axis z");
-  } else if (c.get_string("particles.source") != "file" &&
-             c.get_string("particles.source") != "fill") {
+  } else if (c.get_string("particles.source") == "drum_grid") {
     throw InputError(
         "particles.source = \"drum_grid\" needs drum.enabled = true; for a generic scene set "
         "particles.source = \"file\" and give particles.file");
@@ -550,6 +551,51 @@ Model build_model(const Config& c) {
     if (out.reinsert)
       check_box("outflow.reinsert_lower", "outflow.reinsert_upper", out.reinsert_lower,
                 out.reinsert_upper);
+  }
+  auto& pour = m.pour;
+  pour.enabled = c.get_bool("pour.enabled");
+  if (pour.enabled) {
+    if (m.drum.enabled)
+      throw InputError("pour.enabled is for generic scenes; set drum.enabled = false");
+    pour.lower = c.get_vec3("pour.lower");
+    pour.upper = c.get_vec3("pour.upper");
+    for (int a = 0; a < 3; ++a)
+      if (!((&pour.upper.x)[a] > (&pour.lower.x)[a]))
+        throw InputError(fmt::format(
+            "pour.enabled needs pour.upper.{0} > pour.lower.{0} (the box); got lower {1} m, "
+            "upper {2} m",
+            static_cast<char>('x' + a), (&pour.lower.x)[a], (&pour.upper.x)[a]));
+    pour.velocity = c.get_vec3("pour.velocity");
+    pour.rate = c.get_float("pour.rate");
+    pour.start = c.get_float("pour.start");
+    pour.count = static_cast<std::uint64_t>(c.get_int("pour.count"));
+    if (pour.count == 0)
+      throw InputError("pour.enabled needs pour.count > 0 (how many particles to pour)");
+    pour.density = c.get_float("particles.density");
+    pour.distribution = c.get_string("particles.radius_distribution");
+    pour.radius = c.get_float("particles.radius");
+    pour.radius_std = c.get_float("particles.radius_std");
+    pour.radius_list = c.get_list("particles.radius_list");
+    pour.seed = static_cast<std::uint64_t>(c.get_int("simulation.seed"));
+    // the film of a poured particle: liquid.total_volume over the free particles of a fill and
+    // the poured ones (the fill's count as place_by_fill takes it)
+    double sharing = static_cast<double>(pour.count);
+    if (c.get_string("particles.source") == "fill") {
+      const double phi = c.get_float("fill.packing_fraction");
+      if (phi > 0.0) {
+        PlacementRegion region;
+        region.shape = c.get_string("fill.shape") == "cylinder" ? PlacementRegion::Shape::Cylinder
+                                                                : PlacementRegion::Shape::Box;
+        region.lower = c.get_vec3("fill.lower");
+        region.upper = c.get_vec3("fill.upper");
+        region.axis = c.get_string("fill.axis")[0] - 'x';
+        sharing += static_cast<double>(std::max<long long>(
+            1, std::llround(phi * region.volume() / sphere_volume(pour.radius))));
+      } else {
+        sharing += static_cast<double>(c.get_int("particles.count"));
+      }
+    }
+    pour.film_volume = liq.enabled ? c.get_float("liquid.total_volume") / sharing : 0.0;
   }
 
   m.skin = c.get_float("neighbor.skin") * 2.0 * r;
