@@ -16,6 +16,7 @@ bridge_pdf,bridge_pdf_log}.csv; writes DIR/analysis/figures/*.png:
                             and liquid against the depth (analysis/depth_profile.csv)
   layer_flow.png            a layer flow: depth-averaged velocity, flow height and mass flow rate
                             against time (analysis/layer_flow.csv)
+  heap_angle.png            a poured heap: its angle of repose against time (analysis/heap.csv)
   discharge.png             discharge through an outlet: mass flow rate against time
                             (analysis/discharge.csv)
 Built into wetdem (this file is embedded at build time and written next to the data).
@@ -255,6 +256,25 @@ def main(run_dir):
         axs[-1].set_xlabel("time [s]")
         axs[0].set_title("Layer flow: bulk numbers of the free particles", fontsize=9)
         save(fig, "layer_flow.png")
+
+    # a heap: its angle against time
+    hp = os.path.join(ana, "heap.csv")
+    if os.path.exists(hp):
+        q = read_table(hp)
+        hs = summary.get("heap", {})
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.plot(q["time"], q["angle"], lw=1.0, label="heap angle")
+        if hs.get("angle_mean") is not None:
+            w0, w1 = hs["window"]
+            ax.hlines(hs["angle_mean"], w0, w1, color="C1",
+                      label=r"mean %.1f$^\circ$ $\pm$ %.1f$^\circ$" % (hs["angle_mean"],
+                                                                      hs.get("angle_std") or 0))
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(r"angle of repose [$^\circ$]")
+        ax.set_title("Heap: surface fitted over 20-80 % of its radius", fontsize=9)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        save(fig, "heap_angle.png")
 
     # discharge through an outlet (a silo)
     dc = os.path.join(ana, "discharge.csv")

@@ -3,6 +3,7 @@ set(WETDEM_CORE_SOURCES
   wetdem/analysis/depth_profile.cpp
   wetdem/analysis/fields.cpp
   wetdem/analysis/frames.cpp
+  wetdem/analysis/heap.cpp
   wetdem/analysis/maps.cpp
   wetdem/analysis/migration.cpp
   wetdem/analysis/options.cpp

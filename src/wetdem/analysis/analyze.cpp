@@ -21,6 +21,7 @@
 #include "wetdem/analysis/depth_profile.hpp"
 #include "wetdem/analysis/fields.hpp"
 #include "wetdem/analysis/frames.hpp"
+#include "wetdem/analysis/heap.hpp"
 #include "wetdem/analysis/maps.hpp"
 #include "wetdem/analysis/migration.hpp"
 #include "wetdem/analysis/options.hpp"
@@ -588,6 +589,51 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     }
   }
 
+  // --- 4b'. a heap (no drum, pouring, not periodic along x): its angle per frame
+  nlohmann::ordered_json heap;
+  if (!model.drum.enabled && model.pour.enabled && !model.periodic.periodic[0]) {
+    say("heap: angle of repose");
+    const System initial = build_system(config);
+    std::vector<bool> fixed;
+    double y_base = 0.0;
+    bool base = false;
+    for (std::size_t i = 0; i < initial.particles.size(); ++i) {
+      if (!initial.particles.fixed(i)) continue;
+      const std::uint32_t id = initial.particles.id[i];
+      if (fixed.size() <= id) fixed.resize(id + 1, false);
+      fixed[id] = true;
+      const double top = initial.particles.position[i].y + initial.particles.radius[i];
+      y_base = base ? std::max(y_base, top) : top;
+      base = true;
+    }
+    const double ring = 2.0 * model.derived.particle_radius;
+    std::string csv =
+        "# the heap's angle of repose per frame (analysis/heap.hpp): rings of one diameter "
+        "around its axis, the line through the surface over 20-80 % of its radius; height above "
+        "the base's top and radius [m]\n"
+        "time,angle,height,radius,rings_fitted\n";
+    const double from = std::max(t_last - o.mean_window, index.front().time);
+    std::vector<double> angles;
+    HeapResult last;
+    for (std::size_t k = 0; k < index.size(); ++k) {
+      const Frame f = frames.read(k);
+      const HeapResult h = heap_angle(f.id, f.position, f.radius, fixed, y_base, ring);
+      csv += fmt::format("{},{},{},{},{}\n", f.time, h.angle, h.height, h.radius, h.rings_fitted);
+      if (f.time >= from - 1e-12 && std::isfinite(h.angle)) angles.push_back(h.angle);
+      last = h;
+    }
+    write_text(out / "heap.csv", csv);
+    heap["window"] = {from, t_last};
+    heap["angle_mean"] = mean_of(angles);
+    heap["angle_std"] = std_of(angles);
+    heap["height"] = last.height;
+    heap["radius"] = last.radius;
+    heap["radius_over_d"] = last.radius / ring;
+    res.layer_flow =
+        fmt::format("heap: angle {:.2f} +- {:.2f} deg, height {:.3g} m, radius {:.3g} m",
+                    mean_of(angles), std_of(angles), last.height, last.radius);
+  }
+
   // --- 4c. discharge through an outlet (outflow.csv): the mass flow rate against time, in bins
   // of ten output intervals, and its mean and std over the mean window
   nlohmann::ordered_json discharge;
@@ -631,7 +677,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     discharge["mass_flow_rate_std"] = std_of(rates);
     discharge["mass_out"] = total;
     discharge["particles_out"] = static_cast<double>(t.rows.size());
-    if (res.layer_flow.empty())
+    if (res.layer_flow.empty() || heap.empty())
       res.layer_flow = fmt::format("discharge: {:.4g} +- {:.2g} kg/s over {:.3g}-{:.3g} s",
                                    mean_of(rates), std_of(rates), from, t_last);
   }
@@ -730,6 +776,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
   }
   if (!layer_flow.empty()) j["layer_flow"] = layer_flow;
   if (!discharge.empty()) j["discharge"] = discharge;
+  if (!heap.empty()) j["heap"] = heap;
   j["liquid_error_max"] = liquid_error_max;
   j["means_over_window"] = means;
   j["bridges"] = bridges_json;
