@@ -83,3 +83,38 @@ TEST(Orifice, SmallBeadFallsThroughLargeOneRestsOnTheRim) {
     EXPECT_LT(norm(s.particles.velocity[0]), 1e-4);
   }
 }
+
+// The cone (a hopper, walls/wall.hpp): apex at the origin, opening up (+y), half-angle 30 deg,
+// open below the outlet of radius 4 mm. Inside it, a sphere pressed on the cone's face by delta
+// gets k delta along the face's inward normal (towards the axis and the opening); below the
+// outlet's level it meets the outlet's rim, as at an orifice.
+namespace {
+std::string hopper() {
+  return "[[wall]]\nname = \"hopper\"\ntype = \"cone\"\npoint = [0.0, 0.0, 0.0]\n"
+         "normal = [0.0, 1.0, 0.0]\nangle = 30.0\nradius = 0.004\n";
+}
+}  // namespace
+
+TEST(Cone, TheFacePushesAlongItsInwardNormalAndTheOutletRimAsARim) {
+  const Config c = scene_config(hopper(), {"liquid.enabled=false"});
+  const double a = 30.0 * pi / 180.0;
+  auto force = [&](const Vec3& x) {
+    System s = make_scene(c, {{0, x, {}, {}, r_p, 0.0}});
+    s.compute_forces();
+    return std::pair<Vec3, double>{s.particles.force[0], s.model.particle_wall.stiffness};
+  };
+  // on the face 20 mm up the generator, in the x-y plane: the centre at distance r - delta
+  // inside along the inward normal (sin a, -cos a) in (y, rho)
+  const double t = 0.02;
+  const Vec3 foot{t * std::sin(a), t * std::cos(a), 0.0};  // (rho = x, h = y)
+  const Vec3 inward{-std::cos(a), std::sin(a), 0.0};
+  const auto [f, k] = force(foot + (r_p - delta) * inward);
+  EXPECT_NEAR(norm(f), k * delta, 1e-6 * k * delta);
+  EXPECT_NEAR(dot(f, inward) / norm(f), 1.0, 1e-12);
+  // below the outlet (its rim at rho = 4 mm, h = 4 mm / tan a): pressed on the rim from inside
+  const Vec3 rim{0.004, 0.004 / std::tan(a), 0.0};
+  const Vec3 dir = (1.0 / std::sqrt(2.0)) * Vec3{-1.0, -1.0, 0.0};
+  const auto [g, k2] = force(rim + (r_p - delta) * dir);
+  EXPECT_NEAR(norm(g), k2 * delta, 1e-6 * k2 * delta);
+  EXPECT_NEAR(dot(g, dir) / norm(g), 1.0, 1e-12);
+}

@@ -686,9 +686,9 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
             w.name = *wv.value<std::string>();
           } else if (k == "type") {
             auto t = wv.value<std::string>();
-            if (!t || (*t != "plane" && *t != "cylinder" && *t != "orifice"))
-              throw InputError(
-                  fmt::format("{}: wall.type must be \"plane\", \"cylinder\" or \"orifice\"", loc));
+            if (!t || (*t != "plane" && *t != "cylinder" && *t != "orifice" && *t != "cone"))
+              throw InputError(fmt::format(
+                  "{}: wall.type must be \"plane\", \"cylinder\", \"orifice\" or \"cone\"", loc));
             w.type = *t;
           } else if (k == "point") {
             w.point = get_vec();
@@ -706,10 +706,12 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
             w.bridges = *wv.value<bool>();
           } else if (k == "bridge_force_factor") {
             w.bridge_force_factor = get_num(0, 2);
+          } else if (k == "angle") {
+            w.angle = get_num(0, 90);
           } else {
             throw InputError(fmt::format(
                 "{}: unknown wall key '{}'; allowed: name, type, point, normal (or axis), radius, "
-                "velocity, angular_velocity, bridges, bridge_force_factor",
+                "angle, velocity, angular_velocity, bridges, bridge_force_factor",
                 loc, k));
           }
         }
@@ -717,6 +719,10 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
           throw InputError(fmt::format("{}: wall '{}' has a zero normal/axis", origin, w.name));
         if (w.type == "cylinder" && !(w.radius > 0.0))
           throw InputError(fmt::format("{}: cylinder wall '{}' needs radius > 0", origin, w.name));
+        if (w.type == "cone" && !(w.angle > 0.0 && w.angle < 90.0))
+          throw InputError(fmt::format(
+              "{}: cone wall '{}' needs angle in (0, 90) deg (the half-opening), got {}", origin,
+              w.name, w.angle));
         if (w.type == "orifice" && !(w.radius > 0.0))
           throw InputError(fmt::format("{}: orifice wall '{}' needs radius > 0 (the hole's radius)",
                                        origin, w.name));

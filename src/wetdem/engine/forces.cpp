@@ -210,7 +210,7 @@ void System::prepare_force_pass(bool bodies_as_before) {
   // the walls' parameters for the AVX-512 wall kernel (WallKernelData::walls)
   orifice_walls_ = false;
   for (const Wall& w : model.walls)
-    orifice_walls_ = orifice_walls_ || w.shape == WallShape::Orifice;
+    orifice_walls_ = orifice_walls_ || w.shape == WallShape::Orifice || w.shape == WallShape::Cone;
   if (simd_pass() && !model.particle_wall.rolling && !orifice_walls_) {
     const std::size_t walls_count = model.walls.size();
     wall_params_.assign(wall_param_stride * walls_count, 0.0);

@@ -331,6 +331,11 @@ PeriodicBox build_periodic_box(const Config& c, const Model& m) {
     for (int k = 0; k < 3; ++k) {
       if (!box.periodic[k]) continue;
       const char a = static_cast<char>('x' + k);
+      if (w.shape == WallShape::Cone)
+        throw InputError(
+            fmt::format("wall '{}' is a cone, which does not repeat along the periodic axis {} "
+                        "(domain.periodic = \"{}\"); a cone needs a scene without periodic axes",
+                        w.name, a, axes));
       if (w.shape != WallShape::CylinderInner && std::fabs(n[k]) > 1e-12)
         throw InputError(fmt::format(
             "wall '{}' is a plane whose normal has a component along the periodic axis {} "
@@ -516,7 +521,9 @@ Model build_model(const Config& c) {
     w.name = ws.name;
     w.shape = ws.type == "cylinder"  ? WallShape::CylinderInner
               : ws.type == "orifice" ? WallShape::Orifice
+              : ws.type == "cone"    ? WallShape::Cone
                                      : WallShape::Plane;
+    w.half_angle = radians(ws.angle);
     w.point = ws.point;
     w.normal = (1.0 / norm(ws.normal)) * ws.normal;
     w.radius = ws.radius;

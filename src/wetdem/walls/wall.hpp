@@ -17,7 +17,10 @@ namespace wetdem {
 // the plate the contact is with the plate's face, over the hole with the hole's rim, a circle,
 // which acts on a sphere as a torus of tube radius 0 (the force along the line from the rim's
 // nearest point to the centre).
-enum class WallShape : int { Plane = 0, CylinderInner = 1, Orifice = 2 };
+// Cone: the inside of a cone (a hopper) with its apex at `point`, opening along `normal` with
+// half-angle `half_angle`, open below the circle where its radius is `radius` (the outlet; 0:
+// closed at the apex); the outlet's rim acts as the orifice's does.
+enum class WallShape : int { Plane = 0, CylinderInner = 1, Orifice = 2, Cone = 3 };
 
 struct Wall {
   std::string name;
@@ -26,7 +29,9 @@ struct Wall {
                           // hole's centre [m]
   Vec3 normal;            // plane: unit normal into the domain; cylinder: unit axis; orifice:
                           // the plate's unit normal (either side) [-]
-  double radius = 0;      // cylinder inner radius; orifice: the hole's radius [m]
+  double radius = 0;      // cylinder inner radius; orifice: the hole's radius; cone: the
+                          // outlet's radius [m]
+  double half_angle = 0;  // cone: half-opening angle [rad]
   Vec3 velocity;          // [m/s]
   Vec3 angular_velocity;  // [rad/s], about `point`
   // Liquid (thesis 2.4, 3.2.2): whether bridges form, and the wall bridge law: the effective
@@ -49,6 +54,30 @@ struct Wall {
     if (shape == WallShape::Plane) {
       n = normal;
       s = dot(d, normal) - r;
+      return true;
+    }
+    if (shape == WallShape::Cone) {
+      // in the half-plane of the axis and the particle: h along the axis, rho across it; the
+      // cone's line runs from the apex along u = (cos a, sin a) and starts at the outlet,
+      // t0 = R / sin a along it
+      const double h = dot(d, normal);
+      const Vec3 radial = d - h * normal;
+      const double rho = norm(radial);
+      if (rho == 0.0) return false;  // on the axis: the cone is as near all around
+      const Vec3 e = (1.0 / rho) * radial;
+      const double ca = std::cos(half_angle), sa = std::sin(half_angle);
+      const double t0 = radius / sa;
+      if (h * ca + rho * sa >= t0) {  // the nearest point of the line lies on the cone
+        n = sa * normal - ca * e;     // inward: towards the axis and the opening
+        s = (h * sa - rho * ca) - r;
+        return true;
+      }
+      // nearer the apex than the outlet: the nearest point is on the outlet's rim
+      const Vec3 to_centre = d - ((t0 * ca) * normal + radius * e);
+      const double dist = norm(to_centre);
+      if (dist == 0.0) return false;
+      n = (1.0 / dist) * to_centre;
+      s = dist - r;
       return true;
     }
     if (shape == WallShape::Orifice) {
