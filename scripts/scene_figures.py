@@ -12,7 +12,6 @@ copied to DOCS_DIR/<run>/ (default docs/scenes), and DOCS_DIR gets:
   silo_discharge.png   mean mass flow rate against the orifice size, with Beverloo's law
 Needs Debian's python3-matplotlib and python3-numpy.
 """
-import csv
 import json
 import os
 import re
@@ -25,14 +24,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-
-def read_table(path):
-    with open(path) as f:
-        lines = [l for l in f if not l.startswith("#") and l.strip()]
-    rows = list(csv.reader(lines))
-    head, body = rows[0], [r for r in rows[1:] if len(r) == len(rows[0])]
-    data = np.array([[float(v) for v in r] for r in body]) if body else np.zeros((0, len(head)))
-    return {name: data[:, k] for k, name in enumerate(head)}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from wetdem_figures import read_table  # noqa: E402  (the run figures' table reader)
 
 
 def collect(runs, docs):

@@ -127,6 +127,28 @@ std::string pdf_csv(const Histogram& h, double v_max, const std::string& what) {
   return s;
 }
 
+// The fixed particles of a run (a rough base) by id, from its setup (the same case gives the
+// same particles and ids), the top of the highest and its radius (-inf and 0 without any).
+struct FixedParticles {
+  std::vector<bool> fixed;
+  double top = -INFINITY, radius = 0.0;
+};
+FixedParticles fixed_particles(const Config& config) {
+  FixedParticles f;
+  const System initial = build_system(config);
+  const Particles& p = initial.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!p.fixed(i)) continue;
+    if (f.fixed.size() <= p.id[i]) f.fixed.resize(p.id[i] + 1, false);
+    f.fixed[p.id[i]] = true;
+    if (p.position[i].y + p.radius[i] > f.top) {
+      f.top = p.position[i].y + p.radius[i];
+      f.radius = p.radius[i];
+    }
+  }
+  return f;
+}
+
 }  // namespace
 
 bool analysis_at_end(const std::string& dir) {
@@ -492,19 +514,10 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
   nlohmann::ordered_json layer_flow;
   if (!model.drum.enabled && model.periodic.periodic[0]) {
     say("layer flow: depth profiles");
-    const System initial = build_system(config);  // (which ids are fixed: the same setup)
-    std::vector<bool> fixed;
-    double y_base = -INFINITY, r_base = 0.0;
-    for (std::size_t i = 0; i < initial.particles.size(); ++i) {
-      const std::uint32_t id = initial.particles.id[i];
-      if (!initial.particles.fixed(i)) continue;
-      if (fixed.size() <= id) fixed.resize(id + 1, false);
-      fixed[id] = true;
-      if (initial.particles.position[i].y + initial.particles.radius[i] > y_base) {
-        y_base = initial.particles.position[i].y + initial.particles.radius[i];
-        r_base = initial.particles.radius[i];
-      }
-    }
+    const FixedParticles base = fixed_particles(config);
+    const std::vector<bool>& fixed = base.fixed;
+    double y_base = base.top;
+    const double r_base = base.radius;
     const double density = config.get_float("particles.density");
     const double lx = model.periodic.length[0];
     // (profiles need the area across: periodic along z too)
@@ -593,19 +606,9 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
   nlohmann::ordered_json heap;
   if (!model.drum.enabled && model.pour.enabled && !model.periodic.periodic[0]) {
     say("heap: angle of repose");
-    const System initial = build_system(config);
-    std::vector<bool> fixed;
-    double y_base = 0.0;
-    bool base = false;
-    for (std::size_t i = 0; i < initial.particles.size(); ++i) {
-      if (!initial.particles.fixed(i)) continue;
-      const std::uint32_t id = initial.particles.id[i];
-      if (fixed.size() <= id) fixed.resize(id + 1, false);
-      fixed[id] = true;
-      const double top = initial.particles.position[i].y + initial.particles.radius[i];
-      y_base = base ? std::max(y_base, top) : top;
-      base = true;
-    }
+    const FixedParticles base = fixed_particles(config);
+    const std::vector<bool>& fixed = base.fixed;
+    const double y_base = std::isfinite(base.top) ? base.top : 0.0;
     const double ring = 2.0 * model.derived.particle_radius;
     std::string csv =
         "# the heap's angle of repose per frame (analysis/heap.hpp): rings of one diameter "

@@ -203,17 +203,29 @@ void place_from_file(Particles& ps, const Config& c, const Model& m, double dens
     }
 }
 
-// particles.source = "fill": particles.count (or total_mass, or fill.packing_fraction of the
-// region) particles at random non-overlapping positions in the [fill] region, clear of the walls
-// and of `scene`'s particles, numbered from `first_id`.
-Particles place_by_fill(PlacementScene& scene, const Config& c, const Model& m, double density,
-                        Random& rng, std::uint32_t first_id) {
+// The [fill] region, and the count fill.packing_fraction asks of it (0: not given).
+PlacementRegion fill_region(const Config& c) {
   PlacementRegion region;
   region.shape = c.get_string("fill.shape") == "cylinder" ? PlacementRegion::Shape::Cylinder
                                                           : PlacementRegion::Shape::Box;
   region.lower = c.get_vec3("fill.lower");
   region.upper = c.get_vec3("fill.upper");
   region.axis = c.get_string("fill.axis")[0] - 'x';
+  return region;
+}
+std::int64_t fill_count_of_packing_fraction(const Config& c, const PlacementRegion& region) {
+  const double phi = c.get_float("fill.packing_fraction");
+  if (!(phi > 0.0)) return 0;
+  return std::max<std::int64_t>(
+      1, std::llround(phi * region.volume() / sphere_volume(c.get_float("particles.radius"))));
+}
+
+// particles.source = "fill": particles.count (or total_mass, or fill.packing_fraction of the
+// region) particles at random non-overlapping positions in the [fill] region, clear of the walls
+// and of `scene`'s particles, numbered from `first_id`.
+Particles place_by_fill(PlacementScene& scene, const Config& c, const Model& m, double density,
+                        Random& rng, std::uint32_t first_id) {
+  const PlacementRegion region = fill_region(c);
   const double* lo = &region.lower.x;
   const double* hi = &region.upper.x;
   for (int a = 0; a < 3; ++a)
@@ -222,11 +234,7 @@ Particles place_by_fill(PlacementScene& scene, const Config& c, const Model& m, 
           "particles.source = \"fill\" needs fill.upper.{0} > fill.lower.{0} (the region); got "
           "lower {1} m, upper {2} m",
           static_cast<char>('x' + a), lo[a], hi[a]));
-  std::int64_t count = 0;
-  const double phi = c.get_float("fill.packing_fraction");
-  if (phi > 0.0)
-    count = std::max<std::int64_t>(
-        1, std::llround(phi * region.volume() / sphere_volume(c.get_float("particles.radius"))));
+  const std::int64_t count = fill_count_of_packing_fraction(c, region);
   const std::vector<double> radii = draw_radii(c, density, count);
   scene.walls = &m.walls;
   const std::vector<Vec3> x = place_randomly(radii, region, scene, rng, "fill");
@@ -588,19 +596,8 @@ Model build_model(const Config& c) {
     // the poured ones (the fill's count as place_by_fill takes it)
     double sharing = static_cast<double>(pour.count);
     if (c.get_string("particles.source") == "fill") {
-      const double phi = c.get_float("fill.packing_fraction");
-      if (phi > 0.0) {
-        PlacementRegion region;
-        region.shape = c.get_string("fill.shape") == "cylinder" ? PlacementRegion::Shape::Cylinder
-                                                                : PlacementRegion::Shape::Box;
-        region.lower = c.get_vec3("fill.lower");
-        region.upper = c.get_vec3("fill.upper");
-        region.axis = c.get_string("fill.axis")[0] - 'x';
-        sharing += static_cast<double>(std::max<long long>(
-            1, std::llround(phi * region.volume() / sphere_volume(pour.radius))));
-      } else {
-        sharing += static_cast<double>(c.get_int("particles.count"));
-      }
+      const std::int64_t by_fraction = fill_count_of_packing_fraction(c, fill_region(c));
+      sharing += static_cast<double>(by_fraction > 0 ? by_fraction : c.get_int("particles.count"));
     }
     pour.film_volume = liq.enabled ? c.get_float("liquid.total_volume") / sharing : 0.0;
   }
