@@ -3,9 +3,11 @@
 
     /usr/bin/python3 scripts/scene_figures.py RUNS_DIR [DOCS_DIR]
 
-RUNS_DIR holds run directories named chute_<dry|wet>_<angle>deg and silo_<dry|wet>_D<n>d (as
+RUNS_DIR holds run directories named chute_<dry|wet>_<angle>deg, silo_<dry|wet>_D<n>d and
+heap_<dry|wet> (as
 `wetdem run cases/chute/... --out RUNS_DIR/...` makes them, analyzed). Each one's summary.json
-and the tables the figures need (analysis/depth_profile.csv, layer_flow.csv, discharge.csv) are
+and the tables the figures need (analysis/depth_profile.csv, layer_flow.csv, discharge.csv,
+heap.csv) are
 copied to DOCS_DIR/<run>/ (default docs/scenes), and DOCS_DIR gets:
   chute_profiles.png   velocity, solid fraction and temperature against the height, per angle
   chute_flow.png       depth-averaged velocity against time, per angle
@@ -34,12 +36,12 @@ def collect(runs, docs):
         src = os.path.join(runs, name)
         if not os.path.exists(os.path.join(src, "summary.json")):
             continue
-        if not re.match(r"(chute|silo)_", name):
+        if not re.match(r"(chute|silo|heap)_", name):
             continue
         dst = os.path.join(docs, name)
         os.makedirs(dst, exist_ok=True)
         shutil.copy(os.path.join(src, "summary.json"), dst)
-        for t in ("depth_profile.csv", "layer_flow.csv", "discharge.csv"):
+        for t in ("depth_profile.csv", "layer_flow.csv", "discharge.csv", "heap.csv"):
             p = os.path.join(src, "analysis", t)
             if os.path.exists(p):
                 shutil.copy(p, dst)

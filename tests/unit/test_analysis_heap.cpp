@@ -1,7 +1,7 @@
 // The heap's angle (analysis/heap.hpp) on hand-built heaps: a simple cubic lattice of beads
 // filling a cone of slope alpha = 25, 30 and 35 deg and base radius 80 mm (32 d) gives alpha
-// within 0.5 deg (the staircase of the layers; at 16 d it is 2.6 deg); fixed beads and a bead in
-// flight above the cone do not change it.
+// within 0.5 deg (the staircase of the layers; at 16 d it is 2.6 deg); fixed beads, a bead in
+// flight above the cone and one that rolled far away do not change it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -53,8 +53,10 @@ TEST(HeapAngle, FixedBeadsAndABeadInFlightAreNotTheSurface) {
   const std::size_t n = h.id.size();
   for (double px = -0.06; px <= 0.06; px += 0.003) h.add({px, -r, 0.0});  // a base below
   h.add({0.01, 0.05, 0.0});                                               // one in flight
+  h.add({3.0, r, 0.0});  // one that rolled far out on the floor
   std::vector<bool> fixed(h.id.size(), false);
-  for (std::size_t i = n; i + 1 < h.id.size(); ++i) fixed[i] = true;
+  for (std::size_t i = n; i + 2 < h.id.size(); ++i) fixed[i] = true;
   const HeapResult res = heap_angle(h.id, h.x, h.radius, fixed, 0.0, d);
   EXPECT_NEAR(res.angle, plain.angle, 0.3);
+  EXPECT_NEAR(res.radius, plain.radius, 1e-12);
 }

@@ -15,18 +15,24 @@ HeapResult heap_angle(const std::vector<std::uint32_t>& id, const std::vector<Ve
   HeapResult h;
   h.angle = std::numeric_limits<double>::quiet_NaN();
   auto is_fixed = [&](std::size_t i) { return id[i] < fixed.size() && fixed[id[i]]; };
-  double cx = 0.0, cz = 0.0, n = 0.0, r_mean = 0.0;
+  // the axis through the median x and z of the free particles (a bead that rolled away does not
+  // move it)
+  std::vector<double> xs, zs;
+  double r_mean = 0.0;
   for (std::size_t i = 0; i < position.size(); ++i) {
     if (is_fixed(i)) continue;
-    cx += position[i].x;
-    cz += position[i].z;
+    xs.push_back(position[i].x);
+    zs.push_back(position[i].z);
     r_mean += radius[i];
-    n += 1.0;
   }
-  if (n < 3) return h;
-  cx /= n;
-  cz /= n;
-  r_mean /= n;
+  if (xs.size() < 3) return h;
+  r_mean /= static_cast<double>(xs.size());
+  auto median = [](std::vector<double>& v) {
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+  };
+  const double cx = median(xs), cz = median(zs);
   // per ring the two highest tops (the highest is surface unless it floats max_gap radii above)
   std::vector<double> top, second;
   for (std::size_t i = 0; i < position.size(); ++i) {
@@ -50,12 +56,19 @@ HeapResult heap_angle(const std::vector<std::uint32_t>& id, const std::vector<Ve
   for (std::size_t k = 0; k < top.size(); ++k)
     surface[k] =
         std::isfinite(second[k]) && top[k] - second[k] > max_gap * r_mean ? second[k] : top[k];
+  // the heap ends at the first two empty rings out from its axis (beads that rolled away beyond
+  // are not the heap)
   std::size_t outer = 0;
-  for (std::size_t k = 0; k < surface.size(); ++k)
-    if (std::isfinite(surface[k])) outer = k;
+  for (std::size_t k = 0; k < surface.size(); ++k) {
+    if (std::isfinite(surface[k])) {
+      outer = k;
+    } else if (k + 1 < surface.size() && !std::isfinite(surface[k + 1])) {
+      break;
+    }
+  }
   h.radius = static_cast<double>(outer + 1) * ring_width;
-  for (const double s : surface)
-    if (std::isfinite(s)) h.height = std::max(h.height, s);
+  for (std::size_t k = 0; k <= outer; ++k)
+    if (std::isfinite(surface[k])) h.height = std::max(h.height, surface[k]);
   double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
   for (std::size_t k = 0; k <= outer; ++k) {
     const double rho = (static_cast<double>(k) + 0.5) * ring_width;

@@ -1,9 +1,11 @@
 // The angle of repose of a heap poured onto a plane, y up: the free particles are binned in
 // rings by their horizontal distance rho from the heap's axis (the vertical line through their
-// centre of mass); in each ring the highest particle top y + r is the surface; a line
+// median x and z); in each ring the highest particle top y + r is the surface; a line
 // v = a + b rho is fitted by least squares through the rings between `fit_from` and `fit_to` of
 // the heap's radius R (the outer edge of the outermost ring that holds a particle), and the
-// angle is atan(-b). The heap's height is the highest top; particles more than `max_gap` radii
+// angle is atan(-b). The heap ends at the first two empty rings out from the axis (beads that
+// rolled away beyond are not the heap). Its height is the highest top; particles more than
+// `max_gap` radii
 // above the ring's next-highest (in flight) are not surface, as in the drum's measure
 // (analysis/repose.hpp).
 #pragma once
