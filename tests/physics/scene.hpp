@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include <omp.h>
 #include <unistd.h>
 
 #include "wetdem/case/config.hpp"
@@ -133,6 +134,15 @@ inline void forces_and_bridges(System& s, bool rebuild = false) {
   s.compute_forces();
   s.bridge_stage();
 }
+
+// Sets the thread count for a scope (the same-bits-on-any-thread-count tests).
+struct ThreadCount {
+  int before = omp_get_max_threads();
+  explicit ThreadCount(int n) { omp_set_num_threads(n); }
+  ~ThreadCount() { omp_set_num_threads(before); }
+  ThreadCount(const ThreadCount&) = delete;
+  ThreadCount& operator=(const ThreadCount&) = delete;
+};
 
 // Relative difference, for "to 1e-12 relative" assertions.
 inline double rel(double a, double b) {

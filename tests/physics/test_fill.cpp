@@ -28,12 +28,6 @@ Config chute(std::vector<std::string> more = {}) {
   return c;
 }
 
-struct ThreadCount {
-  int before = omp_get_max_threads();
-  explicit ThreadCount(int n) { omp_set_num_threads(n); }
-  ~ThreadCount() { omp_set_num_threads(before); }
-};
-
 }  // namespace
 
 TEST(Fill, NoOverlapInsideTheRegionAtThePackingFraction) {

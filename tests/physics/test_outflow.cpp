@@ -18,12 +18,6 @@ using namespace wetdem::test;
 namespace {
 constexpr double tol = 1e-12 * 1e-9;
 
-struct ThreadCount {
-  int before = omp_get_max_threads();
-  explicit ThreadCount(int n) { omp_set_num_threads(n); }
-  ~ThreadCount() { omp_set_num_threads(before); }
-};
-
 // A box 30 x 60 x 30 mm over an orifice plate (hole 5 mm) at y = 0, the outlet box below it;
 // 1100 wet beads filled in at random, moving down at 1 m/s.
 Config discharge(std::vector<std::string> more = {}) {

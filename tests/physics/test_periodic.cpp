@@ -38,12 +38,6 @@ std::vector<std::string> periodic_x(std::vector<std::string> more = {}) {
   return more;
 }
 
-struct ThreadCount {
-  int before = omp_get_max_threads();
-  explicit ThreadCount(int n) { omp_set_num_threads(n); }
-  ~ThreadCount() { omp_set_num_threads(before); }
-};
-
 }  // namespace
 
 TEST(Periodic, FreeParticleCrossesKeepingItsVelocityAndCountsThePeriod) {

@@ -13,11 +13,6 @@ using namespace wetdem;
 using namespace wetdem::test;
 
 namespace {
-struct ThreadCount {
-  int before = omp_get_max_threads();
-  explicit ThreadCount(int n) { omp_set_num_threads(n); }
-  ~ThreadCount() { omp_set_num_threads(before); }
-};
 
 Config heap(std::vector<std::string> more = {}) {
   Config c = Config::from_string(plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true), "<heap>");
