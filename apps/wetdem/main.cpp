@@ -28,9 +28,9 @@ int analyze(const std::string& dir, const wetdem::AnalyzeOptions& o) {
     for (const auto& n : r.notes) std::cout << "note: " << n << "\n";
   std::cout << fmt::format(
       "{}; summary {}/summary.json, data and figures in {}/analysis ({:.1f} s)\n",
-      r.layer_flow.empty()
+      r.scene_line.empty()
           ? fmt::format("angle of repose {:.2f} +- {:.2f} deg", r.angle_mean, r.angle_std)
-          : r.layer_flow,
+          : r.scene_line,
       dir, dir, r.seconds);
   return 0;
 }

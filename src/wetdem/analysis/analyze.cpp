@@ -590,7 +590,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
       layer_flow["bulk_solid_fraction"] = phi_n > 0 ? phi_sum / phi_n : nan;
       layer_flow["froude"] =
           h_mean > 0 ? mean_of(u_w) / std::sqrt(norm(model.gravity) * h_mean) : nan;
-      res.layer_flow = fmt::format(
+      res.scene_line = fmt::format(
           "layer flow: U = {:.4g} m/s, h = {:.3g} d, Q = {:.4g} kg/(m s), bulk solid fraction "
           "{:.3f}",
           mean_of(u_w), h_mean / (2.0 * r), mean_of(q_w), phi_n > 0 ? phi_sum / phi_n : nan);
@@ -632,7 +632,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     heap["height"] = last.height;
     heap["radius"] = last.radius;
     heap["radius_over_d"] = last.radius / ring;
-    res.layer_flow =
+    res.scene_line =
         fmt::format("heap: angle {:.2f} +- {:.2f} deg, height {:.3g} m, radius {:.3g} m",
                     mean_of(angles), std_of(angles), last.height, last.radius);
   }
@@ -680,8 +680,8 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     discharge["mass_flow_rate_std"] = std_of(rates);
     discharge["mass_out"] = total;
     discharge["particles_out"] = static_cast<double>(t.rows.size());
-    if (res.layer_flow.empty() || heap.empty())
-      res.layer_flow = fmt::format("discharge: {:.4g} +- {:.2g} kg/s over {:.3g}-{:.3g} s",
+    if (heap.empty())  // (a discharge's line before a layer flow's; a heap keeps its own)
+      res.scene_line = fmt::format("discharge: {:.4g} +- {:.2g} kg/s over {:.3g}-{:.3g} s",
                                    mean_of(rates), std_of(rates), from, t_last);
   }
 

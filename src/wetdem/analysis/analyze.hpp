@@ -24,8 +24,9 @@ struct AnalyzeResult {
   double seconds = 0.0;                      // wall time of the analysis
   double angle_mean = 0.0, angle_std = 0.0;  // [deg]
   bool figures_made = false;
-  // a layer flow (a chute): the line `wetdem analyze` prints instead of the angle ("" otherwise)
-  std::string layer_flow;
+  // a scene other than the drum (a chute, a heap, a discharge): the line `wetdem analyze` prints
+  // instead of the angle of repose ("" for a drum)
+  std::string scene_line;
   std::vector<std::string> notes;  // what the user should know (short run, partial frame, ...)
 };
 
