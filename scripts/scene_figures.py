@@ -55,15 +55,17 @@ def main(runs, docs):
     chutes = sorted((n for n in found if n.startswith("chute_")),
                     key=lambda n: (n.split("_")[1], int(re.search(r"(\d+)deg", n).group(1))))
     if chutes:
-        fig, axs = plt.subplots(1, 3, figsize=(10, 4.2), sharey=True)
+        cols = ("velocity_x", "solid_fraction", "temperature", "coordination_number")
+        fig, axs = plt.subplots(1, 4, figsize=(13, 4.2), sharey=True)
         for n in chutes:
             d = read_table(os.path.join(found[n], "depth_profile.csv"))
             ls = "-" if "_dry_" in n else "--"
             label = n.replace("chute_", "").replace("deg", "°").replace("_", " ")
-            for ax, col in zip(axs, ("velocity_x", "solid_fraction", "temperature")):
-                ax.plot(d[col], d["y_over_d"], ls, lw=1.3, label=label)
+            for ax, col in zip(axs, cols):
+                if col in d:
+                    ax.plot(d[col], d["y_over_d"], ls, lw=1.3, label=label)
         for ax, lab in zip(axs, ("velocity $u_x$ [m/s]", "solid fraction",
-                                 "granular temperature [m$^2$/s$^2$]")):
+                                 "granular temperature [m$^2$/s$^2$]", "coordination number")):
             ax.set_xlabel(lab)
             ax.grid(alpha=0.3)
         axs[0].set_ylabel("height above the base / d")

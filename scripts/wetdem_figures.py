@@ -12,8 +12,8 @@ bridge_pdf,bridge_pdf_log}.csv; writes DIR/analysis/figures/*.png:
   strain_rate.png           maps of the strain rate, Eq. 13 and coarse-grained (App. B)
   bridge_pdf.png            bridge-volume PDF on linear and log axes (Figs. 16-18)
   kinetic_energy.png        kinetic energy vs time, log axis
-  depth_profiles.png        a layer flow (chute): velocity, solid fraction, granular temperature
-                            and liquid against the depth (analysis/depth_profile.csv)
+  depth_profiles.png        a layer flow (chute): velocity, solid fraction, granular temperature,
+                            coordination number and liquid against the depth (analysis/depth_profile.csv)
   layer_flow.png            a layer flow: depth-averaged velocity, flow height and mass flow rate
                             against time (analysis/layer_flow.csv)
   heap_angle.png            a poured heap: its angle of repose against time (analysis/heap.csv)
@@ -229,6 +229,8 @@ def main(run_dir):
         wet = case.get("liquid", False)
         panels = [("velocity_x", "velocity $u_x$ [m/s]"), ("solid_fraction", "solid fraction"),
                   ("temperature", "granular temperature [m$^2$/s$^2$]")]
+        if "coordination_number" in d:
+            panels.append(("coordination_number", "coordination number"))
         if wet:
             panels.append(("liquid_per_particle", "liquid per particle [nl]"))
         fig, axs = plt.subplots(1, len(panels), figsize=(3.0 * len(panels), 4.2), sharey=True)

@@ -550,29 +550,37 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     write_text(out / "layer_flow.csv", flow_csv);
     if (lz > 0.0) {
       const double w_cg = o.cg_width * r;
-      DepthProfileAccumulator acc(y_base - 2.0 * r_base, y_top + 3.0 * w_cg, 0.25 * r, w_cg,
-                                  o.cg_cutoff, lx * lz, density, fixed);
+      DepthProfileAccumulator acc(
+          y_base - 2.0 * r_base, y_top + 3.0 * w_cg, 0.25 * r, w_cg, o.cg_cutoff, lx, lz, density,
+          fixed,
+          window.empty() ? 0.0 : frame_contact_tolerance(window.back(), frames.value_bytes()));
       for (const Frame& f : window) acc.add_frame(f);
       const DepthProfile p = acc.result();
       std::string csv = fmt::format(
           "# depth profiles over {} frames from t = {} s, coarse-grained across x and z with a "
           "Gaussian in y of width {} m (cut at {} widths); y_over_d: height above the base's top "
           "y_base = {} m in particle diameters; velocities [m/s], temperature [m^2/s^2], liquid "
-          "per particle [m^3]\n"
+          "per particle [m^3], coordination number: the particles (free or fixed) a free one "
+          "touches\n"
           "y,y_over_d,solid_fraction,velocity_x,velocity_y,temperature,liquid_per_particle,"
-          "bridges_per_particle\n",
+          "bridges_per_particle,coordination_number\n",
           p.frames, from, w_cg, o.cg_cutoff, y_base);
-      double surface_u = nan, phi_sum = 0.0, phi_n = 0.0;
+      double surface_u = nan, phi_sum = 0.0, phi_n = 0.0, z_sum = 0.0, z_n = 0.0;
       const double h_mean = mean_of(h_w);
       for (std::size_t k = 0; k < p.solid_fraction.size(); ++k) {
         const double yk = p.y(k);
-        csv += fmt::format("{},{},{},{},{},{},{},{}\n", yk, (yk - y_base) / (2.0 * r),
+        csv += fmt::format("{},{},{},{},{},{},{},{},{}\n", yk, (yk - y_base) / (2.0 * r),
                            p.solid_fraction[k], p.velocity_x[k], p.velocity_y[k], p.temperature[k],
-                           p.liquid_per_particle[k], p.bridges_per_particle[k]);
+                           p.liquid_per_particle[k], p.bridges_per_particle[k],
+                           p.coordination_number[k]);
         // the bulk: the middle half of the flow height
         if (yk > y_base + 0.25 * h_mean && yk < y_base + 0.75 * h_mean) {
           phi_sum += p.solid_fraction[k];
           phi_n += 1.0;
+          if (std::isfinite(p.coordination_number[k])) {
+            z_sum += p.coordination_number[k];
+            z_n += 1.0;
+          }
         }
         if (yk <= y_base + h_mean && std::isfinite(p.velocity_x[k])) surface_u = p.velocity_x[k];
       }
@@ -588,6 +596,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
       layer_flow["mass_flow_rate_std"] = std_of(q_w);
       layer_flow["surface_velocity"] = surface_u;
       layer_flow["bulk_solid_fraction"] = phi_n > 0 ? phi_sum / phi_n : nan;
+      layer_flow["bulk_coordination_number"] = z_n > 0 ? z_sum / z_n : nan;
       layer_flow["froude"] =
           h_mean > 0 ? mean_of(u_w) / std::sqrt(norm(model.gravity) * h_mean) : nan;
       res.scene_line = fmt::format(

@@ -686,9 +686,12 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
             w.name = *wv.value<std::string>();
           } else if (k == "type") {
             auto t = wv.value<std::string>();
-            if (!t || (*t != "plane" && *t != "cylinder" && *t != "orifice" && *t != "cone"))
+            if (!t || (*t != "plane" && *t != "cylinder" && *t != "orifice" && *t != "cone" &&
+                       *t != "box"))
               throw InputError(fmt::format(
-                  "{}: wall.type must be \"plane\", \"cylinder\", \"orifice\" or \"cone\"", loc));
+                  "{}: wall.type must be \"plane\", \"cylinder\", \"orifice\", \"cone\" or "
+                  "\"box\"",
+                  loc));
             w.type = *t;
           } else if (k == "point") {
             w.point = get_vec();
@@ -708,10 +711,12 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
             w.bridge_force_factor = get_num(0, 2);
           } else if (k == "angle") {
             w.angle = get_num(0, 90);
+          } else if (k == "size") {
+            w.size = get_vec();
           } else {
             throw InputError(fmt::format(
                 "{}: unknown wall key '{}'; allowed: name, type, point, normal (or axis), radius, "
-                "angle, velocity, angular_velocity, bridges, bridge_force_factor",
+                "angle, size, velocity, angular_velocity, bridges, bridge_force_factor",
                 loc, k));
           }
         }
@@ -723,6 +728,10 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
           throw InputError(fmt::format(
               "{}: cone wall '{}' needs angle in (0, 90) deg (the half-opening), got {}", origin,
               w.name, w.angle));
+        if (w.type == "box" && !(w.size.x > 0.0 && w.size.y > 0.0 && w.size.z > 0.0))
+          throw InputError(fmt::format(
+              "{}: box wall '{}' needs size = [lx, ly, lz] with every edge > 0 m, got [{}, {}, {}]",
+              origin, w.name, w.size.x, w.size.y, w.size.z));
         if (w.type == "orifice" && !(w.radius > 0.0))
           throw InputError(fmt::format("{}: orifice wall '{}' needs radius > 0 (the hole's radius)",
                                        origin, w.name));

@@ -40,13 +40,15 @@ std::string nearest_key(const std::string& key);
 // One wall of a generic scene ([[wall]] in the case file).
 struct WallSpec {
   std::string name;
-  std::string type = "plane";         // "plane" | "cylinder" | "orifice" | "cone"
+  std::string type = "plane";         // "plane" | "cylinder" | "orifice" | "cone" | "box"
   Vec3 point;                         // plane: a point on it; cylinder: a point on the axis;
-                                      // orifice: the hole's centre; cone: its apex [m]
+                                      // orifice: the hole's centre; cone: its apex; box: its
+                                      // centre [m]
   Vec3 normal{0, 1, 0};               // plane: normal into the domain; cylinder, cone: axis [-]
   double radius = 0.0;                // cylinder inner radius; orifice: the hole's; cone: the
                                       // outlet's (the cone starts there) [m]
   double angle = 0.0;                 // cone: half-opening angle [deg]
+  Vec3 size;                          // box: edge lengths along x, y, z [m]
   Vec3 velocity;                      // surface velocity [m/s]
   Vec3 angular_velocity;              // surface rotation rate about `point` [rad/s]
   bool bridges = false;               // may capillary bridges form with this wall

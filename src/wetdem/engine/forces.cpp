@@ -208,10 +208,11 @@ void System::prepare_force_pass(bool bodies_as_before) {
   ++pass_sequence_;
   pair_sums_.resize(2 * n);  // forces, then torques, per particle; all zero between passes
   // the walls' parameters for the AVX-512 wall kernel (WallKernelData::walls)
-  orifice_walls_ = false;
+  portable_walls_ = false;
   for (const Wall& w : model.walls)
-    orifice_walls_ = orifice_walls_ || w.shape == WallShape::Orifice || w.shape == WallShape::Cone;
-  if (simd_pass() && !model.particle_wall.rolling && !orifice_walls_) {
+    portable_walls_ =
+        portable_walls_ || (w.shape != WallShape::Plane && w.shape != WallShape::CylinderInner);
+  if (simd_pass() && !model.particle_wall.rolling && !portable_walls_) {
     const std::size_t walls_count = model.walls.size();
     wall_params_.assign(wall_param_stride * walls_count, 0.0);
     for (std::size_t u = 0; u < walls_count; ++u) {
@@ -445,7 +446,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   Vec3* sum_f = pair_sums_.data();
   Vec3* sum_t = sum_f + n;
   // (wall_params_ from prepare_force_pass; the AVX-512 wall kernel has planes and cylinders)
-  const bool simd_walls = simd && !pw.rolling && !orifice_walls_;
+  const bool simd_walls = simd && !pw.rolling && !portable_walls_;
   const WallKernelData wall_data{vec3_doubles(x),
                                  vec3_doubles(v),
                                  vec3_doubles(w),

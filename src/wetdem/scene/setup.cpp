@@ -344,6 +344,7 @@ PeriodicBox build_periodic_box(const Config& c, const Model& m) {
             fmt::format("wall '{}' is a cone, which does not repeat along the periodic axis {} "
                         "(domain.periodic = \"{}\"); a cone needs a scene without periodic axes",
                         w.name, a, axes));
+      if (w.shape == WallShape::Box) continue;  // checked with the periods (check_periods)
       if (w.shape != WallShape::CylinderInner && std::fabs(n[k]) > 1e-12)
         throw InputError(fmt::format(
             "wall '{}' is a plane whose normal has a component along the periodic axis {} "
@@ -377,6 +378,26 @@ void check_periods(const Particles& ps, const Model& m) {
           "pair meets only one image of its partner",
           static_cast<char>('x' + k), box.length[k], m.drum.enabled ? ", here drum.length" : "",
           2.0 * reach, reach));
+  // a box wall along a periodic axis: either inside the period, a reach from both faces (a
+  // particle is at most a skin beyond a face between list builds, and meets the box of its own
+  // period), or across the whole period and a reach beyond it (a rib across the flow)
+  for (const Wall& w : m.walls) {
+    if (w.shape != WallShape::Box) continue;
+    for (int k = 0; k < 3; ++k) {
+      if (!box.periodic[k]) continue;
+      const double lo = (&w.point.x)[k] - (&w.half_size.x)[k];
+      const double hi = (&w.point.x)[k] + (&w.half_size.x)[k];
+      const double face_lo = box.lower[k], face_hi = box.lower[k] + box.length[k];
+      const bool within = lo >= face_lo + reach && hi <= face_hi - reach;
+      const bool across = lo <= face_lo - reach && hi >= face_hi + reach;
+      if (!within && !across)
+        throw InputError(fmt::format(
+            "box wall '{}' spans {} to {} m along the periodic axis {} (period {} to {} m): it "
+            "must lie inside the period at least {} m (a pair's reach) from both faces, or reach "
+            "that far beyond both",
+            w.name, lo, hi, static_cast<char>('x' + k), face_lo, face_hi, reach));
+    }
+  }
 }
 
 }  // namespace
@@ -530,8 +551,10 @@ Model build_model(const Config& c) {
     w.shape = ws.type == "cylinder"  ? WallShape::CylinderInner
               : ws.type == "orifice" ? WallShape::Orifice
               : ws.type == "cone"    ? WallShape::Cone
+              : ws.type == "box"     ? WallShape::Box
                                      : WallShape::Plane;
     w.half_angle = radians(ws.angle);
+    w.half_size = 0.5 * ws.size;
     w.point = ws.point;
     w.normal = (1.0 / norm(ws.normal)) * ws.normal;
     w.radius = ws.radius;

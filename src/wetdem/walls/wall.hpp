@@ -20,7 +20,11 @@ namespace wetdem {
 // Cone: the inside of a cone (a hopper) with its apex at `point`, opening along `normal` with
 // half-angle `half_angle`, open below the circle where its radius is `radius` (the outlet; 0:
 // closed at the apex); the outlet's rim acts as the orifice's does.
-enum class WallShape : int { Plane = 0, CylinderInner = 1, Orifice = 2, Cone = 3 };
+// Box: a solid cuboid obstacle (an obstacle in a chute, a silo's insert) centred at `point`, its
+// edges along x, y and z with half-lengths `half_size`; a sphere outside it meets the box's
+// nearest point, on a face, an edge or a corner (the force along the line from that point to the
+// centre), a sphere whose centre got inside it the nearest face.
+enum class WallShape : int { Plane = 0, CylinderInner = 1, Orifice = 2, Cone = 3, Box = 4 };
 
 struct Wall {
   std::string name;
@@ -32,6 +36,7 @@ struct Wall {
   double radius = 0;      // cylinder inner radius; orifice: the hole's radius; cone: the
                           // outlet's radius [m]
   double half_angle = 0;  // cone: half-opening angle [rad]
+  Vec3 half_size;         // box: half its edge lengths along x, y, z [m]
   Vec3 velocity;          // [m/s]
   Vec3 angular_velocity;  // [rad/s], about `point`
   // Liquid (thesis 2.4, 3.2.2): whether bridges form, and the wall bridge law: the effective
@@ -78,6 +83,37 @@ struct Wall {
       if (dist == 0.0) return false;
       n = (1.0 / dist) * to_centre;
       s = dist - r;
+      return true;
+    }
+    if (shape == WallShape::Box) {
+      // the nearest point of the solid box: d clamped to [-half_size, half_size] per axis
+      const double* dk = &d.x;
+      const double* hk = &half_size.x;
+      double q[3];
+      bool inside = true;
+      for (int k = 0; k < 3; ++k) {
+        q[k] = std::fmin(std::fmax(dk[k], -hk[k]), hk[k]);
+        inside = inside && q[k] == dk[k];
+      }
+      if (!inside) {
+        const Vec3 to_centre{d.x - q[0], d.y - q[1], d.z - q[2]};
+        const double dist = norm(to_centre);
+        n = (1.0 / dist) * to_centre;
+        s = dist - r;
+        return true;
+      }
+      // the centre is inside: out through the nearest face
+      int face = 0;
+      double depth = hk[0] - std::fabs(dk[0]);
+      for (int k = 1; k < 3; ++k)
+        if (hk[k] - std::fabs(dk[k]) < depth) {
+          depth = hk[k] - std::fabs(dk[k]);
+          face = k;
+        }
+      double e[3] = {0.0, 0.0, 0.0};
+      e[face] = dk[face] >= 0.0 ? 1.0 : -1.0;
+      n = {e[0], e[1], e[2]};
+      s = -depth - r;
       return true;
     }
     if (shape == WallShape::Orifice) {
