@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(
   build-essential g++ cmake ninja-build git
-  libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev zlib1g-dev libzstd-dev
+  libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev zlib1g-dev libzstd-dev libhwy-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
   python3 python3-matplotlib python3-numpy python3-dev python3-pytest pybind11-dev python3-pybind11

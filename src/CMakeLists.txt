@@ -12,9 +12,10 @@ set(WETDEM_CORE_SOURCES
   wetdem/analysis/repose.cpp
   wetdem/boundary/periodic.cpp
   wetdem/case/config.cpp
+  wetdem/core/simd.cpp
   wetdem/contact/contact_table.cpp
   wetdem/engine/forces.cpp
-  wetdem/engine/pair_kernel_avx512.cpp
+  wetdem/engine/pair_kernel_simd.cpp
   wetdem/engine/system.cpp
   wetdem/io/checkpoint.cpp
   wetdem/io/particle_csv.cpp
@@ -22,7 +23,7 @@ set(WETDEM_CORE_SOURCES
   wetdem/io/vtu.cpp
   wetdem/liquid/migration.cpp
   wetdem/neighbor/linked_cells.cpp
-  wetdem/neighbor/search_avx512.cpp
+  wetdem/neighbor/search_simd.cpp
   wetdem/run/info.cpp
   wetdem/run/run.cpp
   wetdem/scene/random_placement.cpp
@@ -43,10 +44,12 @@ configure_file(wetdem/analysis/figures_script.hpp.in
 configure_file(wetdem/study/study_figures_script.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/wetdem_study_figures_script.hpp @ONLY)
 
-# The AVX-512 pair kernel and search test are built for AVX-512 and called only on processors that
-# have it (engine/pair_kernel.hpp, neighbor/search_kernel.hpp); every other unit stays portable.
-set_source_files_properties(wetdem/engine/pair_kernel_avx512.cpp wetdem/neighbor/search_avx512.cpp
-  PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mbmi2")
+# The vector kernels (engine/pair_kernel_simd.cpp, neighbor/search_simd.cpp) are compiled by
+# Highway for every target of this architecture and dispatched at run time (core/simd.hpp); every
+# unit is built for the baseline processor. Sizeless vector types (SVE, RISC-V V) cannot be members
+# of the lane law's structs, so those targets are left out (Arm runs NEON); SSSE3 is below the
+# SSE4 floor. Every unit that includes Highway must see the same set.
+set(WETDEM_HWY_DISABLED "HWY_DISABLED_TARGETS=(HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128|HWY_RVV|HWY_SSSE3)")
 
 # The library; `name` PIC for the Python module (a copy: the command line's stays non-PIC).
 function(wetdem_core_library name pic)
@@ -56,7 +59,8 @@ function(wetdem_core_library name pic)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_link_libraries(${name}
     PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
-    PRIVATE PkgConfig::TOMLPP PkgConfig::ZSTD ZLIB::ZLIB wetdem_warnings)
+    PRIVATE PkgConfig::TOMLPP PkgConfig::ZSTD ZLIB::ZLIB hwy::hwy wetdem_warnings)
+  target_compile_definitions(${name} PRIVATE "${WETDEM_HWY_DISABLED}")
 endfunction()
 wetdem_core_library(wetdem_core OFF)
 if(WETDEM_PYTHON)

@@ -15,6 +15,7 @@
 #include "wetdem/analysis/analyze.hpp"
 #include "wetdem/case/config.hpp"
 #include "wetdem/core/error.hpp"
+#include "wetdem/core/simd.hpp"
 #include "wetdem/run/info.hpp"
 #include "wetdem/run/run.hpp"
 #include "wetdem/scene/setup.hpp"
@@ -47,6 +48,10 @@ int info(const wetdem::Config& c, bool json) {
   const auto& m = s.model;
   nlohmann::ordered_json j = wetdem::derived_numbers(s);
   j.erase("warnings");
+  std::string targets;
+  for (const wetdem::SimdTarget t : wetdem::simd_targets())
+    targets += (targets.empty() ? "" : ", ") + wetdem::simd_target_name(t);
+  j["kernels"] = s.kernels();
   if (json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -57,10 +62,11 @@ int info(const wetdem::Config& c, bool json) {
       "particle-particle    k = {:.6g} N/m, gamma = {:.6g} kg/s, t_c = {:.6g} s\n"
       "particle-wall        k = {:.6g} N/m, gamma = {:.6g} kg/s, t_c = {:.6g} s\n"
       "time step            dt = {:.6g} s = {:.3f} t_c\n"
-      "neighbour range      skin {:.4g} m beyond contact (bridges carried to their rupture)\n",
+      "neighbour range      skin {:.4g} m beyond contact (bridges carried to their rupture)\n"
+      "kernels              {} (this processor: {}; WETDEM_SIMD chooses)\n",
       s.particles.size(), d.particle_mass, d.particle_radius, d.stiffness_pp, d.damping_pp,
       d.collision_time_pp, d.stiffness_pw, d.damping_pw, d.collision_time_pw, m.dt, d.dt_over_tc,
-      d.neighbour_range);
+      d.neighbour_range, s.kernels(), targets);
   for (int a = 0; a < 3; ++a)
     if (m.periodic.periodic[a])
       std::cout << fmt::format("periodic along {}     period [{:.6g}, {:.6g}) m\n",

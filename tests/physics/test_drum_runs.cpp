@@ -25,6 +25,7 @@
 
 #include "scene.hpp"
 #include "wetdem/core/error.hpp"
+#include "wetdem/core/simd.hpp"
 
 using namespace wetdem;
 using namespace wetdem::test;
@@ -151,7 +152,7 @@ const System& settling_bed() {
   return bed;
 }
 
-// 3000 more steps of the settling bed on `threads` threads, with or without the AVX-512 kernel.
+// 3000 more steps of the settling bed on `threads` threads, with or without the vector kernels.
 // fused: every step but the last takes the next step's first half kick and drift in its force
 // pass (System::advance(true), as wetdem run does between outputs)
 // many: the steps by System::advance_many, `many` at a time (the last call fewer): on more than
@@ -363,7 +364,7 @@ TEST(DrumRuns, FusedStepsKeepRecordsAndFilmsOfEveryStep) {
                   single.pairs.second == fused.pairs.second)
           << "step " << step << ": pair list";
       ASSERT_TRUE(same_records(single.pairs, fused.pairs))
-          << "step " << step << (simd ? " (AVX-512)" : " (portable)") << ": pair records";
+          << "step " << step << (simd ? " (vector)" : " (portable)") << ": pair records";
       ASSERT_TRUE(same_records(single.wall_table.record, fused.wall_table.record))
           << "step " << step << ": wall records";
       ASSERT_TRUE(same_bits(single.particles.film_volume, fused.particles.film_volume))
@@ -374,11 +375,45 @@ TEST(DrumRuns, FusedStepsKeepRecordsAndFilmsOfEveryStep) {
   }
 }
 
-// The AVX-512 pair kernel and the portable one compute the same law with the same operations:
-// the runs must agree to the bit, wet (contacts, bridges, ruptures) and dry.
-TEST(DrumRuns, VectorKernelMatchesPortableKernelBitwise) {
-  if (!System::simd_available()) GTEST_SKIP() << "this processor has no AVX-512 kernel";
-  expect_identical(determinism_run(2, true), determinism_run(2, false), "AVX-512 vs portable");
+// The vector kernels (engine/pair_kernel_simd.cpp) on every Highway target this processor has,
+// and the portable ones, compute the same law with the same operations: the runs must agree to
+// the bit, wet (contacts, bridges, ruptures) and dry, with one radius and with a distribution of
+// radii. (Rolling resistance and lubrication run the portable kernels on every target.)
+TEST(DrumRuns, EveryVectorTargetMatchesThePortableKernel) {
+  const SimdTarget before = simd_target();
+  std::vector<SimdTarget> vector_targets;
+  for (const SimdTarget t : simd_targets())
+    if (t != 0) vector_targets.push_back(t);
+  if (vector_targets.empty()) GTEST_SKIP() << "no vector target on this processor";
+  // the portable runs once
+  const System wet_portable = determinism_run(2, false);
+  System dry_start =
+      build_system(small_wet_drum(1500, {"drum.rotation_start=0.0", "liquid.enabled=false"}));
+  dry_start.initialize();
+  while (dry_start.time < 0.07) dry_start.advance();
+  System dry_portable = dry_start;
+  dry_portable.use_simd = false;
+  for (int step = 0; step < 2000; ++step) dry_portable.advance();
+  EXPECT_GT(dry_portable.diagnostics().contacts, 300);
+  System poly_start = build_system(
+      small_wet_drum(1500,
+                     {"drum.rotation_start=0.0", "particles.radius_distribution=normal",
+                      "particles.radius_std=1.5e-4"},
+                     0.09));
+  poly_start.initialize();
+  while (poly_start.time < 0.12) poly_start.advance();
+  ASSERT_NE(
+      *std::min_element(poly_start.particles.radius.begin(), poly_start.particles.radius.end()),
+      *std::max_element(poly_start.particles.radius.begin(), poly_start.particles.radius.end()));
+  System poly_portable = poly_start;
+  poly_portable.use_simd = false;
+  std::uint64_t poly_events = 0;
+  for (int step = 0; step < 2000; ++step) {
+    poly_portable.advance();
+    for (const std::uint8_t e : poly_portable.pairs.event) poly_events += e;
+  }
+  EXPECT_GT(poly_portable.diagnostics().contacts, 300);
+  EXPECT_GT(poly_events, 0u) << "no bridge events in the compared steps: a weak test";
   System wet = settling_bed();
   std::uint64_t ruptures = 0;
   for (int step = 0; step < 300; ++step) {
@@ -386,38 +421,16 @@ TEST(DrumRuns, VectorKernelMatchesPortableKernelBitwise) {
     for (std::size_t k = 0; k < wet.pairs.size(); ++k) ruptures += wet.pairs.event[k];
   }
   EXPECT_GT(ruptures, 0u) << "no bridge events in the compared steps: a weak test";
-  System dry_a =
-      build_system(small_wet_drum(1500, {"drum.rotation_start=0.0", "liquid.enabled=false"}));
-  dry_a.initialize();
-  while (dry_a.time < 0.07) dry_a.advance();
-  System dry_b = dry_a;
-  dry_b.use_simd = false;
-  for (int step = 0; step < 3000; ++step) {
-    dry_a.advance();
-    dry_b.advance();
+  for (const SimdTarget target : vector_targets) {
+    set_simd_target(target);
+    const std::string name = simd_target_name(target);
+    expect_identical(determinism_run(2, true), wet_portable, name + " vs portable, wet");
+    System dry = dry_start;
+    for (int step = 0; step < 2000; ++step) dry.advance();
+    expect_identical(dry, dry_portable, name + " vs portable, dry");
+    System poly = poly_start;
+    EXPECT_EQ(poly.advance_many(2000), 2000u);  // (on more threads: in one parallel region)
+    expect_identical(poly, poly_portable, name + " vs portable, normal radii, wet");
   }
-  EXPECT_GT(dry_a.diagnostics().contacts, 300);
-  expect_identical(dry_a, dry_b, "dry: AVX-512 vs portable");
-  // radii of a normal distribution (the kernels read the radii; with one radius for all they
-  // read none), wet
-  System poly_a = build_system(
-      small_wet_drum(1500,
-                     {"drum.rotation_start=0.0", "particles.radius_distribution=normal",
-                      "particles.radius_std=1.5e-4"},
-                     0.09));
-  poly_a.initialize();
-  while (poly_a.time < 0.12) poly_a.advance();
-  ASSERT_NE(*std::min_element(poly_a.particles.radius.begin(), poly_a.particles.radius.end()),
-            *std::max_element(poly_a.particles.radius.begin(), poly_a.particles.radius.end()));
-  System poly_b = poly_a;
-  poly_b.use_simd = false;
-  std::uint64_t poly_events = 0;
-  for (int step = 0; step < 2000; ++step) {
-    poly_b.advance();
-    for (const std::uint8_t e : poly_b.pairs.event) poly_events += e;
-  }
-  EXPECT_EQ(poly_a.advance_many(2000), 2000u);  // (on more threads: in one parallel region)
-  EXPECT_GT(poly_a.diagnostics().contacts, 300);
-  EXPECT_GT(poly_events, 0u) << "no bridge events in the compared steps: a weak test";
-  expect_identical(poly_a, poly_b, "normal radii, wet: AVX-512 vs portable");
+  set_simd_target(before);
 }

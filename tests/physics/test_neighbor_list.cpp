@@ -17,6 +17,7 @@
 #include <set>
 
 #include "scene.hpp"
+#include "wetdem/core/simd.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
 
 using namespace wetdem;
@@ -305,19 +306,22 @@ TEST(NeighborList, CandidateListEqualsBruteForce) {
         want_start[i + 1] = static_cast<std::uint32_t>(want.size());
       }
       ASSERT_GT(want.size(), n) << "too few pairs for a meaningful test";
-      // both candidate tests: the AVX-512 one (where the processor has it) and the portable
-      for (const bool simd : {true, false}) {
+      // every candidate test: the vector one on each target this processor has, and the
+      // portable one (target 0)
+      const SimdTarget before = simd_target();
+      for (const SimdTarget target : simd_targets()) {
+        set_simd_target(target);
         for (const int threads : {1, 2}) {
           omp_set_num_threads(threads);
           std::vector<std::uint32_t> start, partner;
-          find_pairs(x, r, skin, start, partner, simd);
-          const std::string what =
-              fmt::format("{} particles, shuffled {}, {} threads, {}", n, shuffled, threads,
-                          simd && search_simd_available() ? "AVX-512" : "portable");
+          find_pairs(x, r, skin, start, partner, true);
+          const std::string what = fmt::format("{} particles, shuffled {}, {} threads, {}", n,
+                                               shuffled, threads, simd_target_name(target));
           EXPECT_EQ(start, want_start) << what;
           EXPECT_EQ(partner, want) << what;
         }
       }
+      set_simd_target(before);
       omp_set_num_threads(threads_before);
     }
   }

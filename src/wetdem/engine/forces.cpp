@@ -1,7 +1,7 @@
 // The force pass (steps 3 and 4), one sweep over blocks of particles: the pair kernel for the
 // block's rows stores each pair's force (between outputs into the thread's block scratch, which
-// stays in cache) and torques (contact-centric; the law is in
-// engine/pair_lanes.hpp, the kernels here and in engine/pair_kernel_avx512.cpp), then each particle
+// stays in cache) and torques (contact-centric; the law is in engine/pair_lanes-inl.h, the
+// portable kernel here and the vector one in engine/pair_kernel_simd.cpp), then each particle
 // of the block gets gravity and its wall contacts (walls in order), plus the sums of its pair
 // forces and torques (from zero, its pairs with a force by ascending index), and takes the second
 // half kick; between outputs also the next step's first half kick and drift (System::advance).
@@ -12,6 +12,7 @@
 // so `active` is part of the state: carried across list rebuilds and kept in checkpoints. Dry
 // records clear their springs when the pair separates (SPEC 2, history lifetime); bridged ones
 // keep them until rupture.
+#include <fmt/format.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -27,8 +28,14 @@
 #include "wetdem/engine/pair_kernel.hpp"
 #include "wetdem/engine/system.hpp"
 #include "wetdem/liquid/capillary_willett.hpp"
+// (the lane law for T = double, in the baseline target's namespace)
+#include "hwy/highway.h"
+#include "wetdem/engine/pair_lanes-inl.h"
 
 namespace wetdem {
+
+namespace pair_lanes = ::wetdem::HWY_NAMESPACE::lanes;
+
 namespace {
 
 // Viscous lubrication of a bridge (not in the thesis; SPEC 3, off by default):
@@ -64,7 +71,7 @@ inline const double* vec3_doubles(const Vec3* p) {
 }
 
 // The portable kernel over pairs [k0, k1): the lane law for one pair at a time, plus the optional
-// rolling resistance and lubrication that the AVX-512 kernel does not have.
+// rolling resistance and lubrication that the vector kernel does not have.
 template <bool Rolling, bool Lubrication>
 void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const ContactParams& pp,
                         const LiquidModel& liq, std::size_t k0, std::size_t k1, PairLists& lists) {
@@ -74,14 +81,14 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
   PairRecord* record = pairs.record.data();
   for (std::size_t k = k0; k < k1; ++k) {
     const std::size_t i = d.first[k], j = d.second[k];
-    lanes::PairIn<double, bool> in{};
+    pair_lanes::PairIn<double, bool> in{};
     for (int c = 0; c < 3; ++c) in.d[c] = x[3 * i + c] - x[3 * j + c];
     if (d.image_shift != nullptr)  // across a periodic boundary: the pair's minimum image
       for (int c = 0; c < 3; ++c) in.d[c] += d.image_shift[3 * k + c];
     in.ri = d.radius[i];
     in.rj = d.radius[j];
     double dist;
-    const double gap = lanes::gap_of(in.d, in.ri, in.rj, dist);
+    const double gap = pair_lanes::gap_of(in.d, in.ri, in.rj, dist);
     in.dist = dist;
     d.gap[k] = gap;
     // was_in_contact implies active: an inactive pair that does not touch is not even read
@@ -103,8 +110,8 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
     if (!Lubrication && !(gap < 0.0)) {  // a record whose pair is apart: the capillary force only
       double f[3], fcap;
       bool event;
-      lanes::apart_force(in.d, dist, gap, rec.capillary_max, rec.separation_scale,
-                         rec.rupture_distance, f, fcap, event);
+      pair_lanes::apart_force(in.d, dist, gap, rec.capillary_max, rec.separation_scale,
+                              rec.rupture_distance, f, fcap, event);
       for (int c = 0; c < 3; ++c) d.force[3 * (k - d.force_first) + c] = f[c];
       d.normal_force[k] = 0.0;
       d.capillary_force[k] = fcap;
@@ -124,8 +131,8 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
     in.capillary_max = rec.capillary_max;
     in.separation_scale = rec.separation_scale;
     in.rupture_distance = rec.rupture_distance;
-    lanes::PairOut<double, bool> out;
-    lanes::pair_force(d.law, in, out);
+    pair_lanes::PairOut<double, bool> out;
+    pair_lanes::pair_force(d.law, in, out);
     Vec3 f{out.force[0], out.force[1], out.force[2]};
     Vec3 ti{out.torque_i[0], out.torque_i[1], out.torque_i[2]};
     Vec3 tj{out.torque_j[0], out.torque_j[1], out.torque_j[2]};
@@ -167,15 +174,18 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
 
 }  // namespace
 
-bool avx512_pair_kernel_supported() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-         __builtin_cpu_supports("bmi2");
+bool System::simd_available() {
+  return simd_target() != 0;
 }
 
-bool System::simd_available() {
-  static const bool supported = avx512_pair_kernel_supported() && simd_allowed_by_environment();
-  return supported;
+std::string System::kernels() const {
+  if (simd_pass()) return simd_target_name(simd_target()) + " vector kernels";
+  const LiquidModel& liq = model.liquid;
+  const char* why = !use_simd || !simd_available()    ? "WETDEM_SIMD=scalar"
+                    : model.particle_particle.rolling ? "rolling resistance"
+                    : liq.enabled && liq.lubrication  ? "lubrication"
+                                                      : "periodic boundaries";
+  return fmt::format("portable kernels ({})", why);
 }
 
 bool System::simd_pass() const {
@@ -187,7 +197,7 @@ bool System::simd_pass() const {
 void System::prepare_force_pass(bool bodies_as_before) {
   const std::size_t n = particles.size();
   if (!bodies_as_before) {
-    // one radius for all particles (the drums of the thesis): the AVX-512 kernels read no radii
+    // one radius for all particles (the drums of the thesis): the vector kernels read no radii
     double uniform_radius = particles.radius.empty() ? 0.0 : particles.radius[0];
     bool same = true;
     for (const double r : particles.radius) same &= r == uniform_radius;
@@ -207,7 +217,7 @@ void System::prepare_force_pass(bool bodies_as_before) {
   if (region_ready_.size() < max_threads) region_ready_.resize(max_threads);
   ++pass_sequence_;
   pair_sums_.resize(2 * n);  // forces, then torques, per particle; all zero between passes
-  // the walls' parameters for the AVX-512 wall kernel (WallKernelData::walls)
+  // the walls' parameters for the vector wall kernel (WallKernelData::walls)
   portable_walls_ = false;
   for (const Wall& w : model.walls)
     portable_walls_ =
@@ -291,7 +301,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   const bool simd = simd_pass();
   auto kernel = [&](const PairKernelData& db, std::size_t k0, std::size_t k1, PairLists& lists) {
     if (simd)
-      pair_kernel_avx512(db, k0, k1, lists);
+      pair_kernel_simd(db, k0, k1, lists);
     else if (pp.rolling && lubrication)
       pair_kernel_scalar<true, true>(db, pairs, pp, liq, k0, k1, lists);
     else if (pp.rolling)
@@ -376,7 +386,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
       }
       if (wet && rec.bridge_volume > 0.0) {
         // Eq. 4-6 with the record's F_max and sqrt(r / V_b), r = 2 r_i (capillary_force)
-        fcap = lanes::capillary_magnitude(gap, rec.capillary_max, rec.separation_scale);
+        fcap = pair_lanes::capillary_magnitude(gap, rec.capillary_max, rec.separation_scale);
         double f_along_n = -fcap;
         if (lubrication && gap > 0.0)
           f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
@@ -445,7 +455,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   const std::uint32_t* second_of = pairs.second.data();
   Vec3* sum_f = pair_sums_.data();
   Vec3* sum_t = sum_f + n;
-  // (wall_params_ from prepare_force_pass; the AVX-512 wall kernel has planes and cylinders)
+  // (wall_params_ from prepare_force_pass; the vector wall kernel has planes and cylinders)
   const bool simd_walls = simd && !pw.rolling && !portable_walls_;
   const WallKernelData wall_data{vec3_doubles(x),
                                  vec3_doubles(v),
@@ -609,7 +619,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
         }
       }
       if (simd_walls) {  // the same, sixteen entries at a time
-        wall_kernel_avx512(block_walls, wt_start[b], wt_start[b_end]);
+        wall_kernel_simd(block_walls, wt_start[b], wt_start[b_end]);
       } else {
         for (std::uint32_t slot = wt_start[b]; slot < wt_start[b_end]; ++slot) {
           const std::uint32_t p = wt_particle[slot];
@@ -643,7 +653,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
       }
       if (simd && kick) {  // the same, eight particles at a time
         FinishResult r;
-        finish_avx512(block_finish, b, b_end, r);
+        finish_simd(block_finish, b, b_end, r);
         vmax2 = std::max(vmax2, r.max_speed2);
         disp2 = std::max(disp2, r.displacement2);
         not_finite += r.not_finite;

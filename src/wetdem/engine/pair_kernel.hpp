@@ -1,17 +1,27 @@
 // The pair pass kernels: over a range of list pairs, the gap of every pair and the force law of
-// every pair with a force (engine/pair_lanes.hpp), written into the pair table (the forces of a
+// every pair with a force (engine/pair_lanes-inl.h), written into the pair table (the forces of a
 // fused pass into the block's scratch, PairKernelData::force). Two kernels with the same bits: the
-// portable one (engine/forces.cpp, any options) and one for AVX-512 processors
-// (engine/pair_kernel_avx512.cpp, eight pairs at once; without rolling resistance and lubrication).
-// This header holds plain data only, as the AVX-512 unit includes it.
+// portable one (engine/forces.cpp, any options) and the vector one (engine/pair_kernel_simd.cpp,
+// written once with Highway and dispatched at run time to the processor's best target, core/simd;
+// without rolling resistance and lubrication). This header holds plain data only, as every
+// target's code includes it.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
-#include "wetdem/engine/pair_lanes.hpp"
-
 namespace wetdem {
+
+namespace lanes {
+// Constant parameters of the particle-particle law.
+struct PairLawParams {
+  double stiffness, damping;                        // k [N/m], gamma [kg/s]
+  double tangential_stiffness, tangential_damping;  // k_t [N/m], gamma_t [kg/s]
+  double friction_static, friction_dynamic;         // mu_s, mu_d [-]
+  double dt;                                        // [s]
+  bool wet;                                         // capillary bridges on
+};
+}  // namespace lanes
 
 // Raw views of the state the kernels read and write. Vectors of three are stored x, y, z.
 struct PairKernelData {
@@ -66,7 +76,7 @@ struct PairLists {
 // The end of the force pass, with kick, for the particles [b, e) of a block: f = force + sum_force
 // and t = torque + sum_torque become the particle's force and torque, then the second half kick
 // and, with drift, the next step's first half kick and drift; the sums are zeroed
-// (System::force_pass, `finish`: the same operations, so the same bits). Eight particles at a time.
+// (System::force_pass, `finish`: the same operations, so the same bits). A vector at a time.
 // Vectors of three are stored x, y, z.
 struct FinishData {
   double* force;   // 3 per particle: gravity and walls in, the total out [N]; particle p's at
@@ -89,9 +99,9 @@ struct FinishResult {
   double displacement2 = 0.0;  // with drift: the largest |x - x_build|^2
   std::uint64_t not_finite = 0;
 };
-void finish_avx512(const FinishData& d, std::size_t b, std::size_t e, FinishResult& result);
+void finish_simd(const FinishData& d, std::size_t b, std::size_t e, FinishResult& result);
 
-// The particle-wall entries [s0, s1) of the force pass, sixteen at a time: the wall law of
+// The particle-wall entries [s0, s1) of the force pass, two vectors at a time: the wall law of
 // System::force_pass (`wall_entry`: gap and normal of a plane or the inside of a cylinder,
 // evaluate_contact, the wall bridge's capillary force, the entry's flags and outputs) with the
 // same operations, so the same bits; each entry's force and torque are then added to its
@@ -129,11 +139,10 @@ struct WallKernelData {
       friction_dynamic, dt;
   bool wet;
 };
-void wall_kernel_avx512(const WallKernelData& d, std::size_t s0, std::size_t s1);
+void wall_kernel_simd(const WallKernelData& d, std::size_t s0, std::size_t s1);
 
-// Whether this processor runs the AVX-512 kernel (AVX-512 F, VL and BMI2).
-bool avx512_pair_kernel_supported();
-// The AVX-512 kernel over pairs [k0, k1). Only without rolling resistance and lubrication.
-void pair_kernel_avx512(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists);
+// The vector kernel over pairs [k0, k1), on the target core/simd.hpp chose. Only without rolling
+// resistance and lubrication.
+void pair_kernel_simd(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists);
 
 }  // namespace wetdem

@@ -8,6 +8,7 @@
 
 #include <csignal>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "wetdem/contact/contact_table.hpp"
@@ -73,10 +74,14 @@ class System {
   std::uint64_t poured_count = 0;
   std::uint32_t pour_first_id = 0;
   std::vector<OutflowEvent> outflow_events;  // since the caller last took them
-  // Use the AVX-512 pair kernel where the processor has it (same bits as the portable one;
-  // tests switch it off to compare). The environment variable WETDEM_SIMD=0 turns it off too.
+  // Use the vector kernels (engine/pair_kernel_simd.cpp, on the target of core/simd.hpp; same
+  // bits as the portable ones; tests switch them off to compare). WETDEM_SIMD=scalar turns them
+  // off for the whole process.
   bool use_simd = true;
   static bool simd_available();
+  // The kernels this model runs: the vector target's name (core/simd.hpp), or "portable" with
+  // the reason (rolling resistance, lubrication, periodic boundaries, WETDEM_SIMD=scalar).
+  std::string kernels() const;
   // Particles per block of the force pass (System::force_pass). Any size gives the same bits;
   // tests make it small to cross many block boundaries.
   std::size_t force_block = 2048;
@@ -149,7 +154,7 @@ class System {
     std::size_t pair_begin = 0, pair_end = 0, wall_begin = 0, wall_end = 0;
     std::size_t range[2] = {0, 0};  // its particles [range[0], range[1])
   };
-  bool simd_pass() const;  // the AVX-512 kernels, for this model and processor
+  bool simd_pass() const;  // the vector kernels, for this model and processor
   // bodies_as_before: no one can have changed radii, masses or gravity since the last pass
   // (team_steps)
   void prepare_force_pass(bool bodies_as_before = false);
@@ -193,10 +198,10 @@ class System {
   };
   std::vector<BridgeScratch> bridge_scratch_;
   std::vector<std::size_t> event_next_;  // where the merge of the threads' events is in each
-  std::vector<double> wall_params_;   // force-pass scratch: the walls for the AVX-512 wall kernel
-  bool portable_walls_ = false;       // an orifice, cone or box: walls the AVX-512 kernel lacks
-  double pass_uniform_radius_ = 0.0;  // the radius of all particles, or 0 (PairKernelData)
-  bool pass_uniform_mass_ = false;    // all particles of one mass, whose weight is pass_weight_
+  std::vector<double> wall_params_;      // force-pass scratch: the walls for the vector wall kernel
+  bool portable_walls_ = false;          // an orifice, cone or box: walls the vector kernel lacks
+  double pass_uniform_radius_ = 0.0;     // the radius of all particles, or 0 (PairKernelData)
+  bool pass_uniform_mass_ = false;       // all particles of one mass, whose weight is pass_weight_
   Vec3 pass_weight_;
   std::vector<PassPart> pass_parts_;  // per thread, in team_steps
   SpinBarrier pass_barrier_;          // (an omp barrier costs a system call here)

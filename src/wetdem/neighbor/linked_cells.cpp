@@ -59,12 +59,7 @@ CellGrid make_grid(const std::vector<Vec3>& position, double min_cell) {
 }
 
 bool search_simd_available() {
-  static const bool supported = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-           simd_allowed_by_environment();
-  }();
-  return supported;
+  return simd_target() != 0;
 }
 
 void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin,
@@ -81,7 +76,7 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
   // bin the particles (counting sort, ascending index inside each cell); slot[i]: i's place in
   // `members`
   std::vector<std::uint32_t> cell_start(cells + 1, 0), cell_of(n), members(n), slot(n);
-  // the members' positions and radii in member order, for the AVX-512 candidate test
+  // the members' positions and radii in member order, for the vector candidate test
   std::vector<double> member_xyzr(simd ? 4 * n : 0);
   std::vector<int> coords(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -170,7 +165,7 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
         }
         std::size_t total = 0;
         for (int q = 0; q < runs; ++q) total += run[q][1] - run[q][0];
-        if (larger.size() < total + 8) {  // (the AVX-512 test writes eight at a time)
+        if (larger.size() < total + 8) {
           larger.resize(2 * total + 8);
           smaller.resize(2 * total + 8);
         }
@@ -181,8 +176,8 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
         if (simd) {
           const double x3[3] = {xi.x, xi.y, xi.z};
           for (int q = 0; q < runs; ++q)
-            near_members_avx512(member_view, run[q][0], run[q][1], static_cast<std::uint32_t>(i),
-                                x3, ri, skin, up, n_up, down, n_down);
+            near_members_simd(member_view, run[q][0], run[q][1], static_cast<std::uint32_t>(i), x3,
+                              ri, skin, up, n_up, down, n_down);
         }
         for (int q = 0; q < runs && !simd; ++q) {
           for (std::uint32_t m = run[q][0]; m < run[q][1]; ++m) {

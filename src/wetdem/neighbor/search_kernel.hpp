@@ -1,9 +1,9 @@
 // The candidate test of the linked-cell search (neighbor/linked_cells.cpp) for a run of
-// consecutive cell members, eight at a time with AVX-512 (neighbor/search_avx512.cpp, built with
-// AVX-512 flags and called only where the processor has it). The test is the portable loop's,
-// with the same operations: member m is near particle i when
+// consecutive cell members, a vector at a time (neighbor/search_simd.cpp, Highway, on the target
+// core/simd.hpp chose). The test is the portable loop's, with the same operations: member m is
+// near particle i when
 //   (dx^2 + dy^2) + dz^2 <= ((r_i + r_m) + skin)^2,   d = x_m - x_i.
-// This header holds plain data only, as the AVX-512 unit includes it.
+// This header holds plain data only, as every target's code includes it.
 #pragma once
 
 #include <cstddef>
@@ -18,11 +18,10 @@ struct CellMembers {
 };
 
 // Appends the members of [m0, m1) near particle i (position xi, radius ri) to `up` (those with
-// an index above i) and `down` (below i), in member order, and advances n_up and n_down. Both
-// lists need room for eight more entries than they receive.
-void near_members_avx512(const CellMembers& members, std::uint32_t m0, std::uint32_t m1,
-                         std::uint32_t i, const double xi[3], double ri, double skin,
-                         std::uint32_t* up, std::size_t& n_up, std::uint32_t* down,
-                         std::size_t& n_down);
+// an index above i) and `down` (below i), in member order, and advances n_up and n_down.
+void near_members_simd(const CellMembers& members, std::uint32_t m0, std::uint32_t m1,
+                       std::uint32_t i, const double xi[3], double ri, double skin,
+                       std::uint32_t* up, std::size_t& n_up, std::uint32_t* down,
+                       std::size_t& n_down);
 
 }  // namespace wetdem

@@ -149,11 +149,11 @@ class Runner {
     const Model& m = sys_.model;
     log_(
         "wetdem {} | {} particles, {} walls{}, {} | dt = {:.4g} s = {:.3f} t_c, end {} s ({} "
-        "steps), {} threads",
+        "steps), {} threads, {}",
         "0.1.0", sys_.particles.size(), m.walls.size(),
         m.periodic.any() ? ", periodic along " + m.periodic.axes() : std::string(),
         m.liquid.enabled ? "wet" : "dry", m.dt, m.derived.dt_over_tc, m.end_time, steps_total(),
-        omp_get_max_threads());
+        omp_get_max_threads(), sys_.kernels());
     if (!opt_.command_line.empty()) log_.file_only("command: " + opt_.command_line);
     for (const auto& w : m.warnings) log_("warning: {}", w);
     warn_if_busy();

@@ -1,7 +1,8 @@
 // The particle-particle force law written once for a "lane" type: T = double (one pair, the scalar
-// kernel) or a SIMD vector of doubles (several pairs at once, engine/pair_kernel_avx512.cpp). Both
-// kernels run this same sequence of IEEE operations (no fused multiply-add: -ffp-contract=off;
-// square root and division are correctly rounded in both), so they give the same bits.
+// kernel) or a SIMD vector of doubles (several pairs at once, engine/pair_kernel_simd.cpp, through
+// Highway). Both kernels run this same sequence of IEEE operations (no fused multiply-add:
+// -ffp-contract=off; square root and division are correctly rounded on every target), so they
+// give the same bits.
 //
 // The law is that of contact/contact_law.hpp and liquid/capillary_willett.hpp:
 //   normal (thesis Eq. 2):  f_n = k delta - gamma v_n  (v_n = v_c . n; delta = -s > 0)
@@ -12,16 +13,31 @@
 //     F = F_max while touching, F_max / (1 + 1.05 S + 2.5 S^2), S = s sqrt(r / V_b), when apart
 //   torques: tau_i = -a_i n x F_t, tau_j = -a_j n x F_t with a = r + s/2 (centre to contact point)
 // Branches become selects: every lane computes every part and keeps the one its case needs.
-// The AVX-512 unit includes this header: apart from the templates it holds only the double
-// overloads below, which that unit never calls (so it emits no AVX-512 copy of them).
-#pragma once
+//
+// A Highway "-inl" header: the vector unit includes it once per target (foreach_target.h), each
+// time into that target's namespace wetdem::HWY_NAMESPACE::lanes, so that the templates are
+// compiled with the target's instructions; the portable kernel (engine/forces.cpp) includes it
+// once, for the baseline target, and uses the templates with T = double.
+#if defined(WETDEM_ENGINE_PAIR_LANES_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef WETDEM_ENGINE_PAIR_LANES_INL_H_
+#undef WETDEM_ENGINE_PAIR_LANES_INL_H_
+#else
+#define WETDEM_ENGINE_PAIR_LANES_INL_H_
+#endif
 
 #include <cmath>
 
-namespace wetdem::lanes {
+#include "hwy/highway.h"
+#include "wetdem/engine/pair_kernel.hpp"
+
+HWY_BEFORE_NAMESPACE();
+namespace wetdem {
+namespace HWY_NAMESPACE {
+namespace lanes {
 
 // The scalar lane (one pair). Declared before the templates so that they find them for double;
-// the AVX-512 unit never calls these (its vector type brings its own, found by argument lookup).
+// the vector units never call these (their vector type brings its own, found by argument
+// lookup).
 inline double sqrt_(double x) {
   return std::sqrt(x);
 }
@@ -32,14 +48,7 @@ inline double select(bool m, double a, double b) {
   return m ? a : b;
 }
 
-// Constant parameters of the particle-particle law.
-struct PairLawParams {
-  double stiffness, damping;                        // k [N/m], gamma [kg/s]
-  double tangential_stiffness, tangential_damping;  // k_t [N/m], gamma_t [kg/s]
-  double friction_static, friction_dynamic;         // mu_s, mu_d [-]
-  double dt;                                        // [s]
-  bool wet;                                         // capillary bridges on
-};
+using ::wetdem::lanes::PairLawParams;
 
 // One pair's inputs. d = x_i - x_j; v_ij = v_i - v_j.
 template <class T, class M>
@@ -170,4 +179,9 @@ template <class T, class M>
   }
 }
 
-}  // namespace wetdem::lanes
+}  // namespace lanes
+}  // namespace HWY_NAMESPACE
+}  // namespace wetdem
+HWY_AFTER_NAMESPACE();
+
+#endif  // WETDEM_ENGINE_PAIR_LANES_INL_H_

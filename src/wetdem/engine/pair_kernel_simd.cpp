@@ -1,0 +1,533 @@
+// The vector kernels of the force pass, written once with Highway (github.com/google/highway) and
+// compiled for every x86 and Arm target it has (SSE4, AVX2, AVX-512, NEON; EMU128, its portable
+// fallback), chosen at run time by core/simd.hpp:
+//   * the pair kernel: two vectors of list pairs at once through the lane law of
+//     engine/pair_lanes-inl.h (stage A: every gap, the capillary force of bridged pairs apart;
+//     stage B: the whole law for the touching pairs);
+//   * the wall kernel: the particle-wall entries, planes and cylinders (stage A: gaps and
+//     flags; stage B: the law for the entries that need it);
+//   * the end of the force pass (finish_simd: kick and drift), a vector of particles at a time.
+// Every lane runs the operations of the portable kernels (engine/forces.cpp) in their order, with
+// no fused multiply-add and correctly rounded division and square root, so every target gives the
+// same bits as the portable path (test: DrumRuns.EveryVectorTargetMatchesThePortableKernel).
+// Lanes that are not in use read particle 0 (a valid address) and are never stored.
+//
+// Sizeless vector types (SVE, RISC-V V) cannot be members of the lane law's structs; those
+// targets are not compiled (HWY_DISABLED_TARGETS in src/CMakeLists.txt): Arm processors run NEON.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "wetdem/engine/pair_kernel_simd.cpp"
+#include "hwy/foreach_target.h"  // IWYU pragma: keep
+
+#include <cmath>
+#include <cstring>
+
+#include "hwy/highway.h"
+#include "wetdem/engine/pair_kernel.hpp"
+#include "wetdem/engine/pair_lanes-inl.h"
+#include "wetdem/engine/simd_lanes-inl.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace wetdem {
+namespace HWY_NAMESPACE {
+namespace {
+
+// A pair that no longer has a force: its record holds no spring and its results are zero.
+void end_pair(const PairKernelData& d, std::size_t k) {
+  double* rec = d.record + pair_record_stride * k;
+  rec[0] = rec[1] = rec[2] = 0.0;
+  for (int c = 0; c < 3; ++c) d.table_force[3 * k + c] = 0.0;
+  d.normal_force[k] = 0.0;
+  d.capillary_force[k] = 0.0;
+  d.active[k] = 0;
+}
+
+// Stage A over pairs [k0, k1): every gap; the touching pairs go to `work`, with their
+// was_in_contact (0 or 1) in `bonded_work` at the same places, for stage B. Returns their count.
+// Bridged pairs apart get their capillary force here (most pairs with a force in a wet bed).
+std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
+                        std::uint32_t* work, std::uint32_t* bonded_work, PairLists& lists) {
+  const VD zero(0.0);
+  std::size_t count = 0;
+  alignas(64) std::uint32_t first[W], second[W];
+  for (std::size_t k = k0; k < k1; k += W) {
+    const unsigned n = k1 - k < W ? static_cast<unsigned>(k1 - k) : static_cast<unsigned>(W);
+    const VM lanes_in = first_lanes(n);
+    const VI i = load_indices(d.first + k, n, first), j = load_indices(d.second + k, n, second);
+    VD xi[3], xj[3], dv[3];
+    gather3(i, d.position, xi);
+    gather3(j, d.position, xj);
+    for (int c = 0; c < 3; ++c) dv[c] = xi[c] - xj[c];
+    VD dist;
+    const VD ri = radii(i, d.radius, d.uniform_radius), rj = radii(j, d.radius, d.uniform_radius);
+    const VD gap = lanes::gap_of(dv, ri, rj, dist);
+    store_lanes(gap, d.gap + k, n);
+
+    // which pairs have a force: touching, or with a record (was_in_contact implies active)
+    const std::uint64_t active = load_flags(d.active + k, n);
+    const std::uint64_t bonded = d.law.wet ? load_flags(d.was_in_contact + k, n) & active : 0;
+    const std::uint64_t touching = bits_of(gap < zero) & first_bits(n);
+    const std::uint64_t need = touching | bonded;
+    for (std::uint64_t ended = active & ~need; ended != 0; ended &= ended - 1)
+      end_pair(d, k + static_cast<unsigned>(__builtin_ctzll(ended)));
+    // the touching pairs get the whole law in stage B
+    for (std::uint64_t b = touching; b != 0; b &= b - 1) {
+      const unsigned l = static_cast<unsigned>(__builtin_ctzll(b));
+      work[count] = static_cast<std::uint32_t>(k + l);
+      bonded_work[count++] = static_cast<std::uint32_t>((bonded >> l) & 1u);
+    }
+    if (d.law.wet)  // (dry, the pairs with a force are the touching ones: copied after)
+      for (std::uint64_t b = need; b != 0; b &= b - 1)
+        lists.with_force[lists.n_with_force++] =
+            static_cast<std::uint32_t>(k + static_cast<unsigned>(__builtin_ctzll(b)));
+    store_flags(d.active + k, n, need);
+    std::uint64_t event = 0;
+    const std::uint64_t apart = bonded & ~touching;
+    if (apart != 0) {  // records whose pairs are apart: the capillary force only, here
+      const VI at = times(indices_from(k, n), pair_record_stride);
+      const VD sc = gather(at, d.record + 3), capmax = gather(at, d.record + 4),
+               sep = gather(at, d.record + 5);
+      VD f[3], fcap;
+      VM rupture;
+      lanes::apart_force(dv, dist, gap, capmax, sep, sc, f, fcap, rupture);
+      event = bits_of(rupture) & apart;
+      alignas(64) double fx[W], fy[W], fz[W], fc[W];
+      store_all(f[0], fx);
+      store_all(f[1], fy);
+      store_all(f[2], fz);
+      store_all(fcap, fc);
+      for (std::uint64_t b = apart; b != 0; b &= b - 1) {
+        const unsigned l = static_cast<unsigned>(__builtin_ctzll(b));
+        double* out = d.force + 3 * (k + l - d.force_first);
+        out[0] = fx[l];
+        out[1] = fy[l];
+        out[2] = fz[l];
+        if (d.store_outputs) {
+          d.normal_force[k + l] = 0.0;
+          d.capillary_force[k + l] = fc[l];
+        }
+      }
+    }
+    store_flags(d.event + k, n, event);
+    (void)lanes_in;
+  }
+  return count;
+}
+
+// Stage B over the pairs in work[0, count): the whole law, results stored to their pairs.
+// Torques go to lists.torque at the work entry's place after lists.n_touching.
+void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
+                     const std::uint32_t* bonded_work, std::size_t count, const PairLists& lists) {
+  alignas(64) std::uint32_t first[W], second[W], pair[W];
+  for (std::size_t m = 0; m < count; m += W) {
+    const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
+    for (unsigned l = 0; l < W; ++l) {
+      const std::uint32_t k = l < n ? work[m + l] : 0;
+      pair[l] = k;
+      first[l] = l < n ? d.first[k] : 0;
+      second[l] = l < n ? d.second[k] : 0;
+    }
+    const VI kk = load_indices(pair, W, pair), i = load_indices(first, W, first),
+             j = load_indices(second, W, second);
+    lanes::PairIn<VD, VM> in;
+    in.ri = radii(i, d.radius, d.uniform_radius);
+    in.rj = radii(j, d.radius, d.uniform_radius);
+    VD xi[3], xj[3];  // d and |d| as stage A computes them
+    gather3(i, d.position, xi);
+    gather3(j, d.position, xj);
+    for (int c = 0; c < 3; ++c) in.d[c] = xi[c] - xj[c];
+    (void)lanes::gap_of(in.d, in.ri, in.rj, in.dist);
+    VD vi[3], vj[3];
+    gather3(i, d.velocity, vi);
+    gather3(j, d.velocity, vj);
+    for (int c = 0; c < 3; ++c) in.vij[c] = vi[c] - vj[c];
+    gather3(i, d.angular_velocity, in.wi);
+    gather3(j, d.angular_velocity, in.wj);
+    const VI at = times(kk, pair_record_stride);
+    for (int c = 0; c < 3; ++c) in.spring[c] = gather(at, d.record + c);
+    in.rupture_distance = gather(at, d.record + 3);
+    in.capillary_max = gather(at, d.record + 4);
+    in.separation_scale = gather(at, d.record + 5);
+    in.bonded = VM(false);
+    if (d.law.wet) {
+      std::uint64_t bonded = 0;
+      for (unsigned l = 0; l < n; ++l)
+        bonded |= static_cast<std::uint64_t>(bonded_work[m + l]) << l;
+      in.bonded = mask_of(bonded);
+    }
+    lanes::PairOut<VD, VM> out;
+    lanes::pair_force(d.law, in, out);
+    alignas(64) double spring[3][W], force[3][W], fn[W], fcap[W];
+    for (int c = 0; c < 3; ++c) {
+      store_all(out.spring[c], spring[c]);
+      store_all(out.force[c], force[c]);
+      const std::size_t at_torque = lists.n_touching + m;
+      store_lanes(out.torque_i[c], lists.torque[c] + at_torque, n);
+      store_lanes(out.torque_j[c], lists.torque[3 + c] + at_torque, n);
+    }
+    store_all(out.normal_force, fn);
+    store_all(out.capillary_force, fcap);
+    const std::uint64_t event = bits_of(out.event);
+    for (unsigned l = 0; l < n; ++l) {
+      const std::size_t k = pair[l];
+      double* rec = d.record + pair_record_stride * k;
+      double* f = d.force + 3 * (k - d.force_first);
+      for (int c = 0; c < 3; ++c) {
+        rec[c] = spring[c][l];
+        f[c] = force[c][l];
+      }
+      if (d.store_outputs) {
+        d.normal_force[k] = fn[l];
+        d.capillary_force[k] = fcap[l];
+      }
+      if ((event >> l) & 1u) d.event[k] = 1;
+    }
+  }
+}
+
+void PairKernel(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists) {
+  constexpr std::size_t block = 512;
+  std::uint32_t work[block], bonded_work[block];
+  for (std::size_t b = k0; b < k1; b += block) {
+    const std::size_t count =
+        find_forces(d, b, (b + block < k1 ? b + block : k1), work, bonded_work, lists);
+    evaluate_forces(d, work, bonded_work, count, lists);
+    if (!d.law.wet) {  // the pairs with a force: the touching ones (find_forces)
+      std::memcpy(lists.with_force + lists.n_with_force, work, count * sizeof(std::uint32_t));
+      lists.n_with_force += count;
+    }
+    std::memcpy(lists.touching + lists.n_touching, work, count * sizeof(std::uint32_t));
+    lists.n_touching += count;
+  }
+}
+
+// The end of the force pass for particles [b, e), a vector of them at a time: as the portable
+// `finish` of System::force_pass, operation for operation.
+void Finish(const FinishData& d, std::size_t b, std::size_t e, FinishResult& result) {
+  const D dd;
+  const auto half = hn::Set(dd, d.half_dt), dt = hn::Set(dd, d.dt);
+  const auto zero = hn::Zero(dd), infinity = hn::Set(dd, INFINITY);
+  auto speed2 = zero, displacement2 = zero;
+  std::uint64_t not_finite = 0;
+  alignas(64) double buffer[11][3 * N];  // a tail's vectors, padded with zeros
+  for (std::size_t p = b; p < e; p += N) {
+    const std::size_t n = e - p < N ? e - p : N;
+    const bool whole = n == N;
+    // 3-vectors of the n particles: straight from the arrays, or through the padded buffer
+    auto in3 = [&](const double* from, int slot) {
+      if (whole) return from;
+      std::memset(buffer[slot], 0, sizeof(buffer[slot]));
+      std::memcpy(buffer[slot], from, 3 * n * sizeof(double));
+      return static_cast<const double*>(buffer[slot]);
+    };
+    auto in1 = [&](const double* from, int slot) {
+      if (whole) return hn::LoadU(dd, from);
+      std::memset(buffer[slot], 0, sizeof(buffer[slot]));
+      std::memcpy(buffer[slot], from, n * sizeof(double));
+      return hn::LoadU(dd, buffer[slot]);
+    };
+    auto out3 = [&](double* to, const hn::Vec<D> v[3]) {
+      if (whole) {
+        hn::StoreInterleaved3(v[0], v[1], v[2], dd, to);
+        return;
+      }
+      alignas(64) double t[3 * N];
+      hn::StoreInterleaved3(v[0], v[1], v[2], dd, t);
+      std::memcpy(to, t, 3 * n * sizeof(double));
+    };
+    auto load3 = [&](const double* from, int slot, hn::Vec<D> v[3]) {
+      hn::LoadInterleaved3(dd, in3(from, slot), v[0], v[1], v[2]);
+    };
+    const std::size_t at = 3 * p, at_force = 3 * (p - d.force_first);
+    hn::Vec<D> f[3], t[3], sf[3], st[3], vp[3], wp[3], dv[3], dw[3];
+    load3(d.force + at_force, 0, f);
+    load3(d.sum_force + at, 1, sf);
+    load3(d.torque + at_force, 2, t);
+    load3(d.sum_torque + at, 3, st);
+    load3(d.velocity + at, 4, vp);
+    load3(d.angular_velocity + at, 5, wp);
+    const auto hm = half * in1(d.inv_mass + p, 6), hi = half * in1(d.inv_inertia + p, 7);
+    const hn::Vec<D> zeros[3] = {zero, zero, zero};
+    for (int c = 0; c < 3; ++c) {
+      f[c] = f[c] + sf[c];
+      t[c] = t[c] + st[c];
+      dv[c] = hm * f[c];
+      dw[c] = hi * t[c];
+      vp[c] = vp[c] + dv[c];
+      wp[c] = wp[c] + dw[c];
+    }
+    out3(d.force + at_force, f);
+    out3(d.torque + at_force, t);
+    out3(d.sum_force + at, zeros);
+    out3(d.sum_torque + at, zeros);
+    const auto v2 = (vp[0] * vp[0] + vp[1] * vp[1]) + vp[2] * vp[2];
+    const auto w2 = (wp[0] * wp[0] + wp[1] * wp[1]) + wp[2] * wp[2];
+    const auto valid = hn::FirstN(dd, n);
+    speed2 = hn::IfThenElse(hn::And(valid, speed2 < v2), v2, speed2);
+    not_finite += hn::CountTrue(dd, hn::AndNot(v2 + w2 < infinity, valid));
+    if (d.drift) {
+      hn::Vec<D> x[3], xb[3], dx[3];
+      load3(d.position + at, 8, x);
+      load3(d.position_at_build + at, 9, xb);
+      for (int c = 0; c < 3; ++c) {
+        vp[c] = vp[c] + dv[c];
+        wp[c] = wp[c] + dw[c];
+        x[c] = x[c] + dt * vp[c];
+        dx[c] = x[c] - xb[c];
+      }
+      out3(d.position + at, x);
+      const auto x2 = (dx[0] * dx[0] + dx[1] * dx[1]) + dx[2] * dx[2];
+      displacement2 = hn::IfThenElse(hn::And(valid, displacement2 < x2), x2, displacement2);
+    }
+    out3(d.velocity + at, vp);
+    out3(d.angular_velocity + at, wp);
+  }
+  alignas(64) double s[N], x[N];
+  hn::Store(speed2, dd, s);
+  hn::Store(displacement2, dd, x);
+  for (std::size_t l = 0; l < N; ++l) {
+    result.max_speed2 = result.max_speed2 < s[l] ? s[l] : result.max_speed2;
+    result.displacement2 = result.displacement2 < x[l] ? x[l] : result.displacement2;
+  }
+  result.not_finite = not_finite;
+}
+
+// The wall kernel in two stages over chunks of up to wall_chunk entries: stage A gives every
+// entry its gap and flags and ends the records of idle entries; the entries that need the law
+// (touching, or with a record) go, in order, to a list, and stage B evaluates the law for them.
+// Each entry's force and torque are then added to its particle's in the order of the entries.
+void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
+  constexpr std::size_t wall_chunk = 512;
+  const VD zero(0.0), one(1.0), half(0.5), infinity(INFINITY);
+  const VD k(d.stiffness), gamma(d.damping), gt(d.tangential_damping), mu_s(d.friction_static),
+      mu_d(d.friction_dynamic), dt(d.dt);
+  const VD minus_kt(-d.tangential_stiffness);
+  const VD inv_kt(-1.0 / d.tangential_stiffness);
+  const bool kt_positive = d.tangential_stiffness > 0.0;
+  // Up to a vector's lanes of walls: each wall parameter in one vector (lane u: wall u), handed
+  // to the lanes by a table lookup instead of a gather
+  const D dd;
+  const bool few_walls = d.wall_count <= N;
+  hn::Vec<D> column[wall_param_stride];
+  for (std::size_t f = 0; f < wall_param_stride; ++f) {
+    alignas(64) double v[N] = {};
+    for (std::size_t u = 0; few_walls && u < d.wall_count; ++u)
+      v[u] = d.walls[wall_param_stride * u + f];
+    column[f] = hn::Load(dd, v);
+  }
+  struct Geometry {
+    VI wall, wall_at;
+    VD xp[3], point[3], rp, gap, nrm[3];
+  };
+  auto param = [&](const Geometry& g, int f) {
+    VD r;
+    for (int q = 0; q < P; ++q)
+      r.v[q] = few_walls ? hn::TableLookupLanes(column[f], hn::IndicesFromVec(dd, g.wall.v[q]))
+                         : hn::GatherIndex(dd, d.walls + f, g.wall_at.v[q]);
+    return r;
+  };
+  // Wall::gap of a plane or the inside of a cylinder (a sphere on its axis: no contact); stage
+  // A reads the gap only (with_normal false leaves nrm undefined)
+  auto geometry = [&](const VI& p, const VI& wall, Geometry& g, bool with_normal) {
+    g.wall = wall;
+    g.wall_at = times(wall, wall_param_stride);
+    VD normal[3];
+    gather3(p, d.position, g.xp);
+    for (int c = 0; c < 3; ++c) {
+      g.point[c] = param(g, 1 + c);
+      normal[c] = param(g, 4 + c);
+    }
+    g.rp = radii(p, d.radius, d.uniform_radius);
+    const VM plane = param(g, 0) < half;
+    const VD dd3[3] = {g.xp[0] - g.point[0], g.xp[1] - g.point[1], g.xp[2] - g.point[2]};
+    const VD along = dd3[0] * normal[0] + dd3[1] * normal[1] + dd3[2] * normal[2];
+    const VD radial[3] = {dd3[0] - along * normal[0], dd3[1] - along * normal[1],
+                          dd3[2] - along * normal[2]};
+    const VD rho = sqrt_(radial[0] * radial[0] + radial[1] * radial[1] + radial[2] * radial[2]);
+    const VM on_axis = (!plane) & (rho == zero);
+    g.gap = select(plane, along - g.rp, (param(g, 7) - rho) - g.rp);
+    g.gap = select(on_axis, infinity, g.gap);
+    if (!with_normal) return;
+    const VD inv_rho = VD(-1.0) / select(on_axis, one, rho);
+    for (int c = 0; c < 3; ++c)
+      g.nrm[c] = select(plane, normal[c], select(on_axis, zero, inv_rho * radial[c]));
+  };
+  auto bonded_of = [&](std::size_t entry) {  // the record's was_in_contact byte
+    const char* rec = reinterpret_cast<const char*>(d.record + wall_record_stride * entry);
+    return rec[wall_record_bonded_offset] != 0;
+  };
+  alignas(64) std::uint32_t go_entry[wall_chunk], go_particle[wall_chunk], go_wall[wall_chunk];
+  alignas(64) std::uint8_t go_bonded[wall_chunk];
+  alignas(64) std::uint32_t lane_particle[W], lane_wall[W], lane_entry[W];
+  for (std::size_t c0 = s0; c0 < s1; c0 += wall_chunk) {
+    const std::size_t chunk_end = s1 - c0 < wall_chunk ? s1 : c0 + wall_chunk;
+    // stage A: every entry's gap; entries with nothing to do (apart, and no record: a dry
+    // record ends here) are idle, the others go to stage B
+    std::size_t n_go = 0;
+    for (std::size_t s = c0; s < chunk_end; s += W) {
+      const unsigned n =
+          chunk_end - s < W ? static_cast<unsigned>(chunk_end - s) : static_cast<unsigned>(W);
+      const VI p = load_indices(d.particle + s, n, lane_particle);
+      const VI wall = load_indices(d.wall + s, n, lane_wall);
+      Geometry g;
+      geometry(p, wall, g, false);
+      store_lanes(g.gap, d.gap + s, n);
+      const std::uint64_t active = load_flags(d.active + s, n);
+      std::uint64_t bonded = 0;
+      for (unsigned l = 0; l < n; ++l) bonded |= static_cast<std::uint64_t>(bonded_of(s + l)) << l;
+      const std::uint64_t touching = bits_of(g.gap < zero) & first_bits(n);
+      const std::uint64_t idle = first_bits(n) & ~touching & (~active | ~bonded);
+      const std::uint64_t go = first_bits(n) & ~idle;
+      const std::uint64_t ended = idle & active;
+      for (std::uint64_t b = ended; b != 0; b &= b - 1) {  // (rare: a few entries a step)
+        const std::size_t at = s + static_cast<unsigned>(__builtin_ctzll(b));
+        double* rec = d.record + wall_record_stride * at;
+        rec[0] = rec[1] = rec[2] = 0.0;
+        d.normal_force[at] = 0.0;
+        d.capillary_force[at] = 0.0;
+        for (int c = 0; c < 3; ++c) d.tangential_force[3 * at + c] = 0.0;
+      }
+      for (std::uint64_t b = go; b != 0; b &= b - 1) {
+        const unsigned l = static_cast<unsigned>(__builtin_ctzll(b));
+        go_entry[n_go] = static_cast<std::uint32_t>(s + l);
+        go_particle[n_go] = lane_particle[l];
+        go_wall[n_go] = lane_wall[l];
+        go_bonded[n_go++] = static_cast<std::uint8_t>((bonded >> l) & 1u);
+      }
+      store_flags(d.active + s, n, (active & ~ended) | go);
+      store_flags(d.event + s, n, 0);
+    }
+
+    // stage B: the law (wall_entry, evaluate_contact) for the listed entries
+    for (std::size_t m = 0; m < n_go; m += W) {
+      const unsigned n = n_go - m < W ? static_cast<unsigned>(n_go - m) : static_cast<unsigned>(W);
+      const VI e = load_indices(go_entry + m, n, lane_entry);
+      const VI p = load_indices(go_particle + m, n, lane_particle);
+      const VI wall = load_indices(go_wall + m, n, lane_wall);
+      std::uint64_t bonded_bits = 0;
+      for (unsigned l = 0; l < n; ++l)
+        bonded_bits |= static_cast<std::uint64_t>(go_bonded[m + l]) << l;
+      const VM bonded = mask_of(bonded_bits), go = first_lanes(n);
+      Geometry g;
+      geometry(p, wall, g, true);
+      const VD& gap = g.gap;
+      const VD* nrm = g.nrm;
+      const VM touching = (gap < zero) & go;
+      const VI rec_at = times(e, wall_record_stride);
+      VD sp[3], vp[3], wp[3], wall_v[3], wall_w[3];
+      for (int c = 0; c < 3; ++c) sp[c] = gather(rec_at, d.record + c);
+      gather3(p, d.velocity, vp);
+      gather3(p, d.angular_velocity, wp);
+      for (int c = 0; c < 3; ++c) {
+        wall_v[c] = param(g, 8 + c);
+        wall_w[c] = param(g, 11 + c);
+      }
+      const VD vb = gather(rec_at, d.record + 3), sc = gather(rec_at, d.record + 4),
+               capmax = gather(rec_at, d.record + 5), sep = gather(rec_at, d.record + 6);
+      const VM bridges = param(g, 14) > half;
+      const VD a = g.rp + half * gap;
+      const VD ma = -a;
+      const VD arm[3] = {ma * nrm[0], ma * nrm[1], ma * nrm[2]};
+      const VD y[3] = {(g.xp[0] + arm[0]) - g.point[0], (g.xp[1] + arm[1]) - g.point[1],
+                       (g.xp[2] + arm[2]) - g.point[2]};
+      const VD sv[3] = {wall_v[0] + (wall_w[1] * y[2] - wall_w[2] * y[1]),
+                        wall_v[1] + (wall_w[2] * y[0] - wall_w[0] * y[2]),
+                        wall_v[2] + (wall_w[0] * y[1] - wall_w[1] * y[0])};
+      const VD vc[3] = {(vp[0] + (wp[1] * arm[2] - wp[2] * arm[1])) - sv[0],
+                        (vp[1] + (wp[2] * arm[0] - wp[0] * arm[2])) - sv[1],
+                        (vp[2] + (wp[0] * arm[1] - wp[1] * arm[0])) - sv[2]};
+      const VD vn = vc[0] * nrm[0] + vc[1] * nrm[1] + vc[2] * nrm[2];
+      const VD fn_touch = k * (-gap) - gamma * vn;
+      const VD fn_abs = abs_(fn_touch);
+      const VD vt[3] = {vc[0] - vn * nrm[0], vc[1] - vn * nrm[1], vc[2] - vn * nrm[2]};
+      // the sliding spring into the tangent plane, its length kept (none: as it is)
+      const VD before = sp[0] * sp[0] + sp[1] * sp[1] + sp[2] * sp[2];
+      const VD s_along = sp[0] * nrm[0] + sp[1] * nrm[1] + sp[2] * nrm[2];
+      VD spring[3] = {sp[0] - s_along * nrm[0], sp[1] - s_along * nrm[1], sp[2] - s_along * nrm[2]};
+      const VD after = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2];
+      const VM turned = after > zero;
+      const VD keep = sqrt_(before / select(turned, after, one));
+      const VM unchanged = before == zero;
+      for (int c = 0; c < 3; ++c) {
+        spring[c] = select(turned, spring[c] * keep, spring[c]);
+        spring[c] = select(unchanged, sp[c], spring[c]);
+        spring[c] = spring[c] + vt[c] * dt;  // spring-dashpot-slider
+      }
+      VD ft[3] = {minus_kt * spring[0] - gt * vt[0], minus_kt * spring[1] - gt * vt[1],
+                  minus_kt * spring[2] - gt * vt[2]};
+      const VD f2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
+      const VD limit_static = mu_s * fn_abs;
+      const VM slips = f2 > limit_static * limit_static;
+      const VD scale = (mu_d * fn_abs) / sqrt_(select(slips, f2, one));
+      for (int c = 0; c < 3; ++c) {
+        const VD capped = ft[c] * scale;
+        const VD reset = kt_positive ? (capped + gt * vt[c]) * inv_kt : zero;
+        spring[c] = select(slips, reset, spring[c]);
+        ft[c] = select(slips, capped, ft[c]);
+        ft[c] = select(touching, ft[c], zero);
+      }
+      const VD fn = select(touching, fn_touch, zero);
+      // the wall bridge (Eq. 4-6), with the record's F_max and sqrt(r / V_b)
+      const VM has_bridge = VM(d.wet) & go & (vb > zero);
+      const VD fcap = select(has_bridge, lanes::capillary_magnitude(gap, capmax, sep), zero);
+      const VD f_along = -fcap;
+      const std::uint64_t event = d.wet ? bits_of(go & bridges & ((!bonded) | (gap >= sc))) : 0;
+      const std::uint64_t touching_bits = bits_of(touching), bridge_bits = bits_of(has_bridge);
+      alignas(64) double f_contact[3][W], t_contact[3][W], f_bridge[3][W], new_spring[3][W],
+          out_ft[3][W], out_fn[W], out_fcap[W];
+      for (int c = 0; c < 3; ++c) {
+        const int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+        store_all(nrm[c] * fn + ft[c], f_contact[c]);
+        store_all(nrm[c] * f_along, f_bridge[c]);
+        store_all(arm[c1] * ft[c2] - arm[c2] * ft[c1], t_contact[c]);
+        store_all(spring[c], new_spring[c]);
+        store_all(ft[c], out_ft[c]);
+      }
+      store_all(fn, out_fn);
+      store_all(fcap, out_fcap);
+      // the entries' results, and their force and torque onto their particles, in order
+      for (unsigned l = 0; l < n; ++l) {
+        const std::size_t entry = lane_entry[l];
+        if ((event >> l) & 1u) d.event[entry] = 1;
+        if (d.store_outputs) {
+          d.normal_force[entry] = out_fn[l];
+          d.capillary_force[entry] = out_fcap[l];
+          for (int c = 0; c < 3; ++c) d.tangential_force[3 * entry + c] = out_ft[c][l];
+        }
+        const std::size_t at = 3 * (static_cast<std::size_t>(lane_particle[l]) - d.force_first);
+        if ((touching_bits >> l) & 1u) {
+          double* rec = d.record + wall_record_stride * entry;
+          for (int c = 0; c < 3; ++c) rec[c] = new_spring[c][l];
+          for (int c = 0; c < 3; ++c) d.force[at + c] += f_contact[c][l];
+          for (int c = 0; c < 3; ++c) d.torque[at + c] += t_contact[c][l];
+        }
+        if ((bridge_bits >> l) & 1u)
+          for (int c = 0; c < 3; ++c) d.force[at + c] += f_bridge[c][l];
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace HWY_NAMESPACE
+}  // namespace wetdem
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace wetdem {
+
+HWY_EXPORT(PairKernel);
+HWY_EXPORT(WallKernel);
+HWY_EXPORT(Finish);
+
+void pair_kernel_simd(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists) {
+  HWY_DYNAMIC_DISPATCH(PairKernel)(d, k0, k1, lists);
+}
+void wall_kernel_simd(const WallKernelData& d, std::size_t s0, std::size_t s1) {
+  HWY_DYNAMIC_DISPATCH(WallKernel)(d, s0, s1);
+}
+void finish_simd(const FinishData& d, std::size_t b, std::size_t e, FinishResult& result) {
+  HWY_DYNAMIC_DISPATCH(Finish)(d, b, e, result);
+}
+
+}  // namespace wetdem
+#endif

@@ -1,0 +1,233 @@
+// The lane types of the vector kernels (engine/pair_kernel_simd.cpp) over Highway: VD, P vectors
+// of doubles (the kernels work on P independent vectors at once: the law is a long chain of
+// dependent divisions and square roots, and two chains side by side keep the units busy), VM
+// their masks, VI their 64-bit indices, with the operators and functions the lane law
+// (engine/pair_lanes-inl.h) calls: + - * / and unary -, the comparisons, sqrt_, abs_, select.
+// Each is one Highway operation per vector, correctly rounded, never fused. Helpers move data
+// between the arrays and the lanes; masks travel as bit sets (bit l: lane l of the W lanes).
+// A Highway "-inl" header: included once per target, into wetdem::HWY_NAMESPACE.
+#if defined(WETDEM_ENGINE_SIMD_LANES_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef WETDEM_ENGINE_SIMD_LANES_INL_H_
+#undef WETDEM_ENGINE_SIMD_LANES_INL_H_
+#else
+#define WETDEM_ENGINE_SIMD_LANES_INL_H_
+#endif
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "hwy/highway.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace wetdem {
+namespace HWY_NAMESPACE {
+
+namespace hn = hwy::HWY_NAMESPACE;
+using D = hn::ScalableTag<double>;
+using DI = hn::RebindToSigned<D>;     // 64-bit indices, one per double lane
+using DI32 = hn::Rebind<int32_t, D>;  // the 32-bit indices of the arrays, as many
+inline constexpr int P = 2;
+inline constexpr std::size_t N = hn::MaxLanes(D());  // lanes of one vector
+inline constexpr std::size_t W = P * N;              // lanes of a VD
+static_assert(W <= 64, "masks travel as 64-bit sets");
+
+struct VM {
+  hn::Mask<D> m[P];
+  VM() = default;
+  explicit VM(bool b) {
+    for (int q = 0; q < P; ++q) m[q] = hn::FirstN(D(), b ? N : 0);
+  }
+};
+inline VM operator&(VM a, const VM& b) {
+  for (int q = 0; q < P; ++q) a.m[q] = hn::And(a.m[q], b.m[q]);
+  return a;
+}
+inline VM operator|(VM a, const VM& b) {
+  for (int q = 0; q < P; ++q) a.m[q] = hn::Or(a.m[q], b.m[q]);
+  return a;
+}
+inline VM operator!(VM a) {
+  for (int q = 0; q < P; ++q) a.m[q] = hn::Not(a.m[q]);
+  return a;
+}
+
+struct VD {
+  hn::Vec<D> v[P];
+  VD() = default;
+  explicit VD(double x) {  // a constant in every lane
+    for (int q = 0; q < P; ++q) v[q] = hn::Set(D(), x);
+  }
+};
+#define WETDEM_VD_BINARY(op)                               \
+  inline VD operator op(const VD& a, const VD& b) {        \
+    VD r;                                                  \
+    for (int q = 0; q < P; ++q) r.v[q] = a.v[q] op b.v[q]; \
+    return r;                                              \
+  }
+WETDEM_VD_BINARY(+)
+WETDEM_VD_BINARY(-)
+WETDEM_VD_BINARY(*)
+WETDEM_VD_BINARY(/)
+#undef WETDEM_VD_BINARY
+#define WETDEM_VD_COMPARE(op)                              \
+  inline VM operator op(const VD& a, const VD& b) {        \
+    VM r;                                                  \
+    for (int q = 0; q < P; ++q) r.m[q] = a.v[q] op b.v[q]; \
+    return r;                                              \
+  }
+WETDEM_VD_COMPARE(<)
+WETDEM_VD_COMPARE(<=)
+WETDEM_VD_COMPARE(>)
+WETDEM_VD_COMPARE(>=)
+WETDEM_VD_COMPARE(==)
+#undef WETDEM_VD_COMPARE
+inline VD operator-(const VD& a) {  // exact negation (the sign bit), as -x for a double
+  VD r;
+  for (int q = 0; q < P; ++q) r.v[q] = hn::Neg(a.v[q]);
+  return r;
+}
+inline VD sqrt_(const VD& a) {
+  VD r;
+  for (int q = 0; q < P; ++q) r.v[q] = hn::Sqrt(a.v[q]);
+  return r;
+}
+inline VD abs_(const VD& a) {
+  VD r;
+  for (int q = 0; q < P; ++q) r.v[q] = hn::Abs(a.v[q]);
+  return r;
+}
+inline VD select(const VM& m, const VD& a, const VD& b) {
+  VD r;
+  for (int q = 0; q < P; ++q) r.v[q] = hn::IfThenElse(m.m[q], a.v[q], b.v[q]);
+  return r;
+}
+
+struct VI {
+  hn::Vec<DI> v[P];
+};
+
+// Lanes of vector q among the first n of the W lanes.
+inline std::size_t lanes_left(std::size_t n, int q) {
+  const std::size_t first = N * static_cast<std::size_t>(q);
+  return n > first ? (n - first < N ? n - first : N) : 0;
+}
+inline VM first_lanes(std::size_t n) {
+  VM m;
+  for (int q = 0; q < P; ++q) m.m[q] = hn::FirstN(D(), lanes_left(n, q));
+  return m;
+}
+inline std::uint64_t first_bits(std::size_t n) {
+  return n >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << n) - 1;
+}
+
+// Masks <-> bit sets
+inline std::uint64_t bits_of(const VM& m) {
+  std::uint64_t bits = 0;
+  for (int q = 0; q < P; ++q) {
+    std::uint8_t bytes[8] = {};
+    hn::StoreMaskBits(D(), m.m[q], bytes);
+    std::uint64_t b = 0;
+    std::memcpy(&b, bytes, (N + 7) / 8);
+    bits |= (b & first_bits(N)) << (N * static_cast<std::size_t>(q));
+  }
+  return bits;
+}
+inline VM mask_of(std::uint64_t bits) {
+  VM m;
+  for (int q = 0; q < P; ++q) {
+    std::uint8_t bytes[8] = {};
+    const std::uint64_t b = (bits >> (N * static_cast<std::size_t>(q))) & first_bits(N);
+    std::memcpy(bytes, &b, sizeof(b));
+    m.m[q] = hn::LoadMaskBits(D(), bytes);
+  }
+  return m;
+}
+// The per-pair flag bytes (0 or 1) p[0, n) <-> a bit set
+inline std::uint64_t load_flags(const std::uint8_t* p, std::size_t n) {
+  std::uint64_t bits = 0;
+  for (std::size_t t = 0; 8 * t < n; ++t) {
+    std::uint64_t x = 0;
+    std::memcpy(&x, p + 8 * t, n - 8 * t < 8 ? n - 8 * t : 8);
+    bits |= ((x * 0x0102040810204080ULL) >> 56) << (8 * t);  // byte l -> bit l
+  }
+  return bits;
+}
+inline void store_flags(std::uint8_t* p, std::size_t n, std::uint64_t bits) {
+  for (std::size_t t = 0; 8 * t < n; ++t) {
+    const std::uint64_t b = (bits >> (8 * t)) & 0xFF;  // bit l -> byte l
+    const std::uint64_t x =
+        ((b & 0x7F) * 0x0002040810204081ULL & 0x0101010101010101ULL) | (b >> 7) << 56;
+    std::memcpy(p + 8 * t, &x, n - 8 * t < 8 ? n - 8 * t : 8);
+  }
+}
+
+// The 32-bit indices p[0, n) into `lanes` (W of them, zero beyond n: particle 0, a valid
+// address for the lanes not in use) and into the lanes.
+inline VI load_indices(const std::uint32_t* p, std::size_t n, std::uint32_t* lanes) {
+  if (p != lanes) {
+    std::memcpy(lanes, p, n * sizeof(std::uint32_t));
+    std::memset(lanes + n, 0, (W - n) * sizeof(std::uint32_t));
+  }
+  VI r;
+  for (int q = 0; q < P; ++q)
+    r.v[q] = hn::PromoteTo(DI(), hn::LoadU(DI32(), reinterpret_cast<const std::int32_t*>(lanes) +
+                                                       N * static_cast<std::size_t>(q)));
+  return r;
+}
+// The indices k, k + 1, ... of the first n lanes (zero beyond)
+inline VI indices_from(std::size_t k, std::size_t n) {
+  VI r;
+  for (int q = 0; q < P; ++q)
+    r.v[q] = hn::IfThenElseZero(hn::RebindMask(DI(), hn::FirstN(D(), lanes_left(n, q))),
+                                hn::Iota(DI(), static_cast<std::int64_t>(k + N * q)));
+  return r;
+}
+// Each index times a constant (shifts and additions: 64-bit multiplication is not on every
+// target)
+inline VI times(const VI& a, std::size_t factor) {
+  VI r;
+  for (int q = 0; q < P; ++q) {
+    auto sum = hn::Zero(DI());
+    for (int b = 0; b < 8; ++b)
+      if ((factor >> b) & 1u) sum = sum + hn::ShiftLeftSame(a.v[q], b);
+    r.v[q] = sum;
+  }
+  return r;
+}
+
+inline VD gather(const VI& at, const double* base) {
+  VD r;
+  for (int q = 0; q < P; ++q) r.v[q] = hn::GatherIndex(D(), base, at.v[q]);
+  return r;
+}
+// The 3-vectors (x, y, z) at base + 3 index of each lane
+inline void gather3(const VI& index, const double* base, VD out[3]) {
+  const VI at = times(index, 3);
+  for (int c = 0; c < 3; ++c) out[c] = gather(at, base + c);
+}
+// The radii of the particles `index`: where all particles have the same (the drums of the
+// thesis), that radius, without a gather
+inline VD radii(const VI& index, const double* radius, double uniform) {
+  return uniform > 0.0 ? VD(uniform) : gather(index, radius);
+}
+
+// All W lanes to an aligned array; the first n to p (only those are written).
+inline void store_all(const VD& v, double* out) {
+  for (int q = 0; q < P; ++q) hn::Store(v.v[q], D(), out + N * static_cast<std::size_t>(q));
+}
+inline void store_lanes(const VD& v, double* p, std::size_t n) {
+  if (n == W) {
+    for (int q = 0; q < P; ++q) hn::StoreU(v.v[q], D(), p + N * static_cast<std::size_t>(q));
+    return;
+  }
+  alignas(64) double all[W];
+  store_all(v, all);
+  std::memcpy(p, all, n * sizeof(double));
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace wetdem
+HWY_AFTER_NAMESPACE();
+
+#endif  // WETDEM_ENGINE_SIMD_LANES_INL_H_
