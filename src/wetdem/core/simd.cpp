@@ -15,11 +15,26 @@ namespace wetdem {
 namespace {
 SimdTarget chosen = -1;  // -1: not chosen yet
 
+// The default: the best target of this processor with vectors of at least four doubles (AVX2,
+// AVX-512) or NEON. Narrower x86 targets were measured slower than the portable kernels here
+// (SSE4: 1.0-1.1 x the portable time, docs/performance.md), so without AVX2 the portable path
+// runs unless WETDEM_SIMD asks for them.
+SimdTarget best_target() {
+  for (const SimdTarget t : simd_targets()) {
+#if HWY_ARCH_X86
+    if (t == HWY_AVX3_DL || t == HWY_AVX3 || t == HWY_AVX2) return t;
+#elif HWY_ARCH_ARM
+    if (t == HWY_NEON) return t;
+#endif
+  }
+  return 0;
+}
+
 SimdTarget from_environment() {
   const char* env = std::getenv("WETDEM_SIMD");
   const std::string_view want = env == nullptr ? "" : env;
   const std::vector<SimdTarget>& have = simd_targets();
-  if (want.empty() || want == "1" || want == "best") return have.front();
+  if (want.empty() || want == "1" || want == "best") return best_target();
   if (want == "0") return 0;
   std::string names;
   for (const SimdTarget t : have) {
@@ -28,8 +43,8 @@ SimdTarget from_environment() {
   }
   throw InputError(fmt::format(
       "WETDEM_SIMD = \"{}\" is not a vector target of this processor; allowed: {} (or best, the "
-      "default)",
-      want, names));
+      "default: {})",
+      want, names, simd_target_name(best_target())));
 }
 }  // namespace
 

@@ -272,6 +272,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   const Vec3 weight = pass_weight_;
   PairKernelData d{};
   d.position = vec3_doubles(particles.position);
+  d.particle_count = particles.size();
   d.velocity = vec3_doubles(particles.velocity);
   d.angular_velocity = vec3_doubles(particles.angular_velocity);
   d.radius = particles.radius.data();

@@ -29,6 +29,7 @@ struct PairKernelData {
   const double* velocity;          // 3 per particle [m/s]
   const double* angular_velocity;  // 3 per particle [1/s]
   const double* radius;            // per particle [m]
+  std::size_t particle_count;      // the arrays' length
   // the radius of every particle where all have the same (the kernels then read no radii),
   // else 0
   double uniform_radius;

@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "hwy/cache_control.h"
 #include "hwy/highway.h"
 #include "wetdem/engine/pair_kernel.hpp"
 #include "wetdem/engine/pair_lanes-inl.h"
@@ -30,6 +31,77 @@ HWY_BEFORE_NAMESPACE();
 namespace wetdem {
 namespace HWY_NAMESPACE {
 namespace {
+
+// The positions (x, y, z) and radii of the `first` particles of the W lanes (their indices in
+// `first`, n of them). The pairs are in row order, so the lanes of a vector have `first` in a run
+// of a few consecutive particles (3.2 pairs a row, dry): where the run spans at most a vector's
+// lanes, their positions are loaded as one block and handed to the lanes by a table lookup,
+// elsewhere gathered; the same values either way.
+void load_first(const PairKernelData& d, const std::uint32_t* first, std::size_t n, VD xi[3],
+                VD& ri) {
+  const D dd;
+  const DI di;
+  for (int q = 0; q < P; ++q) {
+    const std::size_t nq = lanes_left(n, q), at = N * static_cast<std::size_t>(q);
+    const std::uint32_t lo = nq > 0 ? first[at] : 0;
+    const bool block = nq > 0 && first[at + nq - 1] - lo < N && lo + N <= d.particle_count;
+    if (block) {
+      hn::Vec<D> bx, by, bz;
+      hn::LoadInterleaved3(dd, d.position + 3 * static_cast<std::size_t>(lo), bx, by, bz);
+      const auto valid = hn::RebindMask(di, hn::FirstN(dd, nq));
+      const auto offset = hn::IfThenElseZero(
+          valid,
+          hn::PromoteTo(di, hn::LoadU(DI32(), reinterpret_cast<const std::int32_t*>(first + at))) -
+              hn::Set(di, static_cast<std::int64_t>(lo)));
+      const auto lanes = hn::IndicesFromVec(dd, offset);
+      xi[0].v[q] = hn::TableLookupLanes(bx, lanes);
+      xi[1].v[q] = hn::TableLookupLanes(by, lanes);
+      xi[2].v[q] = hn::TableLookupLanes(bz, lanes);
+      ri.v[q] = d.uniform_radius > 0.0 ? hn::Set(dd, d.uniform_radius)
+                                       : hn::TableLookupLanes(hn::LoadU(dd, d.radius + lo), lanes);
+    } else {
+      alignas(64) double c[4][N];
+      for (std::size_t l = 0; l < N; ++l) {
+        const std::size_t p = first[at + l];
+        c[0][l] = d.position[3 * p];
+        c[1][l] = d.position[3 * p + 1];
+        c[2][l] = d.position[3 * p + 2];
+        c[3][l] = d.uniform_radius > 0.0 ? d.uniform_radius : d.radius[p];
+      }
+      for (int k = 0; k < 3; ++k) xi[k].v[q] = hn::Load(dd, c[k]);
+      ri.v[q] = hn::Load(dd, c[3]);
+    }
+  }
+}
+
+// Fields 3-5 of the records of the pairs k, k + 1, ... of the W lanes (S_c, F_max,
+// sqrt(r / V_b)): the records are contiguous, pair_record_stride = 6 doubles each, so for whole
+// vectors they are loaded as 3-vectors (the spring, then these) and the odd ones kept; the
+// lanes beyond n (the last pairs of a range) read theirs one by one, as zero beyond.
+void load_record_tails(const PairKernelData& d, std::size_t k, std::size_t n, VD tail[3]) {
+  static_assert(pair_record_stride == 6);
+  const D dd;
+  const double* rec = d.record + pair_record_stride * k;
+  for (int q = 0; q < P; ++q) {
+    const std::size_t nq = lanes_left(n, q), at = N * static_cast<std::size_t>(q);
+#if HWY_TARGET != HWY_SCALAR  // (one lane: no odd lanes to pick)
+    if (nq == N) {
+      hn::Vec<D> lo[3], hi[3];
+      const double* r = rec + pair_record_stride * at;
+      hn::LoadInterleaved3(dd, r, lo[0], lo[1], lo[2]);
+      hn::LoadInterleaved3(dd, r + 3 * N, hi[0], hi[1], hi[2]);
+      for (int c = 0; c < 3; ++c) tail[c].v[q] = hn::ConcatOdd(dd, hi[c], lo[c]);
+      continue;
+    }
+#endif
+    alignas(64) double c3[3][N];
+    for (std::size_t l = 0; l < N; ++l)
+      for (int c = 0; c < 3; ++c)
+        c3[c][l] =
+            l < nq ? rec[pair_record_stride * (at + l) + 3 + static_cast<std::size_t>(c)] : 0.0;
+    for (int c = 0; c < 3; ++c) tail[c].v[q] = hn::Load(dd, c3[c]);
+  }
+}
 
 // A pair that no longer has a force: its record holds no spring and its results are zero.
 void end_pair(const PairKernelData& d, std::size_t k) {
@@ -41,24 +113,58 @@ void end_pair(const PairKernelData& d, std::size_t k) {
   d.active[k] = 0;
 }
 
+// Software prefetch (measured on the AMD machine with the hand-written kernel before, flowing drum
+// of 1e6 particles, 2 threads: the force pass 65-72 -> 40-45 ns per particle-step; 6112
+// particles: within the noise). Stage A streams a dozen per-pair and per-particle arrays at once,
+// more than the hardware prefetchers follow, so beyond the caches most of its lines came as
+// demand misses. It asks for the lines of the pairs `stage_a_prefetch` ahead, and the finish for
+// those of the particles `finish_prefetch` ahead.
+constexpr std::size_t stage_a_prefetch = 64;
+constexpr std::size_t finish_prefetch = 32;
+
 // Stage A over pairs [k0, k1): every gap; the touching pairs go to `work`, with their
 // was_in_contact (0 or 1) in `bonded_work` at the same places, for stage B. Returns their count.
 // Bridged pairs apart get their capillary force here (most pairs with a force in a wet bed).
 std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
                         std::uint32_t* work, std::uint32_t* bonded_work, PairLists& lists) {
   const VD zero(0.0);
+  const hn::Rebind<std::uint32_t, D> du;
   std::size_t count = 0;
   alignas(64) std::uint32_t first[W], second[W];
   for (std::size_t k = k0; k < k1; k += W) {
     const unsigned n = k1 - k < W ? static_cast<unsigned>(k1 - k) : static_cast<unsigned>(W);
-    const VM lanes_in = first_lanes(n);
-    const VI i = load_indices(d.first + k, n, first), j = load_indices(d.second + k, n, second);
-    VD xi[3], xj[3], dv[3];
-    gather3(i, d.position, xi);
-    gather3(j, d.position, xj);
+    if (k + stage_a_prefetch < k1) {
+      // the lines of the pairs stage_a_prefetch ahead: indices, gap, flags and, wet (where most
+      // list pairs are bridged), the records (dry, only the few touching pairs read them)
+      const std::size_t ahead = k + stage_a_prefetch;
+      if (d.law.wet) {
+        const double* rec = d.record + pair_record_stride * ahead;
+        for (std::size_t l = 0; l < W * pair_record_stride; l += 8) hwy::Prefetch(rec + l);
+      }
+      for (std::size_t l = 0; l < W; l += 16) {
+        hwy::Prefetch(d.first + ahead + l);
+        hwy::Prefetch(d.second + ahead + l);
+      }
+      for (std::size_t l = 0; l < W; l += 8) hwy::Prefetch(d.gap + ahead + l);
+      hwy::Prefetch(d.active + ahead);
+      hwy::Prefetch(d.was_in_contact + ahead);
+      hwy::Prefetch(d.event + ahead);
+    }
+    // the pairs' indices (where the range ends within the lanes: copied, the rest zero)
+    const bool whole = n == W;
+    if (!whole) {
+      copy_indices(d.first + k, n, first);
+      copy_indices(d.second + k, n, second);
+    }
+    const std::uint32_t* fi = whole ? d.first + k : first;
+    const std::uint32_t* se = whole ? d.second + k : second;
+    const VI j = load_indices(se, W, const_cast<std::uint32_t*>(se));
+    VD xi[3], xj[3], dv[3], ri;
+    load_first(d, fi, n, xi, ri);
+    load3(d.position, 3, se, xj);
     for (int c = 0; c < 3; ++c) dv[c] = xi[c] - xj[c];
     VD dist;
-    const VD ri = radii(i, d.radius, d.uniform_radius), rj = radii(j, d.radius, d.uniform_radius);
+    const VD rj = radii(j, d.radius, d.uniform_radius);
     const VD gap = lanes::gap_of(dv, ri, rj, dist);
     store_lanes(gap, d.gap + k, n);
 
@@ -69,26 +175,32 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     const std::uint64_t need = touching | bonded;
     for (std::uint64_t ended = active & ~need; ended != 0; ended &= ended - 1)
       end_pair(d, k + static_cast<unsigned>(__builtin_ctzll(ended)));
-    // the touching pairs get the whole law in stage B
-    for (std::uint64_t b = touching; b != 0; b &= b - 1) {
-      const unsigned l = static_cast<unsigned>(__builtin_ctzll(b));
-      work[count] = static_cast<std::uint32_t>(k + l);
-      bonded_work[count++] = static_cast<std::uint32_t>((bonded >> l) & 1u);
+    // the touching pairs get the whole law in stage B (their bonded flags beside); wet, the
+    // pairs with a force are listed here (dry: the touching ones, copied after)
+    for (int q = 0; q < P; ++q) {
+      const std::size_t shift = N * static_cast<std::size_t>(q);
+      const auto base = hn::Iota(du, static_cast<std::uint32_t>(k + shift));
+      if (const std::uint64_t t = (touching >> shift) & first_bits(N); t != 0) {
+        const auto m = mask_bits(du, t);
+        hn::CompressStore(base, m, du, work + count);
+        hn::CompressStore(
+            hn::IfThenElseZero(mask_bits(du, (bonded >> shift) & first_bits(N)), hn::Set(du, 1u)),
+            m, du, bonded_work + count);
+        count += static_cast<std::size_t>(__builtin_popcountll(t));
+      }
+      if (const std::uint64_t w = (need >> shift) & first_bits(N); d.law.wet && w != 0)
+        lists.n_with_force += hn::CompressBlendedStore(base, mask_bits(du, w), du,
+                                                       lists.with_force + lists.n_with_force);
     }
-    if (d.law.wet)  // (dry, the pairs with a force are the touching ones: copied after)
-      for (std::uint64_t b = need; b != 0; b &= b - 1)
-        lists.with_force[lists.n_with_force++] =
-            static_cast<std::uint32_t>(k + static_cast<unsigned>(__builtin_ctzll(b)));
     store_flags(d.active + k, n, need);
     std::uint64_t event = 0;
     const std::uint64_t apart = bonded & ~touching;
     if (apart != 0) {  // records whose pairs are apart: the capillary force only, here
-      const VI at = times(indices_from(k, n), pair_record_stride);
-      const VD sc = gather(at, d.record + 3), capmax = gather(at, d.record + 4),
-               sep = gather(at, d.record + 5);
+      VD tail[3];      // S_c, F_max, sqrt(r / V_b)
+      load_record_tails(d, k, n, tail);
       VD f[3], fcap;
       VM rupture;
-      lanes::apart_force(dv, dist, gap, capmax, sep, sc, f, fcap, rupture);
+      lanes::apart_force(dv, dist, gap, tail[1], tail[2], tail[0], f, fcap, rupture);
       event = bits_of(rupture) & apart;
       alignas(64) double fx[W], fy[W], fz[W], fc[W];
       store_all(f[0], fx);
@@ -108,7 +220,6 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       }
     }
     store_flags(d.event + k, n, event);
-    (void)lanes_in;
   }
   return count;
 }
@@ -126,27 +237,27 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
       first[l] = l < n ? d.first[k] : 0;
       second[l] = l < n ? d.second[k] : 0;
     }
-    const VI kk = load_indices(pair, W, pair), i = load_indices(first, W, first),
-             j = load_indices(second, W, second);
+    const VI i = load_indices(first, W, first), j = load_indices(second, W, second);
     lanes::PairIn<VD, VM> in;
     in.ri = radii(i, d.radius, d.uniform_radius);
     in.rj = radii(j, d.radius, d.uniform_radius);
     VD xi[3], xj[3];  // d and |d| as stage A computes them
-    gather3(i, d.position, xi);
-    gather3(j, d.position, xj);
+    load3(d.position, 3, first, xi);
+    load3(d.position, 3, second, xj);
     for (int c = 0; c < 3; ++c) in.d[c] = xi[c] - xj[c];
     (void)lanes::gap_of(in.d, in.ri, in.rj, in.dist);
     VD vi[3], vj[3];
-    gather3(i, d.velocity, vi);
-    gather3(j, d.velocity, vj);
+    load3(d.velocity, 3, first, vi);
+    load3(d.velocity, 3, second, vj);
     for (int c = 0; c < 3; ++c) in.vij[c] = vi[c] - vj[c];
-    gather3(i, d.angular_velocity, in.wi);
-    gather3(j, d.angular_velocity, in.wj);
-    const VI at = times(kk, pair_record_stride);
-    for (int c = 0; c < 3; ++c) in.spring[c] = gather(at, d.record + c);
-    in.rupture_distance = gather(at, d.record + 3);
-    in.capillary_max = gather(at, d.record + 4);
-    in.separation_scale = gather(at, d.record + 5);
+    load3(d.angular_velocity, 3, first, in.wi);
+    load3(d.angular_velocity, 3, second, in.wj);
+    load3(d.record, pair_record_stride, pair, in.spring);
+    VD tail[3];  // S_c, F_max, sqrt(r / V_b)
+    load3(d.record + 3, pair_record_stride, pair, tail);
+    in.rupture_distance = tail[0];
+    in.capillary_max = tail[1];
+    in.separation_scale = tail[2];
     in.bonded = VM(false);
     if (d.law.wet) {
       std::uint64_t bonded = 0;
@@ -186,7 +297,7 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
 
 void PairKernel(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists) {
   constexpr std::size_t block = 512;
-  std::uint32_t work[block], bonded_work[block];
+  std::uint32_t work[block + W], bonded_work[block + W];  // (room for a whole vector's store)
   for (std::size_t b = k0; b < k1; b += block) {
     const std::size_t count =
         find_forces(d, b, (b + block < k1 ? b + block : k1), work, bonded_work, lists);
@@ -212,6 +323,17 @@ void Finish(const FinishData& d, std::size_t b, std::size_t e, FinishResult& res
   for (std::size_t p = b; p < e; p += N) {
     const std::size_t n = e - p < N ? e - p : N;
     const bool whole = n == N;
+    if (p + finish_prefetch < e) {  // (software prefetch: see stage_a_prefetch)
+      const std::size_t ahead = 3 * (p + finish_prefetch);
+      for (std::size_t l = 0; l < 3 * N; l += 8) {
+        hwy::Prefetch(d.position_at_build + ahead + l);
+        hwy::Prefetch(d.velocity + ahead + l);
+        hwy::Prefetch(d.angular_velocity + ahead + l);
+        hwy::Prefetch(d.position + ahead + l);
+      }
+      hwy::Prefetch(d.inv_mass + p + finish_prefetch);
+      hwy::Prefetch(d.inv_inertia + p + finish_prefetch);
+    }
     // 3-vectors of the n particles: straight from the arrays, or through the padded buffer
     auto in3 = [&](const double* from, int slot) {
       if (whole) return from;

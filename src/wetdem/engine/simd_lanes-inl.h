@@ -143,6 +143,13 @@ inline VM mask_of(std::uint64_t bits) {
   }
   return m;
 }
+// The mask of lanes `bits` (bit l: lane l) of one vector of tag d
+template <class DT>
+inline hn::Mask<DT> mask_bits(DT d, std::uint64_t bits) {
+  std::uint8_t bytes[8] = {};
+  std::memcpy(bytes, &bits, sizeof(bits));
+  return hn::LoadMaskBits(d, bytes);
+}
 // The per-pair flag bytes (0 or 1) p[0, n) <-> a bit set
 inline std::uint64_t load_flags(const std::uint8_t* p, std::size_t n) {
   std::uint64_t bits = 0;
@@ -164,23 +171,16 @@ inline void store_flags(std::uint8_t* p, std::size_t n, std::uint64_t bits) {
 
 // The 32-bit indices p[0, n) into `lanes` (W of them, zero beyond n: particle 0, a valid
 // address for the lanes not in use) and into the lanes.
+inline void copy_indices(const std::uint32_t* p, std::size_t n, std::uint32_t* lanes) {
+  std::memcpy(lanes, p, n * sizeof(std::uint32_t));
+  std::memset(lanes + n, 0, (W - n) * sizeof(std::uint32_t));
+}
 inline VI load_indices(const std::uint32_t* p, std::size_t n, std::uint32_t* lanes) {
-  if (p != lanes) {
-    std::memcpy(lanes, p, n * sizeof(std::uint32_t));
-    std::memset(lanes + n, 0, (W - n) * sizeof(std::uint32_t));
-  }
+  if (p != lanes) copy_indices(p, n, lanes);
   VI r;
   for (int q = 0; q < P; ++q)
     r.v[q] = hn::PromoteTo(DI(), hn::LoadU(DI32(), reinterpret_cast<const std::int32_t*>(lanes) +
                                                        N * static_cast<std::size_t>(q)));
-  return r;
-}
-// The indices k, k + 1, ... of the first n lanes (zero beyond)
-inline VI indices_from(std::size_t k, std::size_t n) {
-  VI r;
-  for (int q = 0; q < P; ++q)
-    r.v[q] = hn::IfThenElseZero(hn::RebindMask(DI(), hn::FirstN(D(), lanes_left(n, q))),
-                                hn::Iota(DI(), static_cast<std::int64_t>(k + N * q)));
   return r;
 }
 // Each index times a constant (shifts and additions: 64-bit multiplication is not on every
@@ -205,6 +205,45 @@ inline VD gather(const VI& at, const double* base) {
 inline void gather3(const VI& index, const double* base, VD out[3]) {
   const VI at = times(index, 3);
   for (int c = 0; c < 3; ++c) out[c] = gather(at, base + c);
+}
+// The 3-vectors at base + stride at[l] of the W lanes (stride >= 3). With vectors of four or
+// eight doubles: one masked load of the three doubles per lane (nothing beyond them is read),
+// four vectors of them transposed by even/odd lane picks into x, y, z; narrower vectors: by
+// scalar loads into the lanes' places.
+inline void load3(const double* base, std::size_t stride, const std::uint32_t* at, VD out[3]) {
+#if HWY_MAX_BYTES >= 32 && HWY_TARGET != HWY_SCALAR
+  const D d;
+  using D4 = hn::CappedTag<double, 4>;
+  const D4 d4;
+  const auto three = hn::FirstN(d4, 3);
+  for (int q = 0; q < P; ++q) {
+    const std::uint32_t* a = at + N * static_cast<std::size_t>(q);
+    auto row = [&](std::size_t l) {
+      return hn::MaskedLoad(three, d4, base + stride * static_cast<std::size_t>(a[l]));
+    };
+    hn::Vec<D> r[4];  // r[k]: the x y z 0 of lanes k N/4 to (k + 1) N/4 - 1
+#if HWY_MAX_BYTES == 64
+    for (std::size_t k = 0; k < 4; ++k) r[k] = hn::Combine(d, row(2 * k + 1), row(2 * k));
+#else
+    for (std::size_t k = 0; k < 4; ++k) r[k] = row(k);
+#endif
+    const auto even01 = hn::ConcatEven(d, r[1], r[0]), odd01 = hn::ConcatOdd(d, r[1], r[0]);
+    const auto even23 = hn::ConcatEven(d, r[3], r[2]), odd23 = hn::ConcatOdd(d, r[3], r[2]);
+    out[0].v[q] = hn::ConcatEven(d, even23, even01);
+    out[1].v[q] = hn::ConcatEven(d, odd23, odd01);
+    out[2].v[q] = hn::ConcatOdd(d, even23, even01);
+  }
+#else
+  alignas(64) double c[3][W];
+  for (std::size_t l = 0; l < W; ++l) {
+    const double* p = base + stride * static_cast<std::size_t>(at[l]);
+    c[0][l] = p[0];
+    c[1][l] = p[1];
+    c[2][l] = p[2];
+  }
+  for (int k = 0; k < 3; ++k)
+    for (int q = 0; q < P; ++q) out[k].v[q] = hn::Load(D(), c[k] + N * static_cast<std::size_t>(q));
+#endif
 }
 // The radii of the particles `index`: where all particles have the same (the drums of the
 // thesis), that radius, without a gather

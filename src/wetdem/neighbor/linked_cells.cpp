@@ -77,7 +77,9 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
   // `members`
   std::vector<std::uint32_t> cell_start(cells + 1, 0), cell_of(n), members(n), slot(n);
   // the members' positions and radii in member order, for the vector candidate test
-  std::vector<double> member_xyzr(simd ? 4 * n : 0);
+  // (padded: the vector test reads whole vectors, past a run's end, up to member_padding more)
+  std::vector<double> member_xyzr(simd ? 4 * n + member_padding : 0);
+  std::vector<std::uint32_t> member_index;
   std::vector<int> coords(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
     cell_of[i] = static_cast<std::uint32_t>(g.cell_of(position[i], &coords[3 * i]));
@@ -103,7 +105,9 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
   CellMembers member_view{members.data(), nullptr, nullptr, nullptr, nullptr};
   if (simd) {
     const double* xyzr = member_xyzr.data();
-    member_view = {members.data(), xyzr, xyzr + n, xyzr + 2 * n, xyzr + 3 * n};
+    member_index.assign(n + member_padding, 0);
+    std::copy(members.begin(), members.end(), member_index.begin());
+    member_view = {member_index.data(), xyzr, xyzr + n, xyzr + 2 * n, xyzr + 3 * n};
   }
 
   // Half the stencil: each pair is looked at once, from the particle in the cell with the
@@ -165,9 +169,9 @@ void find_pairs(const std::vector<Vec3>& position, const std::vector<double>& ra
         }
         std::size_t total = 0;
         for (int q = 0; q < runs; ++q) total += run[q][1] - run[q][0];
-        if (larger.size() < total + 8) {
-          larger.resize(2 * total + 8);
-          smaller.resize(2 * total + 8);
+        if (larger.size() < total + member_padding) {
+          larger.resize(2 * total + member_padding);
+          smaller.resize(2 * total + member_padding);
         }
         // without branches: every member is written to both, kept on its side when within reach
         std::uint32_t* up = larger.data();

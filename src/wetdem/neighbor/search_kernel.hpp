@@ -11,14 +11,18 @@
 
 namespace wetdem {
 
-// The members of the cells in cell order: their particle indices and positions and radii.
+// The members of the cells in cell order: their particle indices and positions and radii, each
+// array readable member_padding entries beyond its last member (the vector test reads whole
+// vectors; what it reads beyond a run counts for nothing).
+inline constexpr std::size_t member_padding = 16;
 struct CellMembers {
   const std::uint32_t* index;
   const double *x, *y, *z, *r;
 };
 
 // Appends the members of [m0, m1) near particle i (position xi, radius ri) to `up` (those with
-// an index above i) and `down` (below i), in member order, and advances n_up and n_down.
+// an index above i) and `down` (below i), in member order, and advances n_up and n_down. Both
+// lists need room for member_padding more entries than they receive.
 void near_members_simd(const CellMembers& members, std::uint32_t m0, std::uint32_t m1,
                        std::uint32_t i, const double xi[3], double ri, double skin,
                        std::uint32_t* up, std::size_t& n_up, std::uint32_t* down,

@@ -6,8 +6,6 @@
 #define HWY_TARGET_INCLUDE "wetdem/neighbor/search_simd.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 
-#include <cstring>
-
 #include "hwy/highway.h"
 #include "wetdem/neighbor/search_kernel.hpp"
 
@@ -22,33 +20,28 @@ void NearMembers(const CellMembers& members, std::uint32_t m0, std::uint32_t m1,
                  const double xi[3], double ri, double skin, std::uint32_t* up, std::size_t& n_up,
                  std::uint32_t* down, std::size_t& n_down) {
   const hn::ScalableTag<double> d;
+  const hn::Rebind<std::uint32_t, decltype(d)> du;  // the members' indices, as many lanes
   constexpr std::size_t N = hn::MaxLanes(hn::ScalableTag<double>());
+  static_assert(N <= member_padding);
   const auto x0 = hn::Set(d, xi[0]), y0 = hn::Set(d, xi[1]), z0 = hn::Set(d, xi[2]),
              r0 = hn::Set(d, ri), s = hn::Set(d, skin);
-  alignas(64) double tail[4][N];
+  const auto self = hn::Set(du, i);
   for (std::uint32_t m = m0; m < m1; m += N) {
-    const std::size_t left = m1 - m < N ? m1 - m : N;
-    // a whole vector from the arrays; the last members of a run through a padded buffer (the
-    // arrays may end there), the padding far away
-    auto load = [&](const double* from, int slot, double pad) {
-      if (left == N) return hn::LoadU(d, from + m);
-      for (std::size_t l = 0; l < N; ++l) tail[slot][l] = l < left ? from[m + l] : pad;
-      return hn::Load(d, tail[slot]);
-    };
-    const auto dx = load(members.x, 0, INFINITY) - x0;
-    const auto dy = load(members.y, 1, INFINITY) - y0;
-    const auto dz = load(members.z, 2, INFINITY) - z0;
+    // whole vectors (the arrays are padded), the lanes beyond the run left out
+    const auto in = hn::FirstN(d, m1 - m);
+    const auto dx = hn::LoadU(d, members.x + m) - x0;
+    const auto dy = hn::LoadU(d, members.y + m) - y0;
+    const auto dz = hn::LoadU(d, members.z + m) - z0;
     const auto d2 = (dx * dx + dy * dy) + dz * dz;
-    const auto reach = (r0 + load(members.r, 3, 0.0)) + s;
-    std::uint8_t bits[8] = {};
-    hn::StoreMaskBits(d, d2 <= reach * reach, bits);
-    std::uint64_t near = 0;
-    std::memcpy(&near, bits, (N + 7) / 8);
-    for (; near != 0; near &= near - 1) {
-      const std::uint32_t j = members.index[m + static_cast<unsigned>(__builtin_ctzll(near))];
-      if (j > i) up[n_up++] = j;
-      if (j < i) down[n_down++] = j;  // (rare: a particle that left the cell order)
-    }
+    const auto reach = (r0 + hn::LoadU(d, members.r + m)) + s;
+    std::uint8_t bits[8] = {};  // (the doubles' mask as the indices': through its bits)
+    hn::StoreMaskBits(d, hn::And(in, d2 <= reach * reach), bits);
+    const auto near = hn::LoadMaskBits(du, bits);
+    const auto j = hn::LoadU(du, members.index + m);
+    n_up += hn::CompressStore(j, hn::And(near, j > self), du, up + n_up);
+    const auto below = hn::And(near, j < self);
+    if (!hn::AllFalse(du, below))  // (rare: a particle that left the cell order)
+      n_down += hn::CompressStore(j, below, du, down + n_down);
   }
 }
 
