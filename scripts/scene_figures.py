@@ -9,9 +9,11 @@ heap_<dry|wet> (as
 and the tables the figures need (analysis/depth_profile.csv, layer_flow.csv, discharge.csv,
 heap.csv) are
 copied to DOCS_DIR/<run>/ (default docs/scenes), and DOCS_DIR gets:
-  chute_profiles.png   velocity, solid fraction and temperature against the height, per angle
+  chute_profiles.png   velocity, solid fraction, temperature and coordination number against
+                       the height, per angle
   chute_flow.png       depth-averaged velocity against time, per angle
   silo_discharge.png   mean mass flow rate against the orifice size, with Beverloo's law
+  heap_angle.png       the heap's angle and height against time, per run
 Needs Debian's python3-matplotlib and python3-numpy.
 """
 import json
@@ -116,6 +118,23 @@ def main(runs, docs):
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(os.path.join(docs, "silo_discharge.png"), dpi=120)
+        plt.close(fig)
+    heaps = sorted(n for n in found if n.startswith("heap_"))
+    if heaps:
+        fig, axs = plt.subplots(1, 2, figsize=(10, 3.8))
+        for n in heaps:
+            h = read_table(os.path.join(found[n], "heap.csv"))
+            label = n.replace("heap_", "").replace("_", " ")
+            axs[0].plot(h["time"], h["angle"], lw=1.1, label=label)
+            axs[1].plot(h["time"], h["height"] * 1e3, lw=1.1, label=label)
+        axs[0].set_ylabel("heap angle [deg]")
+        axs[1].set_ylabel("heap height [mm]")
+        for ax in axs:
+            ax.set_xlabel("time [s]")
+            ax.grid(alpha=0.3)
+        axs[0].legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(docs, "heap_angle.png"), dpi=120)
         plt.close(fig)
     print("figures in", docs)
 
