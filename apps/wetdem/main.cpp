@@ -108,6 +108,10 @@ int main(int argc, char** argv) {
   run->add_option("--threads,-t", threads, "threads (default: all cores)")
       ->check(CLI::Range(0, 1024));
   run->add_flag("--no-progress", no_progress, "no progress output");
+  bool fixed_threads = false;
+  run->add_flag("--fixed-threads", fixed_threads,
+                "keep the thread count (by default a run falls back to one thread while that is "
+                "faster, e.g. when another process shares the cores; the same bits either way)");
   bool no_analyze = false;
   run->add_flag(
       "--no-analyze", no_analyze,
@@ -211,6 +215,7 @@ int main(int argc, char** argv) {
     }
     wetdem::RunOptions opt;
     opt.threads = threads;
+    opt.adaptive_threads = !fixed_threads;
     opt.progress = !no_progress;
     for (int i = 0; i < argc; ++i) opt.command_line += (i ? " " : "") + std::string(argv[i]);
     wetdem::RunResult result;

@@ -348,6 +348,22 @@ TEST(DrumRuns, AdvanceManyStopsAndReportsBlowUps) {
   omp_set_num_threads(before);
 }
 
+// The run loop may change the thread count between calls of advance_many (a run falls back to
+// one thread while another process shares the cores, run/thread_governor.hpp): a run that
+// switches between 1 and 2 threads every call ends in the state of one that never does.
+TEST(DrumRuns, SwitchingTheThreadCountBetweenCallsKeepsTheBits) {
+  const int before = omp_get_max_threads();
+  System steady = settling_bed(), switching = settling_bed();
+  omp_set_num_threads(2);
+  for (int call = 0; call < 12; ++call) EXPECT_EQ(steady.advance_many(100), 100u);
+  for (int call = 0; call < 12; ++call) {
+    omp_set_num_threads(call % 3 == 1 ? 1 : 2);
+    EXPECT_EQ(switching.advance_many(100), 100u);
+  }
+  omp_set_num_threads(before);
+  expect_identical(switching, steady, "1 and 2 threads in turn vs 2 threads");
+}
+
 // A fused step (advance(true)) leaves the state between steps, but its records and films are
 // those of the step: they must match the single steps' after every step, not only at the end
 // (where a non-fused step would hide an event applied late, such as an empty contact formed a

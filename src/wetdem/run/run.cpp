@@ -22,6 +22,7 @@
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/snapshot.hpp"
 #include "wetdem/io/vtu.hpp"
+#include "wetdem/run/thread_governor.hpp"
 #include "wetdem/scene/setup.hpp"
 
 namespace fs = std::filesystem;
@@ -143,7 +144,8 @@ class Runner {
         opt_(opt),
         dir_(opt.out_dir),
         log_((dir_ / "wetdem.log").string()),
-        vtu_zlib_(config_.get_string("output.vtu_compression") == "zlib") {}
+        vtu_zlib_(config_.get_string("output.vtu_compression") == "zlib"),
+        threads_(omp_get_max_threads()) {}
 
   void start_fresh() {
     const Model& m = sys_.model;
@@ -156,7 +158,6 @@ class Runner {
         omp_get_max_threads(), sys_.kernels());
     if (!opt_.command_line.empty()) log_.file_only("command: " + opt_.command_line);
     for (const auto& w : m.warnings) log_("warning: {}", w);
-    warn_if_busy();
     for (const auto& old : list_checkpoints(dir_)) fs::remove(old);
     write_case();
     sys_.initialize();
@@ -217,6 +218,7 @@ class Runner {
     const auto t0 = clock::now();
     auto last_report = t0, last_checkpoint = t0;
     const std::uint64_t step0 = sys_.step;
+    ThreadGovernor governor(threads_);
     // glibc keeps the heap memory that building the bed (or reading the checkpoint) freed;
     // handed back, the run's resident memory stays near its state (the bench's 1e6 drum: about
     // 200 bytes per particle less, docs/performance.md)
@@ -231,7 +233,14 @@ class Runner {
         auto to_multiple = [&](std::uint64_t of) { return of - sys_.step % of; };
         std::uint64_t count = std::min({to_multiple(every), to_multiple(100), total - sys_.step});
         if (ck_every) count = std::min(count, to_multiple(ck_every));
+        omp_set_num_threads(governor.threads());
+        const auto call_start = clock::now();
         sys_.advance_many(count, &g_stop_signal);
+        const auto call_end = clock::now();
+        if (opt_.adaptive_threads &&
+            governor.record(count, std::chrono::duration<double>(call_end - call_start).count(),
+                            std::chrono::duration<double>(call_end - t0).count()))
+          log_("threads: {}", governor.why());
         write_outflow();
         const bool output_step = sys_.step % every == 0 || sys_.step == total;
         if (output_step) write_outputs();
@@ -279,6 +288,10 @@ class Runner {
     res.steps = sys_.step - step0;
     res.particles = sys_.particles.size();
     res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
+    if (threads_ > 1 && opt_.adaptive_threads)
+      log_.file_only(fmt::format("threads: {} calls on {} threads, {} on 1, {} comparisons",
+                                 governor.calls(threads_), threads_, governor.calls(1),
+                                 governor.comparisons()));
     res.ns_per_particle_step =
         res.wall_seconds * 1e9 /
         std::max(1.0, static_cast<double>(res.steps) * static_cast<double>(res.particles));
@@ -292,20 +305,6 @@ class Runner {
  private:
   // OpenMP threads spin at every barrier: on cores that other busy processes share, a run on
   // several threads can be many times slower than on one. Say so when it is likely.
-  void warn_if_busy() {
-    const int threads = omp_get_max_threads();
-    if (threads < 2 || std::getenv("OMP_WAIT_POLICY") != nullptr) return;
-    std::ifstream in("/proc/loadavg");
-    double load = 0.0;
-    if (!(in >> load)) return;
-    const long cores = sysconf(_SC_NPROCESSORS_ONLN);
-    if (cores > 0 && load >= static_cast<double>(cores))
-      log_(
-          "warning: the machine is busy (load {:.1f} on {} cores); {} threads may wait for each "
-          "other. Use --threads 1 or set OMP_WAIT_POLICY=passive for this run",
-          load, cores, threads);
-  }
-
   std::uint64_t steps_total() const {
     return static_cast<std::uint64_t>(std::llround(sys_.model.end_time / sys_.model.dt));
   }
@@ -401,7 +400,7 @@ class Runner {
     j["version"] = "0.1.0";
     j["particles"] = res.particles;
     j["steps"] = res.steps;
-    j["threads"] = omp_get_max_threads();
+    j["threads"] = threads_;
     j["wall_seconds"] = res.wall_seconds;
     j["ns_per_particle_step"] = res.ns_per_particle_step;
     j["time"] = sys_.time;
@@ -422,6 +421,7 @@ class Runner {
   PvdSeries pvd_particles_, pvd_contacts_;
   std::unique_ptr<AnalysisRecorder> analysis_;  // angle of repose, frames.bin, VTU fields
   bool vtu_zlib_ = true;                        // output.vtu_compression
+  int threads_;  // the run's thread count (the governor may run some steps on fewer)
   std::uint64_t snapshot_ = 0;
   std::string case_text_;
   std::string last_checkpoint_;

@@ -14,7 +14,10 @@ namespace wetdem {
 
 struct RunOptions {
   std::string out_dir = "out";
-  int threads = 0;       // 0 = all cores
+  int threads = 0;  // 0 = all cores
+  // between calls of System::advance_many, fall back to one thread while it is faster (another
+  // process on the cores; run/thread_governor.hpp), and come back; false: keep `threads`
+  bool adaptive_threads = true;
   bool progress = true;  // progress bar / lines on stderr
   bool resume = false;   // continue the run in out_dir from its newest valid checkpoint
   std::vector<std::string> resume_sets;  // --set on resume (only keys that keep the run the same)
