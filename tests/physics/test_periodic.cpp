@@ -20,6 +20,7 @@
 #include "../support/messages.hpp"
 #include "scene.hpp"
 #include "wetdem/boundary/periodic.hpp"
+#include "wetdem/core/simd.hpp"
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
 
@@ -270,6 +271,29 @@ TEST(Periodic, BedGivesTheSameBitsOnAnyThreadCountAndAfterACheckpoint) {
   EXPECT_TRUE(one == two) << "1 and 2 threads differ";
   EXPECT_TRUE(two == resumed) << "the resumed run differs";
   EXPECT_LE(rel(liquid1, liquid0), 1e-12);
+}
+
+// The vector kernels add the pairs' image shifts as the portable one does: on every vector
+// target of this processor the wet periodic bed ends in the portable run's state.
+TEST(Periodic, EveryVectorTargetMatchesThePortableKernel) {
+  ThreadCount tc(2);
+  System portable = periodic_bed();
+  portable.use_simd = false;
+  portable.advance_many(2000);
+  const std::vector<double> want = state_by_id(portable);
+  const SimdTarget before = simd_target();
+  int compared = 0;
+  for (const SimdTarget target : simd_targets()) {
+    if (target == 0) continue;
+    set_simd_target(target);
+    System s = periodic_bed();
+    EXPECT_NE(s.kernels().find("vector"), std::string::npos) << s.kernels();
+    s.advance_many(2000);
+    EXPECT_TRUE(state_by_id(s) == want) << simd_target_name(target) << " vs portable";
+    ++compared;
+  }
+  set_simd_target(before);
+  if (compared == 0) GTEST_SKIP() << "no vector target on this processor";
 }
 
 TEST(Periodic, CasesThatCannotBePeriodicAreRefused) {

@@ -191,7 +191,7 @@ std::string System::kernels() const {
 bool System::simd_pass() const {
   const LiquidModel& liq = model.liquid;
   return use_simd && simd_available() && !model.particle_particle.rolling &&
-         !(liq.enabled && liq.lubrication) && !model.periodic.any();
+         !(liq.enabled && liq.lubrication);
 }
 
 void System::prepare_force_pass(bool bodies_as_before) {

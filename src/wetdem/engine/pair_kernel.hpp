@@ -36,7 +36,7 @@ struct PairKernelData {
   const std::uint32_t* first;  // per pair
   const std::uint32_t* second;
   // periodic boundaries: 3 per pair, the image shift s of d = (x_first - x_second) + s
-  // (PairTable::image_shift); null without (the portable kernel only)
+  // (PairTable::image_shift); null without
   const double* image_shift;
   double* record;  // PairRecord array, pair_record_stride doubles each (layout checked in
                    // forces.cpp): sliding spring 0-2, S_c 3, F_max 4, sqrt(r / V_b) 5

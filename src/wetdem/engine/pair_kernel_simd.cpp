@@ -163,6 +163,11 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     load_first(d, fi, n, xi, ri);
     load3(d.position, 3, se, xj);
     for (int c = 0; c < 3; ++c) dv[c] = xi[c] - xj[c];
+    if (d.image_shift != nullptr) {  // across a periodic boundary: the pair's minimum image
+      VD shift[3];
+      load_consecutive3(d.image_shift + 3 * k, n, shift);
+      for (int c = 0; c < 3; ++c) dv[c] = dv[c] + shift[c];
+    }
     VD dist;
     const VD rj = radii(j, d.radius, d.uniform_radius);
     const VD gap = lanes::gap_of(dv, ri, rj, dist);
@@ -245,6 +250,11 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     load3(d.position, 3, first, xi);
     load3(d.position, 3, second, xj);
     for (int c = 0; c < 3; ++c) in.d[c] = xi[c] - xj[c];
+    if (d.image_shift != nullptr) {
+      VD shift[3];
+      load3(d.image_shift, 3, pair, shift);
+      for (int c = 0; c < 3; ++c) in.d[c] = in.d[c] + shift[c];
+    }
     (void)lanes::gap_of(in.d, in.ri, in.rj, in.dist);
     VD vi[3], vj[3];
     load3(d.velocity, 3, first, vi);

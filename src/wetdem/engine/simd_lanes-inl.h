@@ -245,6 +245,22 @@ inline void load3(const double* base, std::size_t stride, const std::uint32_t* a
     for (int q = 0; q < P; ++q) out[k].v[q] = hn::Load(D(), c[k] + N * static_cast<std::size_t>(q));
 #endif
 }
+// The 3-vectors p[3 l], p[3 l + 1], p[3 l + 2] of the first n lanes (consecutive ones: the
+// per-pair arrays of a range of pairs), zero beyond n
+inline void load_consecutive3(const double* p, std::size_t n, VD out[3]) {
+  const D d;
+  for (int q = 0; q < P; ++q) {
+    const std::size_t nq = lanes_left(n, q), at = 3 * N * static_cast<std::size_t>(q);
+    if (nq == N) {
+      hn::LoadInterleaved3(d, p + at, out[0].v[q], out[1].v[q], out[2].v[q]);
+      continue;
+    }
+    alignas(64) double c[3][N] = {};
+    for (std::size_t l = 0; l < nq; ++l)
+      for (int k = 0; k < 3; ++k) c[k][l] = p[at + 3 * l + static_cast<std::size_t>(k)];
+    for (int k = 0; k < 3; ++k) out[k].v[q] = hn::Load(d, c[k]);
+  }
+}
 // The radii of the particles `index`: where all particles have the same (the drums of the
 // thesis), that radius, without a gather
 inline VD radii(const VI& index, const double* radius, double uniform) {
