@@ -394,7 +394,8 @@ TEST(DrumRuns, FusedStepsKeepRecordsAndFilmsOfEveryStep) {
 // The vector kernels (engine/pair_kernel_simd.cpp) on every Highway target this processor has,
 // and the portable ones, compute the same law with the same operations: the runs must agree to
 // the bit, wet (contacts, bridges, ruptures) and dry, with one radius and with a distribution of
-// radii. (Rolling resistance and lubrication run the portable kernels on every target.)
+// radii, and with rolling resistance (between the beads; with the walls the portable loop runs).
+// (Lubrication runs the portable kernels on every target.)
 TEST(DrumRuns, EveryVectorTargetMatchesThePortableKernel) {
   const SimdTarget before = simd_target();
   std::vector<SimdTarget> vector_targets;
@@ -430,6 +431,15 @@ TEST(DrumRuns, EveryVectorTargetMatchesThePortableKernel) {
   }
   EXPECT_GT(poly_portable.diagnostics().contacts, 300);
   EXPECT_GT(poly_events, 0u) << "no bridge events in the compared steps: a weak test";
+  System rolling_start = build_system(
+      small_wet_drum(1500, {"drum.rotation_start=0.0", "particle_particle.rolling_friction=0.1"}));
+  rolling_start.initialize();
+  while (rolling_start.time < 0.07) rolling_start.advance();
+  ASSERT_TRUE(rolling_start.model.particle_particle.rolling);
+  System rolling_portable = rolling_start;
+  rolling_portable.use_simd = false;
+  for (int step = 0; step < 2000; ++step) rolling_portable.advance();
+  EXPECT_GT(rolling_portable.diagnostics().contacts, 300);
   System wet = settling_bed();
   std::uint64_t ruptures = 0;
   for (int step = 0; step < 300; ++step) {
@@ -447,6 +457,10 @@ TEST(DrumRuns, EveryVectorTargetMatchesThePortableKernel) {
     System poly = poly_start;
     EXPECT_EQ(poly.advance_many(2000), 2000u);  // (on more threads: in one parallel region)
     expect_identical(poly, poly_portable, name + " vs portable, normal radii, wet");
+    System rolling = rolling_start;
+    EXPECT_NE(rolling.kernels().find("vector"), std::string::npos) << rolling.kernels();
+    EXPECT_EQ(rolling.advance_many(2000), 2000u);
+    expect_identical(rolling, rolling_portable, name + " vs portable, wet, rolling resistance");
   }
   set_simd_target(before);
 }

@@ -73,8 +73,8 @@ inline const double* vec3_doubles(const Vec3* p) {
 // The portable kernel over pairs [k0, k1): the lane law for one pair at a time, plus the optional
 // rolling resistance and lubrication that the vector kernel does not have.
 template <bool Rolling, bool Lubrication>
-void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const ContactParams& pp,
-                        const LiquidModel& liq, std::size_t k0, std::size_t k1, PairLists& lists) {
+void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const LiquidModel& liq,
+                        std::size_t k0, std::size_t k1, PairLists& lists) {
   const double* x = d.position;
   const double* v = d.velocity;
   const double* w = d.angular_velocity;
@@ -137,19 +137,13 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const Contact
     Vec3 ti{out.torque_i[0], out.torque_i[1], out.torque_i[2]};
     Vec3 tj{out.torque_j[0], out.torque_j[1], out.torque_j[2]};
     const Vec3 n{out.normal[0], out.normal[1], out.normal[2]};
-    if (Rolling && gap < 0.0) {
-      // rolling resistance (Luding 2008): v_r = -r* (w_i - w_j) x n, torque pair -/+ r* n x F_r
-      const double r_star = out.reduced_radius;
-      const Vec3 vr =
-          -r_star * cross(Vec3{in.wi[0] - in.wj[0], in.wi[1] - in.wj[1], in.wi[2] - in.wj[2]}, n);
-      Vec3& xr = pairs.rolling_spring[k];
-      xr = detail::rotate_into_tangent_plane(xr, n);
-      const double limit = pp.rolling_friction * out.normal_force_abs;
-      const Vec3 fr = detail::spring_dashpot_slider(xr, vr, pp.rolling_stiffness,
-                                                    pp.rolling_damping, limit, limit, d.law.dt);
-      const Vec3 tr = r_star * cross(n, fr);
-      ti -= tr;
-      tj += tr;
+    if (Rolling && gap < 0.0) {  // rolling resistance (engine/pair_lanes-inl.h)
+      double* xr = &pairs.rolling_spring[k].x;
+      double tr[3];
+      pair_lanes::rolling_torque<double, bool>(d.law, out.normal, out.reduced_radius, in.wi, in.wj,
+                                               out.normal_force_abs, xr, tr);
+      ti -= Vec3{tr[0], tr[1], tr[2]};
+      tj += Vec3{tr[0], tr[1], tr[2]};
     }
     if (Lubrication && pairs.bridge_volume[k] > 0.0 && gap > 0.0) {
       f += lubrication_force(liq.viscosity, out.reduced_radius, gap, out.normal_velocity) * n;
@@ -180,18 +174,13 @@ bool System::simd_available() {
 
 std::string System::kernels() const {
   if (simd_pass()) return simd_target_name(simd_target()) + " vector kernels";
-  const LiquidModel& liq = model.liquid;
-  const char* why = !use_simd || !simd_available()    ? "WETDEM_SIMD=scalar"
-                    : model.particle_particle.rolling ? "rolling resistance"
-                    : liq.enabled && liq.lubrication  ? "lubrication"
-                                                      : "periodic boundaries";
+  const char* why = !use_simd || !simd_available() ? "WETDEM_SIMD=scalar" : "lubrication";
   return fmt::format("portable kernels ({})", why);
 }
 
 bool System::simd_pass() const {
   const LiquidModel& liq = model.liquid;
-  return use_simd && simd_available() && !model.particle_particle.rolling &&
-         !(liq.enabled && liq.lubrication);
+  return use_simd && simd_available() && !(liq.enabled && liq.lubrication);
 }
 
 void System::prepare_force_pass(bool bodies_as_before) {
@@ -298,19 +287,24 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
            pp.friction_static,
            pp.friction_dynamic,
            model.dt,
-           liq.enabled};
+           liq.enabled,
+           pp.rolling,
+           pp.rolling_stiffness,
+           pp.rolling_damping,
+           pp.rolling_friction};
+  d.rolling_spring = pp.rolling ? vec3_doubles(pairs.rolling_spring.data()) : nullptr;
   const bool simd = simd_pass();
   auto kernel = [&](const PairKernelData& db, std::size_t k0, std::size_t k1, PairLists& lists) {
     if (simd)
       pair_kernel_simd(db, k0, k1, lists);
     else if (pp.rolling && lubrication)
-      pair_kernel_scalar<true, true>(db, pairs, pp, liq, k0, k1, lists);
+      pair_kernel_scalar<true, true>(db, pairs, liq, k0, k1, lists);
     else if (pp.rolling)
-      pair_kernel_scalar<true, false>(db, pairs, pp, liq, k0, k1, lists);
+      pair_kernel_scalar<true, false>(db, pairs, liq, k0, k1, lists);
     else if (lubrication)
-      pair_kernel_scalar<false, true>(db, pairs, pp, liq, k0, k1, lists);
+      pair_kernel_scalar<false, true>(db, pairs, liq, k0, k1, lists);
     else
-      pair_kernel_scalar<false, false>(db, pairs, pp, liq, k0, k1, lists);
+      pair_kernel_scalar<false, false>(db, pairs, liq, k0, k1, lists);
   };
   const Wall* walls = model.walls.data();
   const ContactParams pw = model.particle_wall;

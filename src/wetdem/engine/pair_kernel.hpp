@@ -20,6 +20,9 @@ struct PairLawParams {
   double friction_static, friction_dynamic;         // mu_s, mu_d [-]
   double dt;                                        // [s]
   bool wet;                                         // capillary bridges on
+  // rolling resistance (Luding 2008): on, k_r [N/m], gamma_r [kg/s], mu_r [-]
+  bool rolling = false;
+  double rolling_stiffness = 0.0, rolling_damping = 0.0, rolling_friction = 0.0;
 };
 }  // namespace lanes
 
@@ -38,6 +41,9 @@ struct PairKernelData {
   // periodic boundaries: 3 per pair, the image shift s of d = (x_first - x_second) + s
   // (PairTable::image_shift); null without
   const double* image_shift;
+  // the rolling springs xi_r [m], 3 per pair (PairTable::rolling_spring), where rolling
+  // resistance is on (law.rolling), else null
+  double* rolling_spring;
   double* record;  // PairRecord array, pair_record_stride doubles each (layout checked in
                    // forces.cpp): sliding spring 0-2, S_c 3, F_max 4, sqrt(r / V_b) 5
   const std::uint8_t* was_in_contact;  // per pair

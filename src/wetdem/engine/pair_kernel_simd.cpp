@@ -107,6 +107,8 @@ void load_record_tails(const PairKernelData& d, std::size_t k, std::size_t n, VD
 void end_pair(const PairKernelData& d, std::size_t k) {
   double* rec = d.record + pair_record_stride * k;
   rec[0] = rec[1] = rec[2] = 0.0;
+  if (d.rolling_spring != nullptr)
+    for (int c = 0; c < 3; ++c) d.rolling_spring[3 * k + c] = 0.0;
   for (int c = 0; c < 3; ++c) d.table_force[3 * k + c] = 0.0;
   d.normal_force[k] = 0.0;
   d.capillary_force[k] = 0.0;
@@ -277,6 +279,18 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     }
     lanes::PairOut<VD, VM> out;
     lanes::pair_force(d.law, in, out);
+    alignas(64) double rolling[3][W];
+    if (d.law.rolling) {  // rolling resistance (every pair here touches)
+      VD xr[3], tr[3];
+      load3(d.rolling_spring, 3, pair, xr);
+      lanes::rolling_torque<VD, VM>(d.law, out.normal, out.reduced_radius, in.wi, in.wj,
+                                    out.normal_force_abs, xr, tr);
+      for (int c = 0; c < 3; ++c) {
+        out.torque_i[c] = out.torque_i[c] - tr[c];
+        out.torque_j[c] = out.torque_j[c] + tr[c];
+        store_all(xr[c], rolling[c]);
+      }
+    }
     alignas(64) double spring[3][W], force[3][W], fn[W], fcap[W];
     for (int c = 0; c < 3; ++c) {
       store_all(out.spring[c], spring[c]);
@@ -296,6 +310,8 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
         rec[c] = spring[c][l];
         f[c] = force[c][l];
       }
+      if (d.law.rolling)
+        for (int c = 0; c < 3; ++c) d.rolling_spring[3 * k + c] = rolling[c][l];
       if (d.store_outputs) {
         d.normal_force[k] = fn[l];
         d.capillary_force[k] = fcap[l];

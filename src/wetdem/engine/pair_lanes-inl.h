@@ -179,6 +179,50 @@ template <class T, class M>
   }
 }
 
+// Rolling resistance of a touching pair (Luding 2008; the law of contact/contact_law.hpp,
+// operation for operation): v_r = -r* (w_i - w_j) x n; the rolling spring xi_r rotated into the
+// tangent plane with its length kept (left as it is when it is zero), xi_r += v_r dt,
+// F_r = -k_r xi_r - gamma_r v_r, capped at mu_r |f_n| (xi_r reset to match); the torque pair
+// tau_i -= r* n x F_r, tau_j += r* n x F_r. `spring` in and out; `torque` the r* n x F_r.
+template <class T, class M>
+inline void rolling_torque(const PairLawParams& p, const T n[3], const T& r_star, const T wi[3],
+                           const T wj[3], const T& normal_force_abs, T spring[3], T torque[3]) {
+  const T wij[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
+  const T mr = -r_star;
+  const T vr[3] = {(wij[1] * n[2] - wij[2] * n[1]) * mr, (wij[2] * n[0] - wij[0] * n[2]) * mr,
+                   (wij[0] * n[1] - wij[1] * n[0]) * mr};
+  const T before = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2];
+  const T along = spring[0] * n[0] + spring[1] * n[1] + spring[2] * n[2];
+  T s[3] = {spring[0] - n[0] * along, spring[1] - n[1] * along, spring[2] - n[2] * along};
+  const T after = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+  const M turned = after > T(0.0);
+  const T keep = sqrt_(before / select(turned, after, T(1.0)));
+  const M unchanged = before == T(0.0);
+  const T dt(p.dt), gamma(p.rolling_damping);
+  for (int c = 0; c < 3; ++c) {
+    s[c] = select(turned, s[c] * keep, s[c]);
+    s[c] = select(unchanged, spring[c], s[c]);
+    s[c] = s[c] + vr[c] * dt;
+  }
+  const T mk(-p.rolling_stiffness);
+  T f[3] = {mk * s[0] - gamma * vr[0], mk * s[1] - gamma * vr[1], mk * s[2] - gamma * vr[2]};
+  const T f2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
+  const T limit = T(p.rolling_friction) * normal_force_abs;
+  const M slips = f2 > limit * limit;
+  const T scale = limit / sqrt_(select(slips, f2, T(1.0)));
+  const T inv_k(p.rolling_stiffness > 0.0 ? -1.0 / p.rolling_stiffness : 0.0);
+  for (int c = 0; c < 3; ++c) {
+    const T capped = f[c] * scale;
+    const T reset = p.rolling_stiffness > 0.0 ? (capped + gamma * vr[c]) * inv_k : T(0.0);
+    s[c] = select(slips, reset, s[c]);
+    f[c] = select(slips, capped, f[c]);
+    spring[c] = s[c];
+  }
+  torque[0] = (n[1] * f[2] - n[2] * f[1]) * r_star;
+  torque[1] = (n[2] * f[0] - n[0] * f[2]) * r_star;
+  torque[2] = (n[0] * f[1] - n[1] * f[0]) * r_star;
+}
+
 }  // namespace lanes
 }  // namespace HWY_NAMESPACE
 }  // namespace wetdem
