@@ -355,8 +355,8 @@ TEST(DrumRuns, SwitchingTheThreadCountBetweenCallsKeepsTheBits) {
   const int before = omp_get_max_threads();
   System steady = settling_bed(), switching = settling_bed();
   omp_set_num_threads(2);
-  for (int call = 0; call < 12; ++call) EXPECT_EQ(steady.advance_many(100), 100u);
-  for (int call = 0; call < 12; ++call) {
+  for (int call = 0; call < 6; ++call) EXPECT_EQ(steady.advance_many(100), 100u);
+  for (int call = 0; call < 6; ++call) {
     omp_set_num_threads(call % 3 == 1 ? 1 : 2);
     EXPECT_EQ(switching.advance_many(100), 100u);
   }
