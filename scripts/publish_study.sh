@@ -2,8 +2,9 @@
 # Copies the finished points of a study directory into docs/validation/<study>/, compacted, with
 # the study's table and figures: what the validation report (docs/validation.md) cites.
 #   bash scripts/publish_study.sh cases/studies/capillary.toml /work/studies/capillary
-# Unfinished points are left out (they stay resumable where they run); run it again as more
-# points finish. Needs a built wetdem (build/bin/wetdem or WETDEM=...).
+# Failed points come too (their failed.txt and wetdem.log say why); unfinished points are left
+# out (they stay resumable where they run); run it again as more points finish. Needs a built
+# wetdem (build/bin/wetdem or WETDEM=...).
 set -euo pipefail
 study_file=$1
 source_dir=$2
@@ -13,9 +14,11 @@ target=docs/validation/$name
 mkdir -p "$target/points"
 for point in "$source_dir"/points/*/; do
   point=${point%/}
-  [ -f "$point/summary.json" ] || continue
+  mark=summary.json
+  [ -f "$point/$mark" ] || mark=failed.txt
+  [ -f "$point/$mark" ] || continue
   dest=$target/points/$(basename "$point")
-  [ -f "$dest/summary.json" ] && cmp -s "$point/summary.json" "$dest/summary.json" && continue
+  [ -f "$dest/$mark" ] && cmp -s "$point/$mark" "$dest/$mark" && continue
   rm -rf "$dest"
   mkdir -p "$dest"
   # everything but what compaction drops anyway (frames, snapshots, checkpoints)

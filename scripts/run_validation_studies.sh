@@ -16,9 +16,11 @@ mkdir -p "$studies_dir"
 # findings per hour.
 for study in capillary dry_speed time_step wall_friction wall_bridges liquid_parameters \
              case7_long; do
-  # points already published (a fresh machine has only what was committed) count as finished
+  # points already published (a fresh machine has only what was committed) count as finished;
+  # failed ones run again
   if [ -d "docs/validation/$study/points" ]; then
     for point in docs/validation/"$study"/points/*/; do
+      [ -f "$point/summary.json" ] || continue
       dest=$studies_dir/$study/points/$(basename "$point")
       [ -e "$dest" ] || { mkdir -p "$(dirname "$dest")"; cp -r "$point" "$dest"; }
     done

@@ -12,7 +12,8 @@ target_include_directories(wetdem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wetdem_tests PRIVATE wetdem_core GTest::gtest GTest::gtest_main wetdem_warnings)
 target_compile_definitions(wetdem_tests PRIVATE
   WETDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WETDEM_BINARY="$<TARGET_FILE:wetdem>")
+  WETDEM_BINARY="$<TARGET_FILE:wetdem>"
+  $<$<BOOL:${WETDEM_SANITIZE}>:WETDEM_SANITIZED>)
 add_dependencies(wetdem_tests wetdem)
 gtest_discover_tests(wetdem_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 

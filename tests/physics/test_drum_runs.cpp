@@ -21,6 +21,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstring>
+#include <functional>
 #include <iostream>
 
 #include "scene.hpp"
@@ -152,21 +153,20 @@ const System& settling_bed() {
   return bed;
 }
 
-// 3000 more steps of the settling bed on `threads` threads, with or without the vector kernels.
+// `steps` more steps of the settling bed on `threads` threads, with or without the vector kernels.
 // fused: every step but the last takes the next step's first half kick and drift in its force
 // pass (System::advance(true), as wetdem run does between outputs)
 // many: the steps by System::advance_many, `many` at a time (the last call fewer): on more than
 // one thread its runs of steps between list rebuilds share one parallel region
 // block: particles per block of the force pass (any size gives the same bits)
 System determinism_run(int threads, bool simd = true, bool fused = false, std::size_t block = 2048,
-                       std::uint64_t many = 0) {
+                       std::uint64_t many = 0, std::uint64_t steps = 3000) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   System s = settling_bed();
   s.use_simd = simd;
   s.force_block = block;
   s.bridge_parallel_from = 0;  // the bridge stage's events found by all threads, merged
-  constexpr std::uint64_t steps = 3000;
   if (many > 0) {
     for (std::uint64_t done = 0; done < steps;) {
       const std::uint64_t count = std::min(many, steps - done);
@@ -395,51 +395,66 @@ TEST(DrumRuns, FusedStepsKeepRecordsAndFilmsOfEveryStep) {
 // and the portable ones, compute the same law with the same operations: the runs must agree to
 // the bit, wet (contacts, bridges, ruptures) and dry, with one radius and with a distribution of
 // radii, and with rolling resistance (between the beads; with the walls the portable loop runs).
-// (Lubrication runs the portable kernels on every target.)
-TEST(DrumRuns, EveryVectorTargetMatchesThePortableKernel) {
-  const SimdTarget before = simd_target();
-  std::vector<SimdTarget> vector_targets;
+// (Lubrication runs the portable kernels on every target.) One test per scene, every target in
+// each. Under the sanitizers (CI's second pass, some ten times slower) the compared runs are a
+// fifth as long; the normal build runs them at full length (3000 wet steps, 2000 of the others).
+#ifdef WETDEM_SANITIZED
+constexpr int length_divisor = 5;
+#else
+constexpr int length_divisor = 1;
+#endif
+
+std::vector<SimdTarget> vector_targets_here() {
+  std::vector<SimdTarget> targets;
   for (const SimdTarget t : simd_targets())
-    if (t != 0) vector_targets.push_back(t);
-  if (vector_targets.empty()) GTEST_SKIP() << "no vector target on this processor";
-  // the portable runs once
-  const System wet_portable = determinism_run(2, false);
-  System dry_start =
-      build_system(small_wet_drum(1500, {"drum.rotation_start=0.0", "liquid.enabled=false"}));
-  dry_start.initialize();
-  while (dry_start.time < 0.07) dry_start.advance();
-  System dry_portable = dry_start;
-  dry_portable.use_simd = false;
-  for (int step = 0; step < 2000; ++step) dry_portable.advance();
-  EXPECT_GT(dry_portable.diagnostics().contacts, 300);
-  System poly_start = build_system(
-      small_wet_drum(1500,
-                     {"drum.rotation_start=0.0", "particles.radius_distribution=normal",
-                      "particles.radius_std=1.5e-4"},
-                     0.09));
-  poly_start.initialize();
-  while (poly_start.time < 0.12) poly_start.advance();
-  ASSERT_NE(
-      *std::min_element(poly_start.particles.radius.begin(), poly_start.particles.radius.end()),
-      *std::max_element(poly_start.particles.radius.begin(), poly_start.particles.radius.end()));
-  System poly_portable = poly_start;
-  poly_portable.use_simd = false;
-  std::uint64_t poly_events = 0;
-  for (int step = 0; step < 2000; ++step) {
-    poly_portable.advance();
-    for (const std::uint8_t e : poly_portable.pairs.event) poly_events += e;
+    if (t != 0) targets.push_back(t);
+  return targets;
+}
+
+// `start` run for `steps` steps on the portable kernels by advance() (`after_step` sees each
+// step's state), then on every vector target, each compared with the portable run: by advance(),
+// or (many) by one advance_many() call, whose steps share one parallel region on more threads.
+// Returns the portable run, for the test's checks.
+System expect_every_target_matches(const System& start, std::uint64_t steps, bool many,
+                                   const std::string& scene,
+                                   const std::function<void(const System&)>& after_step = {}) {
+  const SimdTarget before = simd_target();
+  System portable = start;
+  portable.use_simd = false;
+  for (std::uint64_t step = 0; step < steps; ++step) {
+    portable.advance();
+    if (after_step) after_step(portable);
   }
-  EXPECT_GT(poly_portable.diagnostics().contacts, 300);
-  EXPECT_GT(poly_events, 0u) << "no bridge events in the compared steps: a weak test";
-  System rolling_start = build_system(
-      small_wet_drum(1500, {"drum.rotation_start=0.0", "particle_particle.rolling_friction=0.1"}));
-  rolling_start.initialize();
-  while (rolling_start.time < 0.07) rolling_start.advance();
-  ASSERT_TRUE(rolling_start.model.particle_particle.rolling);
-  System rolling_portable = rolling_start;
-  rolling_portable.use_simd = false;
-  for (int step = 0; step < 2000; ++step) rolling_portable.advance();
-  EXPECT_GT(rolling_portable.diagnostics().contacts, 300);
+  for (const SimdTarget target : vector_targets_here()) {
+    set_simd_target(target);
+    System s = start;
+    EXPECT_NE(s.kernels().find("vector"), std::string::npos) << s.kernels();
+    if (many) {
+      EXPECT_EQ(s.advance_many(steps), steps);
+    } else {
+      for (std::uint64_t step = 0; step < steps; ++step) s.advance();
+    }
+    expect_identical(s, portable, simd_target_name(target) + " vs portable, " + scene);
+  }
+  set_simd_target(before);
+  return portable;
+}
+
+// a drum bed fallen for `settle` seconds, the drum at rest
+System fallen_bed(const std::vector<std::string>& sets, double settle, double diameter = 0.05) {
+  std::vector<std::string> all = sets;
+  all.push_back("drum.rotation_start=0.0");
+  System s = build_system(small_wet_drum(1500, all, diameter));
+  s.initialize();
+  while (s.time < settle) s.advance();
+  return s;
+}
+
+TEST(VectorTargets, WetSettlingBedOnTwoThreadsMatchesThePortableKernel) {
+  if (vector_targets_here().empty()) GTEST_SKIP() << "no vector target on this processor";
+  const SimdTarget before = simd_target();
+  const std::uint64_t steps = 3000 / length_divisor;
+  const System portable = determinism_run(2, false, false, 2048, 0, steps);
   System wet = settling_bed();
   std::uint64_t ruptures = 0;
   for (int step = 0; step < 300; ++step) {
@@ -447,20 +462,42 @@ TEST(DrumRuns, EveryVectorTargetMatchesThePortableKernel) {
     for (std::size_t k = 0; k < wet.pairs.size(); ++k) ruptures += wet.pairs.event[k];
   }
   EXPECT_GT(ruptures, 0u) << "no bridge events in the compared steps: a weak test";
-  for (const SimdTarget target : vector_targets) {
+  for (const SimdTarget target : vector_targets_here()) {
     set_simd_target(target);
-    const std::string name = simd_target_name(target);
-    expect_identical(determinism_run(2, true), wet_portable, name + " vs portable, wet");
-    System dry = dry_start;
-    for (int step = 0; step < 2000; ++step) dry.advance();
-    expect_identical(dry, dry_portable, name + " vs portable, dry");
-    System poly = poly_start;
-    EXPECT_EQ(poly.advance_many(2000), 2000u);  // (on more threads: in one parallel region)
-    expect_identical(poly, poly_portable, name + " vs portable, normal radii, wet");
-    System rolling = rolling_start;
-    EXPECT_NE(rolling.kernels().find("vector"), std::string::npos) << rolling.kernels();
-    EXPECT_EQ(rolling.advance_many(2000), 2000u);
-    expect_identical(rolling, rolling_portable, name + " vs portable, wet, rolling resistance");
+    expect_identical(determinism_run(2, true, false, 2048, 0, steps), portable,
+                     simd_target_name(target) + " vs portable, wet");
   }
   set_simd_target(before);
+}
+
+TEST(VectorTargets, DryDrumMatchesThePortableKernel) {
+  if (vector_targets_here().empty()) GTEST_SKIP() << "no vector target on this processor";
+  const System dry = expect_every_target_matches(fallen_bed({"liquid.enabled=false"}, 0.07),
+                                                 2000 / length_divisor, false, "dry");
+  EXPECT_GT(dry.diagnostics().contacts, 300);
+}
+
+TEST(VectorTargets, NormalRadiiMatchThePortableKernel) {
+  if (vector_targets_here().empty()) GTEST_SKIP() << "no vector target on this processor";
+  const System start = fallen_bed(
+      {"particles.radius_distribution=normal", "particles.radius_std=1.5e-4"}, 0.12, 0.09);
+  ASSERT_NE(*std::min_element(start.particles.radius.begin(), start.particles.radius.end()),
+            *std::max_element(start.particles.radius.begin(), start.particles.radius.end()));
+  std::uint64_t events = 0;
+  const System poly = expect_every_target_matches(start, 2000 / length_divisor, true,
+                                                  "normal radii, wet", [&](const System& s) {
+                                                    for (const std::uint8_t e : s.pairs.event)
+                                                      events += e;
+                                                  });
+  EXPECT_GT(events, 0u) << "no bridge events in the compared steps: a weak test";
+  EXPECT_GT(poly.diagnostics().contacts, 300);
+}
+
+TEST(VectorTargets, RollingResistanceMatchesThePortableKernel) {
+  if (vector_targets_here().empty()) GTEST_SKIP() << "no vector target on this processor";
+  const System start = fallen_bed({"particle_particle.rolling_friction=0.1"}, 0.07);
+  ASSERT_TRUE(start.model.particle_particle.rolling);
+  const System rolling =
+      expect_every_target_matches(start, 2000 / length_divisor, true, "wet, rolling resistance");
+  EXPECT_GT(rolling.diagnostics().contacts, 300);
 }

@@ -294,3 +294,40 @@ values = [90]
   EXPECT_EQ(rz.status, 2) << rz.output;
   expect_has(rz.output, {"study.toml:11:", "zip", "theta", "1 values", "gamma"});
 }
+
+// A point whose run stops on an error (here a numeric blow-up: the falling beads pass a
+// simulation.max_speed of 0.05 m/s after 5 ms of fall) is "failed" in study.csv and in --status,
+// with the run's reason kept in its failed.txt; the study exits 1, the other point finishes, and
+// the next run of the study tries the failed point again (and not the finished one).
+TEST(Study, PointThatStopsOnAnErrorIsFailedWithItsReason) {
+  const fs::path d = write_study("study_failed", R"([study]
+name = "failing"
+case = "small_drum.toml"
+set = ["simulation.end_time=0.02", "analysis.mean_window=0.01", "analysis.pdf_window=0.01",
+       "analysis.map_window=0.01"]
+
+[[axis]]
+name = "vmax"
+key = "simulation.max_speed"
+values = [100, 0.05]
+)");
+  const fs::path out = d / "out";
+  const RunResult first = run_wetdem(study_args(d, out, 2));
+  EXPECT_EQ(first.status, 1) << first.output;
+  expect_has(first.output, {"point 'vmax0.05' failed (exit 3)", "numeric blow-up"});
+  const auto table = read_csv(out / "study.csv");
+  ASSERT_EQ(table.size(), 3u);
+  EXPECT_EQ(table[1][0], "vmax100");
+  EXPECT_EQ(table[1][1], "finished");
+  EXPECT_EQ(table[2][0], "vmax0.05");
+  EXPECT_EQ(table[2][1], "failed");
+  expect_has(read_bytes(out / "points" / "vmax0.05" / "failed.txt"),
+             {"failed (exit 3)", "numeric blow-up", "simulation.max_speed = 0.05 m/s"});
+  const RunResult status = run_wetdem({"study", "--status", out.string()});
+  EXPECT_EQ(status.status, 0) << status.output;
+  expect_has(status.output, {"failed  point 'vmax0.05' failed (exit 3)",
+                             "1 of 2 points finished, 1 failed, 0 unfinished, 0 not started"});
+  const RunResult again = run_wetdem(study_args(d, out, 2));
+  EXPECT_EQ(again.status, 1) << again.output;
+  expect_has(again.output, {"1 finished, 1 to run", "point 'vmax0.05' failed (exit 3)"});
+}

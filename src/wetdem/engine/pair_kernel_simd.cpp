@@ -9,7 +9,7 @@
 //   * the end of the force pass (finish_simd: kick and drift), a vector of particles at a time.
 // Every lane runs the operations of the portable kernels (engine/forces.cpp) in their order, with
 // no fused multiply-add and correctly rounded division and square root, so every target gives the
-// same bits as the portable path (test: DrumRuns.EveryVectorTargetMatchesThePortableKernel).
+// same bits as the portable path (tests: VectorTargets.* in tests/physics/test_drum_runs.cpp).
 // Lanes that are not in use read particle 0 (a valid address) and are never stored.
 //
 // Sizeless vector types (SVE, RISC-V V) cannot be members of the lane law's structs; those

@@ -368,6 +368,8 @@ int run_study(const Study& study, const StudyOptions& opt) {
         if (!opt.figures) args.push_back("--no-figures");
       }
       j.start_time = j.action == Action::Fresh ? 0.0 : time_reached(pd);
+      std::error_code removed;
+      fs::remove(pd / "failed.txt", removed);  // (a failure of an earlier try)
       j.pid = spawn(args, d / "logs" / (p.name + ".txt"));
       if (j.pid < 0) {
         failures.push_back(fmt::format("point '{}' could not be started: fork failed: {}", p.name,
@@ -398,6 +400,11 @@ int run_study(const Study& study, const StudyOptions& opt) {
         } else if (!stopped) {
           failures.push_back(fmt::format("point '{}' failed (exit {}): {}", p.name, code,
                                          last_line(d / "logs" / (p.name + ".txt"))));
+          // the table says "failed" and the published point keeps why
+          std::error_code made;
+          fs::create_directories(d / "points" / p.name, made);
+          write_file_atomic((d / "points" / p.name / "failed.txt").string(),
+                            failures.back() + "\n");
           std::fprintf(stderr, "\nwetdem study: %s\n", failures.back().c_str());
         }
         running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
@@ -466,7 +473,7 @@ std::string study_status(const std::string& dir) {
   const Study st = load_study_directory(dir);
   const auto j = nlohmann::json::parse(read_text(fs::path(dir) / "study.json"));
   std::string out = fmt::format("study {} ({}) in {}\n", st.name, st.title, dir);
-  std::size_t done = 0, partial = 0;
+  std::size_t done = 0, failed = 0, partial = 0;
   for (std::size_t i = 0; i < st.points.size(); ++i) {
     const fs::path pd = fs::path(dir) / "points" / st.points[i].name;
     const double end = j["points"][i].value("end_time", 0.0);
@@ -479,6 +486,11 @@ std::string study_status(const std::string& dir) {
                                 s["angle_of_repose_mean"].get<double>(),
                                 s.value("angle_of_repose_std", 0.0))
                   : "finished";
+    } else if (point_failed(pd)) {
+      ++failed;
+      std::string why = read_text(pd / "failed.txt");
+      while (!why.empty() && why.back() == '\n') why.pop_back();
+      state = "failed  " + why;
     } else if (fs::exists(pd / "case.toml")) {
       ++partial;
       state = fmt::format("unfinished  t = {:.3f} of {} s{}", time_reached(pd), end,
@@ -488,8 +500,8 @@ std::string study_status(const std::string& dir) {
     }
     out += fmt::format("  {:<28} {}\n", st.points[i].name, state);
   }
-  out += fmt::format("{} of {} points finished, {} unfinished, {} not started\n", done,
-                     st.points.size(), partial, st.points.size() - done - partial);
+  out += fmt::format("{} of {} points finished, {} failed, {} unfinished, {} not started\n", done,
+                     st.points.size(), failed, partial, st.points.size() - done - failed - partial);
   return out;
 }
 

@@ -474,6 +474,10 @@ bool point_finished(const std::filesystem::path& dir) {
   return fs::exists(dir / "summary.json") && run_finished(dir);
 }
 
+bool point_failed(const std::filesystem::path& dir) {
+  return fs::exists(dir / "failed.txt") && !point_finished(dir);
+}
+
 std::string study_table(const Study& study, const std::string& dir) {
   std::vector<std::string> columns;
   std::set<std::string> seen;
@@ -497,6 +501,8 @@ std::string study_table(const Study& study, const std::string& dir) {
           if (seen.insert(k).second) columns.push_back(k);
         }
       }
+    } else if (point_failed(pd)) {
+      state = "failed";
     } else if (fs::exists(pd / "case.toml")) {
       state = "unfinished";
     }

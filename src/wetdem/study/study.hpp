@@ -53,6 +53,9 @@ void check_study(const Study& study);
 // wrote summary.json; `run_finished` alone: the run ended, the analysis may be missing.
 bool run_finished(const std::filesystem::path& dir);
 bool point_finished(const std::filesystem::path& dir);
+// A point failed when its last run ended in an error: DIR/failed.txt holds the study's message
+// (the exit status and the run's last line); the study runs the point again next time.
+bool point_failed(const std::filesystem::path& dir);
 
 // DIR/study.csv: one row per point (point, status, the axes, then every number and boolean of the
 // point's summary.json as a dotted column, e.g. bridges.fraction_at_vmax), numbers written as
