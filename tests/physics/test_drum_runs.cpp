@@ -501,3 +501,28 @@ TEST(VectorTargets, RollingResistanceMatchesThePortableKernel) {
       expect_every_target_matches(start, 2000 / length_divisor, true, "wet, rolling resistance");
   EXPECT_GT(rolling.diagnostics().contacts, 300);
 }
+
+// Lubrication (SPEC 3): the viscous force of the bridges apart, between beads and with the
+// drum's wall (its bridges, alpha = 0.25). The run must differ from one without lubrication (the
+// force acts), and every target must match the portable kernel.
+TEST(VectorTargets, LubricationMatchesThePortableKernel) {
+  if (vector_targets_here().empty()) GTEST_SKIP() << "no vector target on this processor";
+  const System start = fallen_bed({"liquid.lubrication=true", "liquid.viscosity=1e-3"}, 0.07);
+  ASSERT_TRUE(start.model.liquid.lubrication);
+  std::size_t pairs_apart = 0, wall_bridges_apart = 0;
+  for (std::size_t k = 0; k < start.pairs.size(); ++k)
+    pairs_apart += start.pairs.bridge_volume[k] > 0.0 && start.pairs.gap[k] > 0.0;
+  for (std::size_t e = 0; e < start.wall_table.record.size(); ++e)
+    wall_bridges_apart +=
+        start.wall_table.record[e].bridge_volume > 0.0 && start.wall_table.gap[e] > 0.0;
+  EXPECT_GT(pairs_apart, 300u) << "few bridges apart: a weak test";
+  EXPECT_GT(wall_bridges_apart, 5u) << "few wall bridges apart: a weak test";
+  const System lubricated =
+      expect_every_target_matches(start, 2000 / length_divisor, true, "wet, lubrication");
+  System without = start;
+  without.model.liquid.lubrication = false;
+  without.use_simd = false;
+  for (int step = 0; step < 2000 / length_divisor; ++step) without.advance();
+  EXPECT_FALSE(same_bits(without.particles.velocity, lubricated.particles.velocity))
+      << "lubrication changed nothing";
+}

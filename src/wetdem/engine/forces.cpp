@@ -38,13 +38,6 @@ namespace pair_lanes = ::wetdem::HWY_NAMESPACE::lanes;
 
 namespace {
 
-// Viscous lubrication of a bridge (not in the thesis; SPEC 3, off by default):
-// F = -6 pi mu_l r*^2 v_n / s along n, with s held at r*/100 and above.
-inline double lubrication_force(double viscosity, double r_star, double gap, double vn) {
-  const double s = std::max(gap, 0.01 * r_star);
-  return -6.0 * pi * viscosity * r_star * r_star * vn / s;
-}
-
 static_assert(sizeof(PairRecord) == pair_record_stride * sizeof(double));
 static_assert(offsetof(PairRecord, sliding_spring) == 0);
 static_assert(offsetof(PairRecord, rupture_distance) == 3 * sizeof(double));
@@ -70,8 +63,8 @@ inline const double* vec3_doubles(const Vec3* p) {
   return reinterpret_cast<const double*>(p);
 }
 
-// The portable kernel over pairs [k0, k1): the lane law for one pair at a time, plus the optional
-// rolling resistance and lubrication that the vector kernel does not have.
+// The portable kernel over pairs [k0, k1): the lane law for one pair at a time, with the optional
+// rolling resistance and lubrication (engine/pair_lanes-inl.h) compiled in only where on.
 template <bool Rolling, bool Lubrication>
 void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const LiquidModel& liq,
                         std::size_t k0, std::size_t k1, PairLists& lists) {
@@ -146,7 +139,9 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const LiquidM
       tj += Vec3{tr[0], tr[1], tr[2]};
     }
     if (Lubrication && pairs.bridge_volume[k] > 0.0 && gap > 0.0) {
-      f += lubrication_force(liq.viscosity, out.reduced_radius, gap, out.normal_velocity) * n;
+      f += pair_lanes::lubrication_force(liq.viscosity, out.reduced_radius, gap,
+                                         out.normal_velocity) *
+           n;
     }
     rec.sliding_spring = {out.spring[0], out.spring[1], out.spring[2]};
     d.force[3 * (k - d.force_first)] = f.x;
@@ -173,14 +168,28 @@ bool System::simd_available() {
 }
 
 std::string System::kernels() const {
-  if (simd_pass()) return simd_target_name(simd_target()) + " vector kernels";
-  const char* why = !use_simd || !simd_available() ? "WETDEM_SIMD=scalar" : "lubrication";
-  return fmt::format("portable kernels ({})", why);
+  if (simd_pass()) {
+    std::string text = simd_target_name(simd_target()) + " vector kernels";
+    bool other_walls = false;
+    for (const Wall& w : model.walls)
+      other_walls =
+          other_walls || (w.shape != WallShape::Plane && w.shape != WallShape::CylinderInner);
+    if (model.particle_wall.rolling)
+      text += " (the walls on the portable loop: rolling resistance)";
+    else if (other_walls)
+      text += " (the walls on the portable loop: orifice, cone or box walls)";
+    return text;
+  }
+  if (!use_simd) return "portable kernels (vector kernels switched off)";
+  const char* chosen = std::getenv("WETDEM_SIMD");
+  if (chosen != nullptr && *chosen != '\0' && std::string(chosen) != "1" &&
+      std::string(chosen) != "best")
+    return fmt::format("portable kernels (WETDEM_SIMD={})", chosen);
+  return "portable kernels (no AVX2, AVX-512 or NEON on this processor)";
 }
 
 bool System::simd_pass() const {
-  const LiquidModel& liq = model.liquid;
-  return use_simd && simd_available() && !(liq.enabled && liq.lubrication);
+  return use_simd && simd_available();
 }
 
 void System::prepare_force_pass(bool bodies_as_before) {
@@ -291,8 +300,11 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
            pp.rolling,
            pp.rolling_stiffness,
            pp.rolling_damping,
-           pp.rolling_friction};
+           pp.rolling_friction,
+           lubrication,
+           liq.viscosity};
   d.rolling_spring = pp.rolling ? vec3_doubles(pairs.rolling_spring.data()) : nullptr;
+  d.bridge_volume = lubrication ? pairs.bridge_volume.data() : nullptr;
   const bool simd = simd_pass();
   auto kernel = [&](const PairKernelData& db, std::size_t k0, std::size_t k1, PairLists& lists) {
     if (simd)
@@ -384,7 +396,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
         fcap = pair_lanes::capillary_magnitude(gap, rec.capillary_max, rec.separation_scale);
         double f_along_n = -fcap;
         if (lubrication && gap > 0.0)
-          f_along_n += lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
+          f_along_n += pair_lanes::lubrication_force(liq.viscosity, rp, gap, dot(vc, nrm));
         f += f_along_n * nrm;
       }
       wt_event[slot] =
@@ -479,7 +491,9 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
                                  pw.friction_static,
                                  pw.friction_dynamic,
                                  dt,
-                                 wet};
+                                 wet,
+                                 lubrication,
+                                 liq.viscosity};
   const FinishData finish_data{vec3_doubles(force_out),
                                vec3_doubles(torque_out),
                                0,

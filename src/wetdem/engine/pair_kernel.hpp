@@ -2,9 +2,8 @@
 // every pair with a force (engine/pair_lanes-inl.h), written into the pair table (the forces of a
 // fused pass into the block's scratch, PairKernelData::force). Two kernels with the same bits: the
 // portable one (engine/forces.cpp, any options) and the vector one (engine/pair_kernel_simd.cpp,
-// written once with Highway and dispatched at run time to the processor's best target, core/simd;
-// without rolling resistance and lubrication). This header holds plain data only, as every
-// target's code includes it.
+// written once with Highway and dispatched at run time to the processor's best target, core/simd).
+// This header holds plain data only, as every target's code includes it.
 #pragma once
 
 #include <cstddef>
@@ -23,6 +22,9 @@ struct PairLawParams {
   // rolling resistance (Luding 2008): on, k_r [N/m], gamma_r [kg/s], mu_r [-]
   bool rolling = false;
   double rolling_stiffness = 0.0, rolling_damping = 0.0, rolling_friction = 0.0;
+  // viscous lubrication of the bridges between beads apart (SPEC 3): on, mu_l [Pa s]
+  bool lubrication = false;
+  double viscosity = 0.0;
 };
 }  // namespace lanes
 
@@ -44,6 +46,9 @@ struct PairKernelData {
   // the rolling springs xi_r [m], 3 per pair (PairTable::rolling_spring), where rolling
   // resistance is on (law.rolling), else null
   double* rolling_spring;
+  // the bridge volumes V_b [m^3] per pair (PairTable::bridge_volume), where lubrication is on
+  // (law.lubrication), else null
+  const double* bridge_volume;
   double* record;  // PairRecord array, pair_record_stride doubles each (layout checked in
                    // forces.cpp): sliding spring 0-2, S_c 3, F_max 4, sqrt(r / V_b) 5
   const std::uint8_t* was_in_contact;  // per pair
@@ -112,7 +117,7 @@ void finish_simd(const FinishData& d, std::size_t b, std::size_t e, FinishResult
 // System::force_pass (`wall_entry`: gap and normal of a plane or the inside of a cylinder,
 // evaluate_contact, the wall bridge's capillary force, the entry's flags and outputs) with the
 // same operations, so the same bits; each entry's force and torque are then added to its
-// particle's in the order of the entries. Without rolling resistance and lubrication.
+// particle's in the order of the entries. Without rolling resistance.
 inline constexpr std::size_t wall_param_stride = 16;  // doubles per wall in `walls`
 struct WallKernelData {
   const double* position;  // 3 per particle
@@ -145,11 +150,12 @@ struct WallKernelData {
   double stiffness, damping, tangential_stiffness, tangential_damping, friction_static,
       friction_dynamic, dt;
   bool wet;
+  bool lubrication;  // the wall bridges' viscous lubrication (SPEC 3), with viscosity mu_l [Pa s]
+  double viscosity;
 };
 void wall_kernel_simd(const WallKernelData& d, std::size_t s0, std::size_t s1);
 
-// The vector kernel over pairs [k0, k1), on the target core/simd.hpp chose. Only without rolling
-// resistance and lubrication.
+// The vector kernel over pairs [k0, k1), on the target core/simd.hpp chose.
 void pair_kernel_simd(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists);
 
 }  // namespace wetdem

@@ -3,7 +3,8 @@
 // fallback), chosen at run time by core/simd.hpp:
 //   * the pair kernel: two vectors of list pairs at once through the lane law of
 //     engine/pair_lanes-inl.h (stage A: every gap, the capillary force of bridged pairs apart;
-//     stage B: the whole law for the touching pairs);
+//     stage B: the whole law for the touching pairs, with rolling resistance, and with
+//     lubrication for the bridged pairs apart);
 //   * the wall kernel: the particle-wall entries, planes and cylinders (stage A: gaps and
 //     flags; stage B: the law for the entries that need it);
 //   * the end of the force pass (finish_simd: kick and drift), a vector of particles at a time.
@@ -126,9 +127,12 @@ constexpr std::size_t finish_prefetch = 32;
 
 // Stage A over pairs [k0, k1): every gap; the touching pairs go to `work`, with their
 // was_in_contact (0 or 1) in `bonded_work` at the same places, for stage B. Returns their count.
-// Bridged pairs apart get their capillary force here (most pairs with a force in a wet bed).
+// Bridged pairs apart get their capillary force here (most pairs with a force in a wet bed), or,
+// with lubrication, go to `apart_work` (*apart_count of them) for stage B's whole law, as the
+// portable kernel has them.
 std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
-                        std::uint32_t* work, std::uint32_t* bonded_work, PairLists& lists) {
+                        std::uint32_t* work, std::uint32_t* bonded_work, std::uint32_t* apart_work,
+                        std::size_t& apart_count, PairLists& lists) {
   const VD zero(0.0);
   const hn::Rebind<std::uint32_t, D> du;
   std::size_t count = 0;
@@ -202,8 +206,17 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     store_flags(d.active + k, n, need);
     std::uint64_t event = 0;
     const std::uint64_t apart = bonded & ~touching;
-    if (apart != 0) {  // records whose pairs are apart: the capillary force only, here
-      VD tail[3];      // S_c, F_max, sqrt(r / V_b)
+    if (apart != 0 && d.law.lubrication) {
+      for (int q = 0; q < P; ++q) {
+        const std::size_t shift = N * static_cast<std::size_t>(q);
+        if (const std::uint64_t a = (apart >> shift) & first_bits(N); a != 0) {
+          hn::CompressStore(hn::Iota(du, static_cast<std::uint32_t>(k + shift)), mask_bits(du, a),
+                            du, apart_work + apart_count);
+          apart_count += static_cast<std::size_t>(__builtin_popcountll(a));
+        }
+      }
+    } else if (apart != 0) {  // records whose pairs are apart: the capillary force only, here
+      VD tail[3];             // S_c, F_max, sqrt(r / V_b)
       load_record_tails(d, k, n, tail);
       VD f[3], fcap;
       VM rupture;
@@ -232,9 +245,12 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
 }
 
 // Stage B over the pairs in work[0, count): the whole law, results stored to their pairs.
-// Torques go to lists.torque at the work entry's place after lists.n_touching.
+// Touching pairs (apart false): torques go to lists.torque at the work entry's place after
+// lists.n_touching. Bridged pairs apart (apart true, bonded_work unread): no torques, and the
+// lubrication force where V_b > 0 and s > 0.
 void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
-                     const std::uint32_t* bonded_work, std::size_t count, const PairLists& lists) {
+                     const std::uint32_t* bonded_work, std::size_t count, const PairLists& lists,
+                     bool apart) {
   alignas(64) std::uint32_t first[W], second[W], pair[W];
   for (std::size_t m = 0; m < count; m += W) {
     const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
@@ -270,8 +286,8 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     in.rupture_distance = tail[0];
     in.capillary_max = tail[1];
     in.separation_scale = tail[2];
-    in.bonded = VM(false);
-    if (d.law.wet) {
+    in.bonded = VM(apart);
+    if (d.law.wet && !apart) {
       std::uint64_t bonded = 0;
       for (unsigned l = 0; l < n; ++l)
         bonded |= static_cast<std::uint64_t>(bonded_work[m + l]) << l;
@@ -280,7 +296,17 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     lanes::PairOut<VD, VM> out;
     lanes::pair_force(d.law, in, out);
     alignas(64) double rolling[3][W];
-    if (d.law.rolling) {  // rolling resistance (every pair here touches)
+    if (apart) {  // lubrication: F_l n (engine/pair_lanes-inl.h)
+      alignas(64) double vb[W];
+      for (unsigned l = 0; l < W; ++l) vb[l] = l < n ? d.bridge_volume[pair[l]] : 0.0;
+      const VD volume = load_all(vb);
+      const VD zero(0.0);
+      const VM lubricated = (volume > zero) & (out.gap > zero);
+      const VD fl = lanes::lubrication_force(d.law.viscosity, out.reduced_radius, out.gap,
+                                             out.normal_velocity);
+      for (int c = 0; c < 3; ++c)
+        out.force[c] = select(lubricated, out.force[c] + fl * out.normal[c], out.force[c]);
+    } else if (d.law.rolling) {  // rolling resistance (every pair here touches)
       VD xr[3], tr[3];
       load3(d.rolling_spring, 3, pair, xr);
       lanes::rolling_torque<VD, VM>(d.law, out.normal, out.reduced_radius, in.wi, in.wj,
@@ -295,6 +321,7 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     for (int c = 0; c < 3; ++c) {
       store_all(out.spring[c], spring[c]);
       store_all(out.force[c], force[c]);
+      if (apart) continue;
       const std::size_t at_torque = lists.n_touching + m;
       store_lanes(out.torque_i[c], lists.torque[c] + at_torque, n);
       store_lanes(out.torque_j[c], lists.torque[3 + c] + at_torque, n);
@@ -310,7 +337,7 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
         rec[c] = spring[c][l];
         f[c] = force[c][l];
       }
-      if (d.law.rolling)
+      if (d.law.rolling && !apart)
         for (int c = 0; c < 3; ++c) d.rolling_spring[3 * k + c] = rolling[c][l];
       if (d.store_outputs) {
         d.normal_force[k] = fn[l];
@@ -323,11 +350,14 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
 
 void PairKernel(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists) {
   constexpr std::size_t block = 512;
-  std::uint32_t work[block + W], bonded_work[block + W];  // (room for a whole vector's store)
+  // (room for a whole vector's store)
+  std::uint32_t work[block + W], bonded_work[block + W], apart_work[block + W];
   for (std::size_t b = k0; b < k1; b += block) {
-    const std::size_t count =
-        find_forces(d, b, (b + block < k1 ? b + block : k1), work, bonded_work, lists);
-    evaluate_forces(d, work, bonded_work, count, lists);
+    std::size_t apart_count = 0;
+    const std::size_t count = find_forces(d, b, (b + block < k1 ? b + block : k1), work,
+                                          bonded_work, apart_work, apart_count, lists);
+    evaluate_forces(d, work, bonded_work, count, lists, false);
+    if (apart_count > 0) evaluate_forces(d, apart_work, nullptr, apart_count, lists, true);
     if (!d.law.wet) {  // the pairs with a force: the touching ones (find_forces)
       std::memcpy(lists.with_force + lists.n_with_force, work, count * sizeof(std::uint32_t));
       lists.n_with_force += count;
@@ -617,7 +647,10 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
       // the wall bridge (Eq. 4-6), with the record's F_max and sqrt(r / V_b)
       const VM has_bridge = VM(d.wet) & go & (vb > zero);
       const VD fcap = select(has_bridge, lanes::capillary_magnitude(gap, capmax, sep), zero);
-      const VD f_along = -fcap;
+      VD f_along = -fcap;
+      if (d.lubrication)  // the viscous force of a wall bridge apart (engine/pair_lanes-inl.h)
+        f_along = select(has_bridge & (gap > zero),
+                         f_along + lanes::lubrication_force(d.viscosity, g.rp, gap, vn), f_along);
       const std::uint64_t event = d.wet ? bits_of(go & bridges & ((!bonded) | (gap >= sc))) : 0;
       const std::uint64_t touching_bits = bits_of(touching), bridge_bits = bits_of(has_bridge);
       alignas(64) double f_contact[3][W], t_contact[3][W], f_bridge[3][W], new_spring[3][W],

@@ -82,6 +82,16 @@ inline T capillary_magnitude(const T& gap, const T& capillary_max, const T& sepa
   return select(gap <= T(0.0), capillary_max, apart);
 }
 
+// Viscous lubrication of a bridge whose bodies are apart (not in the thesis; SPEC 3, off by
+// default; Reynolds' squeeze film between spheres): F = -6 pi mu_l r*^2 v_n / s along n, the gap s
+// held at r*/100 and above (a wall: r* = r_i). Added where V_b > 0 and s > 0.
+template <class T>
+inline T lubrication_force(double viscosity, const T& r_star, const T& gap, const T& vn) {
+  const T least = T(0.01) * r_star;
+  const T s = select(gap < least, least, gap);  // (std::max(gap, least))
+  return T(-6.0 * 3.14159265358979323846) * T(viscosity) * r_star * r_star * vn / s;
+}
+
 // A pair with a record (a bridge, or an empty contact) that does not touch (s >= 0): only the
 // capillary force along -n acts; no torque, and the sliding spring stays as it is. `dist` and
 // `gap` from gap_of. Most pairs with a force in a flowing wet bed are of this kind.

@@ -267,6 +267,12 @@ inline VD radii(const VI& index, const double* radius, double uniform) {
   return uniform > 0.0 ? VD(uniform) : gather(index, radius);
 }
 
+// All W lanes from an aligned array.
+inline VD load_all(const double* in) {
+  VD v;
+  for (int q = 0; q < P; ++q) v.v[q] = hn::Load(D(), in + N * static_cast<std::size_t>(q));
+  return v;
+}
 // All W lanes to an aligned array; the first n to p (only those are written).
 inline void store_all(const VD& v, double* out) {
   for (int q = 0; q < P; ++q) hn::Store(v.v[q], D(), out + N * static_cast<std::size_t>(q));

@@ -80,7 +80,7 @@ class System {
   bool use_simd = true;
   static bool simd_available();
   // The kernels this model runs: the vector target's name (core/simd.hpp), or "portable" with
-  // the reason (rolling resistance, lubrication, periodic boundaries, WETDEM_SIMD=scalar).
+  // the reason (WETDEM_SIMD=scalar, no vector unit), and which walls run the portable loop.
   std::string kernels() const;
   // Particles per block of the force pass (System::force_pass). Any size gives the same bits;
   // tests make it small to cross many block boundaries.
