@@ -1,11 +1,11 @@
 // Long runs of wet drums: the tests here cost most of the suite's time.
 //  * Liquid conservation (SPEC.md section 3 "Conservation"): sum V_f + sum V_b stays at its
 //    initial value to 1e-12 relative at every output (0.01 s) and every 100 steps in between,
-//    over 0.25 s of a wet drum whose rotation starts at 0.05 s (0.2 s of rotation): the default
-//    liquid (beta = 0.6, C_D = 0.5), and beta = 0.03 with C_D = 1, and beta = 2 with C_D = 0.
-//    The drum is smaller than the thesis' (D = 50 mm, 1200 beads, same film per bead as Table 1)
-//    to keep the suite's time down; the liquid model is the same. These runs use one OpenMP
-//    thread: they test conservation, not threading, and on a loaded machine spinning OpenMP
+//    over 0.25 s (0.12 s under the sanitizers) of a wet drum whose rotation starts at 0.05 s:
+//    the default liquid (beta = 0.6, C_D = 0.5), beta = 0.03 with C_D = 1, and beta = 2 with
+//    C_D = 0. The drum is smaller than the thesis' (D = 50 mm, 1200 beads, same film per bead as
+//    Table 1) to keep the suite's time down; the liquid model is the same. These runs use one
+//    OpenMP thread: they test conservation, not threading, and on a loaded machine spinning OpenMP
 //    threads made them 50x slower (see the determinism test for threads).
 //  * Determinism: the same wet case run twice, and on 1, 2 and 3 OpenMP threads, gives bitwise
 //    identical state (positions, velocities, spins, films, every contact record) after 3000 steps
@@ -32,6 +32,17 @@ using namespace wetdem;
 using namespace wetdem::test;
 
 namespace {
+
+// Under the sanitizers (CI's second pass, some ten times slower) the long runs are shorter: the
+// compared runs of the vector-target tests a fifth as long, the conservation runs 0.12 s instead
+// of 0.25 s. The normal build runs them at full length.
+#ifdef WETDEM_SANITIZED
+constexpr int length_divisor = 5;
+constexpr double conservation_end = 0.12;  // [s]
+#else
+constexpr int length_divisor = 1;
+constexpr double conservation_end = 0.25;  // [s]
+#endif
 
 constexpr int small_drum_particles = 1200;
 constexpr double small_drum_diameter = 0.05;  // [m], the bed fills about 40 %
@@ -60,7 +71,7 @@ void check_conservation(const std::vector<std::string>& sets) {
   const double v0 = s.liquid_total();
   ASSERT_GT(v0, 0.0);
   const auto steps_per_output = static_cast<std::uint64_t>(std::llround(0.01 / s.model.dt));
-  const auto end = static_cast<std::uint64_t>(std::llround(0.25 / s.model.dt));
+  const auto end = static_cast<std::uint64_t>(std::llround(conservation_end / s.model.dt));
   double worst = 0.0;
   std::int64_t most_bridges = 0;
   // films only grow through ruptures (formation only draws on them): watch every bead's film
@@ -97,8 +108,8 @@ void check_conservation(const std::vector<std::string>& sets) {
   EXPECT_GT(d.bridge_volume, 0.0);
   EXPECT_TRUE(film_rose)
       << "no rupture gave liquid back to a bead's film (checked every 100 steps)";
-  // the drum turned 0.2 s at 25 RPM
-  EXPECT_NEAR(s.model.drum.angle(s.time), 0.2 * 25 * 2 * pi / 60, 1e-9);
+  // the drum turned from 0.05 s at 25 RPM
+  EXPECT_NEAR(s.model.drum.angle(s.time), (conservation_end - 0.05) * 25 * 2 * pi / 60, 1e-9);
   // end plates (bridges = false) never hold liquid
   const std::size_t nw = s.model.walls.size();
   ASSERT_EQ(nw, 3u);
@@ -394,15 +405,9 @@ TEST(DrumRuns, FusedStepsKeepRecordsAndFilmsOfEveryStep) {
 // The vector kernels (engine/pair_kernel_simd.cpp) on every Highway target this processor has,
 // and the portable ones, compute the same law with the same operations: the runs must agree to
 // the bit, wet (contacts, bridges, ruptures) and dry, with one radius and with a distribution of
-// radii, and with rolling resistance (between the beads; with the walls the portable loop runs).
-// (Lubrication runs the portable kernels on every target.) One test per scene, every target in
-// each. Under the sanitizers (CI's second pass, some ten times slower) the compared runs are a
-// fifth as long; the normal build runs them at full length (3000 wet steps, 2000 of the others).
-#ifdef WETDEM_SANITIZED
-constexpr int length_divisor = 5;
-#else
-constexpr int length_divisor = 1;
-#endif
+// radii, with rolling resistance (between the beads; with the walls the portable loop runs) and
+// with lubrication. One test per scene, every target in each; 3000 wet steps, 2000 of the others
+// (a fifth under the sanitizers: length_divisor).
 
 std::vector<SimdTarget> vector_targets_here() {
   std::vector<SimdTarget> targets;
