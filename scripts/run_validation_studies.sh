@@ -12,6 +12,10 @@ studies_dir=${1:-/work/studies}
 jobs=${2:-$(nproc)}
 wetdem=${WETDEM:-build/bin/wetdem}
 mkdir -p "$studies_dir"
+# Started with setsid (as docs/validation.md shows), the studies form a scheduling group of their
+# own, and Linux shares the cores between groups equally whatever their processes' nice values:
+# lower the group's weight too, so that the machine's other work keeps its speed.
+if [ -w /proc/self/autogroup ]; then echo 19 > /proc/self/autogroup 2>/dev/null || true; fi
 # case7_long (one 100 s point, some 5 hours) comes last: the studies before it answer more
 # findings per hour.
 for study in capillary dry_speed time_step wall_friction wall_bridges liquid_parameters \

@@ -7,7 +7,7 @@
 // was preempted: another process shares the cores, or there are more threads than cores) sleeps
 // until it is woken (std::atomic wait / notify: a futex on Linux). It used to yield its core
 // instead, and a yield hands the core to whatever else is runnable there for a whole time slice:
-// a test of 600 two-thread steps took 145 s beside two nice-19 processes, against 0.9 s alone.
+// a test of 600 two-thread steps took 145 s beside two busy processes, against 0.9 s alone.
 // The one who releases the waiters calls notify_all, which costs no system call while nobody
 // sleeps.
 #pragma once
