@@ -63,7 +63,8 @@ int info(const wetdem::Config& c, bool json) {
       "particle-wall        k = {:.6g} N/m, gamma = {:.6g} kg/s, t_c = {:.6g} s\n"
       "time step            dt = {:.6g} s = {:.3f} t_c\n"
       "neighbour range      skin {:.4g} m beyond contact (bridges carried to their rupture)\n"
-      "kernels              {} (this processor: {}; WETDEM_SIMD chooses)\n",
+      "kernels              {}\n"
+      "vector targets       {} (this processor; WETDEM_SIMD chooses)\n",
       s.particles.size(), d.particle_mass, d.particle_radius, d.stiffness_pp, d.damping_pp,
       d.collision_time_pp, d.stiffness_pw, d.damping_pw, d.collision_time_pw, m.dt, d.dt_over_tc,
       d.neighbour_range, s.kernels(), targets);
