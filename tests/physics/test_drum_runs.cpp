@@ -38,10 +38,12 @@ namespace {
 // of 0.25 s. The normal build runs them at full length.
 #ifdef WETDEM_SANITIZED
 constexpr int length_divisor = 5;
-constexpr double conservation_end = 0.12;  // [s]
+constexpr double conservation_end = 0.12;        // [s]
+constexpr std::size_t least_plate_entries = 40;  // (62 at 0.12 s)
 #else
 constexpr int length_divisor = 1;
 constexpr double conservation_end = 0.25;  // [s]
+constexpr std::size_t least_plate_entries = 100;
 #endif
 
 constexpr int small_drum_particles = 1200;
@@ -120,7 +122,7 @@ void check_conservation(const std::vector<std::string>& sets) {
     ASSERT_EQ(s.wall_table.record[e].bridge_volume, 0.0);
     ASSERT_FALSE(s.wall_table.record[e].was_in_contact);
   }
-  EXPECT_GT(plate_entries, 100u) << "beads near the end plates: a weak test";
+  EXPECT_GT(plate_entries, least_plate_entries) << "few beads near the end plates: a weak test";
 }
 
 template <class T>
