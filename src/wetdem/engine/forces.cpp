@@ -161,6 +161,14 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const LiquidM
   }
 }
 
+// Whether a wall is of a shape the vector wall kernel lacks (it has planes and cylinders): an
+// orifice, cone or box.
+bool walls_beyond_the_vector_kernel(const std::vector<Wall>& walls) {
+  for (const Wall& w : walls)
+    if (w.shape != WallShape::Plane && w.shape != WallShape::CylinderInner) return true;
+  return false;
+}
+
 }  // namespace
 
 bool System::simd_available() {
@@ -170,13 +178,9 @@ bool System::simd_available() {
 std::string System::kernels() const {
   if (simd_pass()) {
     std::string text = simd_target_name(simd_target()) + " vector kernels";
-    bool other_walls = false;
-    for (const Wall& w : model.walls)
-      other_walls =
-          other_walls || (w.shape != WallShape::Plane && w.shape != WallShape::CylinderInner);
     if (model.particle_wall.rolling)
       text += " (the walls on the portable loop: rolling resistance)";
-    else if (other_walls)
+    else if (walls_beyond_the_vector_kernel(model.walls))
       text += " (the walls on the portable loop: orifice, cone or box walls)";
     return text;
   }
@@ -216,10 +220,7 @@ void System::prepare_force_pass(bool bodies_as_before) {
   ++pass_sequence_;
   pair_sums_.resize(2 * n);  // forces, then torques, per particle; all zero between passes
   // the walls' parameters for the vector wall kernel (WallKernelData::walls)
-  portable_walls_ = false;
-  for (const Wall& w : model.walls)
-    portable_walls_ =
-        portable_walls_ || (w.shape != WallShape::Plane && w.shape != WallShape::CylinderInner);
+  portable_walls_ = walls_beyond_the_vector_kernel(model.walls);
   if (simd_pass() && !model.particle_wall.rolling && !portable_walls_) {
     const std::size_t walls_count = model.walls.size();
     wall_params_.assign(wall_param_stride * walls_count, 0.0);
