@@ -407,9 +407,9 @@ TEST(DrumRuns, FusedStepsKeepRecordsAndFilmsOfEveryStep) {
 // The vector kernels (engine/pair_kernel_simd.cpp) on every Highway target this processor has,
 // and the portable ones, compute the same law with the same operations: the runs must agree to
 // the bit, wet (contacts, bridges, ruptures) and dry, with one radius and with a distribution of
-// radii, with rolling resistance (between the beads; with the walls the portable loop runs) and
-// with lubrication. One test per scene, every target in each; 3000 wet steps, 2000 of the others
-// (a fifth under the sanitizers: length_divisor).
+// radii, with rolling resistance (between the beads and with the walls) and with lubrication. One
+// test per scene, every target in each; 3000 wet steps, 2000 of the others (a fifth under the
+// sanitizers: length_divisor).
 
 std::vector<SimdTarget> vector_targets_here() {
   std::vector<SimdTarget> targets;
@@ -502,8 +502,12 @@ TEST(VectorTargets, NormalRadiiMatchThePortableKernel) {
 
 TEST(VectorTargets, RollingResistanceMatchesThePortableKernel) {
   if (vector_targets_here().empty()) GTEST_SKIP() << "no vector target on this processor";
-  const System start = fallen_bed({"particle_particle.rolling_friction=0.1"}, 0.07);
-  ASSERT_TRUE(start.model.particle_particle.rolling);
+  const System start = fallen_bed(
+      {"particle_particle.rolling_friction=0.1", "particle_wall.rolling_friction=0.1"}, 0.07);
+  ASSERT_TRUE(start.model.particle_particle.rolling && start.model.particle_wall.rolling);
+  std::size_t wall_contacts = 0;
+  for (const double gap : start.wall_table.gap) wall_contacts += gap < 0.0;
+  EXPECT_GT(wall_contacts, 50u) << "few wall contacts: a weak test";
   const System rolling =
       expect_every_target_matches(start, 2000 / length_divisor, true, "wet, rolling resistance");
   EXPECT_GT(rolling.diagnostics().contacts, 300);
@@ -532,4 +536,64 @@ TEST(VectorTargets, LubricationMatchesThePortableKernel) {
   for (int step = 0; step < 2000 / length_divisor; ++step) without.advance();
   EXPECT_FALSE(same_bits(without.particles.velocity, lubricated.particles.velocity))
       << "lubrication changed nothing";
+}
+
+// The walls other than planes and cylinders, whose gaps the vector wall kernel takes lane by lane
+// (Wall::gap): beads fallen into a hopper (a cone, half-angle 35 deg, its outlet of 3 mm radius
+// closed below by an orifice plate with a 1 mm hole) around a box obstacle, wet with wall bridges
+// and with rolling resistance at the walls. Every target must match the portable kernel, with
+// contacts on each of the three shapes.
+TEST(VectorTargets, OrificeConeAndBoxWallsMatchThePortableKernel) {
+  if (vector_targets_here().empty()) GTEST_SKIP() << "no vector target on this processor";
+  Config c = Config::from_string(R"(
+[simulation]
+time_step = 2.5e-6
+[drum]
+enabled = false
+[particles]
+source = "fill"
+count = 600
+[fill]
+shape = "cylinder"
+axis = "y"
+lower = [-0.011, 0.027, -0.011]
+upper = [0.011, 0.09, 0.011]
+[particle_wall]
+rolling_friction = 0.1
+[[wall]]
+name = "hopper"
+type = "cone"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+angle = 35.0
+radius = 0.003
+bridges = true
+[[wall]]
+name = "outlet"
+type = "orifice"
+point = [0.0, 0.003, 0.0]
+normal = [0.0, 1.0, 0.0]
+radius = 0.001
+bridges = true
+[[wall]]
+name = "insert"
+type = "box"
+point = [0.0, 0.018, 0.0]
+size = [0.006, 0.004, 0.006]
+bridges = true
+)",
+                                 "<hopper test scene>");
+  System start = build_system(c);
+  start.initialize();
+  while (start.time < 0.25) start.advance();
+  int touching[3] = {0, 0, 0};
+  for (std::size_t e = 0; e < start.wall_table.gap.size(); ++e)
+    if (start.wall_table.gap[e] < 0.0) ++touching[start.wall_table.wall[e]];
+  EXPECT_GT(touching[0], 20) << "few beads on the cone: a weak test";
+  EXPECT_GT(touching[1], 0) << "no bead on the orifice plate: a weak test";
+  EXPECT_GT(touching[2], 3) << "few beads on the box: a weak test";
+  EXPECT_NE(start.kernels().find("lane by lane"), std::string::npos) << start.kernels();
+  const System hopper =
+      expect_every_target_matches(start, 2000 / length_divisor, true, "hopper, orifice, box");
+  EXPECT_GT(hopper.diagnostics().contacts, 300);
 }

@@ -28,13 +28,13 @@
 #include "wetdem/engine/pair_kernel.hpp"
 #include "wetdem/engine/system.hpp"
 #include "wetdem/liquid/capillary_willett.hpp"
-// (the lane law for T = double, in the baseline target's namespace)
-#include "hwy/highway.h"
+// (the lane law for T = double, plain C++: wetdem::portable::lanes)
+#define WETDEM_LANES_PORTABLE
 #include "wetdem/engine/pair_lanes-inl.h"
 
 namespace wetdem {
 
-namespace pair_lanes = ::wetdem::HWY_NAMESPACE::lanes;
+namespace pair_lanes = ::wetdem::portable::lanes;
 
 namespace {
 
@@ -161,9 +161,9 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const LiquidM
   }
 }
 
-// Whether a wall is of a shape the vector wall kernel lacks (it has planes and cylinders): an
-// orifice, cone or box.
-bool walls_beyond_the_vector_kernel(const std::vector<Wall>& walls) {
+// Whether a wall is of a shape whose gap the vector wall kernel takes lane by lane (it has planes
+// and cylinders in vectors): an orifice, cone or box.
+bool walls_of_other_shapes(const std::vector<Wall>& walls) {
   for (const Wall& w : walls)
     if (w.shape != WallShape::Plane && w.shape != WallShape::CylinderInner) return true;
   return false;
@@ -178,10 +178,8 @@ bool System::simd_available() {
 std::string System::kernels() const {
   if (simd_pass()) {
     std::string text = simd_target_name(simd_target()) + " vector kernels";
-    if (model.particle_wall.rolling)
-      text += " (the walls on the portable loop: rolling resistance)";
-    else if (walls_beyond_the_vector_kernel(model.walls))
-      text += " (the walls on the portable loop: orifice, cone or box walls)";
+    if (walls_of_other_shapes(model.walls))
+      text += " (the gaps of orifice, cone or box walls lane by lane)";
     return text;
   }
   if (!use_simd) return "portable kernels (vector kernels switched off)";
@@ -220,8 +218,8 @@ void System::prepare_force_pass(bool bodies_as_before) {
   ++pass_sequence_;
   pair_sums_.resize(2 * n);  // forces, then torques, per particle; all zero between passes
   // the walls' parameters for the vector wall kernel (WallKernelData::walls)
-  portable_walls_ = walls_beyond_the_vector_kernel(model.walls);
-  if (simd_pass() && !model.particle_wall.rolling && !portable_walls_) {
+  other_wall_shapes_ = walls_of_other_shapes(model.walls);
+  if (simd_pass()) {
     const std::size_t walls_count = model.walls.size();
     wall_params_.assign(wall_param_stride * walls_count, 0.0);
     for (std::size_t u = 0; u < walls_count; ++u) {
@@ -232,7 +230,7 @@ void System::prepare_force_pass(bool bodies_as_before) {
         at[1] = a.y;
         at[2] = a.z;
       };
-      q[0] = wall.shape == WallShape::Plane ? 0.0 : 1.0;
+      q[0] = static_cast<double>(static_cast<int>(wall.shape));
       put(q + 1, wall.point);
       put(q + 4, wall.normal);
       q[7] = wall.radius;
@@ -463,8 +461,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   const std::uint32_t* second_of = pairs.second.data();
   Vec3* sum_f = pair_sums_.data();
   Vec3* sum_t = sum_f + n;
-  // (wall_params_ from prepare_force_pass; the vector wall kernel has planes and cylinders)
-  const bool simd_walls = simd && !pw.rolling && !portable_walls_;
+  // (wall_params_ from prepare_force_pass)
   const WallKernelData wall_data{vec3_doubles(x),
                                  vec3_doubles(v),
                                  vec3_doubles(w),
@@ -485,6 +482,8 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
                                  !drift,  // (as the pair kernel's store_outputs)
                                  wall_params_.data(),
                                  model.walls.size(),
+                                 walls,
+                                 other_wall_shapes_,
                                  pw.stiffness,
                                  pw.damping,
                                  pw.tangential_stiffness,
@@ -494,7 +493,12 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
                                  dt,
                                  wet,
                                  lubrication,
-                                 liq.viscosity};
+                                 liq.viscosity,
+                                 pw.rolling,
+                                 pw.rolling_stiffness,
+                                 pw.rolling_damping,
+                                 pw.rolling_friction,
+                                 pw.rolling ? vec3_doubles(wt_rolling_spring) : nullptr};
   const FinishData finish_data{vec3_doubles(force_out),
                                vec3_doubles(torque_out),
                                0,
@@ -628,7 +632,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
           block_t[p - particle_first] = {};
         }
       }
-      if (simd_walls) {  // the same, sixteen entries at a time
+      if (simd) {  // the same, a vector's lanes at a time
         wall_kernel_simd(block_walls, wt_start[b], wt_start[b_end]);
       } else {
         for (std::uint32_t slot = wt_start[b]; slot < wt_start[b_end]; ++slot) {

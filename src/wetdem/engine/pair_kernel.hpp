@@ -11,6 +11,8 @@
 
 namespace wetdem {
 
+struct Wall;  // walls/wall.hpp
+
 namespace lanes {
 // Constant parameters of the particle-particle law.
 struct PairLawParams {
@@ -143,15 +145,24 @@ struct WallKernelData {
   // Whether to store normal_force, capillary_force and tangential_force of the entries with a
   // force (as PairKernelData::store_outputs: an ended entry's are zeroed either way).
   bool store_outputs;
-  // per wall: shape (0 plane, 1 cylinder), point 1-3, normal or axis 4-6, radius 7, velocity
-  // 8-10, angular velocity 11-13, bridges (0 or 1) 14
+  // per wall: shape (WallShape: 0 plane, 1 cylinder, 2-4 the others), point 1-3, normal or axis
+  // 4-6, radius 7, velocity 8-10, angular velocity 11-13, bridges (0 or 1) 14
   const double* walls;
   std::size_t wall_count;
+  // The walls themselves, for the gaps of the shapes other than planes and cylinders (Wall::gap,
+  // lane by lane), and whether there are any.
+  const Wall* wall_objects;
+  bool other_shapes;
   double stiffness, damping, tangential_stiffness, tangential_damping, friction_static,
       friction_dynamic, dt;
   bool wet;
   bool lubrication;  // the wall bridges' viscous lubrication (SPEC 3), with viscosity mu_l [Pa s]
   double viscosity;
+  // Rolling resistance with the walls (contact/contact_law.hpp, r* = the particle's radius, the
+  // wall not turning): k_r, gamma_r, mu_r, and the rolling springs, 3 per entry (else null).
+  bool rolling;
+  double rolling_stiffness, rolling_damping, rolling_friction;
+  double* rolling_spring;
 };
 void wall_kernel_simd(const WallKernelData& d, std::size_t s0, std::size_t s1);
 

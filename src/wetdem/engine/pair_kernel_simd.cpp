@@ -5,8 +5,9 @@
 //     engine/pair_lanes-inl.h (stage A: every gap, the capillary force of bridged pairs apart;
 //     stage B: the whole law for the touching pairs, with rolling resistance, and with
 //     lubrication for the bridged pairs apart);
-//   * the wall kernel: the particle-wall entries, planes and cylinders (stage A: gaps and
-//     flags; stage B: the law for the entries that need it);
+//   * the wall kernel: the particle-wall entries (stage A: gaps and flags; stage B: the law for
+//     the entries that need it), the gaps of planes and cylinders in vectors, those of the other
+//     shapes (orifice, cone, box) lane by lane by Wall::gap, as the portable loop computes them;
 //   * the end of the force pass (finish_simd: kick and drift), a vector of particles at a time.
 // Every lane runs the operations of the portable kernels (engine/forces.cpp) in their order, with
 // no fused multiply-add and correctly rounded division and square root, so every target gives the
@@ -27,6 +28,7 @@
 #include "wetdem/engine/pair_kernel.hpp"
 #include "wetdem/engine/pair_lanes-inl.h"
 #include "wetdem/engine/simd_lanes-inl.h"
+#include "wetdem/walls/wall.hpp"
 
 HWY_BEFORE_NAMESPACE();
 namespace wetdem {
@@ -481,6 +483,11 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   const VD minus_kt(-d.tangential_stiffness);
   const VD inv_kt(-1.0 / d.tangential_stiffness);
   const bool kt_positive = d.tangential_stiffness > 0.0;
+  lanes::PairLawParams rolling_law{};
+  rolling_law.dt = d.dt;
+  rolling_law.rolling_stiffness = d.rolling_stiffness;
+  rolling_law.rolling_damping = d.rolling_damping;
+  rolling_law.rolling_friction = d.rolling_friction;
   // Up to a vector's lanes of walls: each wall parameter in one vector (lane u: wall u), handed
   // to the lanes by a table lookup instead of a gather
   const D dd;
@@ -492,6 +499,7 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
       v[u] = d.walls[wall_param_stride * u + f];
     column[f] = hn::Load(dd, v);
   }
+  alignas(64) std::uint32_t lane_particle[W], lane_wall[W], lane_entry[W];
   struct Geometry {
     VI wall, wall_at;
     VD xp[3], point[3], rp, gap, nrm[3];
@@ -505,7 +513,8 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   };
   // Wall::gap of a plane or the inside of a cylinder (a sphere on its axis: no contact); stage
   // A reads the gap only (with_normal false leaves nrm undefined)
-  auto geometry = [&](const VI& p, const VI& wall, Geometry& g, bool with_normal) {
+  // (lane_particle and lane_wall hold the n lanes' particles and walls)
+  auto geometry = [&](const VI& p, const VI& wall, unsigned n, Geometry& g, bool with_normal) {
     g.wall = wall;
     g.wall_at = times(wall, wall_param_stride);
     VD normal[3];
@@ -524,10 +533,36 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
     const VM on_axis = (!plane) & (rho == zero);
     g.gap = select(plane, along - g.rp, (param(g, 7) - rho) - g.rp);
     g.gap = select(on_axis, infinity, g.gap);
-    if (!with_normal) return;
-    const VD inv_rho = VD(-1.0) / select(on_axis, one, rho);
-    for (int c = 0; c < 3; ++c)
-      g.nrm[c] = select(plane, normal[c], select(on_axis, zero, inv_rho * radial[c]));
+    if (with_normal) {
+      const VD inv_rho = VD(-1.0) / select(on_axis, one, rho);
+      for (int c = 0; c < 3; ++c)
+        g.nrm[c] = select(plane, normal[c], select(on_axis, zero, inv_rho * radial[c]));
+    }
+    if (!d.other_shapes) return;
+    // the lanes of other shapes: Wall::gap, one lane at a time (where it finds no contact, an
+    // infinite gap and a zero normal, as the portable loop's)
+    const VM other = param(g, 0) > VD(1.5);
+    const std::uint64_t lanes_other = bits_of(other) & first_bits(n);
+    if (lanes_other == 0) return;
+    alignas(64) double gap_lanes[W], nrm_lanes[3][W];
+    store_all(g.gap, gap_lanes);
+    if (with_normal)
+      for (int c = 0; c < 3; ++c) store_all(g.nrm[c], nrm_lanes[c]);
+    for (std::uint64_t b = lanes_other; b != 0; b &= b - 1) {
+      const unsigned l = static_cast<unsigned>(__builtin_ctzll(b));
+      const double* xp = d.position + 3 * static_cast<std::size_t>(lane_particle[l]);
+      const double rp = d.uniform_radius > 0.0 ? d.uniform_radius : d.radius[lane_particle[l]];
+      double s;
+      Vec3 nrm;
+      if (!d.wall_objects[lane_wall[l]].gap({xp[0], xp[1], xp[2]}, rp, s, nrm)) s = INFINITY;
+      gap_lanes[l] = s;
+      nrm_lanes[0][l] = nrm.x;
+      nrm_lanes[1][l] = nrm.y;
+      nrm_lanes[2][l] = nrm.z;
+    }
+    g.gap = load_all(gap_lanes);
+    if (with_normal)
+      for (int c = 0; c < 3; ++c) g.nrm[c] = load_all(nrm_lanes[c]);
   };
   auto bonded_of = [&](std::size_t entry) {  // the record's was_in_contact byte
     const char* rec = reinterpret_cast<const char*>(d.record + wall_record_stride * entry);
@@ -535,7 +570,6 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   };
   alignas(64) std::uint32_t go_entry[wall_chunk], go_particle[wall_chunk], go_wall[wall_chunk];
   alignas(64) std::uint8_t go_bonded[wall_chunk];
-  alignas(64) std::uint32_t lane_particle[W], lane_wall[W], lane_entry[W];
   for (std::size_t c0 = s0; c0 < s1; c0 += wall_chunk) {
     const std::size_t chunk_end = s1 - c0 < wall_chunk ? s1 : c0 + wall_chunk;
     // stage A: every entry's gap; entries with nothing to do (apart, and no record: a dry
@@ -547,7 +581,7 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
       const VI p = load_indices(d.particle + s, n, lane_particle);
       const VI wall = load_indices(d.wall + s, n, lane_wall);
       Geometry g;
-      geometry(p, wall, g, false);
+      geometry(p, wall, n, g, false);
       store_lanes(g.gap, d.gap + s, n);
       const std::uint64_t active = load_flags(d.active + s, n);
       std::uint64_t bonded = 0;
@@ -560,6 +594,8 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
         const std::size_t at = s + static_cast<unsigned>(__builtin_ctzll(b));
         double* rec = d.record + wall_record_stride * at;
         rec[0] = rec[1] = rec[2] = 0.0;
+        if (d.rolling)
+          for (int c = 0; c < 3; ++c) d.rolling_spring[3 * at + c] = 0.0;
         d.normal_force[at] = 0.0;
         d.capillary_force[at] = 0.0;
         for (int c = 0; c < 3; ++c) d.tangential_force[3 * at + c] = 0.0;
@@ -586,7 +622,7 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
         bonded_bits |= static_cast<std::uint64_t>(go_bonded[m + l]) << l;
       const VM bonded = mask_of(bonded_bits), go = first_lanes(n);
       Geometry g;
-      geometry(p, wall, g, true);
+      geometry(p, wall, n, g, true);
       const VD& gap = g.gap;
       const VD* nrm = g.nrm;
       const VM touching = (gap < zero) & go;
@@ -644,6 +680,19 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
         ft[c] = select(touching, ft[c], zero);
       }
       const VD fn = select(touching, fn_touch, zero);
+      // rolling resistance (engine/pair_lanes-inl.h): r* = r_p, the wall not turning
+      alignas(64) double new_rolling[3][W], t_rolling[3][W];
+      if (d.rolling) {
+        VD rolling_spring[3], rolling[3];
+        gather3(e, d.rolling_spring, rolling_spring);
+        const VD still[3] = {zero, zero, zero};
+        lanes::rolling_torque<VD, VM>(rolling_law, nrm, g.rp, wp, still, fn_abs, rolling_spring,
+                                      rolling);
+        for (int c = 0; c < 3; ++c) {
+          store_all(rolling_spring[c], new_rolling[c]);
+          store_all(rolling[c], t_rolling[c]);
+        }
+      }
       // the wall bridge (Eq. 4-6), with the record's F_max and sqrt(r / V_b)
       const VM has_bridge = VM(d.wet) & go & (vb > zero);
       const VD fcap = select(has_bridge, lanes::capillary_magnitude(gap, capmax, sep), zero);
@@ -680,6 +729,10 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
           for (int c = 0; c < 3; ++c) rec[c] = new_spring[c][l];
           for (int c = 0; c < 3; ++c) d.force[at + c] += f_contact[c][l];
           for (int c = 0; c < 3; ++c) d.torque[at + c] += t_contact[c][l];
+          if (d.rolling) {
+            for (int c = 0; c < 3; ++c) d.rolling_spring[3 * entry + c] = new_rolling[c][l];
+            for (int c = 0; c < 3; ++c) d.torque[at + c] -= t_rolling[c][l];
+          }
         }
         if ((bridge_bits >> l) & 1u)
           for (int c = 0; c < 3; ++c) d.force[at + c] += f_bridge[c][l];

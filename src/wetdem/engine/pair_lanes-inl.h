@@ -16,24 +16,42 @@
 //
 // A Highway "-inl" header: the vector unit includes it once per target (foreach_target.h), each
 // time into that target's namespace wetdem::HWY_NAMESPACE::lanes, so that the templates are
-// compiled with the target's instructions; the portable kernel (engine/forces.cpp) includes it
-// once, for the baseline target, and uses the templates with T = double.
-#if defined(WETDEM_ENGINE_PAIR_LANES_INL_H_) == defined(HWY_TARGET_TOGGLE)
+// compiled with the target's instructions. The portable kernel (engine/forces.cpp) defines
+// WETDEM_LANES_PORTABLE and includes it once, without Highway, into wetdem::portable::lanes, and
+// uses the templates with T = double: plain C++ for the baseline processor (a Highway namespace
+// would carry its target's attributes, e.g. +crypto for NEON, which the portable code lacks).
+#if defined(WETDEM_LANES_PORTABLE)
+#ifndef WETDEM_ENGINE_PAIR_LANES_PORTABLE_H_
+#define WETDEM_ENGINE_PAIR_LANES_PORTABLE_H_
+#define WETDEM_LANES_INCLUDE 1
+#endif
+#elif defined(WETDEM_ENGINE_PAIR_LANES_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef WETDEM_ENGINE_PAIR_LANES_INL_H_
 #undef WETDEM_ENGINE_PAIR_LANES_INL_H_
 #else
 #define WETDEM_ENGINE_PAIR_LANES_INL_H_
 #endif
+#define WETDEM_LANES_INCLUDE 1
+#endif
+
+#ifdef WETDEM_LANES_INCLUDE
+#undef WETDEM_LANES_INCLUDE
 
 #include <cmath>
 
-#include "hwy/highway.h"
 #include "wetdem/engine/pair_kernel.hpp"
 
+#ifdef WETDEM_LANES_PORTABLE
+namespace wetdem {
+namespace portable {
+namespace lanes {
+#else
+#include "hwy/highway.h"
 HWY_BEFORE_NAMESPACE();
 namespace wetdem {
 namespace HWY_NAMESPACE {
 namespace lanes {
+#endif
 
 // The scalar lane (one pair). Declared before the templates so that they find them for double;
 // the vector units never call these (their vector type brings its own, found by argument
@@ -234,8 +252,10 @@ inline void rolling_torque(const PairLawParams& p, const T n[3], const T& r_star
 }
 
 }  // namespace lanes
-}  // namespace HWY_NAMESPACE
+}  // namespace HWY_NAMESPACE (or portable)
 }  // namespace wetdem
+#ifndef WETDEM_LANES_PORTABLE
 HWY_AFTER_NAMESPACE();
+#endif
 
-#endif  // WETDEM_ENGINE_PAIR_LANES_INL_H_
+#endif  // WETDEM_LANES_INCLUDE

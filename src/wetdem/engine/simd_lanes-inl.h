@@ -105,6 +105,7 @@ inline VD select(const VM& m, const VD& a, const VD& b) {
 
 struct VI {
   hn::Vec<DI> v[P];
+  VI() = default;  // (declared here, so that it is compiled for the target: GCC on Arm)
 };
 
 // Lanes of vector q among the first n of the W lanes.

@@ -199,7 +199,7 @@ class System {
   std::vector<BridgeScratch> bridge_scratch_;
   std::vector<std::size_t> event_next_;  // where the merge of the threads' events is in each
   std::vector<double> wall_params_;      // force-pass scratch: the walls for the vector wall kernel
-  bool portable_walls_ = false;          // an orifice, cone or box: walls the vector kernel lacks
+  bool other_wall_shapes_ = false;       // an orifice, cone or box (WallKernelData::other_shapes)
   double pass_uniform_radius_ = 0.0;     // the radius of all particles, or 0 (PairKernelData)
   bool pass_uniform_mass_ = false;       // all particles of one mass, whose weight is pass_weight_
   Vec3 pass_weight_;
