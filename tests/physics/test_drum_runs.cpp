@@ -33,10 +33,11 @@ using namespace wetdem::test;
 
 namespace {
 
-// Under the sanitizers (CI's second pass, some ten times slower) the long runs are shorter: the
-// compared runs of the vector-target tests a fifth as long, the conservation runs 0.12 s instead
-// of 0.25 s. The normal build runs them at full length.
-#ifdef WETDEM_SANITIZED
+// Under the sanitizers (CI's second pass, some ten times slower) and in a cross build, whose tests
+// run under emulation (scripts/check_arm64.sh: qemu-user, slower still), the long runs are
+// shorter: the compared runs of the vector-target tests a fifth as long, the conservation runs
+// 0.12 s instead of 0.25 s. The normal build runs them at full length.
+#if defined(WETDEM_SANITIZED) || defined(WETDEM_EMULATED)
 constexpr int length_divisor = 5;
 constexpr double conservation_end = 0.12;        // [s]
 constexpr std::size_t least_plate_entries = 40;  // (62 at 0.12 s)

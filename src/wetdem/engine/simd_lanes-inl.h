@@ -134,22 +134,18 @@ inline std::uint64_t bits_of(const VM& m) {
   }
   return bits;
 }
-inline VM mask_of(std::uint64_t bits) {
-  VM m;
-  for (int q = 0; q < P; ++q) {
-    std::uint8_t bytes[8] = {};
-    const std::uint64_t b = (bits >> (N * static_cast<std::size_t>(q))) & first_bits(N);
-    std::memcpy(bytes, &b, sizeof(b));
-    m.m[q] = hn::LoadMaskBits(D(), bytes);
-  }
-  return m;
-}
 // The mask of lanes `bits` (bit l: lane l) of one vector of tag d
 template <class DT>
 inline hn::Mask<DT> mask_bits(DT d, std::uint64_t bits) {
   std::uint8_t bytes[8] = {};
   std::memcpy(bytes, &bits, sizeof(bits));
   return hn::LoadMaskBits(d, bytes);
+}
+inline VM mask_of(std::uint64_t bits) {
+  VM m;
+  for (int q = 0; q < P; ++q)
+    m.m[q] = mask_bits(D(), (bits >> (N * static_cast<std::size_t>(q))) & first_bits(N));
+  return m;
 }
 // The per-pair flag bytes (0 or 1) p[0, n) <-> a bit set
 inline std::uint64_t load_flags(const std::uint8_t* p, std::size_t n) {
