@@ -1,15 +1,25 @@
 #!/usr/bin/env bash
-# Builds wetdem for 64-bit Arm (aarch64) on a Debian 12 x86-64 machine and runs tests under
-# qemu-user: the NEON vector kernels against the portable ones, bit for bit (VectorTargets.*),
-# without an Arm machine. Installs the cross compiler, qemu-user and the arm64 packages of the
-# dependencies (Debian multiarch), as root or with sudo.
-#   bash scripts/check_arm64.sh [BUILD_DIR] [GTEST_FILTER]
-# BUILD_DIR defaults to build-arm64; GTEST_FILTER to VectorTargets.* (the whole suite, '*', takes
-# some ten times its native time under emulation).
+# Builds wetdem for 64-bit Arm (aarch64) on a Debian 12 x86-64 machine and checks, under
+# qemu-user, that its NEON vector kernels give the same bits as its portable kernels, and both
+# the same bits as this machine's build, without an Arm machine. Installs the cross compiler,
+# qemu-user and the arm64 packages of the dependencies (Debian multiarch), as root or with sudo.
+#   bash scripts/check_arm64.sh [BUILD_DIR]
+# BUILD_DIR (default build-arm64) gets the cross build; the native build (build/bin/wetdem, the
+# README's) makes the start states. qemu runs the double-precision code some 500 times slower
+# than the processor, so the test suite's vector-target tests (hours there) are not run: instead
+# four small scenes are brought to a state with many contacts and bridges natively, written as
+# checkpoints, and continued for 2000 steps under qemu on each Arm target and natively; the final
+# checkpoints are compared byte for byte.
+#   wet drum, rolling resistance between the beads and with the walls
+#   wet drum, lubrication
+#   dry drum
+#   hopper: a cone, an orifice plate and a box, wet, rolling resistance with the walls
+# Exits non-zero on the first difference. About 10 minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-arm64}
-filter=${2:-VectorTargets.*}
+native=build/bin/wetdem
+[ -x "$native" ] || { echo "check_arm64: build the native wetdem first (README)" >&2; exit 2; }
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
 if ! dpkg --print-foreign-architectures | grep -qx arm64; then
@@ -28,8 +38,99 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 cmake -S . -B "$build" -G Ninja -DCMAKE_TOOLCHAIN_FILE=cmake/aarch64-linux-gnu.cmake \
-  -DWETDEM_BENCH=OFF -DWETDEM_PYTHON=OFF
-cmake --build "$build"
+  -DWETDEM_BENCH=OFF -DWETDEM_PYTHON=OFF -DWETDEM_TESTS=OFF
+cmake --build "$build" --target wetdem
 export QEMU_LD_PREFIX=/usr/aarch64-linux-gnu
-qemu-aarch64 "$build/bin/wetdem" info cases/wet_case4.toml | grep -E "^(kernels|vector targets)"
-qemu-aarch64 "$build/bin/wetdem_tests" --gtest_filter="$filter"
+arm="qemu-aarch64 $build/bin/wetdem"
+targets=$($arm info cases/wet_case4.toml | sed -n 's/^vector targets *\([^(]*\)(.*/\1/p' | tr -d ' ' |
+  tr ',' ' ')
+echo "check_arm64: Arm targets here: $targets"
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cat >"$work/hopper.toml" <<'EOF'
+[simulation]
+time_step = 2.5e-6
+[drum]
+enabled = false
+[particles]
+source = "fill"
+count = 600
+[fill]
+shape = "cylinder"
+axis = "y"
+lower = [-0.011, 0.027, -0.011]
+upper = [0.011, 0.09, 0.011]
+[particle_wall]
+rolling_friction = 0.1
+[[wall]]
+name = "hopper"
+type = "cone"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+angle = 35.0
+radius = 0.003
+bridges = true
+[[wall]]
+name = "outlet"
+type = "orifice"
+point = [0.0, 0.003, 0.0]
+normal = [0.0, 1.0, 0.0]
+radius = 0.001
+bridges = true
+[[wall]]
+name = "insert"
+type = "box"
+point = [0.0, 0.018, 0.0]
+size = [0.006, 0.004, 0.006]
+bridges = true
+EOF
+drum=(--set particles.count=400 --set drum.diameter=0.03 --set liquid.total_volume=2.6e-07
+  --set drum.rotation_start=0.1)
+steps=2000
+dt=2.5e-6
+quiet=(--threads 1 --no-progress --no-analyze --set checkpoint.interval=1e9)
+failed() {
+  echo "check_arm64: $1: a run failed:" >&2
+  tail -5 "$work/$1.log" >&2
+  exit 1
+}
+scene() {  # name, the time to settle [s], then the case arguments
+  local name=$1 settle=$2
+  shift 2
+  local end
+  end=$(awk -v s="$settle" -v n="$steps" -v dt="$dt" 'BEGIN { printf "%.9f", s + n * dt }')
+  "$native" run "$@" --out "$work/$name/start" "${quiet[@]}" --set output.vtu_interval=1.0 \
+    --set simulation.end_time="$settle" >"$work/$name.log" 2>&1 || failed "$name"
+  local tail
+  tail=$(tail -1 "$work/$name/start/timeseries.csv" | cut -d, -f3,5,13)
+  echo "check_arm64: $name at t = $settle s: contacts, wall contacts, bridges = $tail"
+  local reference=""
+  for where in native $targets; do
+    cp -r "$work/$name/start" "$work/$name/$where"
+    if [ "$where" = native ]; then
+      "$native" run --resume "$work/$name/$where" "${quiet[@]}" --set simulation.end_time="$end" \
+        >>"$work/$name.log" 2>&1 || failed "$name"
+    else
+      WETDEM_SIMD=$where $arm run --resume "$work/$name/$where" "${quiet[@]}" \
+        --set simulation.end_time="$end" >>"$work/$name.log" 2>&1 || failed "$name"
+    fi
+    local last
+    last=$(ls "$work/$name/$where/checkpoints/" | sort | tail -1)
+    local file=$work/$name/$where/checkpoints/$last
+    if [ -z "$reference" ]; then
+      reference=$file
+    elif cmp -s "$reference" "$file"; then
+      echo "check_arm64: $name: $where after $steps steps = native x86-64, bit for bit"
+    else
+      echo "check_arm64: $name: $where DIFFERS from native x86-64 after $steps steps" >&2
+      exit 1
+    fi
+  done
+}
+scene wet_rolling 0.15 "${drum[@]}" --set particle_particle.rolling_friction=0.1 \
+  --set particle_wall.rolling_friction=0.1
+scene wet_lubrication 0.15 "${drum[@]}" --set liquid.lubrication=true --set liquid.viscosity=1e-3
+scene dry 0.15 "${drum[@]}" --set liquid.enabled=false
+scene hopper 0.25 "$work/hopper.toml"
+echo "check_arm64: every Arm target gives the native bits in every scene"

@@ -118,3 +118,23 @@ TEST(Cone, TheFacePushesAlongItsInwardNormalAndTheOutletRimAsARim) {
   EXPECT_NEAR(norm(g), k2 * delta, 1e-6 * k2 * delta);
   EXPECT_NEAR(dot(g, dir) / norm(g), 1.0, 1e-12);
 }
+
+// The resolved case (a run directory's case.toml, and the case inside every checkpoint) keeps
+// the cone's half-angle and the box's edges: `wetdem run DIR/case.toml` and `--resume` rebuild
+// the same walls.
+TEST(Cone, AndBoxKeepTheirShapesInTheResolvedCase) {
+  const Config c = Config::from_string(
+      hopper() +
+          "[[wall]]\nname = \"insert\"\ntype = \"box\"\npoint = [0.0, 0.018, 0.0]\n"
+          "size = [0.006, 0.004, 0.008]\n",
+      "<hopper and box>");
+  const Config again = Config::from_string(c.to_string(false), "<resolved case>");
+  ASSERT_EQ(again.walls().size(), 2u);
+  EXPECT_EQ(again.walls()[0].type, "cone");
+  EXPECT_EQ(again.walls()[0].angle, 30.0);
+  EXPECT_EQ(again.walls()[0].radius, 0.004);
+  EXPECT_EQ(again.walls()[1].type, "box");
+  EXPECT_EQ(again.walls()[1].size.x, 0.006);
+  EXPECT_EQ(again.walls()[1].size.y, 0.004);
+  EXPECT_EQ(again.walls()[1].size.z, 0.008);
+}

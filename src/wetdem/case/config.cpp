@@ -895,8 +895,10 @@ void Config::write(std::ostream& os, bool with_comments) const {
        << "\ntype = " << format_value(ConfigValue{w.type})
        << "\npoint = " << format_value(ConfigValue{w.point})
        << "\nnormal = " << format_value(ConfigValue{w.normal})
-       << "\nradius = " << format_value(ConfigValue{w.radius})
-       << "\nvelocity = " << format_value(ConfigValue{w.velocity})
+       << "\nradius = " << format_value(ConfigValue{w.radius});
+    if (w.type == "cone") os << "\nangle = " << format_value(ConfigValue{w.angle});
+    if (w.type == "box") os << "\nsize = " << format_value(ConfigValue{w.size});
+    os << "\nvelocity = " << format_value(ConfigValue{w.velocity})
        << "\nangular_velocity = " << format_value(ConfigValue{w.angular_velocity})
        << "\nbridges = " << (w.bridges ? "true" : "false")
        << "\nbridge_force_factor = " << format_value(ConfigValue{w.bridge_force_factor}) << "\n";
