@@ -14,6 +14,7 @@
 #   wet drum, lubrication
 #   dry drum
 #   hopper: a cone, an orifice plate and a box, wet, rolling resistance with the walls
+#     (cases/validation/hopper_walls.toml)
 # Exits non-zero on the first difference. About 10 minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -48,43 +49,6 @@ echo "check_arm64: Arm targets here: $targets"
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cat >"$work/hopper.toml" <<'EOF'
-[simulation]
-time_step = 2.5e-6
-[drum]
-enabled = false
-[particles]
-source = "fill"
-count = 600
-[fill]
-shape = "cylinder"
-axis = "y"
-lower = [-0.011, 0.027, -0.011]
-upper = [0.011, 0.09, 0.011]
-[particle_wall]
-rolling_friction = 0.1
-[[wall]]
-name = "hopper"
-type = "cone"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 1.0, 0.0]
-angle = 35.0
-radius = 0.003
-bridges = true
-[[wall]]
-name = "outlet"
-type = "orifice"
-point = [0.0, 0.003, 0.0]
-normal = [0.0, 1.0, 0.0]
-radius = 0.001
-bridges = true
-[[wall]]
-name = "insert"
-type = "box"
-point = [0.0, 0.018, 0.0]
-size = [0.006, 0.004, 0.006]
-bridges = true
-EOF
 drum=(--set particles.count=400 --set drum.diameter=0.03 --set liquid.total_volume=2.6e-07
   --set drum.rotation_start=0.1)
 steps=2000
@@ -132,5 +96,5 @@ scene wet_rolling 0.15 "${drum[@]}" --set particle_particle.rolling_friction=0.1
   --set particle_wall.rolling_friction=0.1
 scene wet_lubrication 0.15 "${drum[@]}" --set liquid.lubrication=true --set liquid.viscosity=1e-3
 scene dry 0.15 "${drum[@]}" --set liquid.enabled=false
-scene hopper 0.25 "$work/hopper.toml"
+scene hopper 0.25 cases/validation/hopper_walls.toml
 echo "check_arm64: every Arm target gives the native bits in every scene"

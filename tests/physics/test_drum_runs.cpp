@@ -540,50 +540,14 @@ TEST(VectorTargets, LubricationMatchesThePortableKernel) {
 }
 
 // The walls other than planes and cylinders, whose gaps the vector wall kernel takes lane by lane
-// (Wall::gap): beads fallen into a hopper (a cone, half-angle 35 deg, its outlet of 3 mm radius
-// closed below by an orifice plate with a 1 mm hole) around a box obstacle, wet with wall bridges
-// and with rolling resistance at the walls. Every target must match the portable kernel, with
-// contacts on each of the three shapes.
+// (Wall::gap): beads fallen into a hopper (cases/validation/hopper_walls.toml: a cone, half-angle
+// 35 deg, its outlet of 3 mm radius closed below by an orifice plate with a 1 mm hole) around a
+// box obstacle, wet with wall bridges and with rolling resistance at the walls. Every target must
+// match the portable kernel, with contacts on each of the three shapes.
 TEST(VectorTargets, OrificeConeAndBoxWallsMatchThePortableKernel) {
   if (vector_targets_here().empty()) GTEST_SKIP() << "no vector target on this processor";
-  Config c = Config::from_string(R"(
-[simulation]
-time_step = 2.5e-6
-[drum]
-enabled = false
-[particles]
-source = "fill"
-count = 600
-[fill]
-shape = "cylinder"
-axis = "y"
-lower = [-0.011, 0.027, -0.011]
-upper = [0.011, 0.09, 0.011]
-[particle_wall]
-rolling_friction = 0.1
-[[wall]]
-name = "hopper"
-type = "cone"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 1.0, 0.0]
-angle = 35.0
-radius = 0.003
-bridges = true
-[[wall]]
-name = "outlet"
-type = "orifice"
-point = [0.0, 0.003, 0.0]
-normal = [0.0, 1.0, 0.0]
-radius = 0.001
-bridges = true
-[[wall]]
-name = "insert"
-type = "box"
-point = [0.0, 0.018, 0.0]
-size = [0.006, 0.004, 0.006]
-bridges = true
-)",
-                                 "<hopper test scene>");
+  const Config c =
+      Config::from_file(std::string(WETDEM_SOURCE_DIR) + "/cases/validation/hopper_walls.toml");
   System start = build_system(c);
   start.initialize();
   while (start.time < 0.25) start.advance();
