@@ -15,29 +15,13 @@
 #   dry drum
 #   hopper: a cone, an orifice plate and a box, wet, rolling resistance with the walls
 #     (cases/validation/hopper_walls.toml)
-# Exits non-zero on the first difference. About 10 minutes.
+# Exits non-zero on the first difference. About two minutes here, most of it the cross build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-arm64}
 native=build/bin/wetdem
 [ -x "$native" ] || { echo "check_arm64: build the native wetdem first (README)" >&2; exit 2; }
-SUDO=""
-[ "$(id -u)" -ne 0 ] && SUDO="sudo"
-if ! dpkg --print-foreign-architectures | grep -qx arm64; then
-  $SUDO dpkg --add-architecture arm64
-  $SUDO apt-get update -qq
-fi
-packages=(g++-aarch64-linux-gnu qemu-user
-  libtomlplusplus-dev:arm64 libfmt-dev:arm64 zlib1g-dev:arm64 libzstd-dev:arm64 libhwy-dev:arm64
-  libgtest-dev:arm64 libgmock-dev:arm64)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+bash scripts/setup.sh --arm64
 cmake -S . -B "$build" -G Ninja -DCMAKE_TOOLCHAIN_FILE=cmake/aarch64-linux-gnu.cmake \
   -DWETDEM_BENCH=OFF -DWETDEM_PYTHON=OFF -DWETDEM_TESTS=OFF
 cmake --build "$build" --target wetdem
