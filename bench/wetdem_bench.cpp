@@ -417,6 +417,7 @@ System tiled_drum(const System& drum, int copies, bool wet) {
     append(q.inv_inertia, p.inv_inertia);
     append(q.film_volume, p.film_volume);
     append(q.image, p.image);
+    append(q.ruptures, p.ruptures);
   }
   auto repeat = [m](auto& to, const auto& from) {
     to.clear();

@@ -124,12 +124,13 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
-  py::class_<FrameReader>(m, "FrameFile", "frames.bin of a run (both versions)")
+  py::class_<FrameReader>(m, "FrameFile", "frames.bin of a run (every version)")
       .def(py::init<const std::string&>(), py::arg("path"))
       .def("__len__", &FrameReader::size)
       .def_property_readonly("note", &FrameReader::note)
       .def_property_readonly("compressed", &FrameReader::compressed)
       .def_property_readonly("value_bytes", &FrameReader::value_bytes)
+      .def_property_readonly("has_ruptures", &FrameReader::has_ruptures)
       .def_property_readonly("times",
                              [](const FrameReader& r) {
                                std::vector<double> t;
@@ -162,6 +163,12 @@ PYBIND11_MODULE(_core, m) {
             d["velocity"] = vec3s(f.velocity);
             d["radius"] = array(f.radius);
             d["liquid"] = array(f.liquid);
+            // bridge ruptures of each particle since the run began (None: a file of version
+            // 1 or 2, written before the counts)
+            if (r.has_ruptures())
+              d["ruptures"] = array(f.ruptures);
+            else
+              d["ruptures"] = py::none();
             py::array_t<std::uint32_t> pairs(
                 {static_cast<py::ssize_t>(f.bridge_a.size()), py::ssize_t{2}});
             auto p = pairs.mutable_unchecked<2>();

@@ -66,6 +66,9 @@ def test_frames_equal_the_vtu_snapshots_at_the_same_times(cli):
         assert np.array_equal(f.velocity, f32(v["velocity"][order]))
         assert np.array_equal(f.radius, f32(v["radius"][order]))
         assert np.array_equal(f.liquid, f32(v["liquid"][order]))
+        # the rupture counts, integers in both files
+        assert f.ruptures.dtype == np.uint32
+        assert np.array_equal(f.ruptures, v["ruptures"][order].astype(np.uint32))
 
 
 def test_bridges_equal_the_contact_vtu(cli):

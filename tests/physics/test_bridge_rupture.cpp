@@ -92,6 +92,31 @@ TEST(BridgeRupture, ZeroOneAndThreeOtherBridgesForEachDistributionCoefficient) {
   }
 }
 
+// The rupture counts of the analysis (Particles::ruptures): one for each of the two particles
+// of a ruptured pair bridge with liquid, none for the others; an empty contact (V_b = 0) that
+// ends and a wall bridge that ruptures move no liquid between particles and count nothing.
+TEST(BridgeRupture, EachRupturedPairBridgeCountsOnceForBothOfItsParticles) {
+  System s = star(3, 0.5, {100 * nl, 100 * nl, 0.0});  // Z_3 dry: X-Z_3 an empty contact
+  for (std::uint32_t id = 0; id < 5; ++id) EXPECT_EQ(s.particles.ruptures[index_of(s, id)], 0u);
+  ASSERT_TRUE(pair_record(s, 0, 4).was_in_contact);
+  position(s, 4) = {0, -(2 * r_p + 2e-3), 0};  // the empty contact X-Z_3 ends
+  forces_and_bridges(s);
+  ASSERT_FALSE(pair_record(s, 0, 4).was_in_contact);
+  pull_y_away(s);
+  const std::uint32_t expected[5] = {1, 1, 0, 0, 0};
+  for (std::uint32_t id = 0; id < 5; ++id)
+    EXPECT_EQ(s.particles.ruptures[index_of(s, id)], expected[id]) << "particle " << id;
+
+  const Config c = scene_config(plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true, 0.25));
+  System w = make_scene(c, {{0, {0, r_p - 5e-9, 0}, {}, {}, r_p, 300 * nl}});
+  w.bridge_stage();
+  ASSERT_GT(w.wall_table.record[wall_slot(w, 0, 0)].bridge_volume, 0.0);
+  position(w, 0).y += 3e-3;
+  forces_and_bridges(w);
+  ASSERT_EQ(w.wall_table.record[wall_slot(w, 0, 0)].bridge_volume, 0.0);
+  EXPECT_EQ(w.particles.ruptures[0], 0u);
+}
+
 TEST(BridgeRupture, ReceivingBridgeAtVmaxOverflowsToTheFilm) {
   {
     // Z1 30 nl short of V_max, Z2 100 nl, C_D = 0.5: q = 50 nl each; Z1 takes 30, 20 overflow

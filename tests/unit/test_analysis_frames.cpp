@@ -1,8 +1,11 @@
-// frames.bin: round trip in float64 and float32, a truncated last frame is left out cleanly,
-// truncation to a frame count or a step, appending after a resume, errors a user can act on.
+// frames.bin: round trip in float64 and float32, with the rupture counts, raw and compressed; a
+// file of version 1 (before the counts) written byte by byte from the documented layout reads and
+// appends in its own version; a truncated last frame is left out cleanly, truncation to a frame
+// count or a step, appending after a resume, errors a user can act on.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -27,6 +30,7 @@ Frame sample(std::uint64_t step, std::size_t n, std::size_t bridges) {
     f.velocity.push_back({0.1 * a, 0.01, -0.3});
     f.radius.push_back(1.25e-3);
     f.liquid.push_back(6.54e-10 * (1.0 + 1e-3 * a));
+    f.ruptures.push_back(static_cast<std::uint32_t>(3 * i + step % 7 + (i == 7 ? 70000 : 0)));
   }
   for (std::size_t k = 0; k < bridges; ++k) {
     f.bridge_a.push_back(static_cast<std::uint32_t>(k));
@@ -63,6 +67,83 @@ TEST(AnalysisFrames, Float64RoundTripIsExact) {
   EXPECT_EQ(b.bridge_b, a.bridge_b);
   EXPECT_EQ(b.bridge_volume, a.bridge_volume);
   EXPECT_TRUE(frame_is_wall(b.bridge_b[0]));
+  fs::remove(path);
+}
+
+TEST(AnalysisFrames, RuptureCountsRoundTripRawAndCompressed) {
+  for (const bool zstd : {false, true}) {
+    SCOPED_TRACE(zstd ? "compressed" : "raw");
+    const auto path = temp("ruptures");
+    {
+      FrameWriter w(path.string(), 4, false, zstd);
+      for (std::uint64_t s : {0, 1}) w.write(sample(s, 40, 10));
+    }
+    std::ifstream in(path, std::ios::binary);
+    char header[12];
+    in.read(header, 12);
+    std::uint32_t version;
+    std::memcpy(&version, header + 8, 4);
+    EXPECT_EQ(version, zstd ? 4u : 3u);
+    const FrameReader r(path.string());
+    EXPECT_TRUE(r.has_ruptures());
+    EXPECT_EQ(r.read(1).ruptures, sample(1, 40, 10).ruptures);
+    EXPECT_EQ(r.read(0).ruptures[7], 70021u);  // 3 * 7 + 70000: beyond 16 bits
+    Frame short_of_counts = sample(2, 40, 10);
+    short_of_counts.ruptures.pop_back();
+    EXPECT_THROW(FrameWriter(path.string(), 4, true).write(short_of_counts), RunError);
+    fs::remove(path);
+  }
+}
+
+// Version 1 by hand, float64: file header; one frame of 2 particles and 1 bridge.
+TEST(AnalysisFrames, VersionOneFileReadsWithoutCountsAndAppendsInVersionOne) {
+  const auto path = temp("v1");
+  std::string b("WDMFRAME", 8);
+  auto u32 = [&](std::uint32_t v) { b.append(reinterpret_cast<const char*>(&v), 4); };
+  auto u64 = [&](std::uint64_t v) { b.append(reinterpret_cast<const char*>(&v), 8); };
+  auto f64 = [&](double v) { b.append(reinterpret_cast<const char*>(&v), 8); };
+  u32(1);
+  u32(32);
+  u32(8);
+  u32(0x01020304u);
+  u64(0);
+  const std::uint64_t frame_bytes = 64 + 2 * (4 + 8 * 8) + 1 * (8 + 8) + 8;
+  b += "FRAM";
+  u32(64);
+  u64(frame_bytes);
+  u64(400);     // step
+  f64(1e-3);    // time
+  f64(2.5);     // drum angular velocity
+  f64(0.0025);  // drum angle
+  u32(2);       // particles
+  u32(1);       // bridges
+  u32(3);       // walls
+  u32(0);
+  for (std::uint32_t id : {5u, 9u}) {
+    u32(id);
+    for (int c = 0; c < 8; ++c) f64(id + 0.125 * c);
+  }
+  u32(5);
+  u32(9);
+  f64(2e-10);
+  b += "ENDF";
+  u32(2);
+  { std::ofstream(path, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size())); }
+  {
+    const FrameReader r(path.string());
+    ASSERT_EQ(r.size(), 1u);
+    EXPECT_FALSE(r.has_ruptures());
+    const Frame f = r.read(0);
+    EXPECT_TRUE(f.ruptures.empty());
+    EXPECT_EQ(f.id, (std::vector<std::uint32_t>{5, 9}));
+    EXPECT_EQ(f.liquid[1], 9 + 0.125 * 7);
+    EXPECT_EQ(f.bridge_volume, std::vector<double>{2e-10});
+  }
+  FrameWriter(path.string(), 8, true).write(sample(800, 2, 1));  // (its counts are not written)
+  EXPECT_EQ(fs::file_size(path), b.size() + frame_bytes);
+  const FrameReader r(path.string());
+  EXPECT_EQ(r.size(), 2u);
+  EXPECT_FALSE(r.has_ruptures());
   fs::remove(path);
 }
 

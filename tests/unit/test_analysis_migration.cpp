@@ -81,6 +81,39 @@ TEST(Migration, RupturedBridgesAreThoseOfTheFirstFrameGoneInTheSecond) {
   EXPECT_TRUE(ruptured_between(a, a).empty());
 }
 
+// With the engine's counts every rupture counts, also those of bridges no frame saw: here the
+// frames hold the same bridges, but particle 0 took part in 3 ruptures, 1 in 1, 2 in 2 and 5 in
+// none; particle 7 left between the frames and 9 came in. 3 ruptures in all: 1.5 at particle
+// 0's place in the first frame, 0.5 at 1's, 1 at 2's.
+TEST(Migration, CountedRupturesAreHalfOfEachParticlesRiseAtItsPlace) {
+  Frame a;
+  a.id = {0, 1, 2, 5, 7};
+  a.position = {{0, 0, 0}, {2e-3, 0, 0}, {2e-3, 2e-3, 0}, {4e-3, 2e-3, 2e-3}, {9e-3, 0, 0}};
+  a.ruptures = {10, 4, 0, 6, 2};
+  a.bridge_a = {0};
+  a.bridge_b = {1};
+  a.bridge_volume = {1e-10};
+  Frame b;
+  b.id = {0, 1, 2, 5, 9};
+  b.position = {{1e-3, 0, 0}, {3e-3, 0, 0}, {3e-3, 2e-3, 0}, {5e-3, 2e-3, 2e-3}, {0, 9e-3, 0}};
+  b.ruptures = {13, 5, 2, 6, 4};
+  b.bridge_a = a.bridge_a;
+  b.bridge_b = a.bridge_b;
+  b.bridge_volume = a.bridge_volume;
+  const RuptureEvents r = ruptures_between(a, b);
+  EXPECT_TRUE(r.counted);
+  ASSERT_EQ(r.place.size(), 3u);
+  EXPECT_EQ(r.weight, (std::vector<double>{1.5, 0.5, 1.0}));
+  EXPECT_EQ(r.place[0], (Vec3{0, 0, 0}));
+  EXPECT_EQ(r.place[2], (Vec3{2e-3, 2e-3, 0}));
+  EXPECT_EQ(r.total(), 3.0);
+  // without counts in either frame: the bridges gone, one each (none here)
+  a.ruptures.clear();
+  const RuptureEvents seen = ruptures_between(a, b);
+  EXPECT_FALSE(seen.counted);
+  EXPECT_EQ(seen.total(), 0.0);
+}
+
 TEST(Migration, WeightedDistanceAndCorrelationOfKnownMaps) {
   // a uniform disc of radius R: rms radius R / sqrt(2); a field on a thin ring at R/2 sits at
   // distance R/2, so the measure is (R/2) / (R/sqrt 2) = 1/sqrt 2

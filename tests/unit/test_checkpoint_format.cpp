@@ -2,8 +2,8 @@
 // is refused with a clear message, never read as garbage"). The fixture is a real checkpoint of a
 // settled wet drum of 40 particles (tests/fuzz/corpus/checkpoint/wet_drum_40.bin: contacts,
 // bridges, wall records), written in format version 4, in its version 5 form (version 4 plus
-// the periods each particle crossed, boundary/periodic.hpp). Every damage must give a RunError
-// "checkpoint '...' is unusable: <why>".
+// the periods each particle crossed, boundary/periodic.hpp) and version 6 (the rupture counts).
+// Every damage must give a RunError "checkpoint '...' is unusable: <why>".
 #include <gtest/gtest.h>
 #include <zlib.h>
 
@@ -45,8 +45,19 @@ std::string v5_of(const std::string& v4, std::uint64_t particles) {
   return reseal(b);
 }
 
+// Version 6 by hand: version 5's payload, then the rupture counts (a count, one uint32 per
+// particle, all zero: counted from the resume on).
+std::string v6_of(const std::string& v5, std::uint64_t particles) {
+  std::string b = v5;
+  const std::uint32_t version = 6;
+  std::memcpy(b.data() + 8, &version, 4);
+  b.append(reinterpret_cast<const char*>(&particles), 8);
+  b.append(4 * particles, '\0');
+  return reseal(b);
+}
+
 std::string fixture() {
-  return v5_of(fixture_v4(), 40);
+  return v6_of(v5_of(fixture_v4(), 40), 40);
 }
 
 // The header's size and checksum made to match the payload again (a crafted file).
@@ -97,7 +108,18 @@ TEST(CheckpointFormat, Version4ReadsWithNoPeriodCrossedAndWritesAsVersion5) {
   System s = decoded(v4, meta);
   ASSERT_EQ(s.particles.image.size(), 40u);
   for (const Image& m : s.particles.image) EXPECT_EQ(m, Image{});
-  EXPECT_TRUE(encode_checkpoint(s, meta) == v5_of(v4, 40));
+  EXPECT_TRUE(encode_checkpoint(s, meta) == v6_of(v5_of(v4, 40), 40));
+}
+
+TEST(CheckpointFormat, Version5ReadsWithNoRupturesCountedAndWritesAsVersion6) {
+  const std::string v5 = v5_of(fixture_v4(), 40);
+  CheckpointMeta meta;
+  System s = decoded(v5, meta);
+  EXPECT_EQ(s.particles.ruptures, std::vector<std::uint32_t>(40, 0));
+  s.particles.ruptures[3] = 17;  // and the counts are kept
+  const std::string v6 = encode_checkpoint(s, meta);
+  CheckpointMeta meta6;
+  EXPECT_EQ(decoded(v6, meta6).particles.ruptures[3], 17u);
 }
 
 TEST(CheckpointFormat, RealCheckpointDecodesAndEncodesToTheSameBytes) {
@@ -129,7 +151,7 @@ TEST(CheckpointFormat, WrongVersionIsRefused) {
   std::string b = fixture();
   const std::uint32_t v = checkpoint_format_version + 1;
   std::memcpy(b.data() + 8, &v, 4);
-  expect_refused(b, "format version " + std::to_string(v) + " (this wetdem reads versions 4 and " +
+  expect_refused(b, "format version " + std::to_string(v) + " (this wetdem reads versions 4 to " +
                         std::to_string(checkpoint_format_version) + ")");
 }
 

@@ -211,6 +211,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
   // liquid shells and ruptures over the mean window (analysis/migration.hpp)
   std::vector<double> shell_sums(5, 0.0);
   double shell_frames = 0.0, rupture_count = 0.0, rupture_time = 0.0, rupture_distance_sum = 0.0;
+  bool ruptures_counted = false;  // from the engine's counts (frames of version 3 or 4)
   double r_p = 0.0;
   std::size_t particles = 0;
   ReposeResult last_surface;
@@ -219,11 +220,16 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
         "time,angle_of_repose,slope,intercept,surface_points,fitted_points,in_mean_window\n";
     const double from = std::max(t_last - o.mean_window, t_rot);
     std::vector<double> window;
-    std::string shells_csv =
+    std::string shells_csv = fmt::format(
         "# mean liquid per particle of 5 shells of equal particle count around the bed's centre, "
-        "over the mean of all (1 = uniform; shell_1 innermost); ruptures: particle-particle "
-        "bridges of the frame before gone in this one\n"
-        "time,shell_1,shell_2,shell_3,shell_4,shell_5,ruptures,rupture_distance\n";
+        "over the mean of all (1 = uniform; shell_1 innermost); ruptures: {}; rupture_distance: "
+        "their mean distance from the bed's centre over the bed's rms radius\n"
+        "time,shell_1,shell_2,shell_3,shell_4,shell_5,ruptures,rupture_distance\n",
+        frames.has_ruptures()
+            ? "the ruptures of particle-particle bridges since the frame before, counted by the "
+              "engine"
+            : "the particle-particle bridges of the frame before gone in this one (frames "
+              "without the engine's rupture counts)");
     Frame previous;
     for (std::size_t k = 0; k < index.size(); ++k) {
       const Frame f = frames.read(k);
@@ -234,21 +240,24 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
         for (const auto& x : f.position)
           rms += (x.x - c.x) * (x.x - c.x) + (x.y - c.y) * (x.y - c.y);
         rms = std::sqrt(rms / std::max<double>(1.0, static_cast<double>(f.size())));
-        std::vector<Vec3> ruptured;
-        if (k > 0) ruptured = ruptured_between(previous, f);
+        RuptureEvents ruptured;
+        if (k > 0) ruptured = ruptures_between(previous, f);
+        ruptures_counted = ruptures_counted || ruptured.counted;
         double dist = 0.0;
-        for (const auto& x : ruptured)
-          dist += std::sqrt((x.x - c.x) * (x.x - c.x) + (x.y - c.y) * (x.y - c.y));
-        const double rdist = ruptured.empty() || !(rms > 0)
-                                 ? nan
-                                 : dist / static_cast<double>(ruptured.size()) / rms;
+        for (std::size_t e = 0; e < ruptured.place.size(); ++e) {
+          const Vec3& x = ruptured.place[e];
+          dist +=
+              ruptured.weight[e] * std::sqrt((x.x - c.x) * (x.x - c.x) + (x.y - c.y) * (x.y - c.y));
+        }
+        const double count = ruptured.total();
+        const double rdist = !(count > 0) || !(rms > 0) ? nan : dist / count / rms;
         shells_csv += fmt::format("{},{},{},{},{},{},{},{}\n", f.time, sh[0], sh[1], sh[2], sh[3],
-                                  sh[4], k > 0 ? static_cast<double>(ruptured.size()) : nan, rdist);
+                                  sh[4], k > 0 ? count : nan, rdist);
         if (f.time > t_rot + 1e-12 && f.time >= from - 1e-12) {
           for (std::size_t q = 0; q < 5; ++q) shell_sums[q] += sh[q];
           shell_frames += 1;
           if (k > 0) {
-            rupture_count += static_cast<double>(ruptured.size());
+            rupture_count += count;
             rupture_time += f.time - previous.time;
             rupture_distance_sum += dist / std::max(rms, 1e-300);
           }
@@ -373,8 +382,10 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     for (std::size_t s = 0; s < fs_sel.size(); ++s) {
       const Frame& f = fs_sel[s];
       map_centre = map_centre + (1.0 / static_cast<double>(fs_sel.size())) * bed_centre(f.position);
-      if (model.liquid.enabled && s > 0 && sel[s] == sel[s - 1] + 1)
-        acc.add_events(ruptured_between(fs_sel[s - 1], f), f.time - fs_sel[s - 1].time);
+      if (model.liquid.enabled && s > 0 && sel[s] == sel[s - 1] + 1) {
+        const RuptureEvents e = ruptures_between(fs_sel[s - 1], f);
+        acc.add_events(e.place, e.weight, f.time - fs_sel[s - 1].time);
+      }
       const bool last = s + 1 == fs_sel.size();
       const ParticleAnalysis a =
           particle_analysis(f.position, f.velocity, f.drum_angular_velocity, r_p,
@@ -776,6 +787,9 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
       mg["core_liquid"] = shells[0];
       mg["outer_liquid"] = shells[4];
       mg["ruptures_per_second"] = rupture_time > 0 ? rupture_count / rupture_time : nan;
+      // 1: the rupture measures count every rupture (the engine's counts); 0: only the bridges
+      // seen in one frame and gone in the next
+      mg["ruptures_counted_in_engine"] = ruptures_counted ? 1.0 : 0.0;
       mg["rupture_distance"] = rupture_count > 0 ? rupture_distance_sum / rupture_count : nan;
       mg["rupture_map_distance"] = weighted_distance(maps, "rupture_rate", map_centre);
       mg["liquid_rupture_correlation"] =

@@ -21,8 +21,15 @@ namespace {
 constexpr char file_magic[8] = {'W', 'D', 'M', 'F', 'R', 'A', 'M', 'E'};
 constexpr char frame_tag[4] = {'F', 'R', 'A', 'M'};
 constexpr char end_tag[4] = {'E', 'N', 'D', 'F'};
+// Versions 3 and 4 are 1 and 2 with each particle's rupture count (u32) after its values.
 constexpr std::uint32_t version_raw = 1;   // frames as records, uncompressed
 constexpr std::uint32_t version_zstd = 2;  // each frame's body in columns, zstd-compressed
+constexpr std::uint32_t version_raw_ruptures = 3;
+constexpr std::uint32_t version_zstd_ruptures = 4;
+constexpr std::uint32_t version_of(bool zstd, bool ruptures) {
+  return ruptures ? (zstd ? version_zstd_ruptures : version_raw_ruptures)
+                  : (zstd ? version_zstd : version_raw);
+}
 constexpr std::size_t file_header_bytes = 32;
 constexpr std::size_t frame_header_bytes = 64;
 constexpr std::size_t trailer_bytes = 8;
@@ -38,8 +45,8 @@ T get(const char* p) {
   return v;
 }
 
-std::size_t particle_bytes(int vb) {
-  return 4 + 8 * static_cast<std::size_t>(vb);
+std::size_t particle_bytes(int vb, bool ruptures) {
+  return 4 + 8 * static_cast<std::size_t>(vb) + (ruptures ? 4 : 0);
 }
 std::size_t bridge_bytes(int vb) {
   return 8 + static_cast<std::size_t>(vb);
@@ -61,9 +68,9 @@ double get_value(const char*& p, int vb) {
   return v;
 }
 
-std::string file_header(int vb, bool zstd) {
+std::string file_header(int vb, bool zstd, bool ruptures) {
   std::string b(file_magic, 8);
-  put(b, zstd ? version_zstd : version_raw);
+  put(b, version_of(zstd, ruptures));
   put(b, static_cast<std::uint32_t>(file_header_bytes));
   put(b, static_cast<std::uint32_t>(vb));
   put(b, std::uint32_t{0x01020304u});
@@ -71,9 +78,9 @@ std::string file_header(int vb, bool zstd) {
   return b;
 }
 
-// Checks the file header; returns the value bytes and whether the frames are compressed.
-// Throws InputError naming the file.
-int read_file_header(std::FILE* f, const std::string& path, bool* zstd = nullptr) {
+// Checks the file header; returns the value bytes, whether the frames are compressed and whether
+// they hold rupture counts. Throws InputError naming the file.
+int read_file_header(std::FILE* f, const std::string& path, bool* zstd, bool* ruptures) {
   char h[file_header_bytes];
   if (std::fseek(f, 0, SEEK_SET) != 0 ||
       std::fread(h, 1, file_header_bytes, f) != file_header_bytes)
@@ -81,10 +88,11 @@ int read_file_header(std::FILE* f, const std::string& path, bool* zstd = nullptr
   if (std::memcmp(h, file_magic, 8) != 0)
     throw InputError(fmt::format("'{}' is not a wetdem frame file (no WDMFRAME header)", path));
   const auto ver = get<std::uint32_t>(h + 8);
-  if (ver != version_raw && ver != version_zstd)
+  if (ver < version_raw || ver > version_zstd_ruptures)
     throw InputError(fmt::format(
-        "'{}' is frame format version {}; this wetdem reads versions 1 and 2", path, ver));
-  if (zstd) *zstd = ver == version_zstd;
+        "'{}' is frame format version {}; this wetdem reads versions 1 to 4", path, ver));
+  *zstd = ver == version_zstd || ver == version_zstd_ruptures;
+  *ruptures = ver >= version_raw_ruptures;
   const auto vb = get<std::uint32_t>(h + 16);
   if ((vb != 4 && vb != 8) || get<std::uint32_t>(h + 20) != 0x01020304u)
     throw InputError(fmt::format("'{}' has a damaged frame file header", path));
@@ -92,8 +100,8 @@ int read_file_header(std::FILE* f, const std::string& path, bool* zstd = nullptr
 }
 
 // Indexes the whole frames; stops at the first partial or damaged one and says so in `note`.
-void scan(std::FILE* f, std::uint64_t file_size, int vb, bool zstd, std::vector<FrameInfo>& index,
-          std::string& note) {
+void scan(std::FILE* f, std::uint64_t file_size, int vb, bool zstd, bool ruptures,
+          std::vector<FrameInfo>& index, std::string& note) {
   index.clear();
   note.clear();
   std::uint64_t off = file_header_bytes;
@@ -116,7 +124,7 @@ void scan(std::FILE* f, std::uint64_t file_size, int vb, bool zstd, std::vector<
     fi.drum_angle = get<double>(h + 40);
     fi.particles = get<std::uint32_t>(h + 48);
     fi.bridges = get<std::uint32_t>(h + 52);
-    const std::uint64_t expect = frame_header_bytes + fi.particles * particle_bytes(vb) +
+    const std::uint64_t expect = frame_header_bytes + fi.particles * particle_bytes(vb, ruptures) +
                                  fi.bridges * bridge_bytes(vb) + trailer_bytes;
     const bool size_ok = zstd ? fi.bytes >= frame_header_bytes + trailer_bytes : fi.bytes == expect;
     if (std::memcmp(h, frame_tag, 4) != 0 || get<std::uint32_t>(h + 4) != frame_header_bytes ||
@@ -158,9 +166,9 @@ std::size_t cut(const std::string& path, std::size_t keep_frames, std::uint64_t 
   std::vector<FrameInfo> index;
   std::string note;
   try {
-    bool zstd = false;
-    const int vb = read_file_header(f, path, &zstd);
-    scan(f, size_of(path), vb, zstd, index, note);
+    bool zstd = false, ruptures = false;
+    const int vb = read_file_header(f, path, &zstd, &ruptures);
+    scan(f, size_of(path), vb, zstd, ruptures, index, note);
   } catch (const InputError& e) {
     std::fclose(f);
     throw RunError(e.what());
@@ -227,10 +235,10 @@ std::vector<std::uint32_t> sums(const std::vector<std::uint64_t>& w) {
   return ids;
 }
 
-std::string column_body(const Frame& fr, int vb) {
+std::string column_body(const Frame& fr, int vb, bool ruptures) {
   const std::size_t n = fr.size(), m = fr.bridge_volume.size();
   std::string out;
-  out.reserve(n * particle_bytes(vb) + m * bridge_bytes(vb));
+  out.reserve(n * particle_bytes(vb, ruptures) + m * bridge_bytes(vb));
   put_planes(out, differences(fr.id), 4);
   std::vector<std::uint64_t> w(n);
   auto column = [&](auto value) {
@@ -245,6 +253,8 @@ std::string column_body(const Frame& fr, int vb) {
   column([&](std::size_t i) { return fr.velocity[i].z; });
   column([&](std::size_t i) { return fr.radius[i]; });
   column([&](std::size_t i) { return fr.liquid[i]; });
+  if (ruptures)
+    put_planes(out, std::vector<std::uint64_t>(fr.ruptures.begin(), fr.ruptures.end()), 4);
   put_planes(out, differences(fr.bridge_a), 4);
   put_planes(out, std::vector<std::uint64_t>(fr.bridge_b.begin(), fr.bridge_b.end()), 4);
   std::vector<std::uint64_t> v(m);
@@ -253,7 +263,8 @@ std::string column_body(const Frame& fr, int vb) {
   return out;
 }
 
-void read_column_body(const std::string& body, Frame& fr, std::size_t n, std::size_t m, int vb) {
+void read_column_body(const std::string& body, Frame& fr, std::size_t n, std::size_t m, int vb,
+                      bool ruptures) {
   const char* p = body.data();
   fr.id = sums(get_planes(p, n, 4));
   fr.position.resize(n);
@@ -288,6 +299,10 @@ void read_column_body(const std::string& body, Frame& fr, std::size_t n, std::si
       }
     }
   }
+  if (ruptures) {
+    const auto r = get_planes(p, n, 4);
+    fr.ruptures.assign(r.begin(), r.end());
+  }
   fr.bridge_a = sums(get_planes(p, m, 4));
   const auto b = get_planes(p, m, 4);
   fr.bridge_b.assign(b.begin(), b.end());
@@ -307,7 +322,7 @@ FrameWriter::FrameWriter(const std::string& path, int value_bytes, bool append, 
       try {
         // a resumed run goes on in the file's own format (a run begun before compression
         // existed stays uncompressed)
-        vb = read_file_header(f, path, &zstd_);
+        vb = read_file_header(f, path, &zstd_, &ruptures_);
       } catch (const InputError& e) {
         std::fclose(f);
         throw RunError(fmt::format("cannot append to '{}': {}", path, e.what()));
@@ -324,7 +339,7 @@ FrameWriter::FrameWriter(const std::string& path, int value_bytes, bool append, 
   } else {
     file_ = std::fopen(path.c_str(), "wb");
     if (file_) {
-      const std::string h = file_header(value_bytes_, zstd_);
+      const std::string h = file_header(value_bytes_, zstd_, ruptures_);
       if (std::fwrite(h.data(), 1, h.size(), file_) != h.size() || std::fflush(file_) != 0) {
         std::fclose(file_);
         file_ = nullptr;
@@ -342,11 +357,14 @@ FrameWriter::~FrameWriter() {
 void FrameWriter::write(const Frame& fr) {
   const int vb = value_bytes_;
   const std::size_t n = fr.size(), m = fr.bridge_volume.size();
+  if (ruptures_ && fr.ruptures.size() != n)
+    throw RunError(fmt::format("a frame for '{}' has {} rupture counts for {} particles", path_,
+                               fr.ruptures.size(), n));
   std::string& b = buffer_;
   b.clear();
   std::string packed;
   if (zstd_) {
-    const std::string body = column_body(fr, vb);
+    const std::string body = column_body(fr, vb, ruptures_);
     packed.resize(ZSTD_compressBound(body.size()));
     const std::size_t z = ZSTD_compress(packed.data(), packed.size(), body.data(), body.size(), 3);
     if (ZSTD_isError(z))
@@ -354,9 +372,9 @@ void FrameWriter::write(const Frame& fr) {
           fmt::format("zstd failed on a frame of '{}': {}", path_, ZSTD_getErrorName(z)));
     packed.resize(z);
   }
-  const std::uint64_t total =
-      zstd_ ? frame_header_bytes + packed.size() + trailer_bytes
-            : frame_header_bytes + n * particle_bytes(vb) + m * bridge_bytes(vb) + trailer_bytes;
+  const std::uint64_t total = zstd_ ? frame_header_bytes + packed.size() + trailer_bytes
+                                    : frame_header_bytes + n * particle_bytes(vb, ruptures_) +
+                                          m * bridge_bytes(vb) + trailer_bytes;
   b.reserve(total);
   b.append(frame_tag, 4);
   put(b, static_cast<std::uint32_t>(frame_header_bytes));
@@ -374,6 +392,7 @@ void FrameWriter::write(const Frame& fr) {
     for (double v : {fr.position[i].x, fr.position[i].y, fr.position[i].z, fr.velocity[i].x,
                      fr.velocity[i].y, fr.velocity[i].z, fr.radius[i], fr.liquid[i]})
       put_value(b, v, vb);
+    if (ruptures_) put(b, fr.ruptures[i]);
   }
   for (std::size_t k = 0; !zstd_ && k < m; ++k) {
     put(b, fr.bridge_a[k]);
@@ -396,8 +415,8 @@ FrameReader::FrameReader(const std::string& path) : path_(path) {
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) throw InputError(fmt::format("cannot read '{}': {}", path, std::strerror(errno)));
   try {
-    value_bytes_ = read_file_header(file_, path, &zstd_);
-    scan(file_, size_of(path), value_bytes_, zstd_, index_, note_);
+    value_bytes_ = read_file_header(file_, path, &zstd_, &ruptures_);
+    scan(file_, size_of(path), value_bytes_, zstd_, ruptures_, index_, note_);
   } catch (...) {
     std::fclose(file_);
     file_ = nullptr;
@@ -435,7 +454,7 @@ Frame FrameReader::read(std::size_t k) const {
   fr.radius.resize(n);
   fr.liquid.resize(n);
   if (zstd_) {
-    const std::size_t raw = n * particle_bytes(vb) + m * bridge_bytes(vb);
+    const std::size_t raw = n * particle_bytes(vb, ruptures_) + m * bridge_bytes(vb);
     const char* packed = buf.data() + frame_header_bytes;
     const std::size_t packed_bytes = fi.bytes - frame_header_bytes - trailer_bytes;
     // the zstd frame states its content size: a damaged count cannot make the body huge
@@ -451,7 +470,7 @@ Frame FrameReader::read(std::size_t k) const {
           fmt::format("frame {} of '{}' is damaged (its compressed data do not "
                       "unpack to {} particles and {} bridges)",
                       k, path_, n, m));
-    read_column_body(body, fr, n, m, vb);
+    read_column_body(body, fr, n, m, vb, ruptures_);
     return fr;
   }
   const char* p = buf.data() + frame_header_bytes;
@@ -466,6 +485,10 @@ Frame FrameReader::read(std::size_t k) const {
     fr.velocity[i].z = get_value(p, vb);
     fr.radius[i] = get_value(p, vb);
     fr.liquid[i] = get_value(p, vb);
+    if (ruptures_) {
+      fr.ruptures.push_back(get<std::uint32_t>(p));
+      p += 4;
+    }
   }
   fr.bridge_a.resize(m);
   fr.bridge_b.resize(m);

@@ -12,13 +12,16 @@
 //                       f64 time [s], f64 drum angular velocity [rad/s], f64 drum angle [rad],
 //                       u32 particles N, u32 bridges M, u32 walls, u32 0
 //     N particles, sorted by id: u32 id, value x, y, z [m], vx, vy, vz [m/s], radius [m],
-//                                liquid [m^3]
+//                                liquid [m^3], and from version 3 on u32 ruptures (the liquid
+//                                bridges to other particles that ruptured since the run began)
 //     M bridges with V_b > 0: u32 id a, u32 id b (a wall w: 0xFFFFFFFF - w), value V_b [m^3]
 //     trailer, 8 bytes: "ENDF", u32 N
 // Version 2 (analysis.frame_compression = "zstd", the default) keeps the frame header and trailer
 // and replaces the particles and bridges by one zstd frame of the same values in columns: the
-// id differences, x, y, z, vx, vy, vz, radius, liquid, the differences of the ids a, the ids b and
-// V_b, each column split into byte planes (all first bytes, then all second bytes, ...). The
+// id differences, x, y, z, vx, vy, vz, radius, liquid, (version 4) ruptures, the differences of
+// the ids a, the ids b and V_b, each column split into byte planes (all first bytes, then all
+// second bytes, ...). Versions 3 and 4 (written now) are 1 and 2 with the rupture counts; a
+// resumed run appends in its file's version. The
 // values read back are bit for bit those written; the header's frame bytes give its length.
 // A frame is self-delimiting (its length is in its header and its trailer repeats N), so a reader
 // stops cleanly at a truncated last frame, and a resumed run cuts the file back to a whole frame.
@@ -51,6 +54,8 @@ struct Frame {
   std::vector<Vec3> velocity;  // [m/s]
   std::vector<double> radius;  // [m]
   std::vector<double> liquid;  // V_f + 1/2 sum V_b(particle) + sum V_b(wall) [m^3]
+  // Particles::ruptures (empty in files of versions 1 and 2)
+  std::vector<std::uint32_t> ruptures;
   std::vector<std::uint32_t> bridge_a, bridge_b;
   std::vector<double> bridge_volume;  // [m^3], only V_b > 0
 
@@ -61,7 +66,8 @@ struct Frame {
 // cuts a partial last frame away first. Throws RunError when the file cannot be written.
 class FrameWriter {
  public:
-  // zstd: the frames compressed (file version 2); on append the file's own format is kept.
+  // zstd: the frames compressed (file version 4, else 3); on append the file's own format is
+  // kept. Frames of versions 3 and 4 must carry their rupture counts.
   FrameWriter(const std::string& path, int value_bytes, bool append, bool zstd = false);
   ~FrameWriter();
   FrameWriter(const FrameWriter&) = delete;
@@ -72,6 +78,7 @@ class FrameWriter {
   std::string path_;
   int value_bytes_ = 4;
   bool zstd_ = false;
+  bool ruptures_ = true;
   std::FILE* file_ = nullptr;
   std::string buffer_;
 };
@@ -96,6 +103,8 @@ class FrameReader {
   std::size_t size() const { return index_.size(); }
   int value_bytes() const { return value_bytes_; }
   bool compressed() const { return zstd_; }
+  // whether the frames hold rupture counts (versions 3 and 4)
+  bool has_ruptures() const { return ruptures_; }
   // Empty, or a sentence about a partial or damaged tail that was left out.
   const std::string& note() const { return note_; }
   Frame read(std::size_t k) const;
@@ -105,6 +114,7 @@ class FrameReader {
   std::FILE* file_ = nullptr;
   int value_bytes_ = 4;
   bool zstd_ = false;
+  bool ruptures_ = false;
   std::vector<FrameInfo> index_;
   std::string note_;
 };

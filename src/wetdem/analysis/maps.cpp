@@ -98,10 +98,13 @@ void MapAccumulator::add_frame(std::span<const Vec3> pos, std::span<const double
   }
 }
 
-void MapAccumulator::add_events(std::span<const Vec3> pos, double seconds) {
+void MapAccumulator::add_events(std::span<const Vec3> pos, std::span<const double> weight,
+                                double seconds) {
   if (sevents_.empty()) sevents_.assign(g_.nodes(), 0.0);
-  for (const auto& x : pos)
-    spread(x, [&](std::size_t k, double wt, double, double) { sevents_[k] += wt; });
+  for (std::size_t e = 0; e < pos.size(); ++e) {
+    const double c = weight.empty() ? 1.0 : weight[e];
+    spread(pos[e], [&](std::size_t k, double wt, double, double) { sevents_[k] += c * wt; });
+  }
   event_seconds_ += seconds;
 }
 

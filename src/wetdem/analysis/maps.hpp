@@ -15,7 +15,7 @@
 //   particle averages     <q>(r)  = sum_t sum_i q_i w_i / sum_t sum_i w_i  for q = flow speed
 //                         |phi_i| (Eq. 11), strain rate (Eq. 13), liquid per particle V_l,i
 //   granular_temperature  <T>(r) from one frame only (thesis 2.7.3), T_i of Eq. 12
-//   rupture_rate          sum over rupture events e of w_e(r) / (L T_e)  [1/(m^3 s)], the
+//   rupture_rate          sum over rupture events e of c_e w_e(r) / (L T_e)  [1/(m^3 s)], the
 //                         events found over T_e seconds (analysis/migration.hpp)
 //   flow_velocity         V(r) = p / rho, rho = sum V_p,i w_i, p = sum V_p,i phi_i w_i  [m/s]
 //   strain_rate_cg        gamma(r) = sqrt((D_xx - D_yy)^2 + 4 D_xy^2) = sqrt(2 D':D'), with
@@ -67,9 +67,10 @@ class MapAccumulator {
   void add_frame(std::span<const Vec3> positions, std::span<const double> radii,
                  std::span<const Vec3> flow_velocities, std::span<const double> flow_speeds,
                  std::span<const double> liquid, std::span<const double> strain_rate, double time);
-  // Events (bridge ruptures) at `positions`, found over `seconds` of the run: the map
-  // rupture_rate counts them per volume and time [1/(m^3 s)] (sum over events of w_i / (L T)).
-  void add_events(std::span<const Vec3> positions, double seconds);
+  // Events (bridge ruptures) at `positions`, `weight` of them at each (empty: one each), found
+  // over `seconds` of the run: the map rupture_rate counts them per volume and time
+  // [1/(m^3 s)] (sum over events of c_e w_e / (L T)).
+  void add_events(std::span<const Vec3> positions, std::span<const double> weight, double seconds);
   // The single snapshot of the granular temperature.
   void set_temperature(std::span<const Vec3> positions, std::span<const double> temperature,
                        double time);

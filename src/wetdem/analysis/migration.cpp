@@ -92,6 +92,32 @@ std::vector<Vec3> ruptured_between(const Frame& a, const Frame& b) {
   return out;
 }
 
+double RuptureEvents::total() const {
+  double t = 0.0;
+  for (double w : weight) t += w;
+  return t;
+}
+
+RuptureEvents ruptures_between(const Frame& a, const Frame& b) {
+  RuptureEvents out;
+  if (a.ruptures.size() != a.size() || b.ruptures.size() != b.size()) {
+    out.place = ruptured_between(a, b);
+    out.weight.assign(out.place.size(), 1.0);
+    return out;
+  }
+  out.counted = true;
+  // both frames sorted by id: walk them side by side
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    while (j < b.size() && b.id[j] < a.id[i]) ++j;
+    if (j == b.size()) break;
+    if (b.id[j] != a.id[i] || b.ruptures[j] <= a.ruptures[i]) continue;  // (gone, or none)
+    out.place.push_back(a.position[i]);
+    out.weight.push_back(0.5 * static_cast<double>(b.ruptures[j] - a.ruptures[i]));
+  }
+  return out;
+}
+
 double weighted_distance(const Maps& m, const std::string& field, const Vec3& c) {
   const MapField* f = m.find(field);
   const MapField* phi = m.find("solid_fraction");

@@ -8,10 +8,15 @@
 // uniform distribution; shell 1 > 1 when the liquid gathers in the bed's core (the thesis' low
 // capillary force), < 1 when the core dries (its high force, Figure 27).
 //
-// Ruptures between frames: a particle-particle bridge with V_b > 0 in one frame and none in the
-// next ruptured in between (V_b > 0 ends only by a rupture); its place is the midpoint of the
-// pair in the first frame. A bridge that forms and ruptures within one output interval is not
-// seen, so this undercounts short bridges; it shows where lasting bridges break.
+// Ruptures between frames. Counted in the engine (frames of versions 3 and 4 hold each
+// particle's count of ruptured bridges to other particles, Particles::ruptures): a particle whose
+// count rose by c between the frames took part in c ruptures, each shared by two particles, so
+// it stands for c/2 ruptures at its place in the first frame; every rupture is seen, however
+// short its bridge lived. Without counts (versions 1 and 2): a particle-particle bridge with
+// V_b > 0 in one frame and none in the next ruptured in between (V_b > 0 ends only by a
+// rupture), one at the midpoint of the pair in the first frame; a bridge that forms and
+// ruptures within one output interval is not seen, so this undercounts short bridges and shows
+// where lasting bridges break.
 //
 // Map measures, over the nodes inside the bed (flow speed defined): the distance from the bed's
 // centre of a field's weight, sum f d / sum f, over the bed's rms radius (sqrt of sum phi d^2 /
@@ -41,6 +46,16 @@ std::vector<double> liquid_shells(std::span<const Vec3> positions, std::span<con
 // Midpoints (frame `a`'s positions) of the particle-particle bridges of `a` that `b` no longer
 // has. Both frames sorted by id (as frames.bin holds them).
 std::vector<Vec3> ruptured_between(const Frame& a, const Frame& b);
+
+// The ruptures between frames a and b as places and weights (the number of ruptures each place
+// stands for), from the counts where both frames have them, else from ruptured_between.
+struct RuptureEvents {
+  std::vector<Vec3> place;
+  std::vector<double> weight;
+  bool counted = false;  // from the engine's counts
+  double total() const;
+};
+RuptureEvents ruptures_between(const Frame& a, const Frame& b);
 
 // sum f d / sum f over the bed's nodes, over the bed's rms radius (NaN without weight).
 double weighted_distance(const Maps& maps, const std::string& field, const Vec3& centre);

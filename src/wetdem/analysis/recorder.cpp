@@ -51,6 +51,7 @@ Frame make_frame(const System& s) {
   f.velocity.resize(n);
   f.radius.resize(n);
   f.liquid.resize(n);
+  f.ruptures.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t i = order[k];
     f.id[k] = p.id[i];
@@ -58,6 +59,7 @@ Frame make_frame(const System& s) {
     f.velocity[k] = p.velocity[i];
     f.radius[k] = p.radius[i];
     f.liquid[k] = liq.liquid[i];
+    f.ruptures[k] = p.ruptures[i];
   }
   for (std::size_t k = 0; k < s.pairs.size(); ++k) {
     const double vb = s.pairs.bridge_volume[k];

@@ -147,8 +147,8 @@ std::size_t check_header(const std::string& b, const std::string& origin,
   std::memcpy(&version, b.data() + 8, 4);
   std::memcpy(&size, b.data() + 12, 8);
   std::memcpy(&sum, b.data() + 20, 4);
-  if (version != checkpoint_format_version && version != 4)
-    r.fail(fmt::format("format version {} (this wetdem reads versions 4 and {})", version,
+  if (version > checkpoint_format_version || version < 4)
+    r.fail(fmt::format("format version {} (this wetdem reads versions 4 to {})", version,
                        checkpoint_format_version));
   if (version_out != nullptr) *version_out = version;
   if (size != b.size() - header_size)
@@ -210,6 +210,7 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put(s.reinserted_count);
   w.put(s.poured_count);
   w.put(s.pour_first_id);
+  w.put_vector(p.ruptures);  // (version 6: the bridge ruptures of each particle)
 
   std::string out(magic, 8);
   const std::uint32_t version = checkpoint_format_version;
@@ -303,6 +304,10 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
     s.removed_count = s.reinserted_count = s.poured_count = 0;
     s.pour_first_id = 0;
   }
+  if (version >= 6)
+    r.get_vector(p.ruptures, n);
+  else  // (versions 4 and 5, before the rupture counts: counted from the resume on)
+    p.ruptures.assign(n, 0);
   if (!rolling.empty() && rolling.size() != np)
     r.fail("the rolling springs do not match the pairs");
   if (!wall_rolling.empty() && wall_rolling.size() != nwe)

@@ -21,7 +21,7 @@
 
 namespace wetdem {
 
-inline constexpr std::uint32_t checkpoint_format_version = 5;
+inline constexpr std::uint32_t checkpoint_format_version = 6;
 
 struct CheckpointMeta {
   std::string case_text;                            // resolved case file (TOML)

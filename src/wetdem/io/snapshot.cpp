@@ -73,6 +73,9 @@ VtuMesh particle_mesh(const System& s) {
   m.point_fields.push_back(scalar("liquid", std::move(liq.liquid)));
   m.point_fields.push_back(scalar("bridges", std::move(liq.bridges)));
   m.point_fields.push_back(scalar("empty_contacts", std::move(liq.empty_contacts)));
+  // the liquid bridges to other particles that ruptured since the run began
+  m.point_fields.push_back(
+      scalar("ruptures", std::vector<double>(p.ruptures.begin(), p.ruptures.end())));
   bool any_fixed = false;
   for (std::size_t i = 0; i < n && !any_fixed; ++i) any_fixed = p.fixed(i);
   if (any_fixed) {  // 1: a fixed particle (a rough base, an obstacle)

@@ -17,6 +17,7 @@ void Particles::resize(std::size_t n) {
   film_volume.resize(n);
   position_at_build.resize(n);
   image.resize(n);
+  ruptures.resize(n);
 }
 
 void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r,
@@ -34,6 +35,7 @@ void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3&
   film_volume.push_back(film);
   position_at_build.push_back(x);
   image.push_back({});
+  ruptures.push_back(0);
 }
 
 namespace {
@@ -62,6 +64,7 @@ void Particles::permute(const std::vector<std::uint32_t>& order) {
   apply(position_at_build, order, tv);
   std::vector<Image> tim;
   apply(image, order, tim);
+  apply(ruptures, order, ti);
 }
 
 }  // namespace wetdem

@@ -26,6 +26,9 @@ struct Particles {
   std::vector<double> film_volume;      // V_f [m^3], liquid film on the particle
   std::vector<Vec3> position_at_build;  // x at the last neighbour-list build [m]
   std::vector<Image> image;             // periods crossed (periodic boundaries), else zeros
+  // The liquid bridges to other particles (V_b > 0) that ruptured since the run began, counted
+  // at each rupture (liquid/migration.cpp): where the liquid is redistributed (thesis 3.2.3)
+  std::vector<std::uint32_t> ruptures;
 
   std::size_t size() const { return id.size(); }
   void resize(std::size_t n);
