@@ -418,6 +418,7 @@ System tiled_drum(const System& drum, int copies, bool wet) {
     append(q.film_volume, p.film_volume);
     append(q.image, p.image);
     append(q.ruptures, p.ruptures);
+    append(q.released_liquid, p.released_liquid);
   }
   auto repeat = [m](auto& to, const auto& from) {
     to.clear();

@@ -165,10 +165,13 @@ PYBIND11_MODULE(_core, m) {
             d["liquid"] = array(f.liquid);
             // bridge ruptures of each particle since the run began (None: a file of version
             // 1 or 2, written before the counts)
-            if (r.has_ruptures())
+            if (r.has_ruptures()) {
               d["ruptures"] = array(f.ruptures);
-            else
+              d["released_liquid"] = array(f.released_liquid);
+            } else {
               d["ruptures"] = py::none();
+              d["released_liquid"] = py::none();
+            }
             py::array_t<std::uint32_t> pairs(
                 {static_cast<py::ssize_t>(f.bridge_a.size()), py::ssize_t{2}});
             auto p = pairs.mutable_unchecked<2>();

@@ -49,6 +49,7 @@ FIELDS = {
     "strain_rate_cg": ("strain rate, coarse-grained [1/s]", 1.0, "inferno"),
     "solid_fraction": ("solid fraction [-]", 1.0, "Greys"),
     "rupture_rate": ("bridge ruptures [1/(cm$^3$ s)]", 1e-6, "Reds"),
+    "liquid_release_rate": ("liquid released by ruptures [1/s]", 1.0, "Purples"),
 }
 
 

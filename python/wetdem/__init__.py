@@ -63,8 +63,9 @@ class Frame:
     Attributes: time [s], step, drum_angular_velocity [rad/s], drum_angle [rad], id (N,),
     position (N, 3) [m], velocity (N, 3) [m/s], radius (N,) [m], liquid (N,) [m^3] (the film
     plus half of each particle bridge plus the wall bridges), ruptures (N,) (the liquid bridges
-    to other particles each particle lost by rupture since the run began; None in files written
-    before the counts existed), bridge_pairs (M, 2) (ids; a wall w is 0xFFFFFFFF - w),
+    to other particles each particle lost by rupture since the run began) and released_liquid
+    (N,) [m^3] (V_b/2 of each of them, summed; both None in files written before the counts
+    existed), bridge_pairs (M, 2) (ids; a wall w is 0xFFFFFFFF - w),
     bridge_volume (M,) [m^3]. Values are float32 in the file by default
     (analysis.frame_precision), given here as float64.
     """

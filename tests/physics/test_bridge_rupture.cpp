@@ -104,8 +104,11 @@ TEST(BridgeRupture, EachRupturedPairBridgeCountsOnceForBothOfItsParticles) {
   ASSERT_FALSE(pair_record(s, 0, 4).was_in_contact);
   pull_y_away(s);
   const std::uint32_t expected[5] = {1, 1, 0, 0, 0};
-  for (std::uint32_t id = 0; id < 5; ++id)
+  for (std::uint32_t id = 0; id < 5; ++id) {
     EXPECT_EQ(s.particles.ruptures[index_of(s, id)], expected[id]) << "particle " << id;
+    // h = V_b/2 = 200 nl released to each of X and Y
+    EXPECT_EQ(s.particles.released_liquid[index_of(s, id)], expected[id] * 200 * nl);
+  }
 
   const Config c = scene_config(plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true, 0.25));
   System w = make_scene(c, {{0, {0, r_p - 5e-9, 0}, {}, {}, r_p, 300 * nl}});
@@ -115,6 +118,7 @@ TEST(BridgeRupture, EachRupturedPairBridgeCountsOnceForBothOfItsParticles) {
   forces_and_bridges(w);
   ASSERT_EQ(w.wall_table.record[wall_slot(w, 0, 0)].bridge_volume, 0.0);
   EXPECT_EQ(w.particles.ruptures[0], 0u);
+  EXPECT_EQ(w.particles.released_liquid[0], 0.0);
 }
 
 TEST(BridgeRupture, ReceivingBridgeAtVmaxOverflowsToTheFilm) {

@@ -31,6 +31,7 @@ Frame sample(std::uint64_t step, std::size_t n, std::size_t bridges) {
     f.radius.push_back(1.25e-3);
     f.liquid.push_back(6.54e-10 * (1.0 + 1e-3 * a));
     f.ruptures.push_back(static_cast<std::uint32_t>(3 * i + step % 7 + (i == 7 ? 70000 : 0)));
+    f.released_liquid.push_back(1e-10 * a + 1e-6);  // (float64 kept whatever the value size)
   }
   for (std::size_t k = 0; k < bridges; ++k) {
     f.bridge_a.push_back(static_cast<std::uint32_t>(k));
@@ -88,8 +89,9 @@ TEST(AnalysisFrames, RuptureCountsRoundTripRawAndCompressed) {
     EXPECT_TRUE(r.has_ruptures());
     EXPECT_EQ(r.read(1).ruptures, sample(1, 40, 10).ruptures);
     EXPECT_EQ(r.read(0).ruptures[7], 70021u);  // 3 * 7 + 70000: beyond 16 bits
+    EXPECT_EQ(r.read(1).released_liquid, sample(1, 40, 10).released_liquid);
     Frame short_of_counts = sample(2, 40, 10);
-    short_of_counts.ruptures.pop_back();
+    short_of_counts.released_liquid.pop_back();
     EXPECT_THROW(FrameWriter(path.string(), 4, true).write(short_of_counts), RunError);
     fs::remove(path);
   }

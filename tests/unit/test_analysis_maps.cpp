@@ -62,6 +62,36 @@ TEST(AnalysisMaps, LiquidMapIntegratesToTheTotalLiquid) {
   EXPECT_NEAR(integral, total, 1e-9 * total);  // it holds to round-off
 }
 
+// The rupture maps integrate to the ruptures, and to the liquid they released, per second:
+// h^2 L sum_r rupture_rate = sum_e c_e / T and h^2 L sum_r liquid_release_rate = sum_e V_e / T
+// (the kernel is normalised; nodes outside the bed hold NaN only where no event spread).
+TEST(AnalysisMaps, RuptureMapsIntegrateToTheRupturesAndReleasedLiquidPerSecond) {
+  const MapGrid g = MapGrid::around_drum(R, 1e-3, 3.0 * r_p, 0.5 * L);
+  MapAccumulator acc(g, r_p, 3.0, L);
+  const Bed b = random_bed(4000, 5u);
+  const auto phi = flow_velocity(b.x, b.v, 0.0);
+  acc.add_frame(b.x, b.radius, phi, flow_speed(phi), b.liquid, {}, 0.0);
+  std::vector<Vec3> at(b.x.begin(), b.x.begin() + 300);
+  std::vector<double> count(300), liquid(300);
+  double ruptures = 0, released = 0;
+  for (std::size_t e = 0; e < 300; ++e) {
+    count[e] = 0.5 * static_cast<double>(1 + e % 4);
+    liquid[e] = 1e-11 * static_cast<double>(e % 7);
+    ruptures += count[e];
+    released += liquid[e];
+  }
+  acc.add_events(at, count, liquid, 0.02);
+  acc.add_events(at, count, liquid, 0.03);  // the same again: twice the events over 0.05 s
+  const Maps m = acc.finish(0.05);
+  double rate = 0, release = 0;
+  for (double v : m.find("rupture_rate")->data)
+    if (std::isfinite(v)) rate += v;
+  for (double v : m.find("liquid_release_rate")->data)
+    if (std::isfinite(v)) release += v;
+  EXPECT_NEAR(rate * g.h * g.h * L, 2 * ruptures / 0.05, 1e-9 * ruptures / 0.05);
+  EXPECT_NEAR(release * g.h * g.h * L, 2 * released / 0.05, 1e-9 * released / 0.05);
+}
+
 TEST(AnalysisMaps, UniformTranslationGivesAUniformVelocityAndNoStrain) {
   const Bed b = random_bed(20000, 4);
   const MapGrid g = MapGrid::around_drum(R, 1e-3, 3.0 * r_p, 0.5 * L);

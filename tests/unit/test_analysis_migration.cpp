@@ -71,7 +71,9 @@ TEST(Migration, RupturedBridgesAreThoseOfTheFirstFrameGoneInTheSecond) {
   b.bridge_a = {1};  // (0,1) and (2,5) ruptured; the wall bridge is not a pair bridge
   b.bridge_b = {2};
   b.bridge_volume = {1e-10};
-  const auto r = ruptured_between(a, b);
+  std::vector<double> volumes;
+  const auto r = ruptured_between(a, b, &volumes);
+  EXPECT_EQ(volumes, (std::vector<double>{1e-10, 1e-10}));
   ASSERT_EQ(r.size(), 2u);
   EXPECT_DOUBLE_EQ(r[0].x, 1e-3);
   EXPECT_DOUBLE_EQ(r[0].y, 0.0);
@@ -84,12 +86,14 @@ TEST(Migration, RupturedBridgesAreThoseOfTheFirstFrameGoneInTheSecond) {
 // With the engine's counts every rupture counts, also those of bridges no frame saw: here the
 // frames hold the same bridges, but particle 0 took part in 3 ruptures, 1 in 1, 2 in 2 and 5 in
 // none; particle 7 left between the frames and 9 came in. 3 ruptures in all: 1.5 at particle
-// 0's place in the first frame, 0.5 at 1's, 1 at 2's.
+// 0's place in the first frame, 0.5 at 1's, 1 at 2's, with the liquid each particle's ruptures
+// released to it.
 TEST(Migration, CountedRupturesAreHalfOfEachParticlesRiseAtItsPlace) {
   Frame a;
   a.id = {0, 1, 2, 5, 7};
   a.position = {{0, 0, 0}, {2e-3, 0, 0}, {2e-3, 2e-3, 0}, {4e-3, 2e-3, 2e-3}, {9e-3, 0, 0}};
   a.ruptures = {10, 4, 0, 6, 2};
+  a.released_liquid = {5e-10, 1e-10, 0.0, 3e-10, 1e-10};
   a.bridge_a = {0};
   a.bridge_b = {1};
   a.bridge_volume = {1e-10};
@@ -97,6 +101,7 @@ TEST(Migration, CountedRupturesAreHalfOfEachParticlesRiseAtItsPlace) {
   b.id = {0, 1, 2, 5, 9};
   b.position = {{1e-3, 0, 0}, {3e-3, 0, 0}, {3e-3, 2e-3, 0}, {5e-3, 2e-3, 2e-3}, {0, 9e-3, 0}};
   b.ruptures = {13, 5, 2, 6, 4};
+  b.released_liquid = {8e-10, 1.5e-10, 4e-10, 3e-10, 2e-10};
   b.bridge_a = a.bridge_a;
   b.bridge_b = a.bridge_b;
   b.bridge_volume = a.bridge_volume;
@@ -107,6 +112,10 @@ TEST(Migration, CountedRupturesAreHalfOfEachParticlesRiseAtItsPlace) {
   EXPECT_EQ(r.place[0], (Vec3{0, 0, 0}));
   EXPECT_EQ(r.place[2], (Vec3{2e-3, 2e-3, 0}));
   EXPECT_EQ(r.total(), 3.0);
+  ASSERT_EQ(r.liquid.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.liquid[0], 3e-10);
+  EXPECT_DOUBLE_EQ(r.liquid[1], 0.5e-10);
+  EXPECT_DOUBLE_EQ(r.liquid[2], 4e-10);
   // without counts in either frame: the bridges gone, one each (none here)
   a.ruptures.clear();
   const RuptureEvents seen = ruptures_between(a, b);

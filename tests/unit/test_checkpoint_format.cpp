@@ -46,13 +46,16 @@ std::string v5_of(const std::string& v4, std::uint64_t particles) {
 }
 
 // Version 6 by hand: version 5's payload, then the rupture counts (a count, one uint32 per
-// particle, all zero: counted from the resume on).
+// particle) and the released liquid (a count, one double per particle), all zero: counted from
+// the resume on.
 std::string v6_of(const std::string& v5, std::uint64_t particles) {
   std::string b = v5;
   const std::uint32_t version = 6;
   std::memcpy(b.data() + 8, &version, 4);
   b.append(reinterpret_cast<const char*>(&particles), 8);
   b.append(4 * particles, '\0');
+  b.append(reinterpret_cast<const char*>(&particles), 8);
+  b.append(8 * particles, '\0');
   return reseal(b);
 }
 
@@ -116,10 +119,14 @@ TEST(CheckpointFormat, Version5ReadsWithNoRupturesCountedAndWritesAsVersion6) {
   CheckpointMeta meta;
   System s = decoded(v5, meta);
   EXPECT_EQ(s.particles.ruptures, std::vector<std::uint32_t>(40, 0));
+  EXPECT_EQ(s.particles.released_liquid, std::vector<double>(40, 0.0));
   s.particles.ruptures[3] = 17;  // and the counts are kept
+  s.particles.released_liquid[3] = 2.5e-10;
   const std::string v6 = encode_checkpoint(s, meta);
   CheckpointMeta meta6;
-  EXPECT_EQ(decoded(v6, meta6).particles.ruptures[3], 17u);
+  const System back = decoded(v6, meta6);
+  EXPECT_EQ(back.particles.ruptures[3], 17u);
+  EXPECT_EQ(back.particles.released_liquid[3], 2.5e-10);
 }
 
 TEST(CheckpointFormat, RealCheckpointDecodesAndEncodesToTheSameBytes) {

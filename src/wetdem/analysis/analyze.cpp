@@ -212,6 +212,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
   std::vector<double> shell_sums(5, 0.0);
   double shell_frames = 0.0, rupture_count = 0.0, rupture_time = 0.0, rupture_distance_sum = 0.0;
   bool ruptures_counted = false;  // from the engine's counts (frames of version 3 or 4)
+  double released_sum = 0.0, release_distance_sum = 0.0;  // the liquid the ruptures released
   double r_p = 0.0;
   std::size_t particles = 0;
   ReposeResult last_surface;
@@ -223,8 +224,11 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     std::string shells_csv = fmt::format(
         "# mean liquid per particle of 5 shells of equal particle count around the bed's centre, "
         "over the mean of all (1 = uniform; shell_1 innermost); ruptures: {}; rupture_distance: "
-        "their mean distance from the bed's centre over the bed's rms radius\n"
-        "time,shell_1,shell_2,shell_3,shell_4,shell_5,ruptures,rupture_distance\n",
+        "their mean distance from the bed's centre over the bed's rms radius; released_liquid "
+        "[m^3]: "
+        "the liquid those ruptures released, release_distance its mean distance likewise\n"
+        "time,shell_1,shell_2,shell_3,shell_4,shell_5,ruptures,rupture_distance,released_liquid,"
+        "release_distance\n",
         frames.has_ruptures()
             ? "the ruptures of particle-particle bridges since the frame before, counted by the "
               "engine"
@@ -243,16 +247,20 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
         RuptureEvents ruptured;
         if (k > 0) ruptured = ruptures_between(previous, f);
         ruptures_counted = ruptures_counted || ruptured.counted;
-        double dist = 0.0;
+        double dist = 0.0, released = 0.0, released_dist = 0.0;
         for (std::size_t e = 0; e < ruptured.place.size(); ++e) {
           const Vec3& x = ruptured.place[e];
-          dist +=
-              ruptured.weight[e] * std::sqrt((x.x - c.x) * (x.x - c.x) + (x.y - c.y) * (x.y - c.y));
+          const double d = std::sqrt((x.x - c.x) * (x.x - c.x) + (x.y - c.y) * (x.y - c.y));
+          dist += ruptured.weight[e] * d;
+          released += ruptured.liquid[e];
+          released_dist += ruptured.liquid[e] * d;
         }
         const double count = ruptured.total();
         const double rdist = !(count > 0) || !(rms > 0) ? nan : dist / count / rms;
-        shells_csv += fmt::format("{},{},{},{},{},{},{},{}\n", f.time, sh[0], sh[1], sh[2], sh[3],
-                                  sh[4], k > 0 ? count : nan, rdist);
+        const double ldist = !(released > 0) || !(rms > 0) ? nan : released_dist / released / rms;
+        shells_csv +=
+            fmt::format("{},{},{},{},{},{},{},{},{},{}\n", f.time, sh[0], sh[1], sh[2], sh[3],
+                        sh[4], k > 0 ? count : nan, rdist, k > 0 ? released : nan, ldist);
         if (f.time > t_rot + 1e-12 && f.time >= from - 1e-12) {
           for (std::size_t q = 0; q < 5; ++q) shell_sums[q] += sh[q];
           shell_frames += 1;
@@ -260,6 +268,8 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
             rupture_count += count;
             rupture_time += f.time - previous.time;
             rupture_distance_sum += dist / std::max(rms, 1e-300);
+            released_sum += released;
+            release_distance_sum += released_dist / std::max(rms, 1e-300);
           }
         }
         previous = f;
@@ -384,7 +394,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
       map_centre = map_centre + (1.0 / static_cast<double>(fs_sel.size())) * bed_centre(f.position);
       if (model.liquid.enabled && s > 0 && sel[s] == sel[s - 1] + 1) {
         const RuptureEvents e = ruptures_between(fs_sel[s - 1], f);
-        acc.add_events(e.place, e.weight, f.time - fs_sel[s - 1].time);
+        acc.add_events(e.place, e.weight, e.liquid, f.time - fs_sel[s - 1].time);
       }
       const bool last = s + 1 == fs_sel.size();
       const ParticleAnalysis a =
@@ -791,7 +801,13 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
       // seen in one frame and gone in the next
       mg["ruptures_counted_in_engine"] = ruptures_counted ? 1.0 : 0.0;
       mg["rupture_distance"] = rupture_count > 0 ? rupture_distance_sum / rupture_count : nan;
+      mg["liquid_released_per_second"] = rupture_time > 0 ? released_sum / rupture_time : nan;
+      mg["release_distance"] = released_sum > 0 ? release_distance_sum / released_sum : nan;
       mg["rupture_map_distance"] = weighted_distance(maps, "rupture_rate", map_centre);
+      mg["release_map_distance"] = weighted_distance(maps, "liquid_release_rate", map_centre);
+      mg["liquid_release_correlation"] =
+          map_correlation(maps, "liquid_per_particle", "liquid_release_rate");
+      mg["liquid_at_highest_release_rate"] = liquid_where_highest(maps, "liquid_release_rate", 0.1);
       mg["liquid_rupture_correlation"] =
           map_correlation(maps, "liquid_per_particle", "rupture_rate");
       mg["liquid_at_highest_strain_rate"] = liquid_where_highest(maps, "strain_rate", 0.1);

@@ -21,7 +21,8 @@ namespace {
 constexpr char file_magic[8] = {'W', 'D', 'M', 'F', 'R', 'A', 'M', 'E'};
 constexpr char frame_tag[4] = {'F', 'R', 'A', 'M'};
 constexpr char end_tag[4] = {'E', 'N', 'D', 'F'};
-// Versions 3 and 4 are 1 and 2 with each particle's rupture count (u32) after its values.
+// Versions 3 and 4 are 1 and 2 with each particle's rupture count (u32) and released liquid
+// (f64 whatever the value size: a sum over the run, whose differences are taken) after its values.
 constexpr std::uint32_t version_raw = 1;   // frames as records, uncompressed
 constexpr std::uint32_t version_zstd = 2;  // each frame's body in columns, zstd-compressed
 constexpr std::uint32_t version_raw_ruptures = 3;
@@ -46,7 +47,7 @@ T get(const char* p) {
 }
 
 std::size_t particle_bytes(int vb, bool ruptures) {
-  return 4 + 8 * static_cast<std::size_t>(vb) + (ruptures ? 4 : 0);
+  return 4 + 8 * static_cast<std::size_t>(vb) + (ruptures ? 4 + 8 : 0);
 }
 std::size_t bridge_bytes(int vb) {
   return 8 + static_cast<std::size_t>(vb);
@@ -253,8 +254,11 @@ std::string column_body(const Frame& fr, int vb, bool ruptures) {
   column([&](std::size_t i) { return fr.velocity[i].z; });
   column([&](std::size_t i) { return fr.radius[i]; });
   column([&](std::size_t i) { return fr.liquid[i]; });
-  if (ruptures)
+  if (ruptures) {
     put_planes(out, std::vector<std::uint64_t>(fr.ruptures.begin(), fr.ruptures.end()), 4);
+    for (std::size_t i = 0; i < n; ++i) w[i] = std::bit_cast<std::uint64_t>(fr.released_liquid[i]);
+    put_planes(out, w, 8);
+  }
   put_planes(out, differences(fr.bridge_a), 4);
   put_planes(out, std::vector<std::uint64_t>(fr.bridge_b.begin(), fr.bridge_b.end()), 4);
   std::vector<std::uint64_t> v(m);
@@ -302,6 +306,9 @@ void read_column_body(const std::string& body, Frame& fr, std::size_t n, std::si
   if (ruptures) {
     const auto r = get_planes(p, n, 4);
     fr.ruptures.assign(r.begin(), r.end());
+    const auto v = get_planes(p, n, 8);
+    fr.released_liquid.resize(n);
+    for (std::size_t i = 0; i < n; ++i) fr.released_liquid[i] = std::bit_cast<double>(v[i]);
   }
   fr.bridge_a = sums(get_planes(p, m, 4));
   const auto b = get_planes(p, m, 4);
@@ -357,9 +364,10 @@ FrameWriter::~FrameWriter() {
 void FrameWriter::write(const Frame& fr) {
   const int vb = value_bytes_;
   const std::size_t n = fr.size(), m = fr.bridge_volume.size();
-  if (ruptures_ && fr.ruptures.size() != n)
-    throw RunError(fmt::format("a frame for '{}' has {} rupture counts for {} particles", path_,
-                               fr.ruptures.size(), n));
+  if (ruptures_ && (fr.ruptures.size() != n || fr.released_liquid.size() != n))
+    throw RunError(fmt::format(
+        "a frame for '{}' has {} rupture counts and {} released volumes for {} particles", path_,
+        fr.ruptures.size(), fr.released_liquid.size(), n));
   std::string& b = buffer_;
   b.clear();
   std::string packed;
@@ -392,7 +400,10 @@ void FrameWriter::write(const Frame& fr) {
     for (double v : {fr.position[i].x, fr.position[i].y, fr.position[i].z, fr.velocity[i].x,
                      fr.velocity[i].y, fr.velocity[i].z, fr.radius[i], fr.liquid[i]})
       put_value(b, v, vb);
-    if (ruptures_) put(b, fr.ruptures[i]);
+    if (ruptures_) {
+      put(b, fr.ruptures[i]);
+      put(b, fr.released_liquid[i]);
+    }
   }
   for (std::size_t k = 0; !zstd_ && k < m; ++k) {
     put(b, fr.bridge_a[k]);
@@ -487,7 +498,8 @@ Frame FrameReader::read(std::size_t k) const {
     fr.liquid[i] = get_value(p, vb);
     if (ruptures_) {
       fr.ruptures.push_back(get<std::uint32_t>(p));
-      p += 4;
+      fr.released_liquid.push_back(get<double>(p + 4));
+      p += 12;
     }
   }
   fr.bridge_a.resize(m);

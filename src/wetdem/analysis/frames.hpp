@@ -14,11 +14,13 @@
 //     N particles, sorted by id: u32 id, value x, y, z [m], vx, vy, vz [m/s], radius [m],
 //                                liquid [m^3], and from version 3 on u32 ruptures (the liquid
 //                                bridges to other particles that ruptured since the run began)
+//                                and f64 released liquid (V_b/2 of each of them) [m^3]
 //     M bridges with V_b > 0: u32 id a, u32 id b (a wall w: 0xFFFFFFFF - w), value V_b [m^3]
 //     trailer, 8 bytes: "ENDF", u32 N
 // Version 2 (analysis.frame_compression = "zstd", the default) keeps the frame header and trailer
 // and replaces the particles and bridges by one zstd frame of the same values in columns: the
-// id differences, x, y, z, vx, vy, vz, radius, liquid, (version 4) ruptures, the differences of
+// id differences, x, y, z, vx, vy, vz, radius, liquid, (version 4) ruptures, released liquid
+// (8-byte planes), the differences of
 // the ids a, the ids b and V_b, each column split into byte planes (all first bytes, then all
 // second bytes, ...). Versions 3 and 4 (written now) are 1 and 2 with the rupture counts; a
 // resumed run appends in its file's version. The
@@ -54,8 +56,9 @@ struct Frame {
   std::vector<Vec3> velocity;  // [m/s]
   std::vector<double> radius;  // [m]
   std::vector<double> liquid;  // V_f + 1/2 sum V_b(particle) + sum V_b(wall) [m^3]
-  // Particles::ruptures (empty in files of versions 1 and 2)
+  // Particles::ruptures and released_liquid [m^3] (empty in files of versions 1 and 2)
   std::vector<std::uint32_t> ruptures;
+  std::vector<double> released_liquid;
   std::vector<std::uint32_t> bridge_a, bridge_b;
   std::vector<double> bridge_volume;  // [m^3], only V_b > 0
 
@@ -67,7 +70,7 @@ struct Frame {
 class FrameWriter {
  public:
   // zstd: the frames compressed (file version 4, else 3); on append the file's own format is
-  // kept. Frames of versions 3 and 4 must carry their rupture counts.
+  // kept. Frames of versions 3 and 4 must carry their rupture counts and released liquid.
   FrameWriter(const std::string& path, int value_bytes, bool append, bool zstd = false);
   ~FrameWriter();
   FrameWriter(const FrameWriter&) = delete;

@@ -99,11 +99,16 @@ void MapAccumulator::add_frame(std::span<const Vec3> pos, std::span<const double
 }
 
 void MapAccumulator::add_events(std::span<const Vec3> pos, std::span<const double> weight,
-                                double seconds) {
+                                std::span<const double> liquid, double seconds) {
   if (sevents_.empty()) sevents_.assign(g_.nodes(), 0.0);
+  if (!liquid.empty() && sreleased_.empty()) sreleased_.assign(g_.nodes(), 0.0);
   for (std::size_t e = 0; e < pos.size(); ++e) {
     const double c = weight.empty() ? 1.0 : weight[e];
-    spread(pos[e], [&](std::size_t k, double wt, double, double) { sevents_[k] += c * wt; });
+    const double v = liquid.empty() ? 0.0 : liquid[e];
+    spread(pos[e], [&](std::size_t k, double wt, double, double) {
+      sevents_[k] += c * wt;
+      if (!liquid.empty()) sreleased_[k] += v * wt;
+    });
   }
   event_seconds_ += seconds;
 }
@@ -171,9 +176,17 @@ Maps MapAccumulator::finish(double min_solid_fraction) const {
       ruptures.data[k] = std::isfinite(speed.data[k]) || sevents_[k] > 0.0
                              ? sevents_[k] / (length_ * event_seconds_)
                              : nan;
+  const bool releases = events && !sreleased_.empty();
+  MapField released{"liquid_release_rate", "1/s", 1, std::vector<double>(releases ? n : 0)};
+  if (releases)
+    for (std::size_t k = 0; k < n; ++k)
+      released.data[k] = std::isfinite(speed.data[k]) || sreleased_[k] > 0.0
+                             ? sreleased_[k] / (length_ * event_seconds_)
+                             : nan;
   m.fields = {std::move(solid),       std::move(liquid), std::move(velocity), std::move(speed),
               std::move(temperature), std::move(lpp),    std::move(strain),   std::move(strain_cg)};
   if (events) m.fields.push_back(std::move(ruptures));
+  if (releases) m.fields.push_back(std::move(released));
   return m;
 }
 

@@ -17,6 +17,8 @@
 //   granular_temperature  <T>(r) from one frame only (thesis 2.7.3), T_i of Eq. 12
 //   rupture_rate          sum over rupture events e of c_e w_e(r) / (L T_e)  [1/(m^3 s)], the
 //                         events found over T_e seconds (analysis/migration.hpp)
+//   liquid_release_rate   sum over rupture events e of V_e w_e(r) / (L T_e)  [1/s], the liquid
+//                         V_e they released: where the liquid is redistributed
 //   flow_velocity         V(r) = p / rho, rho = sum V_p,i w_i, p = sum V_p,i phi_i w_i  [m/s]
 //   strain_rate_cg        gamma(r) = sqrt((D_xx - D_yy)^2 + 4 D_xy^2) = sqrt(2 D':D'), with
 //                         D = (grad V + grad V^T)/2 and grad V = (grad p - V (x) grad rho)/rho from
@@ -67,10 +69,12 @@ class MapAccumulator {
   void add_frame(std::span<const Vec3> positions, std::span<const double> radii,
                  std::span<const Vec3> flow_velocities, std::span<const double> flow_speeds,
                  std::span<const double> liquid, std::span<const double> strain_rate, double time);
-  // Events (bridge ruptures) at `positions`, `weight` of them at each (empty: one each), found
-  // over `seconds` of the run: the map rupture_rate counts them per volume and time
-  // [1/(m^3 s)] (sum over events of c_e w_e / (L T)).
-  void add_events(std::span<const Vec3> positions, std::span<const double> weight, double seconds);
+  // Events (bridge ruptures) at `positions`, `weight` of them at each (empty: one each),
+  // releasing `liquid` [m^3] there (empty: no release map), found over `seconds` of the run: the
+  // map rupture_rate counts them per volume and time [1/(m^3 s)] (sum over events of
+  // c_e w_e / (L T)), liquid_release_rate the liquid released per volume and time [1/s].
+  void add_events(std::span<const Vec3> positions, std::span<const double> weight,
+                  std::span<const double> liquid, double seconds);
   // The single snapshot of the granular temperature.
   void set_temperature(std::span<const Vec3> positions, std::span<const double> temperature,
                        double time);
@@ -87,7 +91,7 @@ class MapAccumulator {
   std::vector<double> sw_, svol_, px_, py_, grx_, gry_, gpxx_, gpxy_, gpyx_, gpyy_, sspeed_, sliq_,
       sstrain_, swt_, stemp_;
   bool have_strain_ = false;
-  std::vector<double> sevents_;
+  std::vector<double> sevents_, sreleased_;
   double event_seconds_ = 0.0;
 };
 

@@ -69,7 +69,7 @@ std::vector<double> liquid_shells(std::span<const Vec3> positions, std::span<con
   return out;
 }
 
-std::vector<Vec3> ruptured_between(const Frame& a, const Frame& b) {
+std::vector<Vec3> ruptured_between(const Frame& a, const Frame& b, std::vector<double>* volumes) {
   std::unordered_set<std::uint64_t> later;
   later.reserve(b.bridge_a.size() * 2);
   for (std::size_t k = 0; k < b.bridge_a.size(); ++k)
@@ -88,6 +88,7 @@ std::vector<Vec3> ruptured_between(const Frame& a, const Frame& b) {
     const Vec3& xi = a.position[static_cast<std::size_t>(i)];
     const Vec3& xj = a.position[static_cast<std::size_t>(j)];
     out.push_back({0.5 * (xi.x + xj.x), 0.5 * (xi.y + xj.y), 0.5 * (xi.z + xj.z)});
+    if (volumes) volumes->push_back(a.bridge_volume[k]);
   }
   return out;
 }
@@ -100,8 +101,9 @@ double RuptureEvents::total() const {
 
 RuptureEvents ruptures_between(const Frame& a, const Frame& b) {
   RuptureEvents out;
-  if (a.ruptures.size() != a.size() || b.ruptures.size() != b.size()) {
-    out.place = ruptured_between(a, b);
+  if (a.ruptures.size() != a.size() || b.ruptures.size() != b.size() ||
+      a.released_liquid.size() != a.size() || b.released_liquid.size() != b.size()) {
+    out.place = ruptured_between(a, b, &out.liquid);
     out.weight.assign(out.place.size(), 1.0);
     return out;
   }
@@ -114,6 +116,7 @@ RuptureEvents ruptures_between(const Frame& a, const Frame& b) {
     if (b.id[j] != a.id[i] || b.ruptures[j] <= a.ruptures[i]) continue;  // (gone, or none)
     out.place.push_back(a.position[i]);
     out.weight.push_back(0.5 * static_cast<double>(b.ruptures[j] - a.ruptures[i]));
+    out.liquid.push_back(b.released_liquid[j] - a.released_liquid[i]);
   }
   return out;
 }

@@ -45,14 +45,19 @@ std::vector<double> liquid_shells(std::span<const Vec3> positions, std::span<con
 
 // Midpoints (frame `a`'s positions) of the particle-particle bridges of `a` that `b` no longer
 // has. Both frames sorted by id (as frames.bin holds them).
-std::vector<Vec3> ruptured_between(const Frame& a, const Frame& b);
+// With `volumes`: their V_b in `a` too.
+std::vector<Vec3> ruptured_between(const Frame& a, const Frame& b,
+                                   std::vector<double>* volumes = nullptr);
 
 // The ruptures between frames a and b as places and weights (the number of ruptures each place
-// stands for), from the counts where both frames have them, else from ruptured_between.
+// stands for) and the liquid they released, from the counts and released liquid where both
+// frames have them (the particle's rise of released liquid), else from ruptured_between (V_b of
+// each bridge gone). Particles not in both frames are left out.
 struct RuptureEvents {
   std::vector<Vec3> place;
   std::vector<double> weight;
-  bool counted = false;  // from the engine's counts
+  std::vector<double> liquid;  // the liquid released there [m^3]
+  bool counted = false;        // from the engine's counts
   double total() const;
 };
 RuptureEvents ruptures_between(const Frame& a, const Frame& b);

@@ -52,6 +52,7 @@ Frame make_frame(const System& s) {
   f.radius.resize(n);
   f.liquid.resize(n);
   f.ruptures.resize(n);
+  f.released_liquid.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t i = order[k];
     f.id[k] = p.id[i];
@@ -60,6 +61,7 @@ Frame make_frame(const System& s) {
     f.radius[k] = p.radius[i];
     f.liquid[k] = liq.liquid[i];
     f.ruptures[k] = p.ruptures[i];
+    f.released_liquid[k] = p.released_liquid[i];
   }
   for (std::size_t k = 0; k < s.pairs.size(); ++k) {
     const double vb = s.pairs.bridge_volume[k];

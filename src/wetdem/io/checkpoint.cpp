@@ -211,6 +211,7 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put(s.poured_count);
   w.put(s.pour_first_id);
   w.put_vector(p.ruptures);  // (version 6: the bridge ruptures of each particle)
+  w.put_vector(p.released_liquid);
 
   std::string out(magic, 8);
   const std::uint32_t version = checkpoint_format_version;
@@ -304,10 +305,13 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
     s.removed_count = s.reinserted_count = s.poured_count = 0;
     s.pour_first_id = 0;
   }
-  if (version >= 6)
+  if (version >= 6) {
     r.get_vector(p.ruptures, n);
-  else  // (versions 4 and 5, before the rupture counts: counted from the resume on)
+    r.get_vector(p.released_liquid, n);
+  } else {  // (versions 4 and 5, before the rupture counts: counted from the resume on)
     p.ruptures.assign(n, 0);
+    p.released_liquid.assign(n, 0.0);
+  }
   if (!rolling.empty() && rolling.size() != np)
     r.fail("the rolling springs do not match the pairs");
   if (!wall_rolling.empty() && wall_rolling.size() != nwe)
@@ -349,7 +353,8 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
                     // (a fixed particle: both 0)
                     ((positive(p.inv_mass[i]) && positive(p.inv_inertia[i])) ||
                      (p.inv_mass[i] == 0.0 && p.inv_inertia[i] == 0.0)) &&
-                    std::isfinite(p.film_volume[i]) && p.film_volume[i] >= 0.0;
+                    std::isfinite(p.film_volume[i]) && p.film_volume[i] >= 0.0 &&
+                    std::isfinite(p.released_liquid[i]) && p.released_liquid[i] >= 0.0;
     if (!ok) r.fail(fmt::format("particle {} has a non-finite or impossible value", p.id[i]));
   }
   for (const auto& c : records)

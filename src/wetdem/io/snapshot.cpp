@@ -76,6 +76,7 @@ VtuMesh particle_mesh(const System& s) {
   // the liquid bridges to other particles that ruptured since the run began
   m.point_fields.push_back(
       scalar("ruptures", std::vector<double>(p.ruptures.begin(), p.ruptures.end())));
+  m.point_fields.push_back(scalar("released_liquid", p.released_liquid));
   bool any_fixed = false;
   for (std::size_t i = 0; i < n && !any_fixed; ++i) any_fixed = p.fixed(i);
   if (any_fixed) {  // 1: a fixed particle (a rough base, an obstacle)

@@ -10,8 +10,9 @@
 //   n other bridges to particles (q = C_D h / n each, capped at V_max; overflow and (1 - C_D) h
 //   go to its film; n = 0: all of h to the film). A wall bridge's rupture returns all of V_b to
 //   the particle, C_D of it shared over the particle's other bridges (wall bridges included).
-// Each rupture of a pair bridge with V_b > 0 counts one for both particles (Particles::ruptures,
-//   written to the analysis frames: where the liquid is redistributed, thesis 3.2.3).
+// Each rupture of a pair bridge with V_b > 0 counts one for both particles and adds its h = V_b/2
+//   to their released liquid (Particles::ruptures, released_liquid, written to the analysis
+//   frames: where and how much liquid is redistributed, thesis 3.2.3).
 // Which bridges exist (thesis 2.3, Appendix A): V_b > 0, and with count_empty_contacts (the
 //   altered rule, default) also the empty contacts (was_in_contact, V_b = 0) between bodies that
 //   may form bridges.
@@ -319,8 +320,10 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
       if (pairs.rolling) pairs.rolling_spring[k] = {};
       if (vb > 0.0) {
         const double h = 0.5 * vb;
-        ++particles.ruptures[i];  // (the rupture map of the analysis)
+        ++particles.ruptures[i];  // (the rupture maps of the analysis)
         ++particles.ruptures[j];
+        particles.released_liquid[i] += h;
+        particles.released_liquid[j] += h;
         for (const std::uint32_t p : {i, j}) {
           const double rest = share_over_bridges(scratch, p, cd * h, k, -1, false);
           film[p] += (1.0 - cd) * h + rest;

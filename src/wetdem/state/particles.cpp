@@ -18,6 +18,7 @@ void Particles::resize(std::size_t n) {
   position_at_build.resize(n);
   image.resize(n);
   ruptures.resize(n);
+  released_liquid.resize(n);
 }
 
 void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r,
@@ -36,6 +37,7 @@ void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3&
   position_at_build.push_back(x);
   image.push_back({});
   ruptures.push_back(0);
+  released_liquid.push_back(0.0);
 }
 
 namespace {
@@ -65,6 +67,7 @@ void Particles::permute(const std::vector<std::uint32_t>& order) {
   std::vector<Image> tim;
   apply(image, order, tim);
   apply(ruptures, order, ti);
+  apply(released_liquid, order, td);
 }
 
 }  // namespace wetdem

@@ -27,8 +27,10 @@ struct Particles {
   std::vector<Vec3> position_at_build;  // x at the last neighbour-list build [m]
   std::vector<Image> image;             // periods crossed (periodic boundaries), else zeros
   // The liquid bridges to other particles (V_b > 0) that ruptured since the run began, counted
-  // at each rupture (liquid/migration.cpp): where the liquid is redistributed (thesis 3.2.3)
+  // at each rupture (liquid/migration.cpp), and the liquid they released to this particle, V_b/2
+  // each [m^3]: where and how much liquid is redistributed (thesis 3.2.3)
   std::vector<std::uint32_t> ruptures;
+  std::vector<double> released_liquid;
 
   std::size_t size() const { return id.size(); }
   void resize(std::size_t n);

@@ -137,8 +137,9 @@ const std::set<std::string> figure_fields = {"name",   "title",  "x",      "y", 
                                              "lines",  "dashes", "xlog",   "ylog",  "xlabel",
                                              "ylabel", "points", "xscale", "yscale"};
 const std::set<std::string> map_fields = {
-    "flow_speed",  "granular_temperature", "liquid_per_particle", "liquid",
-    "strain_rate", "strain_rate_cg",       "solid_fraction",      "rupture_rate"};
+    "flow_speed",     "granular_temperature", "liquid_per_particle",
+    "liquid",         "strain_rate",          "strain_rate_cg",
+    "solid_fraction", "rupture_rate",         "liquid_release_rate"};
 
 }  // namespace
 
