@@ -32,31 +32,27 @@ std::string fixture_v4() {
 
 std::string reseal(std::string b);
 
-// Version 5 by hand: version 4's payload, then the images (a count, three int32 per particle,
-// all zero: no period crossed), what left through the outlet (two doubles, two counts: none) and
-// what was poured (a count and the first id: none).
-std::string v5_of(const std::string& v4, std::uint64_t particles) {
-  std::string b = v4;
-  const std::uint32_t version = 5;
+// A payload of version `version`: `b`'s, then `tail`, sealed again.
+std::string upgraded(std::string b, std::uint32_t version, const std::string& tail) {
   std::memcpy(b.data() + 8, &version, 4);
-  b.append(reinterpret_cast<const char*>(&particles), 8);
-  b.append(12 * particles, '\0');
-  b.append(8 * 4 + 8 + 4, '\0');
-  return reseal(b);
+  return reseal(b + tail);
+}
+// An array of `count` zero values of `bytes` each, as the checkpoint writes it (its count first).
+std::string zeros(std::uint64_t count, std::size_t bytes) {
+  return std::string(reinterpret_cast<const char*>(&count), 8) + std::string(count * bytes, '\0');
 }
 
-// Version 6 by hand: version 5's payload, then the rupture counts (a count, one uint32 per
-// particle) and the released liquid (a count, one double per particle), all zero: counted from
-// the resume on.
+// Version 5 by hand: version 4's payload, then the images (three int32 per particle, all zero:
+// no period crossed), what left through the outlet (two doubles, two counts: none) and what was
+// poured (a count and the first id: none).
+std::string v5_of(const std::string& v4, std::uint64_t particles) {
+  return upgraded(v4, 5, zeros(particles, 12) + std::string(8 * 4 + 8 + 4, '\0'));
+}
+
+// Version 6 by hand: version 5's payload, then the rupture counts (one uint32 per particle) and
+// the released liquid (one double per particle), all zero: counted from the resume on.
 std::string v6_of(const std::string& v5, std::uint64_t particles) {
-  std::string b = v5;
-  const std::uint32_t version = 6;
-  std::memcpy(b.data() + 8, &version, 4);
-  b.append(reinterpret_cast<const char*>(&particles), 8);
-  b.append(4 * particles, '\0');
-  b.append(reinterpret_cast<const char*>(&particles), 8);
-  b.append(8 * particles, '\0');
-  return reseal(b);
+  return upgraded(v5, 6, zeros(particles, 4) + zeros(particles, 8));
 }
 
 std::string fixture() {

@@ -169,20 +169,19 @@ Maps MapAccumulator::finish(double min_solid_fraction) const {
     const double dxy = 0.5 * (dyvx + dxvy);
     strain_cg.data[k] = std::sqrt((dxvx - dyvy) * (dxvx - dyvy) + 4.0 * dxy * dxy);
   }
+  // a sum over the events per axial length and time; NaN outside the bed where none spread
+  auto event_map = [&](const char* name, const char* unit, const std::vector<double>& sums) {
+    MapField f{name, unit, 1, std::vector<double>(n)};
+    for (std::size_t k = 0; k < n; ++k)
+      f.data[k] = std::isfinite(speed.data[k]) || sums[k] > 0.0
+                      ? sums[k] / (length_ * event_seconds_)
+                      : nan;
+    return f;
+  };
   const bool events = !sevents_.empty() && event_seconds_ > 0.0;
-  MapField ruptures{"rupture_rate", "1/(m^3 s)", 1, std::vector<double>(events ? n : 0)};
-  if (events)
-    for (std::size_t k = 0; k < n; ++k)
-      ruptures.data[k] = std::isfinite(speed.data[k]) || sevents_[k] > 0.0
-                             ? sevents_[k] / (length_ * event_seconds_)
-                             : nan;
   const bool releases = events && !sreleased_.empty();
-  MapField released{"liquid_release_rate", "1/s", 1, std::vector<double>(releases ? n : 0)};
-  if (releases)
-    for (std::size_t k = 0; k < n; ++k)
-      released.data[k] = std::isfinite(speed.data[k]) || sreleased_[k] > 0.0
-                             ? sreleased_[k] / (length_ * event_seconds_)
-                             : nan;
+  MapField ruptures = events ? event_map("rupture_rate", "1/(m^3 s)", sevents_) : MapField{};
+  MapField released = releases ? event_map("liquid_release_rate", "1/s", sreleased_) : MapField{};
   m.fields = {std::move(solid),       std::move(liquid), std::move(velocity), std::move(speed),
               std::move(temperature), std::move(lpp),    std::move(strain),   std::move(strain_cg)};
   if (events) m.fields.push_back(std::move(ruptures));
