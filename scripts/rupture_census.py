@@ -16,6 +16,10 @@ rupture where the bed is drier than its mean); and the share of the ruptures in 
 and outermost fifth of the bed (by distance to its centre).
 
   /usr/bin/python3 scripts/rupture_census.py RUN_DIR [RUN_DIR ...] [--from T_FROM]
+                                             [--figure OUT.png]
+
+With --figure it also draws, one row per run, the maps of its analysis/maps.csv side by side:
+the liquid per particle, the rupture rate and the rate at which ruptures release liquid.
 
 Reads the frames with the Python module of the build in build/ (build/python).
 """
@@ -87,14 +91,51 @@ def census(run_dir, t_from):
     print(f"  seen / counted: {totals['seen'] / totals['counted']:.3f}")
 
 
+def maps_figure(runs, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    panels = (("liquid_per_particle", "liquid per particle [nl]", 1e12, "Blues"),
+              ("rupture_rate", "ruptures [1/(cm$^3$ s)]", 1e-6, "Reds"),
+              ("liquid_release_rate", "liquid released [1/s]", 1.0, "Purples"))
+    fig, axes = plt.subplots(len(runs), 3, figsize=(10.5, 3.3 * len(runs)), squeeze=False)
+    for r, run in enumerate(runs):
+        path = os.path.join(run, "analysis", "maps.csv")
+        with open(path) as f:
+            f.readline()
+            names = f.readline().strip().split(",")
+        data = np.genfromtxt(path, delimiter=",", skip_header=2)
+        col = {n: k for k, n in enumerate(names)}
+        xs, ys = np.unique(data[:, col["x"]]), np.unique(data[:, col["y"]])
+        for c, (name, label, scale, cmap) in enumerate(panels):
+            ax = axes[r][c]
+            if name not in col:
+                ax.set_axis_off()
+                continue
+            z = data[:, col[name]].reshape(len(ys), len(xs)) * scale
+            im = ax.pcolormesh(xs * 1e3, ys * 1e3, z, cmap=cmap, shading="nearest")
+            fig.colorbar(im, ax=ax, label=label)
+            ax.set_aspect("equal")
+            ax.set_title(f"{os.path.basename(os.path.normpath(run))}: {name.replace('_', ' ')}",
+                         fontsize=8)
+            ax.set_xlabel("x [mm]")
+            ax.set_ylabel("y [mm]")
+    fig.tight_layout()
+    fig.savefig(out, dpi=80)
+    print(f"figure {out}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--from", dest="t_from", type=float, default=2.0,
                     help="start of the window [s] (default 2)")
+    ap.add_argument("--figure", help="draw the runs' maps side by side into this PNG")
     args = ap.parse_args()
     for r in args.runs:
         census(r, args.t_from)
+    if args.figure:
+        maps_figure(args.runs, args.figure)
 
 
 if __name__ == "__main__":
