@@ -464,6 +464,10 @@ Frame FrameReader::read(std::size_t k) const {
   fr.velocity.resize(n);
   fr.radius.resize(n);
   fr.liquid.resize(n);
+  if (ruptures_) {
+    fr.ruptures.resize(n);
+    fr.released_liquid.resize(n);
+  }
   if (zstd_) {
     const std::size_t raw = n * particle_bytes(vb, ruptures_) + m * bridge_bytes(vb);
     const char* packed = buf.data() + frame_header_bytes;
@@ -497,8 +501,8 @@ Frame FrameReader::read(std::size_t k) const {
     fr.radius[i] = get_value(p, vb);
     fr.liquid[i] = get_value(p, vb);
     if (ruptures_) {
-      fr.ruptures.push_back(get<std::uint32_t>(p));
-      fr.released_liquid.push_back(get<double>(p + 4));
+      fr.ruptures[i] = get<std::uint32_t>(p);
+      fr.released_liquid[i] = get<double>(p + 4);
       p += 12;
     }
   }

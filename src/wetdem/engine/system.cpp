@@ -557,7 +557,8 @@ std::size_t System::memory_bytes() const {
   std::size_t b = bytes_of(p.id) + bytes_of(p.position) + bytes_of(p.velocity) +
                   bytes_of(p.angular_velocity) + bytes_of(p.force) + bytes_of(p.torque) +
                   bytes_of(p.radius) + bytes_of(p.inv_mass) + bytes_of(p.inv_inertia) +
-                  bytes_of(p.film_volume) + bytes_of(p.position_at_build) + bytes_of(p.image);
+                  bytes_of(p.film_volume) + bytes_of(p.position_at_build) + bytes_of(p.image) +
+                  bytes_of(p.ruptures) + bytes_of(p.released_liquid);
   const PairTable& t = pairs;
   b += bytes_of(t.row_start) + bytes_of(t.first) + bytes_of(t.second) + bytes_of(t.record) +
        bytes_of(t.bridge_volume) + bytes_of(t.was_in_contact) + bytes_of(t.incidence_start) +

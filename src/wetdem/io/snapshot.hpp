@@ -18,7 +18,7 @@ struct ParticleLiquid {
 ParticleLiquid particle_liquid(const System& s);
 
 // Particle fields: id, species, velocity, angular_velocity, radius, force, film_volume, liquid,
-// bridges, empty_contacts, ruptures.
+// bridges, empty_contacts, ruptures, released_liquid.
 VtuMesh particle_mesh(const System& s);
 // Contact fields (one line per touching pair, bridge or empty contact; walls included):
 // particle_a, particle_b (wall: -1 - wall index), overlap, normal_force, tangential_force,
