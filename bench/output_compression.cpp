@@ -4,10 +4,11 @@
 //
 //   wetdem_bench_outputs RUN_DIR [--frames N]
 //
-// Re-encodes up to N frames of RUN_DIR/frames.bin with the zstd frame writer and every appended
-// array of every VTU snapshot with the zlib block writer, and prints the bytes before and after
-// and the CPU time per frame and per snapshot (the time the run would spend on it; the run's own
-// time per frame and snapshot is in docs/performance.md).
+// Re-encodes the last N frames of RUN_DIR/frames.bin (any version) in frame versions 4 and 5,
+// checks that version 5 reads back bit for bit, and compresses every appended array of every
+// uncompressed VTU snapshot with the zlib block writer; prints the bytes before and after and the
+// CPU time per frame and per snapshot (the time the run would spend on it; the run's own time per
+// frame and snapshot is in docs/performance.md).
 #include <fmt/format.h>
 
 #include <chrono>
@@ -16,6 +17,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "wetdem/analysis/frames.hpp"
 #include "wetdem/io/vtu.hpp"
@@ -44,35 +46,67 @@ int main(int argc, char** argv) {
   for (int i = 2; i + 1 < argc; ++i)
     if (std::string(argv[i]) == "--frames") max_frames = std::stoul(argv[i + 1]);
   try {
-    // frames
+    // frames: version 4 (each frame alone) and version 5 (against the frames before), the same
+    // frames; version 5 read back and compared bit for bit
     const wetdem::FrameReader in((dir / "frames.bin").string());
-    if (in.compressed()) {
-      std::fprintf(stderr, "%s/frames.bin is compressed already\n", dir.c_str());
-      return 2;
-    }
     const std::size_t n = std::min(max_frames, in.size());
     const std::size_t skip = in.size() - n;  // the last frames: the flowing drum
     std::uint64_t raw = 0;
-    for (std::size_t k = skip; k < in.size(); ++k) raw += in.index()[k].bytes;
-    const fs::path out = fs::temp_directory_path() / "wetdem_bench_outputs_frames.bin";
-    double seconds = 0.0;
-    {
-      wetdem::FrameWriter w(out.string(), in.value_bytes(), false, true);
-      for (std::size_t k = skip; k < in.size(); ++k) {
-        const wetdem::Frame f = in.read(k);
-        const double t0 = seconds_now();
-        w.write(f);
-        seconds += seconds_now() - t0;
+    for (std::size_t k = skip; k < in.size(); ++k) {
+      const auto& fi = in.index()[k];
+      raw += 72 + fi.particles * (4 + 8 * static_cast<std::uint64_t>(in.value_bytes()) + 12) +
+             fi.bridges * (8 + static_cast<std::uint64_t>(in.value_bytes()));
+    }
+    std::vector<wetdem::Frame> frames;
+    for (std::size_t k = skip; k < in.size(); ++k) {
+      frames.push_back(in.read(k));
+      wetdem::sort_bridges(frames.back());
+      if (frames.back().ruptures.empty()) {  // frames of versions 1 and 2: counts of zero
+        frames.back().ruptures.assign(frames.back().size(), 0);
+        frames.back().released_liquid.assign(frames.back().size(), 0.0);
       }
     }
-    const double packed = static_cast<double>(fs::file_size(out)) - 32.0;
-    fs::remove(out);
-    std::printf(
-        "frames: %zu of %zu (the last), %.1f kB raw per frame, %.1f kB compressed "
-        "(ratio %.3f), %.2f ms per frame to compress and write\n",
-        n, in.size(), static_cast<double>(raw) / static_cast<double>(n) / 1e3,
-        packed / static_cast<double>(n) / 1e3, packed / static_cast<double>(raw),
-        1e3 * seconds / static_cast<double>(n));
+    const fs::path out = fs::temp_directory_path() / "wetdem_bench_outputs_frames.bin";
+    for (const int key_interval : {0, wetdem::default_frame_key_interval}) {
+      double seconds = 0.0;
+      {
+        wetdem::FrameWriter w(out.string(), in.value_bytes(), false, true, key_interval);
+        for (const auto& f : frames) {
+          const double t0 = seconds_now();
+          w.write(f);
+          seconds += seconds_now() - t0;
+        }
+      }
+      const double packed = static_cast<double>(fs::file_size(out)) - 32.0;
+      const wetdem::FrameReader back(out.string());
+      std::size_t differ = 0;
+      const double t0 = seconds_now();
+      for (std::size_t k = 0; k < back.size(); ++k) {
+        const wetdem::Frame a = back.read(k), &b = frames[k];
+        const auto same = [](const auto& x, const auto& y) {
+          return x.size() == y.size() &&
+                 (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof x[0]) == 0);
+        };
+        if (!same(a.id, b.id) || !same(a.position, b.position) || !same(a.velocity, b.velocity) ||
+            !same(a.radius, b.radius) || !same(a.liquid, b.liquid) ||
+            !same(a.ruptures, b.ruptures) || !same(a.released_liquid, b.released_liquid) ||
+            !same(a.bridge_a, b.bridge_a) || !same(a.bridge_b, b.bridge_b) ||
+            !same(a.bridge_volume, b.bridge_volume))
+          ++differ;
+      }
+      const double read_seconds = seconds_now() - t0;
+      std::printf(
+          "frames, version %d: %zu of %zu (the last), %.1f kB raw per frame, %.1f kB compressed "
+          "(ratio %.3f), %.2f ms per frame to compress and write, %.2f ms to read in order; "
+          "%zu frames read back differ\n",
+          key_interval > 0 ? 5 : 4, n, in.size(),
+          static_cast<double>(raw) / static_cast<double>(n) / 1e3,
+          packed / static_cast<double>(n) / 1e3, packed / static_cast<double>(raw),
+          1e3 * seconds / static_cast<double>(n), 1e3 * read_seconds / static_cast<double>(n),
+          differ);
+      fs::remove(out);
+      if (differ) return 1;
+    }
 
     // snapshots
     std::size_t files = 0;

@@ -131,6 +131,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("compressed", &FrameReader::compressed)
       .def_property_readonly("value_bytes", &FrameReader::value_bytes)
       .def_property_readonly("has_ruptures", &FrameReader::has_ruptures)
+      .def_property_readonly("version", &FrameReader::version)
       .def_property_readonly("times",
                              [](const FrameReader& r) {
                                std::vector<double> t;

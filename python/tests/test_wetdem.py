@@ -53,6 +53,7 @@ def f32(a):
 def test_frames_equal_the_vtu_snapshots_at_the_same_times(cli):
     frames = cli.frames
     assert len(frames) == 13
+    assert frames.version == 5  # coded against the frames before (docs/analysis.md)
     snaps = cli.snapshots()
     assert len(snaps) == 4
     for t, path in snaps:

@@ -103,6 +103,12 @@ class Frames:
         """Empty, or what was left out of a running or damaged file."""
         return self._file.note
 
+    @property
+    def version(self):
+        """The file's format version (docs/analysis.md, "frames.bin"); 5 codes most frames
+        against the frames before them, so reading in order is cheapest."""
+        return self._file.version
+
     def __getitem__(self, k):
         if isinstance(k, slice):
             return [self[i] for i in range(*k.indices(len(self)))]

@@ -1,13 +1,17 @@
 // frames.bin: round trip in float64 and float32, with the rupture counts, raw and compressed; a
 // file of version 1 (before the counts) written byte by byte from the documented layout reads and
 // appends in its own version; a truncated last frame is left out cleanly, truncation to a frame
-// count or a step, appending after a resume, errors a user can act on.
+// count or a step, appending after a resume, errors a user can act on. Version 5 (frames coded
+// against the frames before): any order of reading, particles and bridges that come and go, an
+// unchanged frame costing next to nothing, a resumed run's file byte for byte the uninterrupted
+// one's.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "wetdem/analysis/frames.hpp"
 #include "wetdem/core/error.hpp"
@@ -72,11 +76,12 @@ TEST(AnalysisFrames, Float64RoundTripIsExact) {
 }
 
 TEST(AnalysisFrames, RuptureCountsRoundTripRawAndCompressed) {
-  for (const bool zstd : {false, true}) {
-    SCOPED_TRACE(zstd ? "compressed" : "raw");
+  // raw (version 3), each frame compressed alone (4), against the frame before (5)
+  for (const std::uint32_t expected : {3u, 4u, 5u}) {
+    SCOPED_TRACE(expected);
     const auto path = temp("ruptures");
     {
-      FrameWriter w(path.string(), 4, false, zstd);
+      FrameWriter w(path.string(), 4, false, expected > 3, expected == 5 ? 10 : 0);
       for (std::uint64_t s : {0, 1}) w.write(sample(s, 40, 10));
     }
     std::ifstream in(path, std::ios::binary);
@@ -84,7 +89,7 @@ TEST(AnalysisFrames, RuptureCountsRoundTripRawAndCompressed) {
     in.read(header, 12);
     std::uint32_t version;
     std::memcpy(&version, header + 8, 4);
-    EXPECT_EQ(version, zstd ? 4u : 3u);
+    EXPECT_EQ(version, expected);
     const FrameReader r(path.string());
     EXPECT_TRUE(r.has_ruptures());
     EXPECT_EQ(r.read(1).ruptures, sample(1, 40, 10).ruptures);
@@ -201,6 +206,163 @@ TEST(AnalysisFrames, PartialLastFrameIsLeftOutAndAppendCutsIt) {
   EXPECT_EQ(FrameReader(path.string()).index().back().step, 0u);
   EXPECT_THROW(FrameWriter(path.string(), 8, true), RunError);  // precision must match
   fs::remove(path);
+}
+
+namespace {
+// A sequence of frames in which particles move (positions drift and accelerate), a particle
+// leaves and another comes, bridges form, rupture and change volume, and a wall bridge comes and
+// goes; bridges in order of (a, b), as the recorder writes them.
+std::vector<Frame> moving_frames(std::size_t count) {
+  std::vector<Frame> out;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Frame f = sample(0, 60, 0);
+  for (std::size_t k = 0; k < count; ++k) {
+    f.step = 400 * k;
+    f.time = 1e-3 * static_cast<double>(k);
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      f.velocity[i] += Vec3{1e-3 * u(rng), -9.81e-3, 1e-4 * u(rng)};
+      f.position[i] += 1e-3 * f.velocity[i];
+      if (i % 4 == 0) f.liquid[i] *= 1.0 + 1e-3 * u(rng);
+    }
+    if (k == 6) {  // particle 3 leaves, particle 900 comes
+      f.id.erase(f.id.begin() + 3);
+      for (auto* v : {&f.position, &f.velocity}) v->erase(v->begin() + 3);
+      for (auto* v : {&f.radius, &f.liquid, &f.released_liquid}) v->erase(v->begin() + 3);
+      f.ruptures.erase(f.ruptures.begin() + 3);
+      f.id.push_back(900);
+      f.position.push_back({0.01, 0.02, 0.0});
+      f.velocity.push_back({0.0, -0.1, 0.0});
+      f.radius.push_back(1.25e-3);
+      f.liquid.push_back(3e-10);
+      f.ruptures.push_back(0);
+      f.released_liquid.push_back(0.0);
+    }
+    f.ruptures[k % f.size()] += 1;
+    f.released_liquid[k % f.size()] += 2e-11;
+    // bridges: pairs (i, i + 1 + k % 3) of every third particle, a wall bridge on some frames
+    f.bridge_a.clear();
+    f.bridge_b.clear();
+    f.bridge_volume.clear();
+    for (std::size_t i = 0; i + 3 < f.size(); i += 3) {
+      f.bridge_a.push_back(f.id[i]);
+      f.bridge_b.push_back(f.id[i + 1 + (i / 3 + k) % 3 / 2]);
+      f.bridge_volume.push_back(1e-10 * (1.0 + 0.01 * static_cast<double>((i + k / 2) % 5)));
+      if (k % 4 < 2 && i == 9) {
+        f.bridge_a.push_back(f.id[i]);
+        f.bridge_b.push_back(frame_wall_id(1));
+        f.bridge_volume.push_back(4e-11);
+      }
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
+void expect_same_frame(const Frame& a, const Frame& b) {
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.velocity, b.velocity);
+  EXPECT_EQ(a.radius, b.radius);
+  EXPECT_EQ(a.liquid, b.liquid);
+  EXPECT_EQ(a.ruptures, b.ruptures);
+  EXPECT_EQ(a.released_liquid, b.released_liquid);
+  EXPECT_EQ(a.bridge_a, b.bridge_a);
+  EXPECT_EQ(a.bridge_b, b.bridge_b);
+  EXPECT_EQ(a.bridge_volume, b.bridge_volume);
+}
+
+std::string bytes_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+}  // namespace
+
+TEST(AnalysisFrames, PredictedFramesReadBackInAnyOrderAcrossGroups) {
+  const std::vector<Frame> frames = moving_frames(23);
+  for (const int vb : {8, 4}) {
+    SCOPED_TRACE(vb);
+    const auto path = temp("predicted");
+    {
+      FrameWriter w(path.string(), vb, false, true, 5);
+      for (const auto& f : frames) w.write(f);
+    }
+    const FrameReader r(path.string());
+    ASSERT_EQ(r.size(), frames.size());
+    EXPECT_EQ(r.version(), 5);
+    EXPECT_TRUE(r.predicted());
+    for (std::size_t k = 0; k < frames.size(); ++k) EXPECT_EQ(r.index()[k].predicted, k % 5 != 0);
+    // float64 frames hold the values exactly; float32 ones their float32 rounding
+    auto expected = [&](std::size_t k) {
+      Frame f = frames[k];
+      if (vb == 4) {
+        for (auto* v : {&f.position, &f.velocity})
+          for (auto& x : *v)
+            x = {static_cast<float>(x.x), static_cast<float>(x.y), static_cast<float>(x.z)};
+        for (auto* v : {&f.radius, &f.liquid, &f.bridge_volume})
+          for (auto& x : *v) x = static_cast<float>(x);
+      }
+      return f;
+    };
+    std::vector<std::size_t> order(frames.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::vector<std::size_t> reverse(order.rbegin(), order.rend()), shuffled = order;
+    std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(3));
+    for (const auto& o : {order, reverse, shuffled})
+      for (std::size_t k : o) {
+        SCOPED_TRACE(k);
+        expect_same_frame(r.read(k), expected(k));
+      }
+    fs::remove(path);
+  }
+}
+
+TEST(AnalysisFrames, PredictedFrameEqualToTheOneBeforeCostsNextToNothing) {
+  // 2000 particles at rest: frame 1 equals frame 0 (all residuals zero), frame 2 moves every
+  // particle by one unit in the last place of x (residuals 2, zig-zag coded), which the linear
+  // prediction of frame 3 continues exactly
+  std::vector<Frame> f(4, sample(0, 2000, 1500));
+  for (std::size_t i = 0; i < 2000; ++i) {
+    f[2].position[i].x = std::nextafter(f[0].position[i].x, 1.0);
+    f[3].position[i].x = std::nextafter(f[2].position[i].x, 1.0);
+  }
+  const auto path = temp("still");
+  {
+    FrameWriter w(path.string(), 8, false, true);
+    for (const auto& x : f) w.write(x);
+  }
+  const FrameReader r(path.string());
+  const auto& ix = r.index();
+  EXPECT_GT(ix[0].bytes, 20000u);
+  for (std::size_t k : {1, 3}) EXPECT_LT(ix[k].bytes, ix[0].bytes / 50) << k << " " << ix[k].bytes;
+  EXPECT_LT(ix[2].bytes, ix[0].bytes / 10);
+  for (std::size_t k = 0; k < 4; ++k) expect_same_frame(r.read(k), f[k]);
+  fs::remove(path);
+}
+
+TEST(AnalysisFrames, PredictedFileResumedAfterACutIsTheUninterruptedFile) {
+  const std::vector<Frame> frames = moving_frames(17);
+  const auto whole = temp("whole"), resumed = temp("resumed");
+  {
+    FrameWriter w(whole.string(), 4, false, true, 5);
+    for (const auto& f : frames) w.write(f);
+  }
+  // a run killed after 13 frames, resumed from its checkpoint at frame 7 (mid-group), then cut
+  // back again to a group's first frame and to its second (10, 11) and resumed each time
+  {
+    FrameWriter w(resumed.string(), 4, false, true, 5);
+    for (std::size_t k = 0; k < 13; ++k) w.write(frames[k]);
+  }
+  for (const std::size_t keep : {7u, 10u, 11u}) {
+    EXPECT_EQ(truncate_frames(resumed.string(), keep), keep);
+    FrameWriter w(resumed.string(), 4, true, true, 5);
+    for (std::size_t k = keep; k < (keep == 11u ? 17u : 13u); ++k) w.write(frames[k]);
+  }
+  EXPECT_TRUE(bytes_of(whole) == bytes_of(resumed));
+  fs::remove(whole);
+  fs::remove(resumed);
 }
 
 TEST(AnalysisFrames, MissingOrForeignFilesSayWhatIsWrong) {

@@ -5,28 +5,33 @@
 // be analyzed too.
 //
 // Layout (little endian; docs/analysis.md has the table):
-//   file header, 32 bytes: "WDMFRAME", u32 version (1 raw, 2 compressed), u32 header bytes = 32,
+//   file header, 32 bytes: "WDMFRAME", u32 version (1 to 5, below), u32 header bytes = 32,
 //                          u32 value bytes (4 = float32, 8 = float64), u32 0x01020304, u64 0
 //   frame, repeated:
 //     header, 64 bytes: "FRAM", u32 64, u64 frame bytes (all of the frame), u64 step,
 //                       f64 time [s], f64 drum angular velocity [rad/s], f64 drum angle [rad],
-//                       u32 particles N, u32 bridges M, u32 walls, u32 0
+//                       u32 particles N, u32 bridges M, u32 walls, u32 reference (version 5:
+//                       1 when coded against the frame before, else 0)
 //     N particles, sorted by id: u32 id, value x, y, z [m], vx, vy, vz [m/s], radius [m],
 //                                liquid [m^3], and from version 3 on u32 ruptures (the liquid
 //                                bridges to other particles that ruptured since the run began)
 //                                and f64 released liquid (V_b/2 of each of them) [m^3]
 //     M bridges with V_b > 0: u32 id a, u32 id b (a wall w: 0xFFFFFFFF - w), value V_b [m^3]
 //     trailer, 8 bytes: "ENDF", u32 N
-// Version 2 (analysis.frame_compression = "zstd", the default) keeps the frame header and trailer
-// and replaces the particles and bridges by one zstd frame of the same values in columns: the
-// id differences, x, y, z, vx, vy, vz, radius, liquid, (version 4) ruptures, released liquid
-// (8-byte planes), the differences of
-// the ids a, the ids b and V_b, each column split into byte planes (all first bytes, then all
-// second bytes, ...). Versions 3 and 4 (written now) are 1 and 2 with the rupture counts; a
-// resumed run appends in its file's version. The
-// values read back are bit for bit those written; the header's frame bytes give its length.
-// A frame is self-delimiting (its length is in its header and its trailer repeats N), so a reader
-// stops cleanly at a truncated last frame, and a resumed run cuts the file back to a whole frame.
+// Version 2 keeps the frame header and trailer and replaces the particles and bridges by one zstd
+// frame of the same values in columns: the id differences, x, y, z, vx, vy, vz, radius, liquid,
+// (version 4) ruptures, released liquid (8-byte planes), the differences of the ids a, the ids b
+// and V_b, each column split into byte planes (all first bytes, then all second bytes, ...).
+// Versions 3 and 4 are 1 and 2 with the rupture counts.
+// Version 5 (analysis.frame_compression = "zstd", the default) codes a frame against the frames
+// before it (temporal prediction, lossless): every key_interval-th frame is coded alone as in
+// version 4 (the frame header's last u32 is 0), the others (1) hold, in byte planes, the
+// differences of each value's bits from a prediction (zig-zag coded): the particle of the same id
+// one frame before (positions: extrapolated from the two frames before, in the key frame's
+// group), a bit mask of the previous frame's bridges still present, the new bridges' ids, and
+// each bridge volume against the same bridge's one frame before. Bridges are in order of (a, b).
+// A resumed run appends in its file's version. The values read back are bit for bit those
+// written; the header's frame bytes give its length.
 #pragma once
 
 #include <cstdint>
@@ -44,6 +49,10 @@ inline constexpr std::uint32_t frame_wall_id(std::size_t wall) {
 inline constexpr bool frame_is_wall(std::uint32_t id) {
   return id >= 0xFFFFFF00u;
 }
+
+// Frames of version 5 start a group coded alone every this many frames (1 s at the default
+// output interval): reading frame k decodes the frames from the group's first on.
+inline constexpr int default_frame_key_interval = 100;
 
 struct Frame {
   std::uint64_t step = 0;
@@ -65,13 +74,20 @@ struct Frame {
   std::size_t size() const { return id.size(); }
 };
 
+// Puts a frame's bridges in their canonical order, by (a, b) (a wall's id b after the particles).
+void sort_bridges(Frame& frame);
+
 // Appends frames. A fresh writer truncates the file; with `append` it checks the file header and
 // cuts a partial last frame away first. Throws RunError when the file cannot be written.
 class FrameWriter {
  public:
-  // zstd: the frames compressed (file version 4, else 3); on append the file's own format is
-  // kept. Frames of versions 3 and 4 must carry their rupture counts and released liquid.
-  FrameWriter(const std::string& path, int value_bytes, bool append, bool zstd = false);
+  // zstd: the frames compressed (file version 5, coded against the frames before with a key
+  // frame every key_interval; key_interval = 0: version 4, each frame alone), else raw
+  // (version 3); on append the file's own format is kept. Frames of versions 3 to 5 must carry
+  // their rupture counts and released liquid; version 5 needs the ids increasing and writes the
+  // bridges in order of (a, b) (sort_bridges).
+  FrameWriter(const std::string& path, int value_bytes, bool append, bool zstd = false,
+              int key_interval = default_frame_key_interval);
   ~FrameWriter();
   FrameWriter(const FrameWriter&) = delete;
   FrameWriter& operator=(const FrameWriter&) = delete;
@@ -82,6 +98,10 @@ class FrameWriter {
   int value_bytes_ = 4;
   bool zstd_ = false;
   bool ruptures_ = true;
+  bool predicted_ = false;  // version 5
+  int key_interval_ = default_frame_key_interval;
+  std::size_t group_frames_ = 0;  // frames written since (and with) the last key frame
+  Frame previous_, before_previous_;
   std::FILE* file_ = nullptr;
   std::string buffer_;
 };
@@ -90,6 +110,7 @@ struct FrameInfo {
   std::uint64_t offset = 0, bytes = 0, step = 0;
   double time = 0.0, drum_angular_velocity = 0.0, drum_angle = 0.0;
   std::uint32_t particles = 0, bridges = 0;
+  bool predicted = false;  // version 5: coded against the frame before
 };
 
 // Reads frames.bin: the index of the whole frames at open, then any frame on demand. A partial
@@ -106,10 +127,15 @@ class FrameReader {
   std::size_t size() const { return index_.size(); }
   int value_bytes() const { return value_bytes_; }
   bool compressed() const { return zstd_; }
-  // whether the frames hold rupture counts (versions 3 and 4)
+  // whether the frames hold rupture counts (versions 3 to 5)
   bool has_ruptures() const { return ruptures_; }
+  // whether frames are coded against the frames before (version 5)
+  bool predicted() const { return predicted_; }
+  int version() const { return version_; }
   // Empty, or a sentence about a partial or damaged tail that was left out.
   const std::string& note() const { return note_; }
+  // Frame k. In version 5 this decodes from the key frame of k's group, or on from the frame read
+  // last (reading in order costs one frame each). Not for concurrent calls on one reader.
   Frame read(std::size_t k) const;
 
  private:
@@ -118,8 +144,14 @@ class FrameReader {
   int value_bytes_ = 4;
   bool zstd_ = false;
   bool ruptures_ = false;
+  bool predicted_ = false;
+  int version_ = 0;
   std::vector<FrameInfo> index_;
   std::string note_;
+  // version 5: the frame read last and the one before it
+  Frame decode(std::size_t k, const Frame* previous, const Frame* before_previous) const;
+  mutable std::size_t cached_ = static_cast<std::size_t>(-1);
+  mutable Frame cache_[2];
 };
 
 // Cuts frames.bin back to its first `frames` whole frames (or to the frames with step <= `step`);

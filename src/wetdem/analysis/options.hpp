@@ -37,7 +37,7 @@ struct AnalysisOptions {
   bool pdf_wall_bridges = false;  // pool wall bridges into the PDF too
   bool save_frames = true;        // the run writes frames.bin
   int frame_value_bytes = 4;      // 4 = float32, 8 = float64 values in frames.bin
-  bool frame_zstd = true;         // frames.bin compressed frame by frame (version 2)
+  bool frame_zstd = true;         // frames.bin compressed (version 5)
   bool vtu_fields = true;         // flow speed, temperature, strain rate in VTU snapshots
   bool at_end = true;             // `wetdem run` analyzes its directory at the end
 };

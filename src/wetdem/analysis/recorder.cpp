@@ -78,6 +78,7 @@ Frame make_frame(const System& s) {
     f.bridge_b.push_back(frame_wall_id(s.wall_table.wall[slot]));
     f.bridge_volume.push_back(vb);
   }
+  sort_bridges(f);  // frames hold their bridges in order of (a, b), whatever the engine's order
   return f;
 }
 

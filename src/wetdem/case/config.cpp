@@ -147,7 +147,7 @@ std::vector<KeySpec> build_schema() {
   // --- output
   add(num("output.interval", 0.01, "s",
           "interval of timeseries.csv rows and analysis frames (thesis: 0.01 s)", 0, inf, true));
-  add(num("output.vtu_interval", 0.1, "s", "interval of ParaView snapshots; 0 = none", 0, inf));
+  add(num("output.vtu_interval", 0.5, "s", "interval of ParaView snapshots; 0 = none", 0, inf));
   add(boolean("output.contacts", true, "write contact/bridge VTU files with the snapshots"));
   add(choice("output.vtu_compression", "zlib", {"zlib", "none"},
              "VTU snapshots' appended data compressed with zlib (vtkZLibDataCompressor, read by "
@@ -341,8 +341,8 @@ std::vector<KeySpec> build_schema() {
   add(choice("analysis.frame_precision", "float32", {"float32", "float64"},
              "value type of frames.bin (float32: half the size, ~7 significant digits)"));
   add(choice("analysis.frame_compression", "zstd", {"zstd", "none"},
-             "frames.bin compressed frame by frame with zstd (lossless: the same values read "
-             "back), or raw"));
+             "frames.bin compressed with zstd, each frame coded against the frames before it "
+             "(lossless: the same values read back), or raw"));
   add(boolean("analysis.vtu_fields", true,
               "add flow_speed, flow_velocity, granular_temperature, strain_rate to the VTU "
               "snapshots"));
