@@ -63,6 +63,17 @@ void load_first(const PairKernelData& d, const std::uint32_t* first, std::size_t
       ri.v[q] = d.uniform_radius > 0.0 ? hn::Set(dd, d.uniform_radius)
                                        : hn::TableLookupLanes(hn::LoadU(dd, d.radius + lo), lanes);
     } else {
+#if HWY_MAX_BYTES >= 32 && HWY_TARGET != HWY_SCALAR
+      // (the lanes beyond n have index 0: valid addresses)
+      load3_vector(d.position, 3, first + at, xi[0].v[q], xi[1].v[q], xi[2].v[q]);
+      if (d.uniform_radius > 0.0) {
+        ri.v[q] = hn::Set(dd, d.uniform_radius);
+      } else {
+        const auto index =
+            hn::PromoteTo(di, hn::LoadU(DI32(), reinterpret_cast<const std::int32_t*>(first + at)));
+        ri.v[q] = hn::GatherIndex(dd, d.radius, index);
+      }
+#else
       alignas(64) double c[4][N];
       for (std::size_t l = 0; l < N; ++l) {
         const std::size_t p = first[at + l];
@@ -73,6 +84,7 @@ void load_first(const PairKernelData& d, const std::uint32_t* first, std::size_t
       }
       for (int k = 0; k < 3; ++k) xi[k].v[q] = hn::Load(dd, c[k]);
       ri.v[q] = hn::Load(dd, c[3]);
+#endif
     }
   }
 }
@@ -192,7 +204,7 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
     // pairs with a force are listed here (dry: the touching ones, copied after)
     for (int q = 0; q < P; ++q) {
       const std::size_t shift = N * static_cast<std::size_t>(q);
-      const auto base = hn::Iota(du, static_cast<std::uint32_t>(k + shift));
+      const auto base = lane_numbers(du, static_cast<std::uint32_t>(k + shift));
       if (const std::uint64_t t = (touching >> shift) & first_bits(N); t != 0) {
         const auto m = mask_bits(du, t);
         hn::CompressStore(base, m, du, work + count);
@@ -212,8 +224,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       for (int q = 0; q < P; ++q) {
         const std::size_t shift = N * static_cast<std::size_t>(q);
         if (const std::uint64_t a = (apart >> shift) & first_bits(N); a != 0) {
-          hn::CompressStore(hn::Iota(du, static_cast<std::uint32_t>(k + shift)), mask_bits(du, a),
-                            du, apart_work + apart_count);
+          hn::CompressStore(lane_numbers(du, static_cast<std::uint32_t>(k + shift)),
+                            mask_bits(du, a), du, apart_work + apart_count);
           apart_count += static_cast<std::size_t>(__builtin_popcountll(a));
         }
       }
@@ -224,21 +236,10 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       VM rupture;
       lanes::apart_force(dv, dist, gap, tail[1], tail[2], tail[0], f, fcap, rupture);
       event = bits_of(rupture) & apart;
-      alignas(64) double fx[W], fy[W], fz[W], fc[W];
-      store_all(f[0], fx);
-      store_all(f[1], fy);
-      store_all(f[2], fz);
-      store_all(fcap, fc);
-      for (std::uint64_t b = apart; b != 0; b &= b - 1) {
-        const unsigned l = static_cast<unsigned>(__builtin_ctzll(b));
-        double* out = d.force + 3 * (k + l - d.force_first);
-        out[0] = fx[l];
-        out[1] = fy[l];
-        out[2] = fz[l];
-        if (d.store_outputs) {
-          d.normal_force[k + l] = 0.0;
-          d.capillary_force[k + l] = fc[l];
-        }
+      store_consecutive3(f, apart, d.force + 3 * (k - d.force_first));
+      if (d.store_outputs) {
+        store_masked(zero, apart, d.normal_force + k);
+        store_masked(fcap, apart, d.capillary_force + k);
       }
     }
     store_flags(d.event + k, n, event);
@@ -297,7 +298,6 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     }
     lanes::PairOut<VD, VM> out;
     lanes::pair_force(d.law, in, out);
-    alignas(64) double rolling[3][W];
     if (apart) {  // lubrication: F_l n (engine/pair_lanes-inl.h)
       alignas(64) double vb[W];
       for (unsigned l = 0; l < W; ++l) vb[l] = l < n ? d.bridge_volume[pair[l]] : 0.0;
@@ -316,37 +316,31 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
       for (int c = 0; c < 3; ++c) {
         out.torque_i[c] = out.torque_i[c] - tr[c];
         out.torque_j[c] = out.torque_j[c] + tr[c];
-        store_all(xr[c], rolling[c]);
       }
+      store3(xr, d.rolling_spring, 3, pair, n);
     }
-    alignas(64) double spring[3][W], force[3][W], fn[W], fcap[W];
-    for (int c = 0; c < 3; ++c) {
-      store_all(out.spring[c], spring[c]);
-      store_all(out.force[c], force[c]);
-      if (apart) continue;
+    // the springs to the pairs' records, the forces to their places
+    store3(out.spring, d.record, pair_record_stride, pair, n);
+    alignas(64) std::uint32_t force_at[W];
+    for (unsigned l = 0; l < n; ++l)
+      force_at[l] = pair[l] - static_cast<std::uint32_t>(d.force_first);
+    store3(out.force, d.force, 3, force_at, n);
+    for (int c = 0; c < 3 && !apart; ++c) {
       const std::size_t at_torque = lists.n_touching + m;
       store_lanes(out.torque_i[c], lists.torque[c] + at_torque, n);
       store_lanes(out.torque_j[c], lists.torque[3 + c] + at_torque, n);
     }
-    store_all(out.normal_force, fn);
-    store_all(out.capillary_force, fcap);
-    const std::uint64_t event = bits_of(out.event);
-    for (unsigned l = 0; l < n; ++l) {
-      const std::size_t k = pair[l];
-      double* rec = d.record + pair_record_stride * k;
-      double* f = d.force + 3 * (k - d.force_first);
-      for (int c = 0; c < 3; ++c) {
-        rec[c] = spring[c][l];
-        f[c] = force[c][l];
+    if (d.store_outputs) {
+      alignas(64) double fn[W], fcap[W];
+      store_all(out.normal_force, fn);
+      store_all(out.capillary_force, fcap);
+      for (unsigned l = 0; l < n; ++l) {
+        d.normal_force[pair[l]] = fn[l];
+        d.capillary_force[pair[l]] = fcap[l];
       }
-      if (d.law.rolling && !apart)
-        for (int c = 0; c < 3; ++c) d.rolling_spring[3 * k + c] = rolling[c][l];
-      if (d.store_outputs) {
-        d.normal_force[k] = fn[l];
-        d.capillary_force[k] = fcap[l];
-      }
-      if ((event >> l) & 1u) d.event[k] = 1;
     }
+    for (std::uint64_t e = bits_of(out.event) & first_bits(n); e != 0; e &= e - 1)
+      d.event[pair[__builtin_ctzll(e)]] = 1;
   }
 }
 

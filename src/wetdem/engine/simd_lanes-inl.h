@@ -108,6 +108,17 @@ struct VI {
   VI() = default;  // (declared here, so that it is compiled for the target: GCC on Arm)
 };
 
+// k, k + 1, k + 2, ... in the lanes of a vector of 32-bit lanes (hn::Iota of Highway 1.0 stores
+// the lanes to the stack one by one and loads them as a vector, a store-forwarding stall of its
+// own in every vector of stage A: 5 % of the pair kernel's time on the AMD machine)
+template <class DU>
+inline hn::Vec<DU> lane_numbers(DU du, std::uint32_t k) {
+  alignas(64) static constexpr std::uint32_t numbers[16] = {0, 1, 2,  3,  4,  5,  6,  7,
+                                                            8, 9, 10, 11, 12, 13, 14, 15};
+  static_assert(hn::MaxLanes(DU()) <= 16);
+  return hn::Add(hn::Set(du, k), hn::Load(du, numbers));
+}
+
 // Lanes of vector q among the first n of the W lanes.
 inline std::size_t lanes_left(std::size_t n, int q) {
   const std::size_t first = N * static_cast<std::size_t>(q);
@@ -207,29 +218,35 @@ inline void gather3(const VI& index, const double* base, VD out[3]) {
 // eight doubles: one masked load of the three doubles per lane (nothing beyond them is read),
 // four vectors of them transposed by even/odd lane picks into x, y, z; narrower vectors: by
 // scalar loads into the lanes' places.
-inline void load3(const double* base, std::size_t stride, const std::uint32_t* at, VD out[3]) {
 #if HWY_MAX_BYTES >= 32 && HWY_TARGET != HWY_SCALAR
+// The same for the N lanes of one vector, at base + stride a[l].
+inline void load3_vector(const double* base, std::size_t stride, const std::uint32_t* a,
+                         hn::Vec<D>& x, hn::Vec<D>& y, hn::Vec<D>& z) {
   const D d;
   using D4 = hn::CappedTag<double, 4>;
   const D4 d4;
   const auto three = hn::FirstN(d4, 3);
-  for (int q = 0; q < P; ++q) {
-    const std::uint32_t* a = at + N * static_cast<std::size_t>(q);
-    auto row = [&](std::size_t l) {
-      return hn::MaskedLoad(three, d4, base + stride * static_cast<std::size_t>(a[l]));
-    };
-    hn::Vec<D> r[4];  // r[k]: the x y z 0 of lanes k N/4 to (k + 1) N/4 - 1
+  auto row = [&](std::size_t l) {
+    return hn::MaskedLoad(three, d4, base + stride * static_cast<std::size_t>(a[l]));
+  };
+  hn::Vec<D> r[4];  // r[k]: the x y z 0 of lanes k N/4 to (k + 1) N/4 - 1
 #if HWY_MAX_BYTES == 64
-    for (std::size_t k = 0; k < 4; ++k) r[k] = hn::Combine(d, row(2 * k + 1), row(2 * k));
+  for (std::size_t k = 0; k < 4; ++k) r[k] = hn::Combine(d, row(2 * k + 1), row(2 * k));
 #else
-    for (std::size_t k = 0; k < 4; ++k) r[k] = row(k);
+  for (std::size_t k = 0; k < 4; ++k) r[k] = row(k);
 #endif
-    const auto even01 = hn::ConcatEven(d, r[1], r[0]), odd01 = hn::ConcatOdd(d, r[1], r[0]);
-    const auto even23 = hn::ConcatEven(d, r[3], r[2]), odd23 = hn::ConcatOdd(d, r[3], r[2]);
-    out[0].v[q] = hn::ConcatEven(d, even23, even01);
-    out[1].v[q] = hn::ConcatEven(d, odd23, odd01);
-    out[2].v[q] = hn::ConcatOdd(d, even23, even01);
-  }
+  const auto even01 = hn::ConcatEven(d, r[1], r[0]), odd01 = hn::ConcatOdd(d, r[1], r[0]);
+  const auto even23 = hn::ConcatEven(d, r[3], r[2]), odd23 = hn::ConcatOdd(d, r[3], r[2]);
+  x = hn::ConcatEven(d, even23, even01);
+  y = hn::ConcatEven(d, odd23, odd01);
+  z = hn::ConcatOdd(d, even23, even01);
+}
+#endif
+inline void load3(const double* base, std::size_t stride, const std::uint32_t* at, VD out[3]) {
+#if HWY_MAX_BYTES >= 32 && HWY_TARGET != HWY_SCALAR
+  for (int q = 0; q < P; ++q)
+    load3_vector(base, stride, at + N * static_cast<std::size_t>(q), out[0].v[q], out[1].v[q],
+                 out[2].v[q]);
 #else
   alignas(64) double c[3][W];
   for (std::size_t l = 0; l < W; ++l) {
@@ -256,6 +273,59 @@ inline void load_consecutive3(const double* p, std::size_t n, VD out[3]) {
     for (std::size_t l = 0; l < nq; ++l)
       for (int k = 0; k < 3; ++k) c[k][l] = p[at + 3 * l + static_cast<std::size_t>(k)];
     for (int k = 0; k < 3; ++k) out[k].v[q] = hn::Load(d, c[k]);
+  }
+}
+// The 3-vectors of the first n lanes to base + stride at[l] (three doubles each, the doubles
+// beyond not written): interleaved in registers, then 24 bytes a lane.
+inline void store3(const VD v[3], double* base, std::size_t stride, const std::uint32_t* at,
+                   std::size_t n) {
+  alignas(64) double t[3 * W];
+  for (int q = 0; q < P; ++q)
+    hn::StoreInterleaved3(v[0].v[q], v[1].v[q], v[2].v[q], D(),
+                          t + 3 * N * static_cast<std::size_t>(q));
+  for (std::size_t l = 0; l < n; ++l)
+    std::memcpy(base + stride * static_cast<std::size_t>(at[l]), t + 3 * l, 3 * sizeof(double));
+}
+// The lanes of `bits` (bit l: lane l of the W lanes) as 3-vectors to p[3 l], p[3 l + 1],
+// p[3 l + 2] (consecutive: the per-pair arrays of a range of pairs); the places of the other
+// lanes are not written. Vectors of four or eight doubles: interleaved in registers and stored
+// whole, or (some lanes) by three masked stores of the interleaved doubles.
+inline void store_consecutive3(const VD v[3], std::uint64_t bits, double* p) {
+#if HWY_MAX_BYTES >= 32 && HWY_TARGET != HWY_SCALAR
+  const D d;
+  for (int q = 0; q < P; ++q) {
+    const std::uint64_t b = (bits >> (N * static_cast<std::size_t>(q))) & first_bits(N);
+    if (b == 0) continue;
+    double* at = p + 3 * N * static_cast<std::size_t>(q);
+    if (b == first_bits(N)) {
+      hn::StoreInterleaved3(v[0].v[q], v[1].v[q], v[2].v[q], d, at);
+      continue;
+    }
+    alignas(64) double t[3 * N];
+    hn::StoreInterleaved3(v[0].v[q], v[1].v[q], v[2].v[q], d, t);
+    std::uint64_t b3 = 0;  // lane l -> doubles 3 l, 3 l + 1, 3 l + 2
+    for (std::uint64_t r = b; r != 0; r &= r - 1)
+      b3 |= std::uint64_t{7} << (3 * static_cast<unsigned>(__builtin_ctzll(r)));
+    for (std::size_t s = 0; s < 3; ++s)
+      if (const std::uint64_t m = (b3 >> (N * s)) & first_bits(N); m != 0)
+        hn::BlendedStore(hn::Load(d, t + N * s), mask_bits(d, m), d, at + N * s);
+  }
+#else
+  alignas(64) double c[3][W];
+  for (int k = 0; k < 3; ++k)
+    for (int q = 0; q < P; ++q) hn::Store(v[k].v[q], D(), c[k] + N * static_cast<std::size_t>(q));
+  for (std::uint64_t r = bits; r != 0; r &= r - 1) {
+    const unsigned l = static_cast<unsigned>(__builtin_ctzll(r));
+    for (int k = 0; k < 3; ++k) p[3 * l + static_cast<unsigned>(k)] = c[k][l];
+  }
+#endif
+}
+// The lanes of `bits` to p[l]; the other places are not written.
+inline void store_masked(const VD& v, std::uint64_t bits, double* p) {
+  for (int q = 0; q < P; ++q) {
+    const std::uint64_t b = (bits >> (N * static_cast<std::size_t>(q))) & first_bits(N);
+    if (b != 0)
+      hn::BlendedStore(v.v[q], mask_bits(D(), b), D(), p + N * static_cast<std::size_t>(q));
   }
 }
 // The radii of the particles `index`: where all particles have the same (the drums of the
