@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""The bridge-volume PDFs of a study's points side by side, as the thesis' Figures 16-18 and 20
+draw them, and the numbers finding 6 of docs/validation.md asks for.
+
+    /usr/bin/python3 scripts/bridge_pdfs.py DIR [--panels AXIS,...] [--lines AXIS]
+                                          [--figure OUT.png]
+
+DIR is a study directory (`wetdem study --out DIR`, or its published copy under
+docs/validation/); AXIS a column of DIR/study.csv. Each finished point's
+analysis/bridge_pdf_log.csv (log bins: the PDF of V_b/V_max) is one line, one panel per value of
+the --panels axes (default: one panel), one colour per value of --lines (default: the point).
+Prints a Markdown table per point: bridges per frame, the fraction at V_max, and for V_max/2,
+V_max/4 and V_max/8 the spike ratio: the linear PDF (analysis/bridge_pdf.csv) in the bin holding
+that volume over the median of the four bins around it (2 on each side) — a bin of bridges that
+halved at each rupture (C_D = 0) stands far above 1, a smooth PDF near 1.
+"""
+import argparse
+import csv
+import gzip
+import os
+import statistics
+import sys
+
+
+def read_table(path):
+    """Rows of a CSV (or its .gz) with `#` comment lines, as dicts of floats."""
+    for p in (path, path + ".gz"):
+        if os.path.exists(p):
+            opener = gzip.open if p.endswith(".gz") else open
+            with opener(p, "rt") as f:
+                lines = [line for line in f if not line.startswith("#")]
+            return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(lines)]
+    return None
+
+
+def spike_ratio(pdf, fraction):
+    """The linear PDF in the bin holding `fraction` V_max over the median of its 4 neighbours."""
+    at = [i for i, r in enumerate(pdf)
+          if r["volume_lo"] <= fraction * pdf[-1]["volume_hi"] < r["volume_hi"]]
+    if not at:
+        return float("nan")
+    i = at[0]
+    around = [pdf[j]["density"] for j in (i - 2, i - 1, i + 1, i + 2) if 0 <= j < len(pdf)]
+    base = statistics.median(around) if around else 0.0
+    return pdf[i]["density"] / base if base > 0 else float("inf")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("directory")
+    ap.add_argument("--panels", default="")
+    ap.add_argument("--lines", default="point")
+    ap.add_argument("--figure")
+    a = ap.parse_args()
+    with open(os.path.join(a.directory, "study.csv")) as f:
+        rows = [r for r in csv.DictReader(f) if r["status"] == "finished"]
+    if not rows:
+        sys.exit(f"{a.directory}: no finished point yet")
+    panels = [p for p in a.panels.split(",") if p]
+    curves = []
+    print("| point | bridges per frame | fraction at V_max | spike at V_max/2 | at V_max/4 "
+          "| at V_max/8 |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        analysis = os.path.join(a.directory, "points", r["point"], "analysis")
+        log_pdf = read_table(os.path.join(analysis, "bridge_pdf_log.csv"))
+        lin_pdf = read_table(os.path.join(analysis, "bridge_pdf.csv"))
+        if not log_pdf or not lin_pdf:
+            print(f"| {r['point']} | (no PDF) | | | | |")
+            continue
+        spikes = [spike_ratio(lin_pdf, x) for x in (0.5, 0.25, 0.125)]
+        print(f"| {r['point']} | {float(r['bridges.bridges_in_pdf_per_frame']):.0f} | "
+              f"{float(r['bridges.fraction_at_vmax']):.3f} | "
+              + " | ".join(f"{s:.2f}" for s in spikes) + " |")
+        curves.append((tuple(r[p] for p in panels), r[a.lines], log_pdf))
+    if not a.figure:
+        return
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    keys = sorted({c[0] for c in curves})
+    fig, axes = plt.subplots(1, len(keys), figsize=(4.2 * len(keys), 3.6), squeeze=False,
+                             sharey=True)
+    for ax, key in zip(axes[0], keys):
+        for _, label, pdf in (c for c in curves if c[0] == key):
+            pts = [(p["volume_over_vmax"], p["density_vmax"]) for p in pdf if p["density_vmax"] > 0]
+            ax.loglog([x for x, _ in pts], [y for _, y in pts], label=f"{a.lines} = {label}")
+        ax.set_xlabel("V_b / V_max [-]")
+        ax.set_title(", ".join(f"{p} = {v}" for p, v in zip(panels, key)) or a.directory)
+        ax.grid(True, which="major", alpha=0.3)
+    axes[0][0].set_ylabel("PDF of V_b / V_max [-]")
+    axes[0][-1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(a.figure, dpi=110)
+    print(f"figure: {a.figure}")
+
+
+if __name__ == "__main__":
+    main()
