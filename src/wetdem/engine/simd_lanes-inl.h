@@ -320,13 +320,24 @@ inline void store_consecutive3(const VD v[3], std::uint64_t bits, double* p) {
   }
 #endif
 }
-// The lanes of `bits` to p[l]; the other places are not written.
+// The lanes of `bits` to p[l]; the other places are not written (nor read: beyond a thread's
+// range of pairs they are another thread's). AVX2 and AVX-512 store under a mask; SSE4 and NEON
+// would emulate that by loading and storing the whole vector, so there lane by lane.
 inline void store_masked(const VD& v, std::uint64_t bits, double* p) {
+#if HWY_MAX_BYTES >= 32 && HWY_TARGET != HWY_SCALAR
   for (int q = 0; q < P; ++q) {
     const std::uint64_t b = (bits >> (N * static_cast<std::size_t>(q))) & first_bits(N);
     if (b != 0)
       hn::BlendedStore(v.v[q], mask_bits(D(), b), D(), p + N * static_cast<std::size_t>(q));
   }
+#else
+  alignas(64) double c[W];
+  for (int q = 0; q < P; ++q) hn::Store(v.v[q], D(), c + N * static_cast<std::size_t>(q));
+  for (std::uint64_t r = bits; r != 0; r &= r - 1) {
+    const unsigned l = static_cast<unsigned>(__builtin_ctzll(r));
+    p[l] = c[l];
+  }
+#endif
 }
 // The radii of the particles `index`: where all particles have the same (the drums of the
 // thesis), that radius, without a gather
