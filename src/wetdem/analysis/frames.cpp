@@ -249,6 +249,33 @@ std::vector<std::uint32_t> sums(const std::vector<std::uint64_t>& w) {
   return ids;
 }
 
+// The eight value columns of a frame, c = 0-7: x, y, z, vx, vy, vz, radius, liquid.
+double& column_ref(Frame& f, int c, std::size_t i) {
+  switch (c) {
+    case 0:
+      return f.position[i].x;
+    case 1:
+      return f.position[i].y;
+    case 2:
+      return f.position[i].z;
+    case 3:
+      return f.velocity[i].x;
+    case 4:
+      return f.velocity[i].y;
+    case 5:
+      return f.velocity[i].z;
+    case 6:
+      return f.radius[i];
+    default:
+      return f.liquid[i];
+  }
+}
+double column_value(const Frame& f, int c, std::size_t i) {
+  return column_ref(const_cast<Frame&>(f), c, i);  // (read only)
+}
+void set_column_value(Frame& f, int c, std::size_t i, double v) {
+  column_ref(f, c, i) = v;
+}
 std::string column_body(const Frame& fr, int vb, bool ruptures) {
   const std::size_t n = fr.size(), m = fr.bridge_volume.size();
   std::string out;
@@ -259,14 +286,7 @@ std::string column_body(const Frame& fr, int vb, bool ruptures) {
     for (std::size_t i = 0; i < n; ++i) w[i] = value_bits(value(i), vb);
     put_planes(out, w, vb);
   };
-  column([&](std::size_t i) { return fr.position[i].x; });
-  column([&](std::size_t i) { return fr.position[i].y; });
-  column([&](std::size_t i) { return fr.position[i].z; });
-  column([&](std::size_t i) { return fr.velocity[i].x; });
-  column([&](std::size_t i) { return fr.velocity[i].y; });
-  column([&](std::size_t i) { return fr.velocity[i].z; });
-  column([&](std::size_t i) { return fr.radius[i]; });
-  column([&](std::size_t i) { return fr.liquid[i]; });
+  for (int c = 0; c < 8; ++c) column([&](std::size_t i) { return column_value(fr, c, i); });
   if (ruptures) {
     put_planes(out, std::vector<std::uint64_t>(fr.ruptures.begin(), fr.ruptures.end()), 4);
     for (std::size_t i = 0; i < n; ++i) w[i] = std::bit_cast<std::uint64_t>(fr.released_liquid[i]);
@@ -286,35 +306,11 @@ void read_column_body(const std::string& body, Frame& fr, std::size_t n, std::si
   fr.id = sums(get_planes(p, n, 4));
   fr.position.resize(n);
   fr.velocity.resize(n);
-  std::vector<double>* scalars[] = {&fr.radius, &fr.liquid};
+  fr.radius.resize(n);
+  fr.liquid.resize(n);
   for (int c = 0; c < 8; ++c) {
     const auto w = get_planes(p, n, vb);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double v = value_of(w[i], vb);
-      switch (c) {
-        case 0:
-          fr.position[i].x = v;
-          break;
-        case 1:
-          fr.position[i].y = v;
-          break;
-        case 2:
-          fr.position[i].z = v;
-          break;
-        case 3:
-          fr.velocity[i].x = v;
-          break;
-        case 4:
-          fr.velocity[i].y = v;
-          break;
-        case 5:
-          fr.velocity[i].z = v;
-          break;
-        default:
-          scalars[c - 6]->resize(n);
-          (*scalars[c - 6])[i] = v;
-      }
-    }
+    for (std::size_t i = 0; i < n; ++i) set_column_value(fr, c, i, value_of(w[i], vb));
   }
   if (ruptures) {
     const auto r = get_planes(p, n, 4);
@@ -375,53 +371,6 @@ ParticlePrediction particle_prediction(const std::vector<std::uint32_t>& ids, co
   p.previous = match_ids(ids, previous.id);
   if (before_previous) p.before_previous = match_ids(ids, before_previous->id);
   return p;
-}
-double column_value(const Frame& f, int c, std::size_t i) {
-  switch (c) {
-    case 0:
-      return f.position[i].x;
-    case 1:
-      return f.position[i].y;
-    case 2:
-      return f.position[i].z;
-    case 3:
-      return f.velocity[i].x;
-    case 4:
-      return f.velocity[i].y;
-    case 5:
-      return f.velocity[i].z;
-    case 6:
-      return f.radius[i];
-    default:
-      return f.liquid[i];
-  }
-}
-void set_column_value(Frame& f, int c, std::size_t i, double v) {
-  switch (c) {
-    case 0:
-      f.position[i].x = v;
-      break;
-    case 1:
-      f.position[i].y = v;
-      break;
-    case 2:
-      f.position[i].z = v;
-      break;
-    case 3:
-      f.velocity[i].x = v;
-      break;
-    case 4:
-      f.velocity[i].y = v;
-      break;
-    case 5:
-      f.velocity[i].z = v;
-      break;
-    case 6:
-      f.radius[i] = v;
-      break;
-    default:
-      f.liquid[i] = v;
-  }
 }
 std::uint64_t predict(const ParticlePrediction& p, const Frame& previous,
                       const Frame* before_previous, int c, std::size_t i, int vb) {
