@@ -543,6 +543,19 @@ bool read_predicted_body(const std::string& body, Frame& fr, std::size_t n, std:
   return true;
 }
 
+// The frame two before is read for its ids and positions only (the linear prediction): the rest
+// goes, so that the writer holds about one and a half frames.
+void keep_positions_only(Frame& f) {
+  f.velocity = {};
+  f.radius = {};
+  f.liquid = {};
+  f.ruptures = {};
+  f.released_liquid = {};
+  f.bridge_a = {};
+  f.bridge_b = {};
+  f.bridge_volume = {};
+}
+
 bool bridges_sorted(const Frame& f) {
   for (std::size_t k = 1; k < f.bridge_a.size(); ++k)
     if (bridge_key(f.bridge_a[k], f.bridge_b[k]) < bridge_key(f.bridge_a[k - 1], f.bridge_b[k - 1]))
@@ -606,7 +619,10 @@ FrameWriter::FrameWriter(const std::string& path, int value_bytes, bool append, 
         while (r.index()[first].predicted) --first;
         group_frames_ = frames - first;
         previous_ = r.read(frames - 1);
-        if (group_frames_ >= 2) before_previous_ = r.read(frames - 2);
+        if (group_frames_ >= 2) {
+          before_previous_ = r.read(frames - 2);
+          keep_positions_only(before_previous_);
+        }
       } catch (const InputError& e) {
         throw RunError(fmt::format("cannot append to '{}': {}", path, e.what()));
       }
@@ -707,6 +723,7 @@ void FrameWriter::write(const Frame& frame) {
   if (predicted_) {
     group_frames_ = reference ? group_frames_ + 1 : 1;
     before_previous_ = std::move(previous_);
+    keep_positions_only(before_previous_);
     previous_ = fr;
   }
 }
