@@ -12,7 +12,8 @@ the --panels axes (default: one panel), one colour per value of --lines (default
 Prints a Markdown table per point: bridges per frame, the fraction at V_max, and for V_max/2,
 V_max/4 and V_max/8 the spike ratio: the linear PDF (analysis/bridge_pdf.csv) in the bin holding
 that volume over the median of the four bins around it (2 on each side) — a bin of bridges that
-halved at each rupture (C_D = 0) stands far above 1, a smooth PDF near 1.
+halved at each rupture (C_D = 0) stands far above 1, a smooth PDF near 1; nan where no bridge
+lies near.
 """
 import argparse
 import csv
@@ -42,7 +43,9 @@ def spike_ratio(pdf, fraction):
     i = at[0]
     around = [pdf[j]["density"] for j in (i - 2, i - 1, i + 1, i + 2) if 0 <= j < len(pdf)]
     base = statistics.median(around) if around else 0.0
-    return pdf[i]["density"] / base if base > 0 else float("inf")
+    if base > 0:
+        return pdf[i]["density"] / base
+    return float("inf") if pdf[i]["density"] > 0 else float("nan")  # nan: no bridges near
 
 
 def main():

@@ -331,3 +331,39 @@ values = [100, 0.05]
   EXPECT_EQ(again.status, 1) << again.output;
   expect_has(again.output, {"1 finished, 1 to run", "point 'vmax0.05' failed (exit 3)"});
 }
+
+TEST(Study, PointRunWithOtherOutputSettingsIsKeptOtherPhysicsIsRefused) {
+  // a finished point whose case differs only in what the run writes (snapshots, progress lines,
+  // checkpoints) is the same point; a different output interval (the analysis frames) is not
+  const char* const one_point = R"([study]
+name = "outputs"
+case = "small_drum.toml"
+set = ["simulation.end_time=0.02", "analysis.mean_window=0.01", "analysis.pdf_window=0.01",
+       "analysis.map_window=0.01"]
+
+[[point]]
+name = "only"
+)";
+  const fs::path d = write_study("study_outputs", one_point);
+  const fs::path out = d / "out";
+  const RunResult first = run_wetdem(study_args(d, out, 1));
+  ASSERT_EQ(first.status, 0) << first.output;
+  const std::string summary = read_bytes(out / "points" / "only" / "summary.json");
+  std::string text = one_point;
+  const std::string set_line = "set = [\"simulation.end_time=0.02\", ";
+  text.replace(text.find(set_line), set_line.size(),
+               set_line +
+                   "\"output.vtu_interval=0.005\", \"output.progress_interval=1\", "
+                   "\"checkpoint.every=0.005\", ");
+  write_bytes(d / "study.toml", text);
+  const RunResult again = run_wetdem(study_args(d, out, 1));
+  EXPECT_EQ(again.status, 0) << again.output;
+  expect_has(again.output, {"1 finished, 0 to run"});
+  EXPECT_EQ(read_bytes(out / "points" / "only" / "summary.json"), summary);
+  text.replace(text.find(set_line), set_line.size(), set_line + "\"output.interval=0.005\", ");
+  write_bytes(d / "study.toml", text);
+  const RunResult refused = run_wetdem(study_args(d, out, 1));
+  EXPECT_NE(refused.status, 0) << refused.output;
+  expect_has(refused.output, {"point 'only'", "holds a run of another case",
+                              "'interval = 0.0025' there, 'interval = 0.005' in the study"});
+}

@@ -69,6 +69,29 @@ bool has_checkpoint(const fs::path& dir) {
   return false;
 }
 
+// A resolved case text without the keys that choose only what a run writes and how it reports
+// (snapshots, their compression, the frames' compression, progress lines, checkpoints): a point
+// run with other values of them computed the same results, so a study keeps it. (The default
+// output.vtu_interval went from 0.1 to 0.5 s with studies half run.) output.interval and the
+// frames' precision change the analysis, and stay.
+std::string without_output_only_keys(const std::string& text) {
+  static const std::set<std::string> keys = {
+      "output.vtu_interval",      "output.contacts",     "output.vtu_compression",
+      "output.progress_interval", "analysis.vtu_fields", "analysis.frame_compression",
+      "checkpoint.interval",      "checkpoint.every",    "checkpoint.keep"};
+  std::istringstream in(text);
+  std::string out, section, line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.front() == '[') {
+      section = line.substr(1, line.find(']') - 1);
+    } else if (const auto eq = line.find(" = "); eq != std::string::npos) {
+      if (keys.count(section + "." + line.substr(0, eq))) continue;
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
 // The first line where two case texts differ, for the message when a point's directory holds
 // another case.
 std::string first_difference(const std::string& a, const std::string& b) {
@@ -263,10 +286,11 @@ int run_study(const Study& study, const StudyOptions& opt) {
     weights.push_back(end / p.config.get_float("simulation.time_step"));
     const fs::path pd = d / "points" / p.name;
     if (!fs::exists(pd / "case.toml")) continue;
-    const std::string want = resolved_case_text(p.config);
+    const std::string want = without_output_only_keys(resolved_case_text(p.config));
     std::string have;
     try {
-      have = resolved_case_text(Config::from_file((pd / "case.toml").string()));
+      have = without_output_only_keys(
+          resolved_case_text(Config::from_file((pd / "case.toml").string())));
     } catch (const InputError& e) {
       throw InputError(
           fmt::format("point '{}': its directory {} holds a case.toml that cannot "
