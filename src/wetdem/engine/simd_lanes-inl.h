@@ -286,59 +286,6 @@ inline void store3(const VD v[3], double* base, std::size_t stride, const std::u
   for (std::size_t l = 0; l < n; ++l)
     std::memcpy(base + stride * static_cast<std::size_t>(at[l]), t + 3 * l, 3 * sizeof(double));
 }
-// The lanes of `bits` (bit l: lane l of the W lanes) as 3-vectors to p[3 l], p[3 l + 1],
-// p[3 l + 2] (consecutive: the per-pair arrays of a range of pairs); the places of the other
-// lanes are not written. Vectors of four or eight doubles: interleaved in registers and stored
-// whole, or (some lanes) by three masked stores of the interleaved doubles.
-inline void store_consecutive3(const VD v[3], std::uint64_t bits, double* p) {
-#if HWY_MAX_BYTES >= 32 && HWY_TARGET != HWY_SCALAR
-  const D d;
-  for (int q = 0; q < P; ++q) {
-    const std::uint64_t b = (bits >> (N * static_cast<std::size_t>(q))) & first_bits(N);
-    if (b == 0) continue;
-    double* at = p + 3 * N * static_cast<std::size_t>(q);
-    if (b == first_bits(N)) {
-      hn::StoreInterleaved3(v[0].v[q], v[1].v[q], v[2].v[q], d, at);
-      continue;
-    }
-    alignas(64) double t[3 * N];
-    hn::StoreInterleaved3(v[0].v[q], v[1].v[q], v[2].v[q], d, t);
-    std::uint64_t b3 = 0;  // lane l -> doubles 3 l, 3 l + 1, 3 l + 2
-    for (std::uint64_t r = b; r != 0; r &= r - 1)
-      b3 |= std::uint64_t{7} << (3 * static_cast<unsigned>(__builtin_ctzll(r)));
-    for (std::size_t s = 0; s < 3; ++s)
-      if (const std::uint64_t m = (b3 >> (N * s)) & first_bits(N); m != 0)
-        hn::BlendedStore(hn::Load(d, t + N * s), mask_bits(d, m), d, at + N * s);
-  }
-#else
-  alignas(64) double c[3][W];
-  for (int k = 0; k < 3; ++k)
-    for (int q = 0; q < P; ++q) hn::Store(v[k].v[q], D(), c[k] + N * static_cast<std::size_t>(q));
-  for (std::uint64_t r = bits; r != 0; r &= r - 1) {
-    const unsigned l = static_cast<unsigned>(__builtin_ctzll(r));
-    for (int k = 0; k < 3; ++k) p[3 * l + static_cast<unsigned>(k)] = c[k][l];
-  }
-#endif
-}
-// The lanes of `bits` to p[l]; the other places are not written (nor read: beyond a thread's
-// range of pairs they are another thread's). AVX2 and AVX-512 store under a mask; SSE4 and NEON
-// would emulate that by loading and storing the whole vector, so there lane by lane.
-inline void store_masked(const VD& v, std::uint64_t bits, double* p) {
-#if HWY_MAX_BYTES >= 32 && HWY_TARGET != HWY_SCALAR
-  for (int q = 0; q < P; ++q) {
-    const std::uint64_t b = (bits >> (N * static_cast<std::size_t>(q))) & first_bits(N);
-    if (b != 0)
-      hn::BlendedStore(v.v[q], mask_bits(D(), b), D(), p + N * static_cast<std::size_t>(q));
-  }
-#else
-  alignas(64) double c[W];
-  for (int q = 0; q < P; ++q) hn::Store(v.v[q], D(), c + N * static_cast<std::size_t>(q));
-  for (std::uint64_t r = bits; r != 0; r &= r - 1) {
-    const unsigned l = static_cast<unsigned>(__builtin_ctzll(r));
-    p[l] = c[l];
-  }
-#endif
-}
 // The radii of the particles `index`: where all particles have the same (the drums of the
 // thesis), that radius, without a gather
 inline VD radii(const VI& index, const double* radius, double uniform) {
