@@ -552,10 +552,10 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
     };
     auto pair_block = [&](PairScratch& s, std::size_t b, std::size_t b_end) {
       const std::uint32_t k0 = rows[b], k1 = rows[b_end];
-      if (s.with_force.size() < k1 - k0) {
-        s.with_force.resize(k1 - k0);
+      if (s.with_force.size() < k1 - k0 + pair_list_room) {
+        s.with_force.resize(k1 - k0 + pair_list_room);
         s.touching.resize(k1 - k0);
-        s.torque.resize(6 * (k1 - k0));
+        s.torque.resize(6 * s.with_force.size());  // (six columns `room` apart, below)
       }
       // Between outputs the block's pair forces stay in the thread's scratch (in cache): only
       // the sums below read them.

@@ -79,7 +79,8 @@ inline constexpr std::size_t wall_record_bonded_offset = 56;  // bytes to was_in
 // and those touching (the only ones with torques), with their torques beside them: torque[c][a]
 // is component c of the torque on `first` (c = 0-2) and on `second` (c = 3-5) of the pair
 // touching[a] (contiguous stores; the pair table's own torques are not written). Room for
-// k1 - k0 entries each.
+// k1 - k0 entries each, and with_force for pair_list_room more (whole vectors are stored).
+inline constexpr std::size_t pair_list_room = 64;
 struct PairLists {
   std::uint32_t* with_force;
   std::uint32_t* touching;

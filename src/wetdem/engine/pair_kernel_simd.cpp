@@ -206,16 +206,13 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       const std::size_t shift = N * static_cast<std::size_t>(q);
       const auto base = lane_numbers(du, static_cast<std::uint32_t>(k + shift));
       if (const std::uint64_t t = (touching >> shift) & first_bits(N); t != 0) {
-        const auto m = mask_bits(du, t);
-        hn::CompressStore(base, m, du, work + count);
-        hn::CompressStore(
-            hn::IfThenElseZero(mask_bits(du, (bonded >> shift) & first_bits(N)), hn::Set(du, 1u)),
-            m, du, bonded_work + count);
-        count += static_cast<std::size_t>(__builtin_popcountll(t));
+        const auto flags =
+            hn::IfThenElseZero(mask_bits(du, (bonded >> shift) & first_bits(N)), hn::Set(du, 1u));
+        compress_store(du, flags, t, bonded_work + count);
+        count += compress_store(du, base, t, work + count);
       }
       if (const std::uint64_t w = (need >> shift) & first_bits(N); d.law.wet && w != 0)
-        lists.n_with_force += hn::CompressBlendedStore(base, mask_bits(du, w), du,
-                                                       lists.with_force + lists.n_with_force);
+        lists.n_with_force += compress_store(du, base, w, lists.with_force + lists.n_with_force);
     }
     store_flags(d.active + k, n, need);
     std::uint64_t event = 0;
@@ -224,9 +221,8 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       for (int q = 0; q < P; ++q) {
         const std::size_t shift = N * static_cast<std::size_t>(q);
         if (const std::uint64_t a = (apart >> shift) & first_bits(N); a != 0) {
-          hn::CompressStore(lane_numbers(du, static_cast<std::uint32_t>(k + shift)),
-                            mask_bits(du, a), du, apart_work + apart_count);
-          apart_count += static_cast<std::size_t>(__builtin_popcountll(a));
+          apart_count += compress_store(du, lane_numbers(du, static_cast<std::uint32_t>(k + shift)),
+                                        a, apart_work + apart_count);
         }
       }
     } else if (apart != 0) {  // records whose pairs are apart: the capillary force only, here

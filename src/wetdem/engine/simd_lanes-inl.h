@@ -152,6 +152,29 @@ inline hn::Mask<DT> mask_bits(DT d, std::uint64_t bits) {
   std::memcpy(bytes, &bits, sizeof(bits));
   return hn::LoadMaskBits(d, bytes);
 }
+// The lanes `bits` of the 32-bit vector v, in order, to out[0, count) (a whole vector is written:
+// room for its lanes); returns the count. Up to four lanes (AVX2, SSE4, NEON) through a static
+// table of lane positions: Highway 1.0 compresses such vectors through a shuffle table it writes
+// to the stack at every call, a store-forwarding stall (19 % of the AVX2 pair kernel's samples);
+// wider vectors by Highway's CompressStore (one instruction on AVX-512).
+template <class DU>
+inline std::size_t compress_store(DU du, hn::Vec<DU> v, std::uint64_t bits, std::uint32_t* out) {
+  if constexpr (hn::MaxLanes(DU()) <= 4) {
+    static constexpr auto positions = [] {
+      struct Table {
+        alignas(16) std::int32_t at[16][4];
+      } t{};
+      for (unsigned b = 0; b < 16; ++b)
+        for (unsigned l = 0, c = 0; l < 4; ++l)
+          if ((b >> l) & 1u) t.at[b][c++] = static_cast<std::int32_t>(l);
+      return t;
+    }();
+    hn::StoreU(hn::TableLookupLanes(v, hn::SetTableIndices(du, positions.at[bits])), du, out);
+    return static_cast<std::size_t>(__builtin_popcountll(bits));
+  } else {
+    return hn::CompressStore(v, mask_bits(du, bits), du, out);
+  }
+}
 inline VM mask_of(std::uint64_t bits) {
   VM m;
   for (int q = 0; q < P; ++q)
