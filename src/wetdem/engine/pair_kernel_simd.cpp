@@ -481,9 +481,7 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   const VD zero(0.0), one(1.0), half(0.5), infinity(INFINITY);
   const VD k(d.stiffness), gamma(d.damping), gt(d.tangential_damping), mu_s(d.friction_static),
       mu_d(d.friction_dynamic), dt(d.dt);
-  const VD minus_kt(-d.tangential_stiffness);
   const VD inv_kt(-1.0 / d.tangential_stiffness);
-  const bool kt_positive = d.tangential_stiffness > 0.0;
   lanes::PairLawParams rolling_law{};
   rolling_law.dt = d.dt;
   rolling_law.rolling_stiffness = d.rolling_stiffness;
@@ -654,32 +652,11 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
       const VD fn_touch = k * (-gap) - gamma * vn;
       const VD fn_abs = abs_(fn_touch);
       const VD vt[3] = {vc[0] - vn * nrm[0], vc[1] - vn * nrm[1], vc[2] - vn * nrm[2]};
-      // the sliding spring into the tangent plane, its length kept (none: as it is)
-      const VD before = sp[0] * sp[0] + sp[1] * sp[1] + sp[2] * sp[2];
-      const VD s_along = sp[0] * nrm[0] + sp[1] * nrm[1] + sp[2] * nrm[2];
-      VD spring[3] = {sp[0] - s_along * nrm[0], sp[1] - s_along * nrm[1], sp[2] - s_along * nrm[2]};
-      const VD after = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2];
-      const VM turned = after > zero;
-      const VD keep = sqrt_(before / select(turned, after, one));
-      const VM unchanged = before == zero;
-      for (int c = 0; c < 3; ++c) {
-        spring[c] = select(turned, spring[c] * keep, spring[c]);
-        spring[c] = select(unchanged, sp[c], spring[c]);
-        spring[c] = spring[c] + vt[c] * dt;  // spring-dashpot-slider
-      }
-      VD ft[3] = {minus_kt * spring[0] - gt * vt[0], minus_kt * spring[1] - gt * vt[1],
-                  minus_kt * spring[2] - gt * vt[2]};
-      const VD f2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
-      const VD limit_static = mu_s * fn_abs;
-      const VM slips = f2 > limit_static * limit_static;
-      const VD scale = (mu_d * fn_abs) / sqrt_(select(slips, f2, one));
-      for (int c = 0; c < 3; ++c) {
-        const VD capped = ft[c] * scale;
-        const VD reset = kt_positive ? (capped + gt * vt[c]) * inv_kt : zero;
-        spring[c] = select(slips, reset, spring[c]);
-        ft[c] = select(slips, capped, ft[c]);
-        ft[c] = select(touching, ft[c], zero);
-      }
+      // the sliding spring (contact/contact_law.hpp), only touching entries keep its force
+      VD spring[3] = {sp[0], sp[1], sp[2]}, ft[3];
+      lanes::spring_dashpot_slider<VD, VM>(nrm, vt, d.tangential_stiffness, gt, inv_kt,
+                                           mu_s * fn_abs, mu_d * fn_abs, dt, spring, ft);
+      for (int c = 0; c < 3; ++c) ft[c] = select(touching, ft[c], zero);
       const VD fn = select(touching, fn_touch, zero);
       // rolling resistance (engine/pair_lanes-inl.h): r* = r_p, the wall not turning
       alignas(64) double new_rolling[3][W], t_rolling[3][W];

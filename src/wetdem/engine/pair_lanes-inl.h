@@ -124,6 +124,40 @@ inline void apart_force(const T d[3], const T& dist, const T& gap, const T& capi
   event = gap >= rupture_distance;  // rupture
 }
 
+// A spring-dashpot-slider with history (contact/contact_law.hpp, detail::, operation for
+// operation): the spring xi rotated into the plane normal to n with its length kept (left as it
+// is when it is zero), xi += v dt, F = -k xi - gamma v, capped at limit_dynamic where
+// |F| > limit_static (xi reset to match; minus_inv_k = -1 / k, used where k > 0). `spring` in
+// and out; returns F in f.
+template <class T, class M>
+inline void spring_dashpot_slider(const T n[3], const T v[3], double k, const T& gamma,
+                                  const T& minus_inv_k, const T& limit_static,
+                                  const T& limit_dynamic, const T& dt, T spring[3], T f[3]) {
+  const T before = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2];
+  const T along = spring[0] * n[0] + spring[1] * n[1] + spring[2] * n[2];
+  T s[3] = {spring[0] - n[0] * along, spring[1] - n[1] * along, spring[2] - n[2] * along};
+  const T after = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+  const M turned = after > T(0.0);
+  const T keep = sqrt_(before / select(turned, after, T(1.0)));
+  const M unchanged = before == T(0.0);
+  for (int c = 0; c < 3; ++c) {
+    s[c] = select(turned, s[c] * keep, s[c]);
+    s[c] = select(unchanged, spring[c], s[c]);
+    s[c] = s[c] + v[c] * dt;
+  }
+  const T mk(-k);
+  for (int c = 0; c < 3; ++c) f[c] = mk * s[c] - gamma * v[c];
+  const T f2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
+  const M slips = f2 > limit_static * limit_static;
+  const T scale = limit_dynamic / sqrt_(select(slips, f2, T(1.0)));
+  for (int c = 0; c < 3; ++c) {
+    const T capped = f[c] * scale;
+    const T reset = k > 0.0 ? (capped + gamma * v[c]) * minus_inv_k : T(0.0);
+    spring[c] = select(slips, reset, s[c]);
+    f[c] = select(slips, capped, f[c]);
+  }
+}
+
 // The whole law for a pair with a force (touching, or bridged / an empty contact while apart).
 template <class T, class M>
 [[gnu::always_inline]] inline void pair_force(const PairLawParams& p, const PairIn<T, M>& in,
@@ -152,29 +186,13 @@ template <class T, class M>
   out.normal_velocity = vn;
   const T vt[3] = {vc[0] - vn * n[0], vc[1] - vn * n[1], vc[2] - vn * n[2]};
 
-  // sliding spring: rotated into the tangent plane, length kept
+  // sliding spring: rotated into the tangent plane, length kept; trial force and Coulomb cap
   const T* sp = in.spring;
-  const T before = sp[0] * sp[0] + sp[1] * sp[1] + sp[2] * sp[2];
-  const T along = sp[0] * n[0] + sp[1] * n[1] + sp[2] * n[2];
-  T s[3] = {sp[0] - along * n[0], sp[1] - along * n[1], sp[2] - along * n[2]};
-  const T after = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
-  const M turned = after > T(0.0);
-  const T keep = select(turned, sqrt_(before / select(turned, after, T(1.0))), T(1.0));
-  const T dt(p.dt);
-  for (int c = 0; c < 3; ++c) s[c] = s[c] * keep + vt[c] * dt;
-  // trial force and Coulomb cap
-  const T kt(p.tangential_stiffness), gt(p.tangential_damping);
-  T ft[3] = {(-kt) * s[0] - gt * vt[0], (-kt) * s[1] - gt * vt[1], (-kt) * s[2] - gt * vt[2]};
-  const T f2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
-  const T limit_static = T(p.friction_static) * fn_abs;
-  const M slips = f2 > limit_static * limit_static;
-  const T scale = T(p.friction_dynamic) * fn_abs / sqrt_(select(slips, f2, T(1.0)));
-  const T inv_kt(p.tangential_stiffness > 0.0 ? -1.0 / p.tangential_stiffness : 0.0);
-  for (int c = 0; c < 3; ++c) {
-    const T capped = ft[c] * scale;
-    s[c] = select(slips, inv_kt * (capped + gt * vt[c]), s[c]);
-    ft[c] = select(slips, capped, ft[c]);
-  }
+  T s[3] = {sp[0], sp[1], sp[2]}, ft[3];
+  const double kt = p.tangential_stiffness;
+  spring_dashpot_slider<T, M>(n, vt, kt, T(p.tangential_damping), T(kt > 0.0 ? -1.0 / kt : 0.0),
+                              T(p.friction_static) * fn_abs, T(p.friction_dynamic) * fn_abs,
+                              T(p.dt), s, ft);
 
   // only touching pairs have the contact force; a bridged pair apart keeps its spring
   const T zero(0.0);
@@ -207,11 +225,10 @@ template <class T, class M>
   }
 }
 
-// Rolling resistance of a touching pair (Luding 2008; the law of contact/contact_law.hpp,
-// operation for operation): v_r = -r* (w_i - w_j) x n; the rolling spring xi_r rotated into the
-// tangent plane with its length kept (left as it is when it is zero), xi_r += v_r dt,
-// F_r = -k_r xi_r - gamma_r v_r, capped at mu_r |f_n| (xi_r reset to match); the torque pair
-// tau_i -= r* n x F_r, tau_j += r* n x F_r. `spring` in and out; `torque` the r* n x F_r.
+// Rolling resistance of a touching pair (Luding 2008; the law of contact/contact_law.hpp):
+// v_r = -r* (w_i - w_j) x n through the spring-dashpot-slider above with k_r, gamma_r and the
+// cap mu_r |f_n|; the torque pair tau_i -= r* n x F_r, tau_j += r* n x F_r. `spring` in and out;
+// `torque` the r* n x F_r.
 template <class T, class M>
 inline void rolling_torque(const PairLawParams& p, const T n[3], const T& r_star, const T wi[3],
                            const T wj[3], const T& normal_force_abs, T spring[3], T torque[3]) {
@@ -219,33 +236,11 @@ inline void rolling_torque(const PairLawParams& p, const T n[3], const T& r_star
   const T mr = -r_star;
   const T vr[3] = {(wij[1] * n[2] - wij[2] * n[1]) * mr, (wij[2] * n[0] - wij[0] * n[2]) * mr,
                    (wij[0] * n[1] - wij[1] * n[0]) * mr};
-  const T before = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2];
-  const T along = spring[0] * n[0] + spring[1] * n[1] + spring[2] * n[2];
-  T s[3] = {spring[0] - n[0] * along, spring[1] - n[1] * along, spring[2] - n[2] * along};
-  const T after = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
-  const M turned = after > T(0.0);
-  const T keep = sqrt_(before / select(turned, after, T(1.0)));
-  const M unchanged = before == T(0.0);
-  const T dt(p.dt), gamma(p.rolling_damping);
-  for (int c = 0; c < 3; ++c) {
-    s[c] = select(turned, s[c] * keep, s[c]);
-    s[c] = select(unchanged, spring[c], s[c]);
-    s[c] = s[c] + vr[c] * dt;
-  }
-  const T mk(-p.rolling_stiffness);
-  T f[3] = {mk * s[0] - gamma * vr[0], mk * s[1] - gamma * vr[1], mk * s[2] - gamma * vr[2]};
-  const T f2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
   const T limit = T(p.rolling_friction) * normal_force_abs;
-  const M slips = f2 > limit * limit;
-  const T scale = limit / sqrt_(select(slips, f2, T(1.0)));
-  const T inv_k(p.rolling_stiffness > 0.0 ? -1.0 / p.rolling_stiffness : 0.0);
-  for (int c = 0; c < 3; ++c) {
-    const T capped = f[c] * scale;
-    const T reset = p.rolling_stiffness > 0.0 ? (capped + gamma * vr[c]) * inv_k : T(0.0);
-    s[c] = select(slips, reset, s[c]);
-    f[c] = select(slips, capped, f[c]);
-    spring[c] = s[c];
-  }
+  T f[3];
+  const double k = p.rolling_stiffness;
+  spring_dashpot_slider<T, M>(n, vr, k, T(p.rolling_damping), T(k > 0.0 ? -1.0 / k : 0.0), limit,
+                              limit, T(p.dt), spring, f);
   torque[0] = (n[1] * f[2] - n[2] * f[1]) * r_star;
   torque[1] = (n[2] * f[0] - n[0] * f[2]) * r_star;
   torque[2] = (n[0] * f[1] - n[1] * f[0]) * r_star;
