@@ -130,9 +130,11 @@ inline void apart_force(const T d[3], const T& dist, const T& gap, const T& capi
 // |F| > limit_static (xi reset to match; minus_inv_k = -1 / k, used where k > 0). `spring` in
 // and out; returns F in f.
 template <class T, class M>
-inline void spring_dashpot_slider(const T n[3], const T v[3], double k, const T& gamma,
-                                  const T& minus_inv_k, const T& limit_static,
-                                  const T& limit_dynamic, const T& dt, T spring[3], T f[3]) {
+[[gnu::always_inline]] inline void spring_dashpot_slider(const T n[3], const T v[3], double k,
+                                                         const T& gamma, const T& minus_inv_k,
+                                                         const T& limit_static,
+                                                         const T& limit_dynamic, const T& dt,
+                                                         T spring[3], T f[3]) {
   const T before = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2];
   const T along = spring[0] * n[0] + spring[1] * n[1] + spring[2] * n[2];
   T s[3] = {spring[0] - n[0] * along, spring[1] - n[1] * along, spring[2] - n[2] * along};
