@@ -513,7 +513,8 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   // Wall::gap of a plane or the inside of a cylinder (a sphere on its axis: no contact); stage
   // A reads the gap only (with_normal false leaves nrm undefined)
   // (lane_particle and lane_wall hold the n lanes' particles and walls)
-  auto geometry = [&](const VI& p, const VI& wall, unsigned n, Geometry& g, bool with_normal) {
+  auto geometry = [&](const VI& p, const VI& wall, unsigned n, Geometry& g, bool with_normal)
+      __attribute__((always_inline)) {
     g.wall = wall;
     g.wall_at = times(wall, wall_param_stride);
     VD normal[3];
