@@ -159,6 +159,11 @@ int main(int argc, char** argv) {
   stu->add_option("--status", status_dir, "print how far the study in DIR got");
   stu->add_option("--compact", compact_dir,
                   "strip the finished points of DIR to what its table and figures need");
+  std::vector<std::string> study_points;
+  stu->add_option("--points", study_points,
+                  "run only the points whose names match these shell patterns (* ? [...]), in "
+                  "this order; the others wait for another call")
+      ->delimiter(',');
   bool table_only = false;
   stu->add_flag(
       "--table", table_only,
@@ -203,6 +208,7 @@ int main(int argc, char** argv) {
       so.figures = !no_figures;
       so.python = analyze_opt.python;
       so.table_only = table_only;
+      so.points = study_points;
       return wetdem::run_study(st, so);
     }
     if (app.got_subcommand("config")) {

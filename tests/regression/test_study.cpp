@@ -367,3 +367,47 @@ name = "only"
   expect_has(refused.output, {"point 'only'", "holds a run of another case",
                               "'interval = 0.0025' there, 'interval = 0.005' in the study"});
 }
+
+TEST(Study, PointsOptionRunsTheMatchingPointsInItsOrderAndNamesAPatternThatMatchesNone) {
+  const char* const three_points = R"([study]
+name = "chosen"
+case = "small_drum.toml"
+set = ["simulation.end_time=0.01", "analysis.mean_window=0.005", "analysis.pdf_window=0.005",
+       "analysis.map_window=0.005"]
+
+[[point]]
+name = "alpha"
+
+[[point]]
+name = "beta"
+
+[[point]]
+name = "gamma"
+)";
+  const fs::path d = write_study("study_points", three_points);
+  const fs::path out = d / "out";
+  std::vector<std::string> args = study_args(d, out, 1);
+  args.insert(args.end(), {"--points", "g*,alpha"});
+  const RunResult chosen = run_wetdem(args);
+  ASSERT_EQ(chosen.status, 0) << chosen.output;
+  expect_has(chosen.output,
+             {"0 finished, 2 to run, 1 left out by --points", "2 of 3 points finished"});
+  ASSERT_TRUE(fs::exists(out / "points" / "gamma" / "summary.json"));
+  ASSERT_TRUE(fs::exists(out / "points" / "alpha" / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / "points" / "beta"));
+  // gamma first: the order of the patterns, not of the study file
+  EXPECT_LT(fs::last_write_time(out / "points" / "gamma" / "summary.json"),
+            fs::last_write_time(out / "points" / "alpha" / "summary.json"));
+
+  args.back() = "alpha,delta*";
+  const RunResult none = run_wetdem(args);
+  EXPECT_NE(none.status, 0) << none.output;
+  expect_has(none.output, {"--points: 'delta*' matches no point of the study 'chosen'",
+                           "its points: alpha, beta, gamma"});
+  EXPECT_FALSE(fs::exists(out / "points" / "beta"));
+
+  const RunResult rest = run_wetdem(study_args(d, out, 1));
+  EXPECT_EQ(rest.status, 0) << rest.output;
+  expect_has(rest.output, {"2 finished, 1 to run", "3 of 3 points finished"});
+  EXPECT_TRUE(fs::exists(out / "points" / "beta" / "summary.json"));
+}

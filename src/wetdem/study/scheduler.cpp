@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <fnmatch.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -105,6 +106,32 @@ std::string first_difference(const std::string& a, const std::string& b) {
     if (!gb) lb = "(nothing)";
     if (la != lb) return fmt::format("'{}' there, '{}' in the study", la, lb);
   }
+}
+
+// For --points: each point's rank, the index of the first pattern its name matches (fnmatch), or
+// no_rank; every point rank 0 without patterns. A pattern that matches no point is an error.
+constexpr std::size_t no_rank = static_cast<std::size_t>(-1);
+std::vector<std::size_t> point_ranks(const Study& st, const std::vector<std::string>& patterns) {
+  std::vector<std::size_t> rank(st.points.size(), patterns.empty() ? 0 : no_rank);
+  for (std::size_t r = 0; r < patterns.size(); ++r) {
+    bool any = false;
+    for (std::size_t i = 0; i < st.points.size(); ++i) {
+      if (fnmatch(patterns[r].c_str(), st.points[i].name.c_str(), 0) != 0) continue;
+      any = true;
+      rank[i] = std::min(rank[i], r);
+    }
+    if (!any) {
+      std::string names;
+      for (std::size_t i = 0; i < st.points.size() && i < 8; ++i)
+        names += (i > 0 ? ", " : "") + st.points[i].name;
+      if (st.points.size() > 8) names += fmt::format(", ... ({} in all)", st.points.size());
+      throw InputError(fmt::format(
+          "--points: '{}' matches no point of the study '{}' (shell patterns: * ? [...]); its "
+          "points: {}",
+          patterns[r], st.name, names));
+    }
+  }
+  return rank;
 }
 
 nlohmann::json study_json(const Study& st, const std::vector<double>& end_times) {
@@ -319,27 +346,36 @@ int run_study(const Study& study, const StudyOptions& opt) {
     return 0;
   }
   const std::string exe = opt.executable.empty() ? self_executable() : opt.executable;
+  // --points: the rank of the first pattern a point's name matches (none: not run this time)
+  const std::vector<std::size_t> rank = point_ranks(study, opt.points);
   std::vector<std::size_t> queue;
   double work_total = 0.0, work_done_before = 0.0;
-  std::size_t finished = 0;
+  std::size_t finished = 0, left_out = 0;
   for (std::size_t i = 0; i < study.points.size(); ++i) {
-    work_total += weights[i];
     if (actions[i] == Action::Skip) {
       ++finished;
-      work_done_before += weights[i];
+    } else if (rank[i] == no_rank) {
+      ++left_out;
+      continue;
     } else {
       queue.push_back(i);
-      if (actions[i] != Action::Fresh)
-        work_done_before +=
-            weights[i] * std::min(1.0, time_reached(d / "points" / study.points[i].name) /
-                                           std::max(end_times[i], 1e-300));
     }
+    work_total += weights[i];
+    if (actions[i] == Action::Skip)
+      work_done_before += weights[i];
+    else if (actions[i] != Action::Fresh)
+      work_done_before +=
+          weights[i] * std::min(1.0, time_reached(d / "points" / study.points[i].name) /
+                                         std::max(end_times[i], 1e-300));
   }
+  std::stable_sort(queue.begin(), queue.end(),
+                   [&](std::size_t a, std::size_t b) { return rank[a] < rank[b]; });
   std::fprintf(stderr,
-               "wetdem study %s: %zu points (%zu finished, %zu to run), %d at a time x %d "
+               "wetdem study %s: %zu points (%zu finished, %zu to run%s), %d at a time x %d "
                "threads, in %s\n",
-               study.name.c_str(), study.points.size(), finished, queue.size(), opt.jobs, threads,
-               dir.c_str());
+               study.name.c_str(), study.points.size(), finished, queue.size(),
+               left_out > 0 ? fmt::format(", {} left out by --points", left_out).c_str() : "",
+               opt.jobs, threads, dir.c_str());
 
   struct sigaction sa {
   }, old_int{}, old_term{}, old_hup{};

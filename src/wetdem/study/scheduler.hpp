@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "wetdem/study/study.hpp"
 
@@ -20,6 +21,10 @@ struct StudyOptions {
   std::string python = "/usr/bin/python3";
   std::string executable;   // the wetdem binary the points run with (default: this process)
   bool table_only = false;  // run nothing; write the table and figures of the finished points
+  // Only the points whose names match one of these shell patterns (fnmatch: * ? [...]) run
+  // this time, in the order of the first pattern each matches; empty: every point. A pattern
+  // that matches no point is an InputError.
+  std::vector<std::string> points;
 };
 
 // Runs every unfinished point; returns the exit status: 0 all finished, 1 a point failed,
