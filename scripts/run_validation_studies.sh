@@ -29,8 +29,14 @@ for study in capillary dry_speed time_step wall_friction wall_bridges liquid_par
       [ -e "$dest" ] || { mkdir -p "$(dirname "$dest")"; cp -r "$point" "$dest"; }
     done
   fi
-  "$wetdem" study "cases/studies/$study.toml" --out "$studies_dir/$study" --jobs "$jobs" \
-    --threads 1 || { rc=$?; [ "$rc" -ge 128 ] && exit "$rc"; }
+  # the points that answer the most first (liquid_parameters: C_D = 1 and 0.5 of the altered rule
+  # for findings 5 and 6, then C_D = 1 of the original rule), then the rest
+  first=""
+  [ "$study" = liquid_parameters ] && first='rulealtered_cd1_*,rulealtered_cd0.5_*,ruleoriginal_cd1_*'
+  for points in ${first:+"--points=$first"} ""; do
+    "$wetdem" study "cases/studies/$study.toml" --out "$studies_dir/$study" --jobs "$jobs" \
+      --threads 1 ${points:+"$points"} || { rc=$?; [ "$rc" -ge 128 ] && exit "$rc"; }
+  done
   WETDEM=$wetdem bash scripts/publish_study.sh "cases/studies/$study.toml" "$studies_dir/$study"
 done
 /usr/bin/python3 scripts/validation_figures.py docs/validation
