@@ -405,6 +405,10 @@ name = "gamma"
   expect_has(none.output, {"--points: 'delta*' matches no point of the study 'chosen'",
                            "its points: alpha, beta, gamma"});
   EXPECT_FALSE(fs::exists(out / "points" / "beta"));
+  const fs::path untouched = d / "untouched";  // (the error comes before anything is written)
+  args[3] = untouched.string();
+  EXPECT_NE(run_wetdem(args).status, 0);
+  EXPECT_FALSE(fs::exists(untouched));
 
   const RunResult rest = run_wetdem(study_args(d, out, 1));
   EXPECT_EQ(rest.status, 0) << rest.output;

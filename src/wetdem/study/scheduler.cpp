@@ -281,6 +281,8 @@ int run_study(const Study& study, const StudyOptions& opt) {
   const long cores = std::max(1L, sysconf(_SC_NPROCESSORS_ONLN));
   if (opt.jobs < 1 || opt.jobs > 256)
     throw InputError(fmt::format("--jobs {}: allowed 1 to 256 points at once", opt.jobs));
+  // --points: the rank of the first pattern a point's name matches (none: not run this time)
+  const std::vector<std::size_t> rank = point_ranks(study, opt.points);
   int threads = opt.threads > 0 ? opt.threads : study.threads;
   if (threads <= 0) threads = static_cast<int>(std::max(1L, cores / opt.jobs));
   if (static_cast<long>(threads) * opt.jobs > cores)
@@ -346,8 +348,6 @@ int run_study(const Study& study, const StudyOptions& opt) {
     return 0;
   }
   const std::string exe = opt.executable.empty() ? self_executable() : opt.executable;
-  // --points: the rank of the first pattern a point's name matches (none: not run this time)
-  const std::vector<std::size_t> rank = point_ranks(study, opt.points);
   std::vector<std::size_t> queue;
   double work_total = 0.0, work_done_before = 0.0;
   std::size_t finished = 0, left_out = 0;
