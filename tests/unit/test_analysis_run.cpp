@@ -133,3 +133,56 @@ TEST(AnalysisRun, MissingOrPartialRunDirectoriesAreNamed) {
   fs::remove_all(base);
   fs::remove(log);
 }
+
+TEST(AnalysisRun, BridgesStoredAsZeroByFloat32FramesStayOutOfTheLogPdfOnly) {
+  // float32 frames hold a V_b below 1.4e-45 m^3 (C_D = 1 makes such bridges) as 0: the log PDF
+  // is that of the positive volumes and zero_volume_fraction counts the others. The small run's
+  // frames rewritten with the first bridge of each frame at 0 and the second at 1e-40 m^3.
+  const fs::path base = scratch("wetdem_test_analysis_zero_volumes");
+  fs::remove_all(base);
+  fs::create_directories(base);
+  for (const char* f : {"case.toml", "timeseries.csv", "run.json"})
+    fs::copy_file(small_run() / f, base / f);
+  const wetdem::FrameReader in((small_run() / "frames.bin").string());
+  std::vector<wetdem::Frame> frames;
+  {
+    wetdem::FrameWriter out((base / "frames.bin").string(), in.value_bytes(), false,
+                            in.compressed());
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      wetdem::Frame f = in.read(k);
+      // the first two bridges between particles (wall bridges are not in the PDF by default)
+      for (std::size_t b = 0, set = 0; b < f.bridge_volume.size() && set < 2; ++b)
+        if (!wetdem::frame_is_wall(f.bridge_b[b])) f.bridge_volume[b] = set++ == 0 ? 0.0 : 1e-40;
+      out.write(f);
+      frames.push_back(std::move(f));
+    }
+  }
+  const std::string log = base.string() + ".log";
+  ASSERT_EQ(sh(std::string(WETDEM_BINARY) + " analyze " + base.string() + " --no-figures > " + log +
+               " 2>&1"),
+            0)
+      << slurp(log);
+  const auto b = nlohmann::json::parse(slurp(base / "summary.json"))["bridges"];
+  const double from = b["pooled_from"].get<double>(), to = b["pooled_to"].get<double>();
+  double zeros = 0, all = 0;
+  for (const auto& f : frames) {
+    if (f.time < from - 1e-12 || f.time > to + 1e-12) continue;
+    for (std::size_t k = 0; k < f.bridge_volume.size(); ++k) {
+      if (wetdem::frame_is_wall(f.bridge_b[k])) continue;
+      all += 1.0;
+      zeros += f.bridge_volume[k] == 0.0 ? 1.0 : 0.0;
+    }
+  }
+  ASSERT_GT(zeros, 0.0);
+  EXPECT_DOUBLE_EQ(b["zero_volume_fraction"].get<double>(), zeros / all);
+  EXPECT_EQ(b["min_volume"].get<double>(), 0.0);
+  EXPECT_NEAR(b["pdf_integral_log"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(b["pdf_integral_linear"].get<double>(), 1.0, 1e-9);
+  const std::string pdf = slurp(base / "analysis" / "bridge_pdf_log.csv");
+  EXPECT_EQ(pdf.find("nan"), std::string::npos) << pdf.substr(0, 400);
+  // the lowest log bin starts at the least positive volume, 1e-40 m^3 (float32: 1e-40 is a
+  // subnormal, stored as the nearest one)
+  EXPECT_NEAR(std::stod(pdf.substr(pdf.find('\n', pdf.find("volume_lo")) + 1)), 1e-40, 1e-43);
+  fs::remove_all(base);
+  fs::remove(log);
+}

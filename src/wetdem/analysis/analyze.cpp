@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <sstream>
 
 #include "wetdem/analysis/depth_profile.hpp"
@@ -476,9 +477,17 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
       bridges_json["fraction_at_vmax"] = at_max / static_cast<double>(volumes.size());
       const Histogram lin =
           density_histogram(volumes, linear_edges(0.0, std::max(v_max, vmaxo), o.pdf_bins));
-      const double lo = vmin * (1.0 - 1e-9), hi = std::max(v_max, vmaxo) * (1.0 + 1e-9);
+      // Frames of float32 hold a volume below its least subnormal (1.4e-45 m^3; C_D = 1 makes
+      // such bridges) as 0: it counts in the linear PDF's first bin and in zero_volume_fraction,
+      // but has no place on the log axis, whose PDF is that of the positive volumes.
+      const auto positive = std::upper_bound(sorted.begin(), sorted.end(), 0.0);
+      bridges_json["zero_volume_fraction"] =
+          static_cast<double>(positive - sorted.begin()) / static_cast<double>(sorted.size());
+      const std::span<const double> logged(positive, sorted.end());
+      const double lo = (logged.empty() ? v_max : logged.front()) * (1.0 - 1e-9),
+                   hi = std::max(v_max, vmaxo) * (1.0 + 1e-9);
       const Histogram lg =
-          density_histogram(volumes, log_edges(lo, std::max(hi, lo * 1.0001), o.pdf_bins));
+          density_histogram(logged, log_edges(lo, std::max(hi, lo * 1.0001), o.pdf_bins));
       write_text(out / "bridge_pdf.csv", pdf_csv(lin, v_max, "linear bins"));
       write_text(out / "bridge_pdf_log.csv", pdf_csv(lg, v_max, "log bins"));
       bridges_json["pdf_integral_linear"] = lin.integral();
