@@ -82,17 +82,31 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     keys = sorted({c[0] for c in curves})
+
+    def as_number(text):
+        try:
+            return (0, float(text), text)
+        except ValueError:
+            return (1, 0.0, text)
+
+    # one colour per value of --lines, the same in every panel
+    labels = sorted({c[1] for c in curves}, key=as_number)
+    colour = {label: f"C{i % 10}" for i, label in enumerate(labels)}
     fig, axes = plt.subplots(1, len(keys), figsize=(4.2 * len(keys), 3.6), squeeze=False,
                              sharey=True)
     for ax, key in zip(axes[0], keys):
         for _, label, pdf in (c for c in curves if c[0] == key):
-            pts = [(p["volume_over_vmax"], p["density_vmax"]) for p in pdf if p["density_vmax"] > 0]
-            ax.loglog([x for x, _ in pts], [y for _, y in pts], label=f"{a.lines} = {label}")
+            # empty bins break the line (no line across a gap), and markers show a PDF of one
+            # bin (every bridge at V_max)
+            x = [p["volume_over_vmax"] for p in pdf]
+            y = [p["density_vmax"] if p["density_vmax"] > 0 else float("nan") for p in pdf]
+            ax.loglog(x, y, marker="o", markersize=2.5, linewidth=1.2, color=colour[label],
+                      label=f"{a.lines} = {label}")
+        ax.legend(fontsize=7)
         ax.set_xlabel("V_b / V_max [-]")
         ax.set_title(", ".join(f"{p} = {v}" for p, v in zip(panels, key)) or a.directory)
         ax.grid(True, which="major", alpha=0.3)
     axes[0][0].set_ylabel("PDF of V_b / V_max [-]")
-    axes[0][-1].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(a.figure, dpi=110)
     print(f"figure: {a.figure}")
