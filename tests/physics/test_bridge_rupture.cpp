@@ -26,14 +26,13 @@ constexpr double tol = 1e-12 * 1e-9;
 const double theta = 61.5 * pi / 180.0;
 
 System star(int n_other, double cd, const std::vector<double>& z_films = {},
-            bool count_empty = true) {
+            bool count_empty = true, double y_film = 400 * nl) {
   const Config c = scene_config(
       "", {fmt::format("liquid.distribution_coefficient={}", cd),
            std::string("liquid.count_empty_contacts=") + (count_empty ? "true" : "false")});
   const double t = 2 * r_p - 1e-8;
   const Vec3 spots[3] = {{-t, 0, 0}, {0, t, 0}, {0, -t, 0}};
-  std::vector<Ball> balls = {{0, {0, 0, 0}, {}, {}, r_p, 0.0},
-                             {1, {t, 0, 0}, {}, {}, r_p, 400 * nl}};
+  std::vector<Ball> balls = {{0, {0, 0, 0}, {}, {}, r_p, 0.0}, {1, {t, 0, 0}, {}, {}, r_p, y_film}};
   for (int z = 0; z < n_other; ++z)
     balls.push_back({static_cast<std::uint32_t>(2 + z),
                      spots[z],
@@ -43,7 +42,7 @@ System star(int n_other, double cd, const std::vector<double>& z_films = {},
                      z_films.empty() ? 100 * nl : z_films[static_cast<std::size_t>(z)]});
   System s = make_scene(c, balls);
   s.bridge_stage();
-  EXPECT_NEAR(bridge_volume(s, 0, 1), 400 * nl, tol);
+  EXPECT_NEAR(bridge_volume(s, 0, 1), y_film, tol);
   return s;
 }
 
@@ -90,6 +89,20 @@ TEST(BridgeRupture, ZeroOneAndThreeOtherBridgesForEachDistributionCoefficient) {
       EXPECT_EQ(film(s, id), 0.0);
     }
   }
+}
+
+// A film is a volume, never below zero. With C_D = 1 the h = V/2 that X receives goes to its
+// three other bridges, none to its film, and h/3 + h/3 + h/3 rounds above h for V = 230 nl (by
+// 1.3e-26 m^3): X's film stays 0, as by hand, where it went that much below 0 before (and a
+// checkpoint holding it could not be resumed: a C_D = 1 study point failed so).
+TEST(BridgeRupture, FilmWhoseSharesRoundAboveTheRuptureVolumeStaysZero) {
+  const double h = 0.5 * (230 * nl), q = h / 3.0;
+  ASSERT_GT(q + q + q, h);  // (the rounding this case is about)
+  System s = star(3, 1.0, {}, true, 230 * nl);
+  pull_y_away(s);
+  EXPECT_EQ(film(s, 0), 0.0);
+  EXPECT_EQ(film(s, 1), h);  // Y has no other bridge: all of its h
+  for (std::uint32_t id = 2; id < 5; ++id) EXPECT_NEAR(bridge_volume(s, 0, id), 100 * nl + q, tol);
 }
 
 // The rupture counts of the analysis (Particles::ruptures): one for each of the two particles

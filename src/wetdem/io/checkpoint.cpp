@@ -355,7 +355,12 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
                      (p.inv_mass[i] == 0.0 && p.inv_inertia[i] == 0.0)) &&
                     std::isfinite(p.film_volume[i]) && p.film_volume[i] >= 0.0 &&
                     std::isfinite(p.released_liquid[i]) && p.released_liquid[i] >= 0.0;
-    if (!ok) r.fail(fmt::format("particle {} has a non-finite or impossible value", p.id[i]));
+    if (!ok)
+      r.fail(fmt::format(
+          "particle {} has a non-finite or impossible value (radius {} m, inverse mass {} 1/kg, "
+          "film volume {} m^3, released liquid {} m^3; allowed: finite, radius > 0, volumes "
+          ">= 0)",
+          p.id[i], p.radius[i], p.inv_mass[i], p.film_volume[i], p.released_liquid[i]));
   }
   for (const auto& c : records)
     if (!usable(c)) r.fail("a contact record has a non-finite or impossible value");

@@ -279,6 +279,16 @@ double System::share_over_bridges(BridgeScratch& scratch, std::uint32_t p, doubl
   return share - taken;
 }
 
+namespace {
+// A film volume after a change, never below zero: the shares of a rupture (q = C_D h / n each,
+// summed) and a formation's draw (V_max V_f / V) can round an ulp above what they split, which
+// with C_D = 1 (nothing else to the film) or a film drawn whole left -1 ulp of liquid; the
+// clamp adds that ulp back (the liquid error stays ~1e-13 relative) and changes nothing else.
+inline double film_volume_after(double film, double change) {
+  return std::max(0.0, film + change);
+}
+}  // namespace
+
 void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
   const LiquidModel& liq = model.liquid;
   auto& film = particles.film_volume;
@@ -308,8 +318,8 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
       } else {
         const double take_i = vmax * (film[i] / v);
         const double take_j = vmax * (film[j] / v);
-        film[i] -= take_i;
-        film[j] -= take_j;
+        film[i] = film_volume_after(film[i], -take_i);
+        film[j] = film_volume_after(film[j], -take_j);
         pairs.set_bridge_volume(k, take_i + take_j, liq.pair_law, r);
       }
     } else {
@@ -326,7 +336,7 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
         particles.released_liquid[j] += h;
         for (const std::uint32_t p : {i, j}) {
           const double rest = share_over_bridges(scratch, p, cd * h, k, -1, false);
-          film[p] += (1.0 - cd) * h + rest;
+          film[p] = film_volume_after(film[p], (1.0 - cd) * h + rest);
         }
       }
       pairs.set_bridge_volume(k, 0.0, liq.pair_law, pair_radius());
@@ -353,7 +363,7 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
       if (wall_table.rolling) wall_table.rolling_spring[s] = {};
       if (vb > 0.0) {
         const double rest = share_over_bridges(scratch, p, cd * vb, -1, s, true);
-        film[p] += (1.0 - cd) * vb + rest;
+        film[p] = film_volume_after(film[p], (1.0 - cd) * vb + rest);
       }
       set_bridge_volume(r, 0.0, wall.bridge_law, 2.0 * rad[p]);
     }
