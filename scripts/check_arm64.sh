@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Builds wetdem for 64-bit Arm (aarch64) on a Debian 12 x86-64 machine and checks, under
-# qemu-user, that its NEON vector kernels give the same bits as its portable kernels, and both
+# qemu-user, that its NEON and SVE vector kernels give the same bits as its portable kernels, and both
 # the same bits as this machine's build, without an Arm machine. Installs the cross compiler,
 # qemu-user and the arm64 packages of the dependencies (Debian multiarch), as root or with sudo.
 #   bash scripts/check_arm64.sh [BUILD_DIR]
 # BUILD_DIR (default build-arm64) gets the cross build; the native build (build/bin/wetdem, the
-# README's) makes the start states. qemu runs the double-precision code some 500 times slower
+# README's) makes the start states. The SVE targets of a fixed vector length run on qemu's
+# processor with that length (sve_256: QEMU_CPU=max,sve256=on; sve2_128: max,sve128=on), the
+# others on its default one. qemu runs the double-precision code some 500 times slower
 # than the processor, so the test suite's vector-target tests (hours there) are not run: instead
 # four small scenes are brought to a state with many contacts and bridges natively, written as
 # checkpoints, and continued for 2000 steps under qemu on each Arm target and natively; the final
@@ -27,9 +29,24 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_TOOLCHAIN_FILE=cmake/aarch64-linux-gnu.c
 cmake --build "$build" --target wetdem
 export QEMU_LD_PREFIX=/usr/aarch64-linux-gnu
 arm="qemu-aarch64 $build/bin/wetdem"
-targets=$($arm info cases/wet_case4.toml | sed -n 's/^vector targets *\([^(]*\)(.*/\1/p' | tr -d ' ' |
-  tr ',' ' ')
-echo "check_arm64: Arm targets here: $targets"
+cpu_of() {  # the qemu processor that has the target
+  case $1 in
+    sve_256) echo max,sve256=on ;;
+    sve2_128) echo max,sve128=on ;;
+    *) echo max ;;
+  esac
+}
+targets=""
+for cpu in max max,sve256=on max,sve128=on; do
+  for t in $(QEMU_CPU=$cpu $arm info cases/wet_case4.toml |
+    sed -n 's/^vector targets *\([^(]*\)(.*/\1/p' | tr -d ' ' | tr ',' ' '); do
+    case " $targets " in *" $t "*) ;; *) targets="$targets $t" ;; esac
+  done
+done
+for t in sve_256 sve2_128; do
+  case " $targets " in *" $t "*) ;; *) echo "check_arm64: no $t target in the build" >&2; exit 1 ;; esac
+done
+echo "check_arm64: Arm targets here:$targets"
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -60,7 +77,7 @@ scene() {  # name, the time to settle [s], then the case arguments
       "$native" run --resume "$work/$name/$where" "${quiet[@]}" --set simulation.end_time="$end" \
         >>"$work/$name.log" 2>&1 || failed "$name"
     else
-      WETDEM_SIMD=$where $arm run --resume "$work/$name/$where" "${quiet[@]}" \
+      QEMU_CPU=$(cpu_of "$where") WETDEM_SIMD=$where $arm run --resume "$work/$name/$where" "${quiet[@]}" \
         --set simulation.end_time="$end" >>"$work/$name.log" 2>&1 || failed "$name"
     fi
     local last

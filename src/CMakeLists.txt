@@ -46,14 +46,37 @@ configure_file(wetdem/study/study_figures_script.hpp.in
 
 # The vector kernels (engine/pair_kernel_simd.cpp, neighbor/search_simd.cpp) are compiled by
 # Highway for every target of this architecture and dispatched at run time (core/simd.hpp); every
-# unit is built for the baseline processor. Sizeless vector types (SVE, RISC-V V) cannot be members
-# of the lane law's structs, so those targets are left out (Arm runs NEON); SSSE3 is below the
-# SSE4 floor. Every unit that includes Highway must see the same set.
+# unit is built for the baseline processor. SVE's vector types are sizeless and cannot be members
+# of the lane law's structs: on 64-bit Arm the kernel units are compiled again, once per SVE
+# vector length that Highway has a target for (SVE_256: 256 bits, e.g. Neoverse V1, Graviton 3;
+# SVE2_128: 128 bits, e.g. Neoverse N2, Graviton 4), with -msve-vector-bits, so that the lanes
+# keep fixed-length SVE types (engine/simd_lanes-inl.h); each such unit compiles that target
+# only, and core/simd.cpp calls it where the processor has that length. The length-agnostic SVE
+# targets and RISC-V V stay out; SSSE3 is below the SSE4 floor.
 set(WETDEM_HWY_DISABLED "HWY_DISABLED_TARGETS=(HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128|HWY_RVV|HWY_SSSE3)")
+set(WETDEM_SVE_OBJECTS "")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  foreach(sve IN ITEMS "256;HWY_SVE_256;sve256" "128;HWY_SVE2_128;sve2_128")
+    list(GET sve 0 bits)
+    list(GET sve 1 target)
+    list(GET sve 2 name)
+    set(others "HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128")
+    string(REPLACE "${target}" "0" others "${others}")
+    add_library(wetdem_${name} OBJECT wetdem/engine/pair_kernel_simd.cpp
+                                      wetdem/neighbor/search_simd.cpp)
+    set_target_properties(wetdem_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_include_directories(wetdem_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_compile_options(wetdem_${name} PRIVATE -msve-vector-bits=${bits})
+    target_compile_definitions(wetdem_${name} PRIVATE WETDEM_SVE_BITS=${bits}
+      WETDEM_SVE_NAMESPACE=${name} "HWY_DISABLED_TARGETS=(${others}|HWY_RVV|HWY_SSSE3)")
+    target_link_libraries(wetdem_${name} PRIVATE hwy::hwy wetdem_warnings fmt::fmt)
+    list(APPEND WETDEM_SVE_OBJECTS $<TARGET_OBJECTS:wetdem_${name}>)
+  endforeach()
+endif()
 
 # The library; `name` PIC for the Python module (a copy: the command line's stays non-PIC).
 function(wetdem_core_library name pic)
-  add_library(${name} STATIC ${WETDEM_CORE_SOURCES})
+  add_library(${name} STATIC ${WETDEM_CORE_SOURCES} ${WETDEM_SVE_OBJECTS})
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ${pic})
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -61,6 +84,9 @@ function(wetdem_core_library name pic)
     PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
     PRIVATE PkgConfig::TOMLPP PkgConfig::ZSTD ZLIB::ZLIB hwy::hwy wetdem_warnings)
   target_compile_definitions(${name} PRIVATE "${WETDEM_HWY_DISABLED}")
+  if(WETDEM_SVE_OBJECTS)
+    target_compile_definitions(${name} PRIVATE WETDEM_SVE_UNITS)
+  endif()
 endfunction()
 wetdem_core_library(wetdem_core OFF)
 if(WETDEM_PYTHON)

@@ -16,15 +16,15 @@ namespace {
 SimdTarget chosen = -1;  // -1: not chosen yet
 
 // The default: the best target of this processor with vectors of at least four doubles (AVX2,
-// AVX-512) or NEON. Narrower x86 targets were measured slower than the portable kernels here
-// (SSE4: 1.0-1.1 x the portable time, docs/performance.md), so without AVX2 the portable path
+// AVX-512, SVE_256) or NEON. Narrower x86 targets were measured slower than the portable kernels
+// here (SSE4: 1.0-1.1 x the portable time, docs/performance.md), so without AVX2 the portable path
 // runs unless WETDEM_SIMD asks for them.
 SimdTarget best_target() {
   for (const SimdTarget t : simd_targets()) {
 #if HWY_ARCH_X86
     if (t == HWY_AVX3_DL || t == HWY_AVX3 || t == HWY_AVX2) return t;
 #elif HWY_ARCH_ARM
-    if (t == HWY_NEON) return t;
+    if (t == HWY_SVE_256 || t == HWY_NEON) return t;
 #endif
   }
   return 0;
@@ -52,6 +52,11 @@ const std::vector<SimdTarget>& simd_targets() {
   // (read before any choice: set_simd_target narrows what Highway reports as supported)
   static const std::vector<SimdTarget> list = [] {
     std::vector<SimdTarget> out;
+#ifdef WETDEM_SVE_UNITS
+    // the SVE lengths compiled in units of their own (engine/pair_kernel_simd.cpp), best first
+    for (const std::int64_t t : {HWY_SVE_256, HWY_SVE2_128})
+      if ((hwy::SupportedTargets() & t) != 0) out.push_back(t);
+#endif
     for (const std::int64_t t : hwy::SupportedAndGeneratedTargets()) out.push_back(t);
     out.push_back(0);
     return out;
@@ -76,6 +81,10 @@ std::string simd_target_name(SimdTarget target) {
       return "ssse3";
 #endif
 #if HWY_ARCH_ARM
+    case HWY_SVE_256:
+      return "sve_256";
+    case HWY_SVE2_128:
+      return "sve2_128";
     case HWY_NEON:
       return "neon";
 #endif

@@ -2,9 +2,11 @@
 // Highway target for the whole process, the best this processor has unless the environment
 // variable WETDEM_SIMD names another:
 //   WETDEM_SIMD=scalar   the portable kernels of engine/forces.cpp (also: 0)
-//   WETDEM_SIMD=avx512 | avx2 | sse4 | hwy_scalar | neon | ...   that Highway target
-//   unset, empty, 1 or best: the best with vectors of four doubles or more (AVX2, AVX-512) or
-//   NEON; without them the portable kernels (SSE4 measured slower than those, core/simd.cpp).
+//   WETDEM_SIMD=avx512 | avx2 | sse4 | sve_256 | sve2_128 | neon | hwy_scalar | ...   that
+//   Highway target
+//   unset, empty, 1 or best: the best with vectors of four doubles or more (AVX2, AVX-512,
+//   SVE_256) or NEON; without them the portable kernels (SSE4 measured slower than those,
+//   core/simd.cpp).
 // Every choice gives the same bits (the kernels run the portable law's operations in its order).
 #pragma once
 

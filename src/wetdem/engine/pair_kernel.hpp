@@ -170,4 +170,19 @@ void wall_kernel_simd(const WallKernelData& d, std::size_t s0, std::size_t s1);
 // The vector kernel over pairs [k0, k1), on the target core/simd.hpp chose.
 void pair_kernel_simd(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists);
 
+// The three kernels of one fixed SVE vector length, which those above call where core/simd.hpp
+// chose that target (64-bit Arm builds: engine/pair_kernel_simd.cpp compiled once per length,
+// src/CMakeLists.txt).
+struct VectorKernels {
+  void (*pair)(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists);
+  void (*wall)(const WallKernelData& d, std::size_t s0, std::size_t s1);
+  void (*finish)(const FinishData& d, std::size_t b, std::size_t e, FinishResult& result);
+};
+namespace sve256 {
+extern const VectorKernels kernels;
+}
+namespace sve2_128 {
+extern const VectorKernels kernels;
+}
+
 }  // namespace wetdem

@@ -14,8 +14,11 @@
 // same bits as the portable path (tests: VectorTargets.* in tests/physics/test_drum_runs.cpp).
 // Lanes that are not in use read particle 0 (a valid address) and are never stored.
 //
-// Sizeless vector types (SVE, RISC-V V) cannot be members of the lane law's structs; those
-// targets are not compiled (HWY_DISABLED_TARGETS in src/CMakeLists.txt): Arm processors run NEON.
+// On 64-bit Arm this file is also compiled once per fixed SVE vector length (WETDEM_SVE_BITS:
+// SVE_256, SVE2_128; src/CMakeLists.txt), each such unit for that target only: its kernels are
+// `WETDEM_SVE_NAMESPACE::kernels`, which the dispatch at the end calls where that target was
+// chosen. The length-agnostic SVE targets are not compiled (sizeless types cannot be members of
+// the lane law's structs: engine/simd_lanes-inl.h).
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "wetdem/engine/pair_kernel_simd.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
@@ -25,6 +28,7 @@
 
 #include "hwy/cache_control.h"
 #include "hwy/highway.h"
+#include "wetdem/core/simd.hpp"
 #include "wetdem/engine/pair_kernel.hpp"
 #include "wetdem/engine/pair_lanes-inl.h"
 #include "wetdem/engine/simd_lanes-inl.h"
@@ -34,6 +38,8 @@ HWY_BEFORE_NAMESPACE();
 namespace wetdem {
 namespace HWY_NAMESPACE {
 namespace {
+// (a unit of one SVE length: that target's kernels only, not the baseline's again)
+#if !defined(WETDEM_SVE_BITS) || HWY_TARGET != HWY_STATIC_TARGET
 
 // The positions (x, y, z) and radii of the `first` particles of the W lanes (their indices in
 // `first`, n of them). The pairs are in row order, so the lanes of a vector have `first` in a run
@@ -54,8 +60,9 @@ void load_first(const PairKernelData& d, const std::uint32_t* first, std::size_t
       const auto valid = hn::RebindMask(di, hn::FirstN(dd, nq));
       const auto offset = hn::IfThenElseZero(
           valid,
-          hn::PromoteTo(di, hn::LoadU(DI32(), reinterpret_cast<const std::int32_t*>(first + at))) -
-              hn::Set(di, static_cast<std::int64_t>(lo)));
+          hn::Sub(hn::PromoteTo(
+                      di, hn::LoadU(DI32(), reinterpret_cast<const std::int32_t*>(first + at))),
+                  hn::Set(di, static_cast<std::int64_t>(lo))));
       const auto lanes = hn::IndicesFromVec(dd, offset);
       xi[0].v[q] = hn::TableLookupLanes(bx, lanes);
       xi[1].v[q] = hn::TableLookupLanes(by, lanes);
@@ -101,11 +108,13 @@ void load_record_tails(const PairKernelData& d, std::size_t k, std::size_t n, VD
     const std::size_t nq = lanes_left(n, q), at = N * static_cast<std::size_t>(q);
 #if HWY_TARGET != HWY_SCALAR  // (one lane: no odd lanes to pick)
     if (nq == N) {
-      hn::Vec<D> lo[3], hi[3];
+      hn::Vec<D> lo0, lo1, lo2, hi0, hi1, hi2;
       const double* r = rec + pair_record_stride * at;
-      hn::LoadInterleaved3(dd, r, lo[0], lo[1], lo[2]);
-      hn::LoadInterleaved3(dd, r + 3 * N, hi[0], hi[1], hi[2]);
-      for (int c = 0; c < 3; ++c) tail[c].v[q] = hn::ConcatOdd(dd, hi[c], lo[c]);
+      hn::LoadInterleaved3(dd, r, lo0, lo1, lo2);
+      hn::LoadInterleaved3(dd, r + 3 * N, hi0, hi1, hi2);
+      tail[0].v[q] = hn::ConcatOdd(dd, hi0, lo0);
+      tail[1].v[q] = hn::ConcatOdd(dd, hi1, lo1);
+      tail[2].v[q] = hn::ConcatOdd(dd, hi2, lo2);
       continue;
     }
 #endif
@@ -374,9 +383,9 @@ void PairKernel(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLis
 // `finish` of System::force_pass, operation for operation.
 void Finish(const FinishData& d, std::size_t b, std::size_t e, FinishResult& result) {
   const D dd;
-  const auto half = hn::Set(dd, d.half_dt), dt = hn::Set(dd, d.dt);
-  const auto zero = hn::Zero(dd), infinity = hn::Set(dd, INFINITY);
-  auto speed2 = zero, displacement2 = zero;
+  const VecD half = hn::Set(dd, d.half_dt), dt = hn::Set(dd, d.dt);
+  const VecD zero = hn::Zero(dd), infinity = hn::Set(dd, INFINITY);
+  VecD speed2 = zero, displacement2 = zero;
   std::uint64_t not_finite = 0;
   alignas(64) double buffer[11][3 * N];  // a tail's vectors, padded with zeros
   for (std::size_t p = b; p < e; p += N) {
@@ -400,13 +409,13 @@ void Finish(const FinishData& d, std::size_t b, std::size_t e, FinishResult& res
       std::memcpy(buffer[slot], from, 3 * n * sizeof(double));
       return static_cast<const double*>(buffer[slot]);
     };
-    auto in1 = [&](const double* from, int slot) {
+    auto in1 = [&](const double* from, int slot) -> VecD {
       if (whole) return hn::LoadU(dd, from);
       std::memset(buffer[slot], 0, sizeof(buffer[slot]));
       std::memcpy(buffer[slot], from, n * sizeof(double));
       return hn::LoadU(dd, buffer[slot]);
     };
-    auto out3 = [&](double* to, const hn::Vec<D> v[3]) {
+    auto out3 = [&](double* to, const VecD v[3]) {
       if (whole) {
         hn::StoreInterleaved3(v[0], v[1], v[2], dd, to);
         return;
@@ -415,19 +424,23 @@ void Finish(const FinishData& d, std::size_t b, std::size_t e, FinishResult& res
       hn::StoreInterleaved3(v[0], v[1], v[2], dd, t);
       std::memcpy(to, t, 3 * n * sizeof(double));
     };
-    auto load3 = [&](const double* from, int slot, hn::Vec<D> v[3]) {
-      hn::LoadInterleaved3(dd, in3(from, slot), v[0], v[1], v[2]);
+    auto load3 = [&](const double* from, int slot, VecD v[3]) {
+      hn::Vec<D> x, y, z;  // (Highway's types: references to the lanes' would not bind on SVE)
+      hn::LoadInterleaved3(dd, in3(from, slot), x, y, z);
+      v[0] = x;
+      v[1] = y;
+      v[2] = z;
     };
     const std::size_t at = 3 * p, at_force = 3 * (p - d.force_first);
-    hn::Vec<D> f[3], t[3], sf[3], st[3], vp[3], wp[3], dv[3], dw[3];
+    VecD f[3], t[3], sf[3], st[3], vp[3], wp[3], dv[3], dw[3];
     load3(d.force + at_force, 0, f);
     load3(d.sum_force + at, 1, sf);
     load3(d.torque + at_force, 2, t);
     load3(d.sum_torque + at, 3, st);
     load3(d.velocity + at, 4, vp);
     load3(d.angular_velocity + at, 5, wp);
-    const auto hm = half * in1(d.inv_mass + p, 6), hi = half * in1(d.inv_inertia + p, 7);
-    const hn::Vec<D> zeros[3] = {zero, zero, zero};
+    const VecD hm = half * in1(d.inv_mass + p, 6), hi = half * in1(d.inv_inertia + p, 7);
+    const VecD zeros[3] = {zero, zero, zero};
     for (int c = 0; c < 3; ++c) {
       f[c] = f[c] + sf[c];
       t[c] = t[c] + st[c];
@@ -440,13 +453,13 @@ void Finish(const FinishData& d, std::size_t b, std::size_t e, FinishResult& res
     out3(d.torque + at_force, t);
     out3(d.sum_force + at, zeros);
     out3(d.sum_torque + at, zeros);
-    const auto v2 = (vp[0] * vp[0] + vp[1] * vp[1]) + vp[2] * vp[2];
-    const auto w2 = (wp[0] * wp[0] + wp[1] * wp[1]) + wp[2] * wp[2];
+    const VecD v2 = (vp[0] * vp[0] + vp[1] * vp[1]) + vp[2] * vp[2];
+    const VecD w2 = (wp[0] * wp[0] + wp[1] * wp[1]) + wp[2] * wp[2];
     const auto valid = hn::FirstN(dd, n);
-    speed2 = hn::IfThenElse(hn::And(valid, speed2 < v2), v2, speed2);
-    not_finite += hn::CountTrue(dd, hn::AndNot(v2 + w2 < infinity, valid));
+    speed2 = hn::IfThenElse(hn::And(valid, hn::Lt(speed2, v2)), v2, speed2);
+    not_finite += hn::CountTrue(dd, hn::AndNot(hn::Lt(v2 + w2, infinity), valid));
     if (d.drift) {
-      hn::Vec<D> x[3], xb[3], dx[3];
+      VecD x[3], xb[3], dx[3];
       load3(d.position + at, 8, x);
       load3(d.position_at_build + at, 9, xb);
       for (int c = 0; c < 3; ++c) {
@@ -456,8 +469,8 @@ void Finish(const FinishData& d, std::size_t b, std::size_t e, FinishResult& res
         dx[c] = x[c] - xb[c];
       }
       out3(d.position + at, x);
-      const auto x2 = (dx[0] * dx[0] + dx[1] * dx[1]) + dx[2] * dx[2];
-      displacement2 = hn::IfThenElse(hn::And(valid, displacement2 < x2), x2, displacement2);
+      const VecD x2 = (dx[0] * dx[0] + dx[1] * dx[1]) + dx[2] * dx[2];
+      displacement2 = hn::IfThenElse(hn::And(valid, hn::Lt(displacement2, x2)), x2, displacement2);
     }
     out3(d.velocity + at, vp);
     out3(d.angular_velocity + at, wp);
@@ -491,7 +504,7 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   // to the lanes by a table lookup instead of a gather
   const D dd;
   const bool few_walls = d.wall_count <= N;
-  hn::Vec<D> column[wall_param_stride];
+  VecD column[wall_param_stride];
   for (std::size_t f = 0; f < wall_param_stride; ++f) {
     alignas(64) double v[N] = {};
     for (std::size_t u = 0; few_walls && u < d.wall_count; ++u)
@@ -506,7 +519,8 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   auto param = [&](const Geometry& g, int f) {
     VD r;
     for (int q = 0; q < P; ++q)
-      r.v[q] = few_walls ? hn::TableLookupLanes(column[f], hn::IndicesFromVec(dd, g.wall.v[q]))
+      r.v[q] = few_walls ? hn::TableLookupLanes(column[f],
+                                                hn::IndicesFromVec(dd, hn::Vec<DI>(g.wall.v[q])))
                          : hn::GatherIndex(dd, d.walls + f, g.wall_at.v[q]);
     return r;
   };
@@ -720,6 +734,7 @@ void WallKernel(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   }
 }
 
+#endif  // this unit's targets
 }  // namespace
 }  // namespace HWY_NAMESPACE
 }  // namespace wetdem
@@ -727,20 +742,45 @@ HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
 namespace wetdem {
+#ifdef WETDEM_SVE_BITS
+namespace WETDEM_SVE_NAMESPACE {
+#if WETDEM_SVE_BITS == 256
+namespace target = wetdem::N_SVE_256;
+#else
+namespace target = wetdem::N_SVE2_128;
+#endif
+extern const VectorKernels kernels = {&target::PairKernel, &target::WallKernel, &target::Finish};
+}  // namespace WETDEM_SVE_NAMESPACE
+#else
 
 HWY_EXPORT(PairKernel);
 HWY_EXPORT(WallKernel);
 HWY_EXPORT(Finish);
 
+namespace {
+// The kernels of a fixed SVE length, where core/simd.hpp chose one; else null (Highway's dispatch)
+const VectorKernels* fixed_length_kernels() {
+#ifdef WETDEM_SVE_UNITS
+  if (simd_target() == HWY_SVE_256) return &sve256::kernels;
+  if (simd_target() == HWY_SVE2_128) return &sve2_128::kernels;
+#endif
+  return nullptr;
+}
+}  // namespace
+
 void pair_kernel_simd(const PairKernelData& d, std::size_t k0, std::size_t k1, PairLists& lists) {
+  if (const VectorKernels* sve = fixed_length_kernels()) return sve->pair(d, k0, k1, lists);
   HWY_DYNAMIC_DISPATCH(PairKernel)(d, k0, k1, lists);
 }
 void wall_kernel_simd(const WallKernelData& d, std::size_t s0, std::size_t s1) {
+  if (const VectorKernels* sve = fixed_length_kernels()) return sve->wall(d, s0, s1);
   HWY_DYNAMIC_DISPATCH(WallKernel)(d, s0, s1);
 }
 void finish_simd(const FinishData& d, std::size_t b, std::size_t e, FinishResult& result) {
+  if (const VectorKernels* sve = fixed_length_kernels()) return sve->finish(d, b, e, result);
   HWY_DYNAMIC_DISPATCH(Finish)(d, b, e, result);
 }
 
+#endif
 }  // namespace wetdem
 #endif

@@ -32,8 +32,24 @@ inline constexpr std::size_t N = hn::MaxLanes(D());  // lanes of one vector
 inline constexpr std::size_t W = P * N;              // lanes of a VD
 static_assert(W <= 64, "masks travel as 64-bit sets");
 
+// The vector types the lanes keep. SVE's are sizeless and cannot be members of structs or
+// elements of arrays: on the SVE targets of one vector length (SVE_256, SVE2_128) the lanes keep
+// the fixed-length types of that length instead (the unit is compiled with -msve-vector-bits =
+// WETDEM_SVE_BITS, src/CMakeLists.txt), which convert to and from Highway's types implicitly and
+// take + - * / as one SVE instruction each (never fused: -ffp-contract=off).
+#if HWY_TARGET == HWY_SVE_256 || HWY_TARGET == HWY_SVE2_128
+static_assert(WETDEM_SVE_BITS == 8 * HWY_MAX_BYTES, "the unit's -msve-vector-bits");
+typedef svfloat64_t VecD __attribute__((arm_sve_vector_bits(WETDEM_SVE_BITS)));
+typedef svint64_t VecI __attribute__((arm_sve_vector_bits(WETDEM_SVE_BITS)));
+typedef svbool_t MaskD __attribute__((arm_sve_vector_bits(WETDEM_SVE_BITS)));
+#else
+using VecD = hn::Vec<D>;
+using VecI = hn::Vec<DI>;
+using MaskD = hn::Mask<D>;
+#endif
+
 struct VM {
-  hn::Mask<D> m[P];
+  MaskD m[P];
   VM() = default;
   explicit VM(bool b) {
     for (int q = 0; q < P; ++q) m[q] = hn::FirstN(D(), b ? N : 0);
@@ -53,7 +69,7 @@ inline VM operator!(VM a) {
 }
 
 struct VD {
-  hn::Vec<D> v[P];
+  VecD v[P];
   VD() = default;
   explicit VD(double x) {  // a constant in every lane
     for (int q = 0; q < P; ++q) v[q] = hn::Set(D(), x);
@@ -70,17 +86,17 @@ WETDEM_VD_BINARY(-)
 WETDEM_VD_BINARY(*)
 WETDEM_VD_BINARY(/)
 #undef WETDEM_VD_BINARY
-#define WETDEM_VD_COMPARE(op)                              \
-  inline VM operator op(const VD& a, const VD& b) {        \
-    VM r;                                                  \
-    for (int q = 0; q < P; ++q) r.m[q] = a.v[q] op b.v[q]; \
-    return r;                                              \
+#define WETDEM_VD_COMPARE(op, name)                                \
+  inline VM operator op(const VD& a, const VD& b) {                \
+    VM r;                                                          \
+    for (int q = 0; q < P; ++q) r.m[q] = hn::name(a.v[q], b.v[q]); \
+    return r;                                                      \
   }
-WETDEM_VD_COMPARE(<)
-WETDEM_VD_COMPARE(<=)
-WETDEM_VD_COMPARE(>)
-WETDEM_VD_COMPARE(>=)
-WETDEM_VD_COMPARE(==)
+WETDEM_VD_COMPARE(<, Lt)
+WETDEM_VD_COMPARE(<=, Le)
+WETDEM_VD_COMPARE(>, Gt)
+WETDEM_VD_COMPARE(>=, Ge)
+WETDEM_VD_COMPARE(==, Eq)
 #undef WETDEM_VD_COMPARE
 inline VD operator-(const VD& a) {  // exact negation (the sign bit), as -x for a double
   VD r;
@@ -104,7 +120,7 @@ inline VD select(const VM& m, const VD& a, const VD& b) {
 }
 
 struct VI {
-  hn::Vec<DI> v[P];
+  VecI v[P];
   VI() = default;  // (declared here, so that it is compiled for the target: GCC on Arm)
 };
 
@@ -219,9 +235,9 @@ inline VI load_indices(const std::uint32_t* p, std::size_t n, std::uint32_t* lan
 inline VI times(const VI& a, std::size_t factor) {
   VI r;
   for (int q = 0; q < P; ++q) {
-    auto sum = hn::Zero(DI());
+    hn::Vec<DI> sum = hn::Zero(DI());
     for (int b = 0; b < 8; ++b)
-      if ((factor >> b) & 1u) sum = sum + hn::ShiftLeftSame(a.v[q], b);
+      if ((factor >> b) & 1u) sum = hn::Add(sum, hn::ShiftLeftSame(hn::Vec<DI>(a.v[q]), b));
     r.v[q] = sum;
   }
   return r;
@@ -243,8 +259,8 @@ inline void gather3(const VI& index, const double* base, VD out[3]) {
 // scalar loads into the lanes' places.
 #if HWY_MAX_BYTES >= 32 && HWY_TARGET != HWY_SCALAR
 // The same for the N lanes of one vector, at base + stride a[l].
-inline void load3_vector(const double* base, std::size_t stride, const std::uint32_t* a,
-                         hn::Vec<D>& x, hn::Vec<D>& y, hn::Vec<D>& z) {
+inline void load3_vector(const double* base, std::size_t stride, const std::uint32_t* a, VecD& x,
+                         VecD& y, VecD& z) {
   const D d;
   using D4 = hn::CappedTag<double, 4>;
   const D4 d4;
@@ -252,7 +268,7 @@ inline void load3_vector(const double* base, std::size_t stride, const std::uint
   auto row = [&](std::size_t l) {
     return hn::MaskedLoad(three, d4, base + stride * static_cast<std::size_t>(a[l]));
   };
-  hn::Vec<D> r[4];  // r[k]: the x y z 0 of lanes k N/4 to (k + 1) N/4 - 1
+  VecD r[4];  // r[k]: the x y z 0 of lanes k N/4 to (k + 1) N/4 - 1
 #if HWY_MAX_BYTES == 64
   for (std::size_t k = 0; k < 4; ++k) r[k] = hn::Combine(d, row(2 * k + 1), row(2 * k));
 #else
@@ -289,7 +305,11 @@ inline void load_consecutive3(const double* p, std::size_t n, VD out[3]) {
   for (int q = 0; q < P; ++q) {
     const std::size_t nq = lanes_left(n, q), at = 3 * N * static_cast<std::size_t>(q);
     if (nq == N) {
-      hn::LoadInterleaved3(d, p + at, out[0].v[q], out[1].v[q], out[2].v[q]);
+      hn::Vec<D> x, y, z;  // (Highway's types: references to the lanes' would not bind on SVE)
+      hn::LoadInterleaved3(d, p + at, x, y, z);
+      out[0].v[q] = x;
+      out[1].v[q] = y;
+      out[2].v[q] = z;
       continue;
     }
     alignas(64) double c[3][N] = {};

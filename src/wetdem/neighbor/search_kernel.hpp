@@ -28,4 +28,18 @@ void near_members_simd(const CellMembers& members, std::uint32_t m0, std::uint32
                        std::uint32_t* up, std::size_t& n_up, std::uint32_t* down,
                        std::size_t& n_down);
 
+// The same test for one fixed SVE vector length, which near_members_simd calls where
+// core/simd.hpp chose that target (64-bit Arm builds: neighbor/search_simd.cpp compiled once per
+// length, src/CMakeLists.txt).
+using NearMembersKernel = void (*)(const CellMembers& members, std::uint32_t m0, std::uint32_t m1,
+                                   std::uint32_t i, const double xi[3], double ri, double skin,
+                                   std::uint32_t* up, std::size_t& n_up, std::uint32_t* down,
+                                   std::size_t& n_down);
+namespace sve256 {
+extern const NearMembersKernel near_members;
+}
+namespace sve2_128 {
+extern const NearMembersKernel near_members;
+}
+
 }  // namespace wetdem
