@@ -241,18 +241,16 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
       VM rupture;
       lanes::apart_force(dv, dist, gap, tail[1], tail[2], tail[0], f, fcap, rupture);
       event = bits_of(rupture) & apart;
-      alignas(64) double fx[W], fy[W], fz[W], fc[W];
-      store_all(f[0], fx);
-      store_all(f[1], fy);
-      store_all(f[2], fz);
-      store_all(fcap, fc);
-      for (std::uint64_t b = apart; b != 0; b &= b - 1) {
-        const unsigned l = static_cast<unsigned>(__builtin_ctzll(b));
-        double* out = d.force + 3 * (k + l - d.force_first);
-        out[0] = fx[l];
-        out[1] = fy[l];
-        out[2] = fz[l];
-        if (d.store_outputs) {
+      // the forces of the n pairs in one pass: the others' places get zero (a pair without a
+      // force has none; a touching pair's, stage B writes after)
+      const VM is_apart = mask_of(apart);
+      for (int c = 0; c < 3; ++c) f[c] = select(is_apart, f[c], zero);
+      store_consecutive3(f, d.force + 3 * (k - d.force_first), n);
+      if (d.store_outputs) {
+        alignas(64) double fc[W];
+        store_all(fcap, fc);
+        for (std::uint64_t b = apart; b != 0; b &= b - 1) {
+          const unsigned l = static_cast<unsigned>(__builtin_ctzll(b));
           d.normal_force[k + l] = 0.0;
           d.capillary_force[k + l] = fc[l];
         }

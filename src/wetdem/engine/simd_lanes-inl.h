@@ -318,6 +318,20 @@ inline void load_consecutive3(const double* p, std::size_t n, VD out[3]) {
     for (int k = 0; k < 3; ++k) out[k].v[q] = hn::Load(d, c[k]);
   }
 }
+// The 3-vectors of the first n lanes to p[3 l], p[3 l + 1], p[3 l + 2] (consecutive ones; the
+// doubles beyond the n lanes not written)
+inline void store_consecutive3(const VD v[3], double* p, std::size_t n) {
+  for (int q = 0; q < P; ++q) {
+    const std::size_t nq = lanes_left(n, q), at = 3 * N * static_cast<std::size_t>(q);
+    if (nq == N) {
+      hn::StoreInterleaved3(v[0].v[q], v[1].v[q], v[2].v[q], D(), p + at);
+    } else if (nq > 0) {
+      alignas(64) double t[3 * N];
+      hn::StoreInterleaved3(v[0].v[q], v[1].v[q], v[2].v[q], D(), t);
+      std::memcpy(p + at, t, 3 * nq * sizeof(double));
+    }
+  }
+}
 // The 3-vectors of the first n lanes to base + stride at[l] (three doubles each, the doubles
 // beyond not written): interleaved in registers, then 24 bytes a lane.
 inline void store3(const VD v[3], double* base, std::size_t stride, const std::uint32_t* at,
