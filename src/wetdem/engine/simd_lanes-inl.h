@@ -336,6 +336,28 @@ inline void store_consecutive3(const VD v[3], double* p, std::size_t n) {
 // beyond not written): interleaved in registers, then 24 bytes a lane.
 inline void store3(const VD v[3], double* base, std::size_t stride, const std::uint32_t* at,
                    std::size_t n) {
+#if HWY_TARGET == HWY_AVX2
+  // (AVX2: through the buffer, a lane's 24 bytes straddle two of its 32-byte stores, and the
+  // copy's load waits for the stores to retire, 5 % of stage B's samples; instead each lane's
+  // x y z is a row of a 4 x 4 transpose in registers, stored as 16 + 8 bytes)
+  const D d;
+  const hn::Half<D> dh;
+  for (int q = 0; q < P; ++q) {
+    const auto x = v[0].v[q], y = v[1].v[q], z = v[2].v[q], zero = hn::Zero(d);
+    const auto xy02 = hn::InterleaveLower(d, x, y), xy13 = hn::InterleaveUpper(d, x, y);
+    const auto z02 = hn::InterleaveLower(d, z, zero), z13 = hn::InterleaveUpper(d, z, zero);
+    const hn::Vec<D> row[4] = {
+        hn::ConcatLowerLower(d, z02, xy02), hn::ConcatLowerLower(d, z13, xy13),
+        hn::ConcatUpperUpper(d, z02, xy02), hn::ConcatUpperUpper(d, z13, xy13)};
+    const std::size_t nq = lanes_left(n, q);
+    for (std::size_t l = 0; l < nq; ++l) {
+      double* p = base + stride * static_cast<std::size_t>(at[N * static_cast<std::size_t>(q) + l]);
+      hn::StoreU(hn::LowerHalf(dh, row[l]), dh, p);
+      p[2] = hn::GetLane(hn::UpperHalf(dh, row[l]));
+    }
+  }
+  return;
+#endif
   alignas(64) double t[3 * W];
   for (int q = 0; q < P; ++q)
     hn::StoreInterleaved3(v[0].v[q], v[1].v[q], v[2].v[q], D(),
