@@ -271,11 +271,24 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
   alignas(64) std::uint32_t first[W], second[W], pair[W];
   for (std::size_t m = 0; m < count; m += W) {
     const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
-    for (unsigned l = 0; l < W; ++l) {
-      const std::uint32_t k = l < n ? work[m + l] : 0;
-      pair[l] = k;
-      first[l] = l < n ? d.first[k] : 0;
-      second[l] = l < n ? d.second[k] : 0;
+    if constexpr (N >= 8) {
+      // the pairs and their particles gathered a vector at a time (the lanes beyond n: pair 0,
+      // a valid one, never stored): AVX-512 dry 3 % faster; with four lanes 1 % slower
+      const hn::Rebind<std::uint32_t, D> du;
+      for (int q = 0; q < P; ++q) {
+        const std::size_t at = N * static_cast<std::size_t>(q);
+        const auto k = hn::MaskedLoad(hn::FirstN(du, lanes_left(n, q)), du, work + m + at);
+        hn::Store(k, du, pair + at);
+        hn::Store(hn::GatherIndex(du, d.first, hn::BitCast(DI32(), k)), du, first + at);
+        hn::Store(hn::GatherIndex(du, d.second, hn::BitCast(DI32(), k)), du, second + at);
+      }
+    } else {
+      for (unsigned l = 0; l < W; ++l) {
+        const std::uint32_t k = l < n ? work[m + l] : 0;
+        pair[l] = k;
+        first[l] = l < n ? d.first[k] : 0;
+        second[l] = l < n ? d.second[k] : 0;
+      }
     }
     const VI i = load_indices(first, W, first), j = load_indices(second, W, second);
     lanes::PairIn<VD, VM> in;
