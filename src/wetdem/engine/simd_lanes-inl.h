@@ -356,14 +356,14 @@ inline void store3(const VD v[3], double* base, std::size_t stride, const std::u
       p[2] = hn::GetLane(hn::UpperHalf(dh, row[l]));
     }
   }
-  return;
-#endif
+#else
   alignas(64) double t[3 * W];
   for (int q = 0; q < P; ++q)
     hn::StoreInterleaved3(v[0].v[q], v[1].v[q], v[2].v[q], D(),
                           t + 3 * N * static_cast<std::size_t>(q));
   for (std::size_t l = 0; l < n; ++l)
     std::memcpy(base + stride * static_cast<std::size_t>(at[l]), t + 3 * l, 3 * sizeof(double));
+#endif
 }
 // The radii of the particles `index`: where all particles have the same (the drums of the
 // thesis), that radius, without a gather
