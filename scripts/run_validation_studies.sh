@@ -16,8 +16,9 @@ mkdir -p "$studies_dir"
 # own, and Linux shares the cores between groups equally whatever their processes' nice values:
 # lower the group's weight too, so that the machine's other work keeps its speed.
 if [ -w /proc/self/autogroup ]; then echo 19 > /proc/self/autogroup 2>/dev/null || true; fi
-# case7_long (one 100 s point, some 5 hours) comes last: the studies before it answer more
-# findings per hour.
+# case7_long (one 100 s point, 4*10^7 steps: some 2 hours on two threads) comes last: the
+# studies before it answer more findings per hour. Its one point runs on all JOBS threads (the
+# bits do not depend on the thread count), the other studies' points on one thread each.
 for study in capillary dry_speed time_step wall_friction wall_bridges liquid_parameters \
              case7_long; do
   # points already published (a fresh machine has only what was committed) count as finished;
@@ -33,9 +34,11 @@ for study in capillary dry_speed time_step wall_friction wall_bridges liquid_par
   # for findings 5 and 6, then C_D = 1 of the original rule), then the rest
   first=""
   [ "$study" = liquid_parameters ] && first='rulealtered_cd1_*,rulealtered_cd0.5_*,ruleoriginal_cd1_*'
+  point_jobs=$jobs point_threads=1
+  [ "$study" = case7_long ] && point_jobs=1 point_threads=$jobs
   for points in ${first:+"--points=$first"} ""; do
-    "$wetdem" study "cases/studies/$study.toml" --out "$studies_dir/$study" --jobs "$jobs" \
-      --threads 1 ${points:+"$points"} || { rc=$?; [ "$rc" -ge 128 ] && exit "$rc"; }
+    "$wetdem" study "cases/studies/$study.toml" --out "$studies_dir/$study" --jobs "$point_jobs" \
+      --threads "$point_threads" ${points:+"$points"} || { rc=$?; [ "$rc" -ge 128 ] && exit "$rc"; }
   done
   WETDEM=$wetdem bash scripts/publish_study.sh "cases/studies/$study.toml" "$studies_dir/$study"
 done
