@@ -13,11 +13,17 @@ Prints a Markdown table per point: bridges per frame, the fraction at V_max, and
 V_max/4 and V_max/8 the spike ratio: the linear PDF (analysis/bridge_pdf.csv) in the bin holding
 that volume over the median of the four bins around it (2 on each side) — a bin of bridges that
 halved at each rupture (C_D = 0) stands far above 1, a smooth PDF near 1; nan where no bridge
-lies near.
+lies near. Then the mean V_b in nl and the decay volume V_e [nl] of the PDF's exponential tail
+(the thesis' Figure 16b: a PDF falling along a straight line on a logarithmic axis): the
+least-squares line through ln(PDF) of the linear bins from the PDF's highest bin up to V_max,
+the bin holding V_max left out and each bin weighted by its count (Poisson: var ln n = 1/n), over
+the bins of 50 bridges or more; R^2 says how straight the tail is. A PDF of one bin (every bridge
+at V_max) has no tail: "-".
 """
 import argparse
 import csv
 import gzip
+import math
 import os
 import statistics
 import sys
@@ -48,6 +54,28 @@ def spike_ratio(pdf, fraction):
     return float("inf") if pdf[i]["density"] > 0 else float("nan")  # nan: no bridges near
 
 
+def exponential_tail(pdf, least_count=50):
+    """The decay volume [m^3] and R^2 of a weighted line through ln(density) against V, over the
+    bins from the highest one to the one before V_max's (the V_max spike left out)."""
+    top = max(range(len(pdf) - 1), key=lambda i: pdf[i]["density"])
+    bins = [r for r in pdf[top:-1] if r["count"] >= least_count]
+    if len(bins) < 5:
+        return None
+    w = [r["count"] for r in bins]
+    x = [r["volume"] for r in bins]
+    y = [math.log(r["density"]) for r in bins]
+    sw = sum(w)
+    mx = sum(wi * xi for wi, xi in zip(w, x)) / sw
+    my = sum(wi * yi for wi, yi in zip(w, y)) / sw
+    sxx = sum(wi * (xi - mx) ** 2 for wi, xi in zip(w, x))
+    sxy = sum(wi * (xi - mx) * (yi - my) for wi, xi, yi in zip(w, x, y))
+    syy = sum(wi * (yi - my) ** 2 for wi, yi in zip(w, y))
+    slope = sxy / sxx
+    if slope >= 0:
+        return None
+    return -1.0 / slope, (sxy * sxy / (sxx * syy) if syy > 0 else 1.0)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("directory")
@@ -62,19 +90,22 @@ def main():
     panels = [p for p in a.panels.split(",") if p]
     curves = []
     print("| point | bridges per frame | fraction at V_max | spike at V_max/2 | at V_max/4 "
-          "| at V_max/8 |")
-    print("|---|---|---|---|---|---|")
+          "| at V_max/8 | mean V_b [nl] | decay volume V_e [nl] | R^2 |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         analysis = os.path.join(a.directory, "points", r["point"], "analysis")
         log_pdf = read_table(os.path.join(analysis, "bridge_pdf_log.csv"))
         lin_pdf = read_table(os.path.join(analysis, "bridge_pdf.csv"))
         if not log_pdf or not lin_pdf:
-            print(f"| {r['point']} | (no PDF) | | | | |")
+            print(f"| {r['point']} | (no PDF) | | | | | | | |")
             continue
         spikes = [spike_ratio(lin_pdf, x) for x in (0.5, 0.25, 0.125)]
+        tail = exponential_tail(lin_pdf)
+        tail_text = f"{tail[0] * 1e12:.0f} | {tail[1]:.3f}" if tail else "– | –"
         print(f"| {r['point']} | {float(r['bridges.bridges_in_pdf_per_frame']):.0f} | "
               f"{float(r['bridges.fraction_at_vmax']):.3f} | "
-              + " | ".join(f"{s:.2f}" for s in spikes) + " |")
+              + " | ".join(f"{s:.2f}" for s in spikes)
+              + f" | {float(r['bridges.mean_volume']) * 1e12:.0f} | {tail_text} |")
         curves.append((tuple(r[p] for p in panels), r[a.lines], log_pdf))
     if not a.figure:
         return

@@ -12,6 +12,7 @@ set(WETDEM_CORE_SOURCES
   wetdem/analysis/repose.cpp
   wetdem/boundary/periodic.cpp
   wetdem/case/config.cpp
+  wetdem/core/build_info.cpp
   wetdem/core/simd.cpp
   wetdem/contact/contact_table.cpp
   wetdem/engine/forces.cpp
@@ -74,10 +75,20 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
   endforeach()
 endif()
 
+# The build's provenance (core/build_info.hpp): the commit of the source tree, looked up at every
+# build; the header changes, and build_info.cpp is compiled again, only when the commit does.
+set(WETDEM_BUILD_INFO_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/wetdem_build_info.hpp)
+add_custom_target(wetdem_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${WETDEM_BUILD_INFO_HEADER}
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${WETDEM_BUILD_INFO_HEADER}
+  VERBATIM)
+
 # The library; `name` PIC for the Python module (a copy: the command line's stays non-PIC).
 function(wetdem_core_library name pic)
   add_library(${name} STATIC ${WETDEM_CORE_SOURCES} ${WETDEM_SVE_OBJECTS})
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ${pic})
+  add_dependencies(${name} wetdem_build_info)
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_link_libraries(${name}

@@ -13,6 +13,7 @@ target_link_libraries(wetdem_tests PRIVATE wetdem_core GTest::gtest GTest::gtest
 target_compile_definitions(wetdem_tests PRIVATE
   WETDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   WETDEM_BINARY="$<TARGET_FILE:wetdem>"
+  WETDEM_PROJECT_VERSION="${PROJECT_VERSION}"
   $<$<BOOL:${WETDEM_SANITIZE}>:WETDEM_SANITIZED>
   $<$<BOOL:${CMAKE_CROSSCOMPILING}>:WETDEM_EMULATED>)
 add_dependencies(wetdem_tests wetdem)

@@ -14,6 +14,7 @@
 
 #include "wetdem/analysis/analyze.hpp"
 #include "wetdem/case/config.hpp"
+#include "wetdem/core/build_info.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/core/simd.hpp"
 #include "wetdem/run/info.hpp"
@@ -97,6 +98,8 @@ int info(const wetdem::Config& c, bool json) {
 int main(int argc, char** argv) {
   CLI::App app{"wetdem: discrete element simulation of wet granular flow with liquid migration"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "wetdem " + wetdem::build_description(),
+                       "print the version and the commit it was built from, then exit");
   std::string case_file, out_dir = "out";
   std::vector<std::string> sets;
   int threads = 0;

@@ -2,13 +2,17 @@
 // numbers of the built-in case (N = 6112, k_pp = 1.449e6 N/m, t_c,pp = 8.35e-6 s,
 // t_c,pw = 1.49e-5 s; issue 3: v_max = 1.172e-9 m^3, film_volume_initial = 6.545e-10 m^3,
 // capillary_force_max = 1.424e-4 N, bond = 0.71), and bad input exits non-zero with a message that
-// names the key, the value and the allowed range (or the nearest valid key).
+// names the key, the value and the allowed range (or the nearest valid key). `wetdem --version`
+// and every run name the commit the binary was built from.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
 #include <array>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <string>
 
 namespace {
@@ -57,6 +61,66 @@ TEST(Cli, InfoJsonOfTheBuiltInCase) {
   EXPECT_NEAR(j.value("film_volume_initial", 0.0), 6.545e-10, 0.001e-10);
   EXPECT_NEAR(j.value("capillary_force_max", 0.0), 1.424e-4, 0.001e-4);
   EXPECT_NEAR(j.value("bond", 0.0), 0.71, 0.005);
+}
+
+// The source tree's commit as git has it, "" where git or the checkout is missing.
+std::string source_commit() {
+  const std::string cmd =
+      std::string("git -C \"") + WETDEM_SOURCE_DIR + "\" rev-parse HEAD 2>/dev/null";
+  std::string out;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    std::array<char, 128> buf{};
+    std::size_t n;
+    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+    if (pclose(p) != 0) out.clear();
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+TEST(Cli, VersionAndEveryRunNameTheCommitTheBinaryWasBuiltFrom) {
+  const Result v = run("--version");
+  ASSERT_EQ(v.status, 0) << v.output;
+  std::smatch m;
+  const std::regex form(
+      R"(^wetdem (\S+) \(commit ([0-9a-f]{7,40})(-dirty)?\)\n$|^wetdem (\S+) \(commit unknown\)\n$)");
+  ASSERT_TRUE(std::regex_match(v.output, m, form)) << v.output;
+  const std::string version = m[1].matched ? m[1].str() : m[4].str();
+  EXPECT_EQ(version, WETDEM_PROJECT_VERSION);
+  const std::string head = source_commit();
+  if (!head.empty()) {  // a git checkout: the build's commit is a prefix of HEAD
+    ASSERT_TRUE(m[2].matched) << v.output;
+    EXPECT_EQ(head.rfind(m[2].str(), 0), 0u) << m[2].str() << " is not HEAD " << head;
+  }
+  const std::string commit = m[2].matched ? m[2].str() + m[3].str() : "unknown";
+
+  // a short run of a small drum: its log, run.json and summary.json name the same build
+  namespace fs = std::filesystem;
+  const fs::path out =
+      fs::temp_directory_path() / ("wetdem_cli_version_" + std::to_string(getpid()));
+  fs::remove_all(out);
+  const Result r =
+      run("run --set particles.count=600 --set simulation.end_time=0.003 --set "
+          "drum.rotation_start=0.001 --set output.interval=0.001 --set analysis.mean_window=0.002 "
+          "--set analysis.pdf_window=0.002 --set analysis.map_window=0.002 --threads 1 "
+          "--no-progress --no-figures --out " +
+          out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto read_json = [&](const char* name) {
+    std::ifstream in(out / name);
+    return nlohmann::json::parse(in, nullptr, false);
+  };
+  const auto run_json = read_json("run.json"), summary = read_json("summary.json");
+  EXPECT_EQ(run_json.value("version", ""), version);
+  EXPECT_EQ(run_json.value("commit", ""), commit);
+  EXPECT_EQ(summary.value("wetdem_version", ""), version);
+  EXPECT_EQ(summary.value("wetdem_commit", ""), commit);
+  EXPECT_EQ(summary.value("run_commit", ""), commit);
+  std::ifstream log(out / "wetdem.log");
+  std::string first;
+  std::getline(log, first);
+  expect_has(first, {"wetdem " + version + " (commit " + commit + ")"});
+  fs::remove_all(out);
 }
 
 TEST(Cli, UnknownKeyExitsNonZeroWithNearestKey) {

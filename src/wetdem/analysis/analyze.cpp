@@ -30,6 +30,7 @@
 #include "wetdem/analysis/recorder.hpp"
 #include "wetdem/analysis/repose.hpp"
 #include "wetdem/case/config.hpp"
+#include "wetdem/core/build_info.hpp"
 #include "wetdem/core/constants.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/vtu.hpp"
@@ -737,7 +738,9 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
       if (std::isfinite(v)) max_speed = std::max(max_speed, v);
 
   nlohmann::ordered_json j;
-  j["wetdem_version"] = "0.1.0";
+  // the build of this analysis; the run's: run_commit
+  j["wetdem_version"] = build_version();
+  j["wetdem_commit"] = build_commit();
   j["run_directory"] = fs::absolute(dir).string();
   nlohmann::ordered_json cs;
   cs["particles"] = particles;
@@ -844,6 +847,8 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
   j["ns_per_particle_step"] = run_value("ns_per_particle_step");
   j["run_steps"] = run_value("steps");
   j["run_threads"] = run_value("threads");
+  if (run_json.is_object() && run_json.contains("commit") && run_json["commit"].is_string())
+    j["run_commit"] = run_json["commit"];
 
   j["figures"] = nlohmann::json::array();
   j["notes"] = res.notes;

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "wetdem/analysis/recorder.hpp"
+#include "wetdem/core/build_info.hpp"
 #include "wetdem/core/duration.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/checkpoint.hpp"
@@ -152,7 +153,7 @@ class Runner {
     log_(
         "wetdem {} | {} particles, {} walls{}, {} | dt = {:.4g} s = {:.3f} t_c, end {} s ({} "
         "steps), {} threads, {}",
-        "0.1.0", sys_.particles.size(), m.walls.size(),
+        build_description(), sys_.particles.size(), m.walls.size(),
         m.periodic.any() ? ", periodic along " + m.periodic.axes() : std::string(),
         m.liquid.enabled ? "wet" : "dry", m.dt, m.derived.dt_over_tc, m.end_time, steps_total(),
         omp_get_max_threads(), sys_.kernels());
@@ -176,8 +177,8 @@ class Runner {
 
   void start_resumed(const CheckpointMeta& meta, const std::string& from) {
     const Model& m = sys_.model;
-    log_("wetdem {} | resumed from {} at t = {} s (step {}), end {} s, {} threads", "0.1.0", from,
-         sys_.time, sys_.step, m.end_time, omp_get_max_threads());
+    log_("wetdem {} | resumed from {} at t = {} s (step {}), end {} s, {} threads",
+         build_description(), from, sys_.time, sys_.step, m.end_time, omp_get_max_threads());
     if (!opt_.command_line.empty()) log_.file_only("command: " + opt_.command_line);
     write_case();
     for (const auto& [name, size] : meta.file_sizes) {
@@ -397,7 +398,9 @@ class Runner {
   void write_run_json(const RunResult& res) {
     const Diagnostics d = sys_.diagnostics();
     nlohmann::ordered_json j;
-    j["version"] = "0.1.0";
+    j["version"] = build_version();
+    // the build that ended the run (a resumed run's earlier builds: wetdem.log)
+    j["commit"] = build_commit();
     j["particles"] = res.particles;
     j["steps"] = res.steps;
     j["threads"] = threads_;
