@@ -31,15 +31,15 @@ for study in capillary dry_speed time_step wall_friction wall_bridges liquid_par
     done
   fi
   # the points that answer the most first (liquid_parameters: C_D = 1 and 0.5 of the altered rule
-  # for findings 5 and 6, then C_D = 1 of the original rule), then the rest
-  first=""
-  [ "$study" = liquid_parameters ] && first='rulealtered_cd1_*,rulealtered_cd0.5_*,ruleoriginal_cd1_*'
+  # for findings 5 and 6, then C_D = 1 of the original rule), then the rest, in one run of the
+  # study so that no core waits for the last point of a group
+  order=()
+  [ "$study" = liquid_parameters ] &&
+    order=(--points='rulealtered_cd1_*,rulealtered_cd0.5_*,ruleoriginal_cd1_*,*')
   point_jobs=$jobs point_threads=1
   [ "$study" = case7_long ] && point_jobs=1 point_threads=$jobs
-  for points in ${first:+"--points=$first"} ""; do
-    "$wetdem" study "cases/studies/$study.toml" --out "$studies_dir/$study" --jobs "$point_jobs" \
-      --threads "$point_threads" ${points:+"$points"} || { rc=$?; [ "$rc" -ge 128 ] && exit "$rc"; }
-  done
+  "$wetdem" study "cases/studies/$study.toml" --out "$studies_dir/$study" --jobs "$point_jobs" \
+    --threads "$point_threads" "${order[@]}" || { rc=$?; [ "$rc" -ge 128 ] && exit "$rc"; }
   WETDEM=$wetdem bash scripts/publish_study.sh "cases/studies/$study.toml" "$studies_dir/$study"
 done
 /usr/bin/python3 scripts/validation_figures.py docs/validation
