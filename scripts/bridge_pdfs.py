@@ -11,9 +11,11 @@ analysis/bridge_pdf_log.csv (log bins: the PDF of V_b/V_max) is one line, one pa
 the --panels axes (default: one panel), one colour per value of --lines (default: the point).
 Prints a Markdown table per point: bridges per frame, the fraction at V_max, and for V_max/2,
 V_max/4 and V_max/8 the spike ratio: the linear PDF (analysis/bridge_pdf.csv) in the bin holding
-that volume over the median of the four bins around it (2 on each side) — a bin of bridges that
-halved at each rupture (C_D = 0) stands far above 1, a smooth PDF near 1; nan where no bridge
-lies near. Then the mean V_b in nl and the decay volume V_e [nl] of the PDF's exponential tail
+that volume over the geometric mean of the four bins around it (2 on each side; the value an
+exponentially falling PDF has in the middle) — a bin of bridges that
+halved at each rupture (C_D = 0) stands far above 1, a smooth PDF near 1; "-" where the bin
+holds fewer than 100 bridges (pooled over the frames, so a few bridges that live long), too few
+to tell a spike from noise. Then the mean V_b in nl and the decay volume V_e [nl] of the PDF's exponential tail
 (the thesis' Figure 16b: a PDF falling along a straight line on a logarithmic axis): the
 least-squares line through ln(PDF) of the linear bins from the PDF's highest bin up to V_max,
 the bin holding V_max left out and each bin weighted by its count (Poisson: var ln n = 1/n), over
@@ -40,15 +42,18 @@ def read_table(path):
     return None
 
 
-def spike_ratio(pdf, fraction):
-    """The linear PDF in the bin holding `fraction` V_max over the median of its 4 neighbours."""
+def spike_ratio(pdf, fraction, least_count=100):
+    """The linear PDF in the bin holding `fraction` V_max over the geometric mean of its 4 neighbours;
+    nan where that bin holds fewer than `least_count` bridges."""
     at = [i for i, r in enumerate(pdf)
           if r["volume_lo"] <= fraction * pdf[-1]["volume_hi"] < r["volume_hi"]]
-    if not at:
+    if not at or pdf[at[0]]["count"] < least_count:
         return float("nan")
     i = at[0]
     around = [pdf[j]["density"] for j in (i - 2, i - 1, i + 1, i + 2) if 0 <= j < len(pdf)]
-    base = statistics.median(around) if around else 0.0
+    # the geometric mean: the value at the middle of a PDF that falls exponentially across them
+    base = math.exp(statistics.fmean(math.log(d) for d in around)) if around and min(
+        around) > 0 else 0.0
     if base > 0:
         return pdf[i]["density"] / base
     return float("inf") if pdf[i]["density"] > 0 else float("nan")  # nan: no bridges near
@@ -104,7 +109,7 @@ def main():
         tail_text = f"{tail[0] * 1e12:.0f} | {tail[1]:.3f}" if tail else "– | –"
         print(f"| {r['point']} | {float(r['bridges.bridges_in_pdf_per_frame']):.0f} | "
               f"{float(r['bridges.fraction_at_vmax']):.3f} | "
-              + " | ".join(f"{s:.2f}" for s in spikes)
+              + " | ".join("–" if math.isnan(s) else f"{s:.2f}" for s in spikes)
               + f" | {float(r['bridges.mean_volume']) * 1e12:.0f} | {tail_text} |")
         curves.append((tuple(r[p] for p in panels), r[a.lines], log_pdf))
     if not a.figure:
