@@ -8,7 +8,9 @@ draw them, and the numbers finding 6 of docs/validation.md asks for.
 DIR is a study directory (`wetdem study --out DIR`, or its published copy under
 docs/validation/); AXIS a column of DIR/study.csv. Each finished point's
 analysis/bridge_pdf_log.csv (log bins: the PDF of V_b/V_max) is one line, one panel per value of
-the --panels axes (default: one panel), one colour per value of --lines (default: the point).
+the --panels axes (default: one panel), one colour per value of --lines (default: the point);
+the figure's first two rows draw analysis/bridge_pdf.csv against V_b in nl on a linear and a
+logarithmic axis, as the thesis' Figures 16-18 and 20 do, the third the log bins.
 Prints a Markdown table per point: bridges per frame, the fraction at V_max, and for V_max/2,
 V_max/4 and V_max/8 the spike ratio: the linear PDF (analysis/bridge_pdf.csv) in the bin holding
 that volume over the geometric mean of the four bins around it (2 on each side; the value an
@@ -111,7 +113,7 @@ def main():
               f"{float(r['bridges.fraction_at_vmax']):.3f} | "
               + " | ".join("–" if math.isnan(s) else f"{s:.2f}" for s in spikes)
               + f" | {float(r['bridges.mean_volume']) * 1e12:.0f} | {tail_text} |")
-        curves.append((tuple(r[p] for p in panels), r[a.lines], log_pdf))
+        curves.append((tuple(r[p] for p in panels), r[a.lines], log_pdf, lin_pdf))
     if not a.figure:
         return
     import matplotlib
@@ -128,21 +130,38 @@ def main():
     # one colour per value of --lines, the same in every panel
     labels = sorted({c[1] for c in curves}, key=as_number)
     colour = {label: f"C{i % 10}" for i, label in enumerate(labels)}
-    fig, axes = plt.subplots(1, len(keys), figsize=(4.2 * len(keys), 3.6), squeeze=False,
-                             sharey=True)
-    for ax, key in zip(axes[0], keys):
-        for _, label, pdf in (c for c in curves if c[0] == key):
+    # the thesis' two rows (Figures 16-18, 20: (a) a linear, (b) a logarithmic vertical axis
+    # against V_b in nl), and a third row for the smallest bridges: log bins of V_b/V_max on
+    # both axes, each panel on its own scale (C_D = 1's tail reaches 1e-35 V_max)
+    fig, axes = plt.subplots(3, len(keys), figsize=(4.2 * len(keys), 9.6), squeeze=False)
+    for col, key in enumerate(keys):
+        for _, label, log_pdf, lin_pdf in (c for c in curves if c[0] == key):
             # empty bins break the line (no line across a gap), and markers show a PDF of one
             # bin (every bridge at V_max)
-            x = [p["volume_over_vmax"] for p in pdf]
-            y = [p["density_vmax"] if p["density_vmax"] > 0 else float("nan") for p in pdf]
-            ax.loglog(x, y, marker="o", markersize=2.5, linewidth=1.2, color=colour[label],
-                      label=f"{a.lines} = {label}")
-        ax.legend(fontsize=7)
-        ax.set_xlabel("V_b / V_max [-]")
-        ax.set_title(", ".join(f"{p} = {v}" for p, v in zip(panels, key)) or a.directory)
-        ax.grid(True, which="major", alpha=0.3)
-    axes[0][0].set_ylabel("PDF of V_b / V_max [-]")
+            v_nl = [p["volume"] * 1e12 for p in lin_pdf]
+            per_nl = [p["density"] * 1e-12 if p["density"] > 0 else float("nan") for p in lin_pdf]
+            style = dict(marker="o", markersize=2.5, linewidth=1.2, color=colour[label],
+                         label=f"{a.lines} = {label}")
+            axes[0][col].plot(v_nl, per_nl, **style)
+            axes[1][col].semilogy(v_nl, per_nl, **style)
+            x = [p["volume_over_vmax"] for p in log_pdf]
+            y = [p["density_vmax"] if p["density_vmax"] > 0 else float("nan") for p in log_pdf]
+            axes[2][col].loglog(x, y, **style)
+        # the linear axis on the scale of the spread PDFs: a PDF of one bin (every bridge at
+        # V_max, beta <= 0.058) stands off its top, as its own row below shows it
+        spread = [p["density"] * 1e-12 for c in curves if c[0] == key
+                  for p in c[3][:-1] if sum(q["count"] > 0 for q in c[3]) >= 3]
+        axes[0][col].set_xlim(0, 1000)
+        axes[0][col].set_ylim(0, 1.15 * max(spread) if spread and max(spread) > 0 else None)
+        axes[1][col].set_xlim(0, 4000)
+        axes[0][col].set_title(", ".join(f"{p} = {v}" for p, v in zip(panels, key)) or a.directory)
+        axes[0][col].legend(fontsize=7)
+        for row, xlabel in enumerate(["V_b [nl]", "V_b [nl]", "V_b / V_max [-]"]):
+            axes[row][col].set_xlabel(xlabel)
+            axes[row][col].grid(True, which="major", alpha=0.3)
+    axes[0][0].set_ylabel("PDF [1/nl]")
+    axes[1][0].set_ylabel("PDF [1/nl]")
+    axes[2][0].set_ylabel("PDF of V_b / V_max [-]")
     fig.tight_layout()
     fig.savefig(a.figure, dpi=110)
     print(f"figure: {a.figure}")
