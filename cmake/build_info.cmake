@@ -1,12 +1,13 @@
 # Writes OUT, the header of the build's provenance (core/build_info.cpp), at every build: the
-# commit of the source tree (`git describe --always --dirty --abbrev=12`; "unknown" outside a git
-# checkout). configure_file rewrites OUT only when its text changes, so a build without a new
-# commit recompiles nothing.
+# commit of the source tree (`git describe --always --dirty --abbrev=12 --exclude=*`: the hash,
+# never a tag's name, with "-dirty" for uncommitted changes; "unknown" outside a git checkout).
+# configure_file rewrites OUT only when its text changes, so a build without a new commit
+# recompiles nothing.
 #   cmake -DSOURCE_DIR=... -DOUT=... -DVERSION=... -P build_info.cmake
 set(commit "unknown")
 find_package(Git QUIET)
 if(GIT_FOUND AND EXISTS "${SOURCE_DIR}/.git")
-  execute_process(COMMAND "${GIT_EXECUTABLE}" describe --always --dirty --abbrev=12
+  execute_process(COMMAND "${GIT_EXECUTABLE}" describe --always --dirty --abbrev=12 --exclude=*
                   WORKING_DIRECTORY "${SOURCE_DIR}" OUTPUT_VARIABLE described
                   RESULT_VARIABLE rc OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   if(rc EQUAL 0 AND described)

@@ -9,8 +9,9 @@ namespace wetdem {
 
 // "0.1.0"
 const char* build_version();
-// `git describe --always --dirty --abbrev=12` of the source tree at build time (a commit, with
-// "-dirty" for uncommitted changes), or "unknown" for a build outside a git checkout
+// the commit of the source tree at build time, 12 hex digits (`git describe --always --dirty
+// --abbrev=12 --exclude=*`), with "-dirty" for uncommitted changes; "unknown" for a build outside
+// a git checkout
 const char* build_commit();
 // "0.1.0 (commit 839344c9a1b2)"
 std::string build_description();
