@@ -22,10 +22,10 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(WETDEM_BINARY) + " " + args + " 2>&1";
+// Runs a shell command line and captures its standard output and error.
+Result capture(const std::string& cmd) {
   Result r;
-  FILE* p = popen(cmd.c_str(), "r");
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
   if (!p) return r;
   std::array<char, 4096> buf{};
   std::size_t n;
@@ -33,6 +33,10 @@ Result run(const std::string& args) {
   const int st = pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+Result run(const std::string& args) {
+  return capture(std::string(WETDEM_BINARY) + " " + args);
 }
 
 void expect_has(const std::string& text, const std::vector<std::string>& parts) {
@@ -65,17 +69,11 @@ TEST(Cli, InfoJsonOfTheBuiltInCase) {
 
 // The source tree's commit as git has it, "" where git or the checkout is missing.
 std::string source_commit() {
-  const std::string cmd =
-      std::string("git -C \"") + WETDEM_SOURCE_DIR + "\" rev-parse HEAD 2>/dev/null";
-  std::string out;
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    std::array<char, 128> buf{};
-    std::size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-    if (pclose(p) != 0) out.clear();
-  }
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
+  Result r = capture(std::string("git -C \"") + WETDEM_SOURCE_DIR + "\" rev-parse HEAD");
+  if (r.status != 0) return "";
+  while (!r.output.empty() && (r.output.back() == '\n' || r.output.back() == '\r'))
+    r.output.pop_back();
+  return r.output;
 }
 
 TEST(Cli, VersionAndEveryRunNameTheCommitTheBinaryWasBuiltFrom) {
