@@ -12,7 +12,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <string>
 
 namespace {
@@ -76,21 +75,65 @@ std::string source_commit() {
   return r.output;
 }
 
+// "wetdem VERSION (commit HASH[-dirty])\n" or "wetdem VERSION (commit unknown)\n", taken apart
+// without std::regex (whose GCC 12 headers trip -Wmaybe-uninitialized under the sanitizers).
+struct VersionLine {
+  bool ok = false;
+  std::string version, hash, dirty;  // hash "" for "unknown"
+};
+
+VersionLine parse_version_line(const std::string& line) {
+  VersionLine v;
+  const std::string head = "wetdem ", mid = " (commit ", tail = ")\n";
+  if (line.rfind(head, 0) != 0 || line.size() < head.size() + tail.size() ||
+      line.compare(line.size() - tail.size(), tail.size(), tail) != 0)
+    return v;
+  const std::size_t at = line.find(mid, head.size());
+  if (at == std::string::npos || at == head.size()) return v;
+  v.version = line.substr(head.size(), at - head.size());
+  if (v.version.find_first_of(" \t\n") != std::string::npos) return v;
+  std::string id = line.substr(at + mid.size(), line.size() - tail.size() - at - mid.size());
+  if (id == "unknown") return v.ok = true, v;
+  if (id.size() > 6 && id.compare(id.size() - 6, 6, "-dirty") == 0) {
+    v.dirty = "-dirty";
+    id.resize(id.size() - 6);
+  }
+  if (id.size() < 7 || id.size() > 40 ||
+      id.find_first_not_of("0123456789abcdef") != std::string::npos)
+    return v;
+  v.hash = id;
+  v.ok = true;
+  return v;
+}
+
+TEST(Cli, VersionLineIsTakenApartOnlyInItsTwoForms) {
+  const VersionLine a = parse_version_line("wetdem 0.1.0 (commit afdecaeb5933)\n");
+  EXPECT_TRUE(a.ok);
+  EXPECT_EQ(a.version, "0.1.0");
+  EXPECT_EQ(a.hash, "afdecaeb5933");
+  const VersionLine b = parse_version_line("wetdem 0.1.0 (commit afdecaeb5933-dirty)\n");
+  EXPECT_TRUE(b.ok);
+  EXPECT_EQ(b.dirty, "-dirty");
+  EXPECT_TRUE(parse_version_line("wetdem 0.1.0 (commit unknown)\n").ok);
+  for (const char* bad :
+       {"wetdem 0.1.0 (commit v0.1.0)\n", "wetdem 0.1.0 (commit abc)\n", "wetdem 0.1.0\n",
+        "wetdem  (commit afdecaeb5933)\n", "wetdem 0.1.0 (commit afdecaeb5933)"})
+    EXPECT_FALSE(parse_version_line(bad).ok) << bad;
+}
+
 TEST(Cli, VersionAndEveryRunNameTheCommitTheBinaryWasBuiltFrom) {
   const Result v = run("--version");
   ASSERT_EQ(v.status, 0) << v.output;
-  std::smatch m;
-  const std::regex form(
-      R"(^wetdem (\S+) \(commit ([0-9a-f]{7,40})(-dirty)?\)\n$|^wetdem (\S+) \(commit unknown\)\n$)");
-  ASSERT_TRUE(std::regex_match(v.output, m, form)) << v.output;
-  const std::string version = m[1].matched ? m[1].str() : m[4].str();
+  const VersionLine line = parse_version_line(v.output);
+  ASSERT_TRUE(line.ok) << v.output;
+  const std::string version = line.version;
   EXPECT_EQ(version, WETDEM_PROJECT_VERSION);
   const std::string head = source_commit();
   if (!head.empty()) {  // a git checkout: the build's commit is a prefix of HEAD
-    ASSERT_TRUE(m[2].matched) << v.output;
-    EXPECT_EQ(head.rfind(m[2].str(), 0), 0u) << m[2].str() << " is not HEAD " << head;
+    ASSERT_FALSE(line.hash.empty()) << v.output;
+    EXPECT_EQ(head.rfind(line.hash, 0), 0u) << line.hash << " is not HEAD " << head;
   }
-  const std::string commit = m[2].matched ? m[2].str() + m[3].str() : "unknown";
+  const std::string commit = line.hash.empty() ? "unknown" : line.hash + line.dirty;
 
   // a short run of a small drum: its log, run.json and summary.json name the same build
   namespace fs = std::filesystem;
