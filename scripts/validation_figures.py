@@ -8,7 +8,7 @@ Writes docs/validation/figures/:
   surface_profiles.png  the mean bed surface of the capillary points (analysis/surface_profile),
                         with the thesis' upper fit window and the central window marked
   surface_profiles_dry.png  the same for the dry speeds
-  liquid_core.png       the liquid per particle of the bed's core and outer shell over time
+  liquid_core.png       the liquid per particle of the bed's core and of its outer fifth over time
                         (analysis/liquid_shells), capillary points and case 7 for 100 s
 Points not finished yet are left out.
 """
@@ -82,22 +82,36 @@ def surface_profiles(root, study, path):
 
 
 def liquid_core(root, out):
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    for study in ("capillary", "case7_long"):
-        for p in points(root, study):
-            t = table(os.path.join(root, study, "points", p, "analysis", "liquid_shells.csv"))
-            if t is None:
-                continue
-            line, = ax.plot(t["time"], t["shell_1"], label=f"{p}: core (innermost fifth)")
-            ax.plot(t["time"], t["shell_5"], ls="--", color=line.get_color(),
-                    label=f"{p}: outer fifth")
-    ax.axhline(1.0, color="0.5", lw=0.8)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("liquid per particle / mean [-]")
-    ax.set_title("Liquid of the bed's core and outer shell (shells of equal particle count)",
+    # one panel each for the core and the outer fifth of the capillary points (10 s, coloured in
+    # the order of the capillary force), and one for case 7 over 100 s where it has run
+    cap = [(p, table(os.path.join(root, "capillary", "points", p, "analysis",
+                                  "liquid_shells.csv"))) for p in points(root, "capillary")]
+    cap = [(p, t) for p, t in cap if t is not None]
+    long = [(p, table(os.path.join(root, "case7_long", "points", p, "analysis",
+                                   "liquid_shells.csv"))) for p in points(root, "case7_long")]
+    long = [(p, t) for p, t in long if t is not None]
+    panels = 3 if long else 2
+    fig, axes = plt.subplots(1, panels, figsize=(4.6 * panels, 4.0), squeeze=False)
+    axes = axes[0]
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(cap), 1)))
+    for ax, shell, title in ((axes[0], "shell_1", "core (innermost fifth)"),
+                             (axes[1], "shell_5", "outer fifth")):
+        for (p, t), c in zip(cap, colours):
+            ax.plot(t["time"], t[shell], color=c, lw=1.0, label=p)
+        ax.set_title(f"capillary cases, 10 s: {title}", fontsize=9)
+        ax.set_xlabel("time [s]")
+    for p, t in long:
+        axes[2].plot(t["time"], t["shell_1"], color="tab:red", lw=0.8, label=f"{p}: core")
+        axes[2].plot(t["time"], t["shell_5"], color="tab:blue", lw=0.8, label=f"{p}: outer fifth")
+        axes[2].set_title("case 7 for 100 s", fontsize=9)
+        axes[2].set_xlabel("time [s]")
+    axes[0].set_ylabel("liquid per particle / mean [-]")
+    for ax in axes:
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("Liquid of the bed's core and outer shell (shells of equal particle count)",
                  fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "liquid_core.png"), dpi=90)
     plt.close(fig)
