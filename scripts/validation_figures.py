@@ -6,7 +6,8 @@ studies in docs/validation/ (run with Debian's python3: matplotlib and numpy).
 
 Writes docs/validation/figures/:
   surface_profiles.png  the mean bed surface of the capillary points (analysis/surface_profile),
-                        with the thesis' upper fit window and the central window marked
+                        with the thesis' upper fit window and the central window marked; prints
+                        each point's steepest stretch (the largest slope over 4 consecutive bins)
   surface_profiles_dry.png  the same for the dry speeds
   liquid_core.png       the liquid per particle of the bed's core and of its outer fifth over time
                         (analysis/liquid_shells), capillary points and case 7 for 100 s
@@ -54,6 +55,16 @@ def main():
     print("figures in", out)
 
 
+def steepest_stretch(u, v, bins=4):
+    """The steepest stretch of a mean surface: the largest slope [deg] of a least-squares line
+    through `bins` consecutive bins (a measure with no fit window), and the first bin of it."""
+    best = (-1.0, 0)
+    for k in range(len(u) - bins + 1):
+        slope = np.polyfit(u[k:k + bins], v[k:k + bins], 1)[0]
+        best = max(best, (float(np.degrees(np.arctan(abs(slope)))), k))
+    return best
+
+
 def surface_profiles(root, study, path):
     if not points(root, study):
         return
@@ -63,6 +74,9 @@ def surface_profiles(root, study, path):
         if t is None:
             continue
         u, v, f = t["u"] * 1e3, t["v"] * 1e3, t["fraction_from_upper"]
+        angle, first = steepest_stretch(u, v)
+        print(f"{study} {p}: steepest stretch of the mean surface {angle:.2f} deg "
+              f"(bins {first}-{first + 3} from the upper end)")
         upper = (f >= 0.1) & (f <= 0.6)
         central = (f >= 0.2) & (f <= 0.8)
         ax.plot(u[upper], v[upper], color="0.8", lw=9, solid_capstyle="round", zorder=1)
