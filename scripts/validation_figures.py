@@ -55,7 +55,10 @@ def main():
     print("figures in", out)
 
 
-def steepest_stretch(u, v, bins=4):
+STRETCH_BINS = 4  # the bins of a steepest stretch
+
+
+def steepest_stretch(u, v, bins=STRETCH_BINS):
     """The steepest stretch of a mean surface: the largest slope [deg] of a least-squares line
     through `bins` consecutive bins (a measure with no fit window), and the first bin of it."""
     best = (-1.0, 0)
@@ -76,7 +79,7 @@ def surface_profiles(root, study, path):
         u, v, f = t["u"] * 1e3, t["v"] * 1e3, t["fraction_from_upper"]
         angle, first = steepest_stretch(u, v)
         print(f"{study} {p}: steepest stretch of the mean surface {angle:.2f} deg "
-              f"(bins {first}-{first + 3} from the upper end)")
+              f"(bins {first}-{first + STRETCH_BINS - 1} from the upper end)")
         upper = (f >= 0.1) & (f <= 0.6)
         central = (f >= 0.2) & (f <= 0.8)
         ax.plot(u[upper], v[upper], color="0.8", lw=9, solid_capstyle="round", zorder=1)
@@ -98,12 +101,12 @@ def surface_profiles(root, study, path):
 def liquid_core(root, out):
     # one panel each for the core and the outer fifth of the capillary points (10 s, coloured in
     # the order of the capillary force), and one for case 7 over 100 s where it has run
-    cap = [(p, table(os.path.join(root, "capillary", "points", p, "analysis",
-                                  "liquid_shells.csv"))) for p in points(root, "capillary")]
-    cap = [(p, t) for p, t in cap if t is not None]
-    long = [(p, table(os.path.join(root, "case7_long", "points", p, "analysis",
-                                   "liquid_shells.csv"))) for p in points(root, "case7_long")]
-    long = [(p, t) for p, t in long if t is not None]
+    def shells(study):  # (point, liquid_shells table) of the study's finished points
+        found = [(p, table(os.path.join(root, study, "points", p, "analysis", "liquid_shells.csv")))
+                 for p in points(root, study)]
+        return [(p, t) for p, t in found if t is not None]
+
+    cap, long = shells("capillary"), shells("case7_long")
     panels = 3 if long else 2
     fig, axes = plt.subplots(1, panels, figsize=(4.6 * panels, 4.0), squeeze=False)
     axes = axes[0]
