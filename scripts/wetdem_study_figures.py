@@ -166,7 +166,7 @@ def map_panels(directory, spec, out):
             ax.plot(r * np.cos(t), r * np.sin(t), color="0.3", lw=0.6)
         if images:
             fig.colorbar(im, ax=list(axes[fi]), label=label, shrink=0.9)
-    fig.savefig(out, dpi=80)
+    fig.savefig(out, dpi=80, bbox_inches="tight")
     plt.close(fig)
 
 
