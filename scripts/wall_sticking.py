@@ -1,0 +1,80 @@
+#!/usr/bin/python3
+"""Do the beads stick to the drum's cylinder wall? (docs/validation.md, finding 7)
+
+The thesis (section 3.2.2) has beads sticking to the cylinder "all the way around" once the wall
+bridges are strong enough. A bead at the top of the turning drum, held to the wall by its wall
+bridge alone, stays there while the bridge's force at contact exceeds its weight less the
+centripetal pull of the wall:
+
+    alpha F_c  >  m (g - omega^2 R)        (F_c = 2 pi r_p gamma cos theta, thesis Eq. 6)
+
+and the top is the hardest place on the wall (elsewhere only g's normal part pulls it off). This
+script prints that threshold for each run and counts, over the frames from T_FROM on, the beads
+touching the cylinder (centre within 1.05 r_p of it) above the drum's centre (y > 0) and in its
+top quarter (y > R cos 45 deg): beads carried up the wall beyond the bed.
+
+  /usr/bin/python3 scripts/wall_sticking.py RUN_DIR [RUN_DIR ...] [--from T_FROM]
+
+Reads the frames with the Python module of the build in build/ (build/python).
+"""
+import argparse
+import math
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build",
+                                "python"))
+import wetdem  # noqa: E402
+
+
+def threshold(case):
+    # the force factor alpha above which a lone bead hangs at the top of the turning drum
+    p, liq, drum = case["particles"], case["liquid"], case["drum"]
+    r, rho = p["radius"], p["density"]
+    g = -case["simulation"]["gravity"][1]
+    omega = drum["rpm"] * 2.0 * math.pi / 60.0
+    radius = 0.5 * drum["diameter"]
+    mass = rho * 4.0 / 3.0 * math.pi * r ** 3
+    f_c = 2.0 * math.pi * r * liq["surface_tension"] * math.cos(math.radians(liq["contact_angle"]))
+    return mass * (g - omega ** 2 * radius) / f_c, f_c, mass * g
+
+
+def on_wall(run_dir, t_from):
+    run = wetdem.open(run_dir)
+    case = run.case
+    r = case["particles"]["radius"]
+    radius = 0.5 * case["drum"]["diameter"]
+    frames = run.frames
+    first = int(np.searchsorted(frames.times, t_from - 1e-9))
+    above, top, n = 0.0, 0.0, 0
+    for k in range(first, len(frames)):
+        f = frames[k]
+        x, y = f.position[:, 0], f.position[:, 1]
+        touching = np.hypot(x, y) > radius - 1.05 * r
+        above += np.count_nonzero(touching & (y > 0.0))
+        top += np.count_nonzero(touching & (y > radius * math.cos(math.pi / 4)))
+        n += 1
+    if n == 0:
+        raise SystemExit(f"{run_dir}: no frames from t = {t_from} s on")
+    return above / n, top / n, n
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--from", dest="t_from", type=float, default=4.0)
+    a = ap.parse_args()
+    print("run, alpha, alpha at which a lone bead hangs at the top, beads on the wall above the "
+          "centre, in the top quarter (per frame), frames")
+    for d in a.runs:
+        case = wetdem.open(d).case
+        alpha_hang, _, _ = threshold(case)
+        alpha = case["drum"]["bridge_force_factor"] if case["drum"]["cylinder_bridges"] else None
+        above, top, n = on_wall(d, a.t_from)
+        print(f"{d}, {alpha}, {alpha_hang:.3f}, {above:.1f}, {top:.1f}, {n}")
+
+
+if __name__ == "__main__":
+    main()
