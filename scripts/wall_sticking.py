@@ -14,6 +14,10 @@ touching the cylinder (centre within 1.05 r_p of it) above the drum's centre (y 
 top quarter (y > R cos 45 deg): beads carried up the wall beyond the bed.
 
   /usr/bin/python3 scripts/wall_sticking.py RUN_DIR [RUN_DIR ...] [--from T_FROM]
+                                            [--figure OUT.png]
+
+With --figure it draws the last frame of each run side by side, in the drum's cross-section, the
+beads touching the cylinder above the drum's centre in red.
 
 Reads the frames with the Python module of the build in build/ (build/python).
 """
@@ -65,6 +69,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--from", dest="t_from", type=float, default=4.0)
+    ap.add_argument("--figure")
     a = ap.parse_args()
     print("run, alpha, alpha at which a lone bead hangs at the top, beads on the wall above the "
           "centre, in the top quarter (per frame), frames")
@@ -74,6 +79,39 @@ def main():
         alpha = case["drum"]["bridge_force_factor"] if case["drum"]["cylinder_bridges"] else None
         above, top, n = on_wall(d, a.t_from)
         print(f"{d}, {alpha}, {alpha_hang:.3f}, {above:.1f}, {top:.1f}, {n}")
+    if a.figure:
+        figure(a.runs, a.figure)
+
+
+def figure(runs, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, len(runs), figsize=(3.2 * len(runs), 3.4), squeeze=False)
+    for ax, d in zip(axes[0], runs):
+        run = wetdem.open(d)
+        case = run.case
+        r = case["particles"]["radius"]
+        radius = 0.5 * case["drum"]["diameter"]
+        f = run.frames[-1]
+        x, y = f.position[:, 0], f.position[:, 1]
+        up = (np.hypot(x, y) > radius - 1.05 * r) & (y > 0.0)
+        ax.scatter(x[~up] * 1e3, y[~up] * 1e3, s=0.6, color="0.45", linewidths=0)
+        ax.scatter(x[up] * 1e3, y[up] * 1e3, s=2.0, color="tab:red", linewidths=0)
+        t = np.linspace(0.0, 2.0 * math.pi, 200)
+        ax.plot(radius * 1e3 * np.cos(t), radius * 1e3 * np.sin(t), color="0.2", lw=0.6)
+        drum = case["drum"]
+        alpha = drum["bridge_force_factor"] if drum["cylinder_bridges"] else "no wall bridges"
+        ax.set_title(f"alpha = {alpha}, t = {f.time:.1f} s" if drum["cylinder_bridges"]
+                     else f"{alpha}, t = {f.time:.1f} s", fontsize=9)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle("Beads on the cylinder above the drum's centre (red); the drum turns "
+                 "anticlockwise", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

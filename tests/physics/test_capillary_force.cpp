@@ -209,3 +209,37 @@ TEST(CapillaryForce, FirstTouchingStepHasNoCapillaryForceTheNextHas) {
   EXPECT_LE(rel(-sign * s.particles.force[s.pairs.first[0]].x, s.pairs.normal_force[0] - f_max),
             1e-12);
 }
+
+TEST(CapillaryForce, WetBeadHangsUnderACeilingOnlyWhileAlphaFcExceedsItsWeight) {
+  // A wet bead touching a ceiling under gravity stays while its wall bridge's pull at contact,
+  // alpha 2 pi r_p gamma cos(theta), exceeds its weight m g: alpha_hang = m g / F_c (1.409 here).
+  // The drum's Figure 21 beads hang at its top on the same balance (docs/validation.md, finding
+  // 7). Below it the bead falls and the bridge breaks at S_c, its liquid back on the bead. The
+  // margins are 10 %: at 1 % the bead's first step (no bridge yet, only the spring) sends it off
+  // the ceiling, and 0.1 um of gap already takes a fifth of the Willett force (S = 0.22).
+  const double v = 500 * nl;
+  const double g = 9.81;
+  const double mass = rho_p * 4.0 / 3.0 * pi * r_p * r_p * r_p;
+  const double f_c = 2.0 * pi * r_p * gamma_lv * std::cos(theta);
+  const double alpha_hang = mass * g / f_c;
+  ASSERT_GT(alpha_hang, 1.0);
+  ASSERT_LT(1.1 * alpha_hang, 2.0);  // within bridge_force_factor's range
+  for (double factor : {1.1, 0.9}) {
+    const double alpha = factor * alpha_hang;
+    const Config c = scene_config(plane_wall("ceiling", {0, 0, 0}, {0, -1, 0}, true, alpha),
+                                  {"liquid.surface_tension=0.038", "liquid.contact_angle=61.5",
+                                   "simulation.gravity=[0.0, -9.81, 0.0]"});
+    System s = make_scene(c, {{0, {0, -r_p + 5e-9, 0}, {}, {}, r_p, v}});
+    s.advance_many(40000);  // 0.1 s
+    const double y = position(s, 0).y;
+    if (factor > 1.0) {
+      EXPECT_GT(y, -r_p - 1e-6) << "alpha = " << alpha << ": the bead left the ceiling";
+      EXPECT_EQ(s.wall_table.record[wall_slot(s, 0, 0)].bridge_volume, v);
+      EXPECT_EQ(film(s, 0), 0.0);
+    } else {
+      // in free fall for most of the 0.1 s: some 4 cm down, far beyond S_c (about 1 mm)
+      EXPECT_LT(y, -r_p - 0.02) << "alpha = " << alpha << ": the bead still hangs";
+      EXPECT_EQ(film(s, 0), v);  // the wall keeps nothing
+    }
+  }
+}
