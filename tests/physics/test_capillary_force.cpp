@@ -216,7 +216,7 @@ TEST(CapillaryForce, WetBeadHangsUnderACeilingOnlyWhileAlphaFcExceedsItsWeight) 
   // The drum's Figure 21 beads hang at its top on the same balance (docs/validation.md, finding
   // 7). Below it the bead falls and the bridge breaks at S_c, its liquid back on the bead. The
   // margins are 10 %: at 1 % the bead's first step (no bridge yet, only the spring) sends it off
-  // the ceiling, and 0.1 um of gap already takes a fifth of the Willett force (S = 0.22).
+  // the ceiling, and 0.1 um of gap already takes a quarter of the Willett force (S = 0.22).
   const double v = 500 * nl;
   const double g = 9.81;
   const double mass = rho_p * 4.0 / 3.0 * pi * r_p * r_p * r_p;
