@@ -33,7 +33,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import wetdem  # noqa: E402
 
 
-def threshold(case):
+def alpha_hang(case):
     # the force factor alpha above which a lone bead hangs at the top of the turning drum
     p, liq, drum = case["particles"], case["liquid"], case["drum"]
     r, rho = p["radius"], p["density"]
@@ -42,27 +42,34 @@ def threshold(case):
     radius = 0.5 * drum["diameter"]
     mass = rho * 4.0 / 3.0 * math.pi * r ** 3
     f_c = 2.0 * math.pi * r * liq["surface_tension"] * math.cos(math.radians(liq["contact_angle"]))
-    return mass * (g - omega ** 2 * radius) / f_c, f_c, mass * g
+    return mass * (g - omega ** 2 * radius) / f_c
 
 
-def on_wall(run_dir, t_from):
-    run = wetdem.open(run_dir)
-    case = run.case
-    r = case["particles"]["radius"]
+def upper_wall(case, frame):
+    # masks of the beads touching the cylinder above the drum's centre and in its top quarter
     radius = 0.5 * case["drum"]["diameter"]
+    x, y = frame.position[:, 0], frame.position[:, 1]
+    touching = np.hypot(x, y) > radius - 1.05 * case["particles"]["radius"]
+    return touching & (y > 0.0), touching & (y > radius * math.cos(math.pi / 4))
+
+
+def on_wall(run, t_from):
     frames = run.frames
     first = int(np.searchsorted(frames.times, t_from - 1e-9))
     above, top, n = 0.0, 0.0, 0
     for k in range(first, len(frames)):
-        f = frames[k]
-        x, y = f.position[:, 0], f.position[:, 1]
-        touching = np.hypot(x, y) > radius - 1.05 * r
-        above += np.count_nonzero(touching & (y > 0.0))
-        top += np.count_nonzero(touching & (y > radius * math.cos(math.pi / 4)))
+        a, t = upper_wall(run.case, frames[k])
+        above += np.count_nonzero(a)
+        top += np.count_nonzero(t)
         n += 1
     if n == 0:
-        raise SystemExit(f"{run_dir}: no frames from t = {t_from} s on")
+        raise SystemExit(f"{run.directory}: no frames from t = {t_from} s on")
     return above / n, top / n, n
+
+
+def alpha_of(case):  # the wall bridges' force factor, or None without wall bridges
+    drum = case["drum"]
+    return drum["bridge_force_factor"] if drum["cylinder_bridges"] else None
 
 
 def main():
@@ -74,11 +81,9 @@ def main():
     print("run, alpha, alpha at which a lone bead hangs at the top, beads on the wall above the "
           "centre, in the top quarter (per frame), frames")
     for d in a.runs:
-        case = wetdem.open(d).case
-        alpha_hang, _, _ = threshold(case)
-        alpha = case["drum"]["bridge_force_factor"] if case["drum"]["cylinder_bridges"] else None
-        above, top, n = on_wall(d, a.t_from)
-        print(f"{d}, {alpha}, {alpha_hang:.3f}, {above:.1f}, {top:.1f}, {n}")
+        run = wetdem.open(d)
+        above, top, n = on_wall(run, a.t_from)
+        print(f"{d}, {alpha_of(run.case)}, {alpha_hang(run.case):.3f}, {above:.1f}, {top:.1f}, {n}")
     if a.figure:
         figure(a.runs, a.figure)
 
@@ -90,20 +95,17 @@ def figure(runs, out):
     fig, axes = plt.subplots(1, len(runs), figsize=(3.2 * len(runs), 3.4), squeeze=False)
     for ax, d in zip(axes[0], runs):
         run = wetdem.open(d)
-        case = run.case
-        r = case["particles"]["radius"]
-        radius = 0.5 * case["drum"]["diameter"]
+        radius = 0.5 * run.case["drum"]["diameter"]
         f = run.frames[-1]
         x, y = f.position[:, 0], f.position[:, 1]
-        up = (np.hypot(x, y) > radius - 1.05 * r) & (y > 0.0)
+        up, _ = upper_wall(run.case, f)
         ax.scatter(x[~up] * 1e3, y[~up] * 1e3, s=0.6, color="0.45", linewidths=0)
         ax.scatter(x[up] * 1e3, y[up] * 1e3, s=2.0, color="tab:red", linewidths=0)
         t = np.linspace(0.0, 2.0 * math.pi, 200)
         ax.plot(radius * 1e3 * np.cos(t), radius * 1e3 * np.sin(t), color="0.2", lw=0.6)
-        drum = case["drum"]
-        alpha = drum["bridge_force_factor"] if drum["cylinder_bridges"] else "no wall bridges"
-        ax.set_title(f"alpha = {alpha}, t = {f.time:.1f} s" if drum["cylinder_bridges"]
-                     else f"{alpha}, t = {f.time:.1f} s", fontsize=9)
+        alpha = alpha_of(run.case)
+        label = "no wall bridges" if alpha is None else f"alpha = {alpha}"
+        ax.set_title(f"{label}, t = {f.time:.1f} s", fontsize=9)
         ax.set_aspect("equal")
         ax.set_xticks([])
         ax.set_yticks([])
