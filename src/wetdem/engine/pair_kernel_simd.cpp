@@ -50,8 +50,8 @@ namespace {
 // of a few consecutive particles (3.2 pairs a row, dry): where the run spans at most a vector's
 // lanes, their positions are loaded as one block and handed to the lanes by a table lookup,
 // elsewhere gathered; the same values either way.
-void load_first(const PairKernelData& d, const std::uint32_t* first, std::size_t n, VD xi[3],
-                VD& ri) {
+[[gnu::always_inline]] inline void load_first(const PairKernelData& d, const std::uint32_t* first,
+                                              std::size_t n, VD xi[3], VD& ri) {
   const D dd;
   const DI di;
   for (int q = 0; q < P; ++q) {
@@ -104,7 +104,8 @@ void load_first(const PairKernelData& d, const std::uint32_t* first, std::size_t
 // sqrt(r / V_b)): the records are contiguous, pair_record_stride = 6 doubles each, so for whole
 // vectors they are loaded as 3-vectors (the spring, then these) and the odd ones kept; the
 // lanes beyond n (the last pairs of a range) read theirs one by one, as zero beyond.
-void load_record_tails(const PairKernelData& d, std::size_t k, std::size_t n, VD tail[3]) {
+[[gnu::always_inline]] inline void load_record_tails(const PairKernelData& d, std::size_t k,
+                                                     std::size_t n, VD tail[3]) {
   static_assert(pair_record_stride == 6);
   const D dd;
   const double* rec = d.record + pair_record_stride * k;
@@ -132,7 +133,7 @@ void load_record_tails(const PairKernelData& d, std::size_t k, std::size_t n, VD
 }
 
 // A pair that no longer has a force: its record holds no spring and its results are zero.
-void end_pair(const PairKernelData& d, std::size_t k) {
+[[gnu::always_inline]] inline void end_pair(const PairKernelData& d, std::size_t k) {
   double* rec = d.record + pair_record_stride * k;
   rec[0] = rec[1] = rec[2] = 0.0;
   if (d.rolling_spring != nullptr)
