@@ -103,8 +103,19 @@ Config drum_case(bool wet) {
   return c;
 }
 
+// --species N: the timed runs with N species of the default material ([[species]] tables with no
+// keys of their own): the kernels then take each pair's numbers from the table of the pair's type
+// (engine/pair_kernel.hpp, SpeciesTypes), the cost of several species, in the bits of one (the
+// cached state's particles are all of the first species; the numbers of every type are the same).
+int g_species = 1;
+
 Config timed_case(bool wet) {
-  Config c = drum_case(wet);
+  std::string species;
+  for (int a = 0; g_species > 1 && a < g_species; ++a)
+    species += fmt::format("[[species]]\nname = \"s{}\"\n", a);
+  Config c = Config::from_string(species, "<bench --species>");
+  c.set("output.vtu_interval=0");
+  if (!wet) c.set("liquid.enabled=false");
   for (const auto& s : g_settings) c.set(s);
   return c;
 }
@@ -419,6 +430,7 @@ System tiled_drum(const System& drum, int copies, bool wet) {
     append(q.image, p.image);
     append(q.ruptures, p.ruptures);
     append(q.released_liquid, p.released_liquid);
+    append(q.species, p.species);
   }
   auto repeat = [m](auto& to, const auto& from) {
     to.clear();
@@ -640,6 +652,8 @@ int main(int argc, char** argv) {
         max_particles = std::stod(next());
       else if (a == "--set")
         g_settings.push_back(next());
+      else if (a == "--species")
+        g_species = std::stoi(next());
       else if (a == "--profile")
         g_profile = true;
       else if (a == "--rebuilds")
@@ -651,16 +665,21 @@ int main(int argc, char** argv) {
       else if (a == "--flowing-time")
         flowing_time = std::stod(next());
       else {
-        fmt::print(stderr,
-                   "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
-                   "[--scaling-bed drum|lattice|both] [--min-particles N] [--max-particles N] "
-                   "[--only wet|dry] [--threads N] "
-                   "[--profile] [--rebuilds] [--set KEY=VALUE] [--flowing-time SECONDS]\n");
+        fmt::print(
+            stderr,
+            "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
+            "[--scaling-bed drum|lattice|both] [--min-particles N] [--max-particles N] "
+            "[--only wet|dry] [--threads N] "
+            "[--profile] [--rebuilds] [--set KEY=VALUE] [--species N] [--flowing-time SECONDS]\n");
         return 2;
       }
     }
   } catch (const std::logic_error&) {  // std::stoi and friends: not a number, or out of range
     fmt::print(stderr, "wetdem_bench: {} needs a number\n", option);
+    return 2;
+  }
+  if (g_species < 1 || g_species > 255) {
+    fmt::print(stderr, "wetdem_bench: --species must be in [1, 255], got {}\n", g_species);
     return 2;
   }
   if (steps < 1 || repeats < 1 || threads[0] < 1 || !(max_particles >= 1.0)) {

@@ -34,6 +34,7 @@ set(WETDEM_CORE_SOURCES
   wetdem/run/steady.cpp
   wetdem/scene/random_placement.cpp
   wetdem/scene/scene_kind.cpp
+  wetdem/scene/species.cpp
   wetdem/scene/setup.cpp
   wetdem/state/particles.cpp
   wetdem/study/scheduler.cpp

@@ -69,6 +69,29 @@ int info(const wetdem::Config& c, bool json) {
       s.particles.size(), d.particle_mass, d.particle_radius, d.contact_law_pp, d.stiffness_pp,
       d.damping_pp, d.collision_time_pp, d.contact_law_pw, d.stiffness_pw, d.damping_pw,
       d.collision_time_pw, m.dt, d.dt_over_tc, d.neighbour_range, s.kernels(), targets);
+  if (m.species.size() > 1) {
+    // each species: its share of the particles, its material and its pairs' k and t_c
+    std::vector<std::size_t> count(m.species.size(), 0);
+    for (const std::uint8_t a : s.particles.species) ++count[a];
+    for (std::size_t a = 0; a < m.species.size(); ++a) {
+      const wetdem::SpeciesModel& sp = m.species[a];
+      std::cout << fmt::format(
+          "species {:<12} {} particles; rho = {:.6g} kg/m^3, r = {:.6g} m, Y = {:.6g} Pa, e = "
+          "{:.4g}, mu_s = {:.4g}\n",
+          sp.name, count[a], sp.density, sp.radius, sp.youngs_modulus, sp.restitution,
+          sp.friction_static);
+    }
+    for (std::size_t a = 0; a < m.species.size(); ++a)
+      for (std::size_t b = a; b < m.species.size(); ++b) {
+        const wetdem::ContactParams& p = m.species_pairs[m.species.size() * a + b];
+        std::cout << fmt::format(
+            "  pair {}-{}: mu_s = {:.4g}, mu_d = {:.4g}{}\n", m.species[a].name, m.species[b].name,
+            p.friction_static, p.friction_dynamic,
+            p.law == 0
+                ? fmt::format(", k = {:.6g} N/m, gamma = {:.6g} kg/s", p.stiffness, p.damping)
+                : "");
+      }
+  }
   for (int a = 0; a < 3; ++a)
     if (m.periodic.periodic[a])
       std::cout << fmt::format("periodic along {}     period [{:.6g}, {:.6g}) m\n",

@@ -570,6 +570,45 @@ TEST(VectorTargets, HertzMindlinBedMatchesThePortableKernel) {
       << "the Hertz-Mindlin bed fell as the linear one";
 }
 
+// Two species (scene/species.hpp): glass and steel of one radius, wet with rolling resistance,
+// and a bidisperse bed (radius ratio 2), dry. Every target must match the portable kernel (the
+// numbers of each pair gathered by its type), and the mixed run must differ from one species.
+TEST(VectorTargets, TwoSpeciesBedsMatchThePortableKernel) {
+  if (vector_targets_here().empty()) GTEST_SKIP() << "no vector target on this processor";
+  auto bed = [](const std::string& species, const std::vector<std::string>& sets,
+                double settle = 0.07) {
+    Config c = Config::from_string(species, "<two species>");
+    c.set("drum.diameter=0.05");
+    c.set("particles.count=1500");
+    c.set(fmt::format("liquid.total_volume={:.17g}", 4e-6 * 1500 / 6112.0));
+    c.set("drum.rotation_start=0.0");
+    for (const auto& x : sets) c.set(x);
+    System s = build_system(c);
+    s.initialize();
+    while (s.time < settle) s.advance();
+    return s;
+  };
+  const std::string steel =
+      "[[species]]\nname = \"glass\"\n[[species]]\nname = \"steel\"\ndensity = 7800.0\n"
+      "youngs_modulus = 2.1e11\npoisson_ratio = 0.3\nrestitution = 0.8\nfriction_static = 0.25\n"
+      "friction_dynamic = 0.2\nrolling_friction = 0.02\n";
+  const System wet = bed(steel, {"particle_wall.rolling_friction=0.1"});
+  ASSERT_EQ(wet.model.species.size(), 2u);
+  expect_every_target_matches(wet, 2000 / length_divisor, true, "two species, wet, rolling");
+  const std::string bidisperse =
+      "[[species]]\nname = \"small\"\n[[species]]\nname = \"large\"\nradius = 0.0025\n"
+      "fraction = 0.2\n";
+  // (the grid's spacing follows the largest radius: a wider drum, fewer beads)
+  const System wet2 = bed(bidisperse, {"drum.diameter=0.08", "particles.count=400"}, 0.15);
+  EXPECT_EQ(*std::max_element(wet2.particles.radius.begin(), wet2.particles.radius.end()), 0.0025);
+  const System wet2_run =
+      expect_every_target_matches(wet2, 2000 / length_divisor, false, "bidisperse, wet");
+  EXPECT_GT(wet2_run.diagnostics().bridges, 300);
+  const System one = bed("", {"particle_wall.rolling_friction=0.1"});
+  EXPECT_FALSE(same_bits(one.particles.position, wet.particles.position))
+      << "the glass-steel bed fell as the glass one";
+}
+
 // The bridge laws other than Willett's (liquid/bridge_laws.hpp), beads and the drum's wall
 // bridges: every target must match the portable kernel, with bridges apart (the force of stage A)
 // and bridge events in the compared steps.

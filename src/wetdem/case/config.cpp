@@ -785,6 +785,82 @@ void check_wall(const WallSpec& w, const std::string& origin) {
 
 }  // namespace
 
+const std::vector<std::pair<std::string, std::string>>& species_keys() {
+  static const std::vector<std::pair<std::string, std::string>> keys = {
+      {"density", "particles.density"},
+      {"youngs_modulus", "particles.youngs_modulus"},
+      {"poisson_ratio", "particles.poisson_ratio"},
+      {"radius", "particles.radius"},
+      {"radius_std", "particles.radius_std"},
+      {"fraction", ""},
+      {"restitution", "particle_particle.restitution"},
+      {"friction_static", "particle_particle.friction_static"},
+      {"friction_dynamic", "particle_particle.friction_dynamic"},
+      {"rolling_friction", "particle_particle.rolling_friction"},
+      {"contact_angle", "liquid.contact_angle"}};
+  return keys;
+}
+
+namespace {
+// One [[species]] table, checked: its name (letters, digits, '_', '-', unique), each key known
+// and in the range of the case key it stands for (fraction: (0, 1]).
+SpeciesSpec read_species(const toml::table& t, const std::vector<SpeciesSpec>& before,
+                         const std::string& origin) {
+  SpeciesSpec sp;
+  sp.name = fmt::format("species{}", before.size());
+  for (const auto& [k_entry, v_entry] : t) {
+    const std::string k(k_entry.str());
+    const toml::node& v = v_entry;
+    const std::string loc = where(v, origin);
+    if (k == "name") {
+      const auto name = v.value<std::string>();
+      const bool plain =
+          name && !name->empty() && std::all_of(name->begin(), name->end(), [](char ch) {
+            return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-';
+          });
+      if (!plain)
+        throw InputError(fmt::format(
+            "{}: species.name = {} is not allowed (allowed: a string of letters, digits, '_' and "
+            "'-')",
+            loc, show(v)));
+      sp.name = *name;
+      continue;
+    }
+    const auto& keys = species_keys();
+    const auto it =
+        std::find_if(keys.begin(), keys.end(), [&](const auto& e) { return e.first == k; });
+    if (it == keys.end()) {
+      std::string allowed = "name";
+      for (const auto& e : keys) allowed += ", " + e.first;
+      throw InputError(
+          fmt::format("{}: unknown key '{}' in [[species]] (allowed: {})", loc, k, allowed));
+    }
+    bool ok;
+    const double x = number_of(v, ok);
+    if (it->second.empty()) {  // fraction
+      if (!ok || !(x > 0.0 && x <= 1.0))
+        throw InputError(fmt::format(
+            "{}: species.fraction = {} is not allowed (allowed: (0, 1], the share of the "
+            "particles a scene creates)",
+            loc, show(v)));
+    } else {
+      const KeySpec* spec = find_key(it->second);
+      if (!ok || !std::isfinite(x) || !in_range(*spec, x))
+        throw InputError(fmt::format("{}: species.{} = {} is not allowed (allowed: {}{}{}, as {})",
+                                     loc, k, show(v), range_text(*spec),
+                                     spec->unit == "-" ? "" : " ",
+                                     spec->unit == "-" ? "" : spec->unit, it->second));
+    }
+    sp.values[k] = x;
+  }
+  for (const auto& other : before)
+    if (other.name == sp.name)
+      throw InputError(fmt::format("{}: two [[species]] are named '{}' (each needs its own name)",
+                                   origin, sp.name));
+  return sp;
+}
+}  // namespace
+
 bool is_wall_key(const std::string& key) {
   if (key.rfind("wall.", 0) != 0 || std::count(key.begin(), key.end(), '.') != 2) return false;
   const std::string k = key.substr(key.rfind('.') + 1);
@@ -846,6 +922,21 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
         }
         check_wall(w, origin);
         walls_.push_back(w);
+      }
+      continue;
+    }
+    if (sec == "species") {
+      const auto* arr = sec_node.as_array();
+      if (!arr)
+        throw InputError(fmt::format("{}: 'species' must be an array of tables ([[species]])",
+                                     where(sec_node, origin)));
+      for (const auto& snode : *arr) {
+        const auto* st = snode.as_table();
+        if (!st) throw InputError(fmt::format("{}: each [[species]] must be a table", origin));
+        species_.push_back(read_species(*st, species_, origin));
+        if (species_.size() > 255)
+          throw InputError(
+              fmt::format("{}: more than 255 [[species]] (allowed: 1 to 255)", origin));
       }
       continue;
     }
@@ -1012,6 +1103,14 @@ void Config::write(std::ostream& os, bool with_comments) const {
        << "\nangular_velocity = " << format_value(ConfigValue{w.angular_velocity})
        << "\nbridges = " << (w.bridges ? "true" : "false")
        << "\nbridge_force_factor = " << format_value(ConfigValue{w.bridge_force_factor}) << "\n";
+  }
+  for (const auto& sp : species_) {
+    os << "\n[[species]]\nname = " << format_value(ConfigValue{sp.name}) << "\n";
+    for (const auto& [k, unused] : species_keys()) {
+      (void)unused;
+      const auto it = sp.values.find(k);
+      if (it != sp.values.end()) os << k << " = " << format_value(ConfigValue{it->second}) << "\n";
+    }
   }
 }
 

@@ -58,6 +58,26 @@ struct WallSpec {
   double bridge_force_factor = 0.25;  // alpha [-]
 };
 
+// One species of particles ([[species]] in the case file; scene/species.hpp). A key left out
+// takes the case's value: the material of particles.*, particle_particle.restitution and
+// friction_*, liquid.contact_angle.
+struct SpeciesSpec {
+  std::string name;
+  // key -> value in SI units (angles in degrees, as written): density, youngs_modulus,
+  // poisson_ratio, radius, radius_std, fraction, restitution, friction_static,
+  // friction_dynamic, rolling_friction, contact_angle
+  std::map<std::string, double> values;
+  // the value of `key`, or the case's key `fallback` where the species does not set it
+  double get(const std::string& key, double fallback) const {
+    const auto it = values.find(key);
+    return it == values.end() ? fallback : it->second;
+  }
+};
+
+// The keys a [[species]] table may have besides `name`, each with the case key whose range and
+// unit it takes (and whose value it defaults to; fraction: "", default 1).
+const std::vector<std::pair<std::string, std::string>>& species_keys();
+
 class Config {
  public:
   // The built-in default case (the thesis' drum, Table 1, 25 RPM, wet case 4).
@@ -75,6 +95,7 @@ class Config {
   Vec3 get_vec3(const std::string& key) const;
   const std::vector<double>& get_list(const std::string& key) const;
   const std::vector<WallSpec>& walls() const { return walls_; }
+  const std::vector<SpeciesSpec>& species() const { return species_; }
   // Keys the user gave (not defaults).
   bool is_set(const std::string& key) const;
 
@@ -91,6 +112,7 @@ class Config {
   std::map<std::string, ConfigValue> values_;
   std::map<std::string, bool> user_set_;
   std::vector<WallSpec> walls_;
+  std::vector<SpeciesSpec> species_;
   std::string base_dir_ = ".";
 };
 

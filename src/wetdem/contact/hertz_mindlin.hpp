@@ -38,23 +38,29 @@
 
 namespace wetdem {
 
-struct HertzMindlin {
+// The law's parameters, of number type F: double, or (HertzMindlinOf<VD>, in the kernels of
+// several species) a vector of each lane's pair's (its fields in this order, F only:
+// contact/contact_laws.hpp, LawFields).
+template <class F = double>
+struct HertzMindlinOf {
   static constexpr const char* name = "hertz_mindlin";
   static constexpr bool needs_mass = true;  // the kernels gather m* for the damping
-  double youngs_star = 0.0;                 // E* [Pa]
-  double shear_star = 0.0;                  // G* [Pa]
-  double beta = 0.0;                        // ln e / sqrt(ln^2 e + pi^2) [-], <= 0
+  template <class G>
+  using Of = HertzMindlinOf<G>;
+  F youngs_star{};  // E* [Pa]
+  F shear_star{};   // G* [Pa]
+  F beta{};         // ln e / sqrt(ln^2 e + pi^2) [-], <= 0
   // the lane form's factors (make)
-  double normal_factor = 0.0;            // 4/3 E* [Pa]: f_el = normal_factor sqrt(R* delta) delta
-  double normal_stiffness_factor = 0.0;  // 2 E* [Pa]: S_n = factor sqrt(R* delta)
-  double tangential_factor = 0.0;        // 8 G* [Pa]: k_t = factor sqrt(R* delta)
-  double damping_factor = 0.0;           // -2 sqrt(5/6) beta [-] >= 0
-  double rolling_stiffness_ratio = 0.0;  // k_r / (4/3 E* sqrt(R* delta)) [-]
-  double rolling_damping_ratio = 0.0;    // gamma_r / gamma_n [-]
+  F normal_factor{};            // 4/3 E* [Pa]: f_el = normal_factor sqrt(R* delta) delta
+  F normal_stiffness_factor{};  // 2 E* [Pa]: S_n = factor sqrt(R* delta)
+  F tangential_factor{};        // 8 G* [Pa]: k_t = factor sqrt(R* delta)
+  F damping_factor{};           // -2 sqrt(5/6) beta [-] >= 0
+  F rolling_stiffness_ratio{};  // k_r / (4/3 E* sqrt(R* delta)) [-]
+  F rolling_damping_ratio{};    // gamma_r / gamma_n [-]
 
-  static HertzMindlin make(double youngs_star, double shear_star, double restitution,
-                           double rolling_stiffness_ratio, double rolling_damping_ratio) {
-    HertzMindlin h;
+  static HertzMindlinOf make(double youngs_star, double shear_star, double restitution,
+                             double rolling_stiffness_ratio, double rolling_damping_ratio) {
+    HertzMindlinOf h;
     h.youngs_star = youngs_star;
     h.shear_star = shear_star;
     const double ln_e = std::log(restitution);
@@ -95,6 +101,7 @@ struct HertzMindlin {
   // 4/5 B(2/5, 1/2) (15/16)^(2/5) = 4 Gamma(2/5) Gamma(1/2) / (5 Gamma(9/10)) (15/16)^(2/5)
   static constexpr double hertz_collision_constant = 2.8682656991953315;
 };
+using HertzMindlin = HertzMindlinOf<double>;
 
 // Effective shear modulus G* [Pa] of two bodies (Mindlin): 1/G* = 2(2 - nu)(1 + nu)/E summed.
 inline double effective_shear_modulus(double y_i, double nu_i, double y_j, double nu_j) {
@@ -108,8 +115,8 @@ inline double effective_shear_modulus(double y_i, double nu_i, double y_j, doubl
 #ifdef WETDEM_LAW_LANES
 // The lane form (engine/pair_lanes-inl.h): the coefficients of one touching contact, for T = double
 // or a vector of pairs. overlap <= 0 (lanes that do not touch) gives zeros, never NaN.
-template <class T>
-[[gnu::always_inline]] inline void contact_coefficients(const ::wetdem::HertzMindlin& law,
+template <class T, class F>
+[[gnu::always_inline]] inline void contact_coefficients(const ::wetdem::HertzMindlinOf<F>& law,
                                                         const T& overlap, const T& reduced_radius,
                                                         const T& reduced_mass,
                                                         LawCoefficients<T>& c) {

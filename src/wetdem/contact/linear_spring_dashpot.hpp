@@ -17,21 +17,27 @@
 
 namespace wetdem {
 
-struct LinearSpringDashpot {
+// The law's parameters, of number type F: double, or (LinearSpringDashpotOf<VD>, in the kernels
+// of several species) a vector of each lane's pair's (its fields in this order, F only:
+// contact/contact_laws.hpp, LawFields).
+template <class F = double>
+struct LinearSpringDashpotOf {
   static constexpr const char* name = "linear";
   static constexpr bool needs_mass = false;
-  double stiffness = 0.0;             // k [N/m]
-  double damping = 0.0;               // gamma [kg/s]
-  double tangential_stiffness = 0.0;  // k_t [N/m]
-  double tangential_damping = 0.0;    // gamma_t [kg/s]
-  double rolling_stiffness = 0.0;     // k_r [N/m]
-  double rolling_damping = 0.0;       // gamma_r [kg/s]
+  template <class G>
+  using Of = LinearSpringDashpotOf<G>;
+  F stiffness{};             // k [N/m]
+  F damping{};               // gamma [kg/s]
+  F tangential_stiffness{};  // k_t [N/m]
+  F tangential_damping{};    // gamma_t [kg/s]
+  F rolling_stiffness{};     // k_r [N/m]
+  F rolling_damping{};       // gamma_r [kg/s]
   // -1/k_t and -1/k_r, or 0 where the spring is off
-  double minus_inverse_tangential_stiffness = 0.0;
-  double minus_inverse_rolling_stiffness = 0.0;
+  F minus_inverse_tangential_stiffness{};
+  F minus_inverse_rolling_stiffness{};
 
-  static LinearSpringDashpot make(double k, double gamma, double k_t, double gamma_t, double k_r,
-                                  double gamma_r) {
+  static LinearSpringDashpotOf make(double k, double gamma, double k_t, double gamma_t, double k_r,
+                                    double gamma_r) {
     return {k,
             gamma,
             k_t,
@@ -51,6 +57,7 @@ struct LinearSpringDashpot {
     tc = wetdem::collision_time(stiffness, damping, reduced_mass);
   }
 };
+using LinearSpringDashpot = LinearSpringDashpotOf<double>;
 
 }  // namespace wetdem
 
@@ -58,11 +65,11 @@ struct LinearSpringDashpot {
 
 #ifdef WETDEM_LAW_LANES
 // The lane form (engine/pair_lanes-inl.h): constants, and k delta (the same product for every
-// target, so the same bits as before the laws were split).
-template <class T>
-[[gnu::always_inline]] inline void contact_coefficients(const ::wetdem::LinearSpringDashpot& law,
-                                                        const T& overlap, const T& /*radius*/,
-                                                        const T& /*mass*/, LawCoefficients<T>& c) {
+// target, so the same bits as before the laws were split). F = T: each lane its pair's numbers.
+template <class T, class F>
+[[gnu::always_inline]] inline void contact_coefficients(
+    const ::wetdem::LinearSpringDashpotOf<F>& law, const T& overlap, const T& /*radius*/,
+    const T& /*mass*/, LawCoefficients<T>& c) {
   c.elastic = T(law.stiffness) * overlap;
   c.damping = T(law.damping);
   c.tangential_stiffness = T(law.tangential_stiffness);

@@ -19,7 +19,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
+#include <cstring>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "wetdem/core/constants.hpp"
@@ -90,7 +92,9 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const LiquidM
   const double* x = d.position;
   const double* v = d.velocity;
   const double* w = d.angular_velocity;
-  const Law& law = std::get<Law>(d.law.laws);
+  const Law& pass_law = std::get<Law>(d.law.laws);
+  const auto pass_friction = pair_lanes::friction_of<double>(d.law);
+  const bool typed = d.types.count > 1;  // several species: each pair its type's numbers
   PairRecord* record = pairs.record.data();
   for (std::size_t k = k0; k < k1; ++k) {
     const std::size_t i = d.first[k], j = d.second[k];
@@ -146,8 +150,12 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const LiquidM
     in.separation_scale = rec.separation_scale;
     in.rupture_distance = rec.rupture_distance;
     if constexpr (Law::needs_mass) in.mass = pair_lanes::reduced_mass(d.inv_mass[i], d.inv_mass[j]);
+    const lanes::PairLawParams* type_law =
+        typed ? &d.types.laws[d.types.count * d.types.species[i] + d.types.species[j]] : nullptr;
+    const Law& law = typed ? std::get<Law>(type_law->laws) : pass_law;
+    const auto friction = typed ? pair_lanes::friction_of<double>(*type_law) : pass_friction;
     pair_lanes::PairOut<double, bool> out;
-    pair_lanes::pair_force<Law, Bridge>(d.law, law, in, out);
+    pair_lanes::pair_force<Law, Bridge>(d.law, law, friction, in, out);
     Vec3 f{out.force[0], out.force[1], out.force[2]};
     Vec3 ti{out.torque_i[0], out.torque_i[1], out.torque_i[2]};
     Vec3 tj{out.torque_j[0], out.torque_j[1], out.torque_j[2]};
@@ -155,8 +163,9 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const LiquidM
     if (Rolling && gap < 0.0) {  // rolling resistance (engine/pair_lanes-inl.h)
       double* xr = &pairs.rolling_spring[k].x;
       double tr[3];
-      pair_lanes::rolling_torque<double, bool>(d.law, out.law, out.normal, out.reduced_radius,
-                                               in.wi, in.wj, out.normal_force_abs, xr, tr);
+      pair_lanes::rolling_torque<double, bool>(d.law, out.law, friction.rolling, out.normal,
+                                               out.reduced_radius, in.wi, in.wj,
+                                               out.normal_force_abs, xr, tr);
       ti -= Vec3{tr[0], tr[1], tr[2]};
       tj += Vec3{tr[0], tr[1], tr[2]};
     }
@@ -239,6 +248,7 @@ void System::prepare_force_pass(bool bodies_as_before) {
   if (region_ready_.size() < max_threads) region_ready_.resize(max_threads);
   ++pass_sequence_;
   pair_sums_.resize(2 * n);  // forces, then torques, per particle; all zero between passes
+  if (!bodies_as_before) prepare_species_types();
   // the walls' parameters for the vector wall kernel (WallKernelData::walls)
   other_wall_shapes_ = walls_of_other_shapes(model.walls);
   if (simd_pass()) {
@@ -261,6 +271,43 @@ void System::prepare_force_pass(bool bodies_as_before) {
       q[14] = wall.bridges ? 1.0 : 0.0;
     }
   }
+}
+
+// The numbers of each type of contact where there are several species (Model::species_pairs,
+// species_walls): as the kernels read them (engine/pair_kernel.hpp, SpeciesTypes), for the
+// pass's contact laws.
+void System::prepare_species_types() {
+  const std::size_t s = model.species.size();
+  if (s <= 1) return;
+  auto build = [&](const std::vector<ContactParams>& types, std::uint8_t law,
+                   std::vector<lanes::PairLawParams>& laws, std::vector<double>& numbers) {
+    laws.clear();
+    for (const ContactParams& c : types) laws.push_back(law_params(c, model));
+    visit_contact_law(law, ContactLaws{}, [&](const auto& pass_law) {
+      using Law = std::decay_t<decltype(pass_law)>;
+      constexpr std::size_t fields = law_field_count<Law>;
+      numbers.assign(type_stride<Law> * laws.size(), 0.0);
+      for (std::size_t t = 0; t < laws.size(); ++t) {
+        double* q = numbers.data() + type_stride<Law> * t;
+        std::memcpy(q, &std::get<Law>(laws[t].laws), sizeof(Law));
+        q[fields] = laws[t].friction_static;
+        q[fields + 1] = laws[t].friction_dynamic;
+        q[fields + 2] = laws[t].rolling_friction;
+      }
+    });
+  };
+  build(model.species_pairs, model.particle_particle.law, pair_type_laws_, pair_type_numbers_);
+  build(model.species_walls, model.particle_wall.law, wall_type_laws_, wall_type_numbers_);
+}
+
+SpeciesTypes System::species_types(bool pairs_of_particles) const {
+  SpeciesTypes t;
+  if (model.species.size() <= 1) return t;
+  t.count = static_cast<std::uint32_t>(model.species.size());
+  t.species = particles.species.data();
+  t.numbers = pairs_of_particles ? pair_type_numbers_.data() : wall_type_numbers_.data();
+  t.laws = pairs_of_particles ? pair_type_laws_.data() : wall_type_laws_.data();
+  return t;
 }
 
 System::KickResult System::force_pass(bool kick, bool drift) {
@@ -311,6 +358,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   d.capillary_force = pairs.capillary_force.data();
   d.store_outputs = !drift;  // a fused step is looked at by no one
   d.law = law_params(pp, model);
+  d.types = species_types(true);
   d.inv_mass = particles.inv_mass.data();
   d.rolling_spring = pp.rolling ? vec3_doubles(pairs.rolling_spring.data()) : nullptr;
   d.bridge_volume = lubrication ? pairs.bridge_volume.data() : nullptr;
@@ -338,6 +386,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   const Wall* walls = model.walls.data();
   const ContactParams pw = model.particle_wall;
   const lanes::PairLawParams pw_law = law_params(pw, model);
+  const SpeciesTypes wall_types = species_types(false);
   const double* wt_shape = wall_table.shaped ? wall_table.capillary_shape.data() : nullptr;
   const bool wet = liq.enabled;
   const double dt = model.dt;
@@ -402,15 +451,19 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
       const Vec3 vc = v[p] + cross(w[p], arm) - wall.surface_velocity(xp + arm);
       if (gap < 0.0) {
         const Kinematics kin{nrm, -gap, vc, w[p], rp, dt};
+        // the numbers of the particle's species at the walls where there are several
+        const bool typed = wall_types.count > 1;
+        const ContactParams& pwc = typed ? model.species_walls[wall_types.species[p]] : pw;
+        const lanes::PairLawParams& pwl = typed ? wall_types.laws[wall_types.species[p]] : pw_law;
         // the law's coefficients (a wall: r* = r_p, m* = m_p), then the shared slots
         pair_lanes::LawCoefficients<double> co;
         const double m_star = Law::needs_mass ? pair_lanes::reduced_mass(inv_mass[p], 0.0) : 0.0;
-        contact_coefficients(std::get<Law>(pw_law.laws), -gap, rp, m_star, co);
+        contact_coefficients(std::get<Law>(pwl.laws), -gap, rp, m_star, co);
         const ContactStiffness stiffness{
             co.elastic,           co.damping,        co.tangential_stiffness, co.tangential_damping,
             co.rolling_stiffness, co.rolling_damping};
         ContactHistory h{rec.sliding_spring, pw.rolling ? wt_rolling_spring[slot] : Vec3{}};
-        const ContactForce cf = evaluate_contact(pw, stiffness, kin, h);
+        const ContactForce cf = evaluate_contact(pwc, stiffness, kin, h);
         rec.sliding_spring = h.sliding_spring;
         if (pw.rolling) wt_rolling_spring[slot] = h.rolling_spring;
         fn = cf.normal_force;
@@ -518,7 +571,8 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
                                  pw_law,
                                  pw.rolling ? vec3_doubles(wt_rolling_spring) : nullptr,
                                  inv_mass,
-                                 wt_shape};
+                                 wt_shape,
+                                 wall_types};
   const FinishData finish_data{vec3_doubles(force_out),
                                vec3_doubles(torque_out),
                                0,

@@ -110,6 +110,20 @@ struct DerivedNumbers {
   double bond = 0, capillary_number = 0;
 };
 
+// One species of particles ([[species]], case/config.hpp SpeciesSpec): its material and its
+// share of the particles a scene creates. A run without [[species]] has one, from particles.*.
+struct SpeciesModel {
+  std::string name;
+  double density = 0.0;                   // rho_p [kg/m^3]
+  double youngs_modulus = 0.0;            // Y [Pa]
+  double poisson_ratio = 0.0;             // nu [-]
+  double radius = 0.0, radius_std = 0.0;  // r (mean), its std (0: all r) [m]
+  double fraction = 1.0;                  // share of the particles created by a scene [-]
+  double restitution = 0.0;               // e with a particle of its own kind [-]
+  double friction_static = 0.0, friction_dynamic = 0.0, rolling_friction = 0.0;  // [-]
+  double contact_angle = 0.0;                                                    // theta [rad]
+};
+
 struct Model {
   double dt = 2.5e-6;
   double end_time = 10.0;
@@ -117,6 +131,12 @@ struct Model {
   double max_speed = 100.0;
   ContactParams particle_particle;
   ContactParams particle_wall;
+  // Several species (more than one entry; else one, the particles.* material, and the two
+  // vectors below empty): the parameters of the pair of species (a, b) at a S + b and of
+  // species a at the walls at a, by the mixing rules (scene/species.hpp). particle_particle and
+  // particle_wall then hold the pass's law and flags (rolling: on where any type has it).
+  std::vector<SpeciesModel> species;
+  std::vector<ContactParams> species_pairs, species_walls;
   LiquidModel liquid;
   DrumModel drum;
   std::vector<Wall> walls;

@@ -15,6 +15,28 @@ namespace wetdem {
 
 struct Wall;  // walls/wall.hpp
 
+// Several species (Model::species): the numbers of one type of contact (a species pair; or a
+// species at the walls) in `SpeciesTypes::numbers`: law L's fields (all doubles, in their order:
+// contact/contact_laws.hpp), then mu_s, mu_d and mu_r, type_stride<L> doubles a type.
+template <class L>
+inline constexpr std::size_t law_field_count = sizeof(L) / sizeof(double);
+template <class L>
+inline constexpr std::size_t type_stride = law_field_count<L> + 3;
+
+// The species of the particles and the numbers of each type of contact, where a run has more than
+// one species (count > 1); else count 1 and null arrays: every contact has the pass's numbers
+// (lanes::PairLawParams). A pair (i, j) is of type S species[i] + species[j]; a particle at a
+// wall of type species[i].
+namespace lanes {
+struct PairLawParams;
+}
+struct SpeciesTypes {
+  std::uint32_t count = 1;                     // S
+  const std::uint8_t* species = nullptr;       // per particle
+  const double* numbers = nullptr;             // type_stride<L> per type, for the pass's law L
+  const lanes::PairLawParams* laws = nullptr;  // per type (the portable kernels read these)
+};
+
 namespace lanes {
 // Constant parameters of the law of one contact type (particle-particle, or particle-wall).
 struct PairLawParams {
@@ -81,6 +103,7 @@ struct PairKernelData {
   // outputs read (a fused step, looked at by no one, skips them; an ended pair's are zeroed).
   bool store_outputs;
   lanes::PairLawParams law;
+  SpeciesTypes types;  // several species: each pair's numbers by its type
 };
 
 inline constexpr std::size_t pair_record_stride = 6;          // doubles per PairRecord
@@ -172,6 +195,7 @@ struct WallKernelData {
   double* rolling_spring;         // 3 per entry where law.rolling, else null
   const double* inv_mass;         // per particle, for a law that needs m* (else null)
   const double* capillary_shape;  // per entry, for a bridge law with a third term (else null)
+  SpeciesTypes types;             // several species: each entry's numbers by its species
 };
 void wall_kernel_simd(const WallKernelData& d, std::size_t s0, std::size_t s1);
 

@@ -269,6 +269,40 @@ std::size_t find_forces(const PairKernelData& d, std::size_t k0, std::size_t k1,
   return count;
 }
 
+// The numbers of a contact law as vectors: every lane the same (one species), or each lane those of
+// its contact's type (several species: SpeciesTypes, gathered from the type table). Law's fields
+// are all doubles and LawNumbers' all VD, in the same order (contact/contact_laws.hpp).
+template <class Law>
+using LawNumbers = typename Law::template Of<VD>;
+template <class Law>
+[[gnu::always_inline]] inline LawNumbers<Law> broadcast_law(const Law& law) {
+  constexpr std::size_t fields = law_field_count<Law>;
+  static_assert(sizeof(LawNumbers<Law>) == fields * sizeof(VD), "a law of doubles only");
+  double q[fields];
+  std::memcpy(q, &law, sizeof(Law));
+  LawNumbers<Law> r;
+  for (std::size_t f = 0; f < fields; ++f) {
+    const VD v(q[f]);
+    std::memcpy(reinterpret_cast<char*>(&r) + f * sizeof(VD), &v, sizeof(VD));
+  }
+  return r;
+}
+// The numbers of the types type[0, W) of the lanes (indices into t.numbers).
+template <class Law>
+[[gnu::always_inline]] inline void type_numbers(const SpeciesTypes& t, std::uint32_t* type,
+                                                LawNumbers<Law>& law,
+                                                lanes::Friction<VD>& friction) {
+  constexpr std::size_t fields = law_field_count<Law>;
+  const VI at = times(load_indices(type, W, type), type_stride<Law>);
+  for (std::size_t f = 0; f < fields; ++f) {
+    const VD v = gather(at, t.numbers + f);
+    std::memcpy(reinterpret_cast<char*>(&law) + f * sizeof(VD), &v, sizeof(VD));
+  }
+  friction.sliding_static = gather(at, t.numbers + fields);
+  friction.sliding_dynamic = gather(at, t.numbers + fields + 1);
+  friction.rolling = gather(at, t.numbers + fields + 2);
+}
+
 // Stage B over the pairs in work[0, count): the whole law, results stored to their pairs.
 // Touching pairs (apart false): torques go to lists.torque at the work entry's place after
 // lists.n_touching. Bridged pairs apart (apart true, bonded_work unread): no torques, and the
@@ -277,8 +311,12 @@ template <class Law, class Bridge>
 void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
                      const std::uint32_t* bonded_work, std::size_t count, const PairLists& lists,
                      bool apart) {
-  const Law& law = std::get<Law>(d.law.laws);
-  alignas(64) std::uint32_t first[W], second[W], pair[W];
+  const LawNumbers<Law> pass_law = broadcast_law(std::get<Law>(d.law.laws));
+  const lanes::Friction<VD> pass_friction = lanes::friction_of<VD>(d.law);
+  LawNumbers<Law> typed_law;
+  lanes::Friction<VD> typed_friction;
+  const bool typed = d.types.count > 1;  // several species: each pair its type's numbers
+  alignas(64) std::uint32_t first[W], second[W], pair[W], type[W];
   for (std::size_t m = 0; m < count; m += W) {
     const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
     if constexpr (N >= 8) {
@@ -339,8 +377,15 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
         bonded |= static_cast<std::uint64_t>(bonded_work[m + l]) << l;
       in.bonded = mask_of(bonded);
     }
+    if (typed) {
+      for (unsigned l = 0; l < W; ++l)
+        type[l] = d.types.count * d.types.species[first[l]] + d.types.species[second[l]];
+      type_numbers<Law>(d.types, type, typed_law, typed_friction);
+    }
+    const LawNumbers<Law>& law = typed ? typed_law : pass_law;
+    const lanes::Friction<VD>& friction = typed ? typed_friction : pass_friction;
     lanes::PairOut<VD, VM> out;
-    lanes::pair_force<Law, Bridge>(d.law, law, in, out);
+    lanes::pair_force<Law, Bridge>(d.law, law, friction, in, out);
     if (apart) {  // lubrication: F_l n (engine/pair_lanes-inl.h)
       alignas(64) double vb[W];
       for (unsigned l = 0; l < W; ++l) vb[l] = l < n ? d.bridge_volume[pair[l]] : 0.0;
@@ -354,8 +399,8 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     } else if (d.law.rolling) {  // rolling resistance (every pair here touches)
       VD xr[3], tr[3];
       load3(d.rolling_spring, 3, pair, xr);
-      lanes::rolling_torque<VD, VM>(d.law, out.law, out.normal, out.reduced_radius, in.wi, in.wj,
-                                    out.normal_force_abs, xr, tr);
+      lanes::rolling_torque<VD, VM>(d.law, out.law, friction.rolling, out.normal,
+                                    out.reduced_radius, in.wi, in.wj, out.normal_force_abs, xr, tr);
       for (int c = 0; c < 3; ++c) {
         out.torque_i[c] = out.torque_i[c] - tr[c];
         out.torque_j[c] = out.torque_j[c] + tr[c];
@@ -529,8 +574,13 @@ template <class Law, class Bridge>
 void WallKernelOf(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   constexpr std::size_t wall_chunk = 512;
   const VD zero(0.0), one(1.0), half(0.5), infinity(INFINITY);
-  const Law& law = std::get<Law>(d.law.laws);
-  const VD mu_s(d.law.friction_static), mu_d(d.law.friction_dynamic), dt(d.law.dt);
+  const LawNumbers<Law> pass_law = broadcast_law(std::get<Law>(d.law.laws));
+  const lanes::Friction<VD> pass_friction = lanes::friction_of<VD>(d.law);
+  LawNumbers<Law> typed_law;
+  lanes::Friction<VD> typed_friction;
+  const bool typed = d.types.count > 1;  // several species: each entry its species' numbers
+  alignas(64) std::uint32_t type[W];
+  const VD dt(d.law.dt);
   // Up to a vector's lanes of walls: each wall parameter in one vector (lane u: wall u), handed
   // to the lanes by a table lookup instead of a gather
   const D dd;
@@ -696,6 +746,14 @@ void WallKernelOf(const WallKernelData& d, std::size_t s0, std::size_t s1) {
                         (vp[2] + (wp[0] * arm[1] - wp[1] * arm[0])) - sv[2]};
       const VD vn = vc[0] * nrm[0] + vc[1] * nrm[1] + vc[2] * nrm[2];
       // the contact law's coefficients (r* = r_p, m* = m_p), then the normal force
+      if (typed) {
+        for (unsigned l = 0; l < W; ++l) type[l] = d.types.species[lane_particle[l]];
+        type_numbers<Law>(d.types, type, typed_law, typed_friction);
+      }
+      const LawNumbers<Law>& law = typed ? typed_law : pass_law;
+      const lanes::Friction<VD>& friction = typed ? typed_friction : pass_friction;
+      const VD& mu_s = friction.sliding_static;
+      const VD& mu_d = friction.sliding_dynamic;
       lanes::LawCoefficients<VD> co;
       VD mass = zero;
       if constexpr (Law::needs_mass) mass = lanes::reduced_mass(gather(p, d.inv_mass), zero);
@@ -716,8 +774,8 @@ void WallKernelOf(const WallKernelData& d, std::size_t s0, std::size_t s1) {
         VD rolling_spring[3], rolling[3];
         gather3(e, d.rolling_spring, rolling_spring);
         const VD still[3] = {zero, zero, zero};
-        lanes::rolling_torque<VD, VM>(d.law, co, nrm, g.rp, wp, still, fn_abs, rolling_spring,
-                                      rolling);
+        lanes::rolling_torque<VD, VM>(d.law, co, friction.rolling, nrm, g.rp, wp, still, fn_abs,
+                                      rolling_spring, rolling);
         for (int c = 0; c < 3; ++c) {
           store_all(rolling_spring[c], new_rolling[c]);
           store_all(rolling[c], t_rolling[c]);

@@ -92,6 +92,17 @@ struct LawCoefficients {
   T rolling_stiffness, rolling_damping, minus_inverse_rolling_stiffness;
 };
 
+// The Coulomb limits' coefficients of a contact: mu_s, mu_d, mu_r [-] (the pass's, or with several
+// species each lane's pair's).
+template <class T>
+struct Friction {
+  T sliding_static, sliding_dynamic, rolling;
+};
+template <class T>
+inline Friction<T> friction_of(const PairLawParams& p) {
+  return {T(p.friction_static), T(p.friction_dynamic), T(p.rolling_friction)};
+}
+
 // The laws' lane parts: contact_coefficients(law, overlap, r*, m*, c) of each contact law,
 // capillary_magnitude(law, gap, F at contact, scale, shape) of each bridge law.
 #define WETDEM_LAW_LANES
@@ -222,9 +233,12 @@ template <class T, class M>
 
 // The whole law for a pair with a force (touching, or bridged / an empty contact while apart):
 // contact law Law (its parameters `law`), bridge law Bridge.
-template <class Law, class Bridge, class T, class M>
-[[gnu::always_inline]] inline void pair_force(const PairLawParams& p, const Law& law,
-                                              const PairIn<T, M>& in, PairOut<T, M>& out) {
+// `law`: the contact law's numbers (Law, or Law::Of<T>: each lane its pair's where there are
+// several species), `friction` the Coulomb limits' coefficients.
+template <class Law, class Bridge, class LawNumbers, class T, class M>
+[[gnu::always_inline]] inline void pair_force(const PairLawParams& p, const LawNumbers& law,
+                                              const Friction<T>& friction, const PairIn<T, M>& in,
+                                              PairOut<T, M>& out) {
   const T dist = in.dist;
   const T gap = dist - in.ri - in.rj;  // (as gap_of)
   out.gap = gap;
@@ -267,9 +281,9 @@ template <class Law, class Bridge, class T, class M>
   const T kt = co.tangential_stiffness, gt = co.tangential_damping;
   T ft[3] = {(-kt) * s[0] - gt * vt[0], (-kt) * s[1] - gt * vt[1], (-kt) * s[2] - gt * vt[2]};
   const T f2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
-  const T limit_static = T(p.friction_static) * fn_abs;
+  const T limit_static = friction.sliding_static * fn_abs;
   const M slips = f2 > limit_static * limit_static;
-  const T scale = T(p.friction_dynamic) * fn_abs / sqrt_(select(slips, f2, T(1.0)));
+  const T scale = friction.sliding_dynamic * fn_abs / sqrt_(select(slips, f2, T(1.0)));
   const T inv_kt = co.minus_inverse_tangential_stiffness;
   for (int k = 0; k < 3; ++k) {
     const T capped = ft[k] * scale;
@@ -314,14 +328,14 @@ template <class Law, class Bridge, class T, class M>
 // contact law (c) and the cap mu_r |f_n|; the torque pair tau_i -= r* n x F_r,
 // tau_j += r* n x F_r. `spring` in and out; `torque` the r* n x F_r.
 template <class T, class M>
-inline void rolling_torque(const PairLawParams& p, const LawCoefficients<T>& c, const T n[3],
-                           const T& r_star, const T wi[3], const T wj[3], const T& normal_force_abs,
-                           T spring[3], T torque[3]) {
+inline void rolling_torque(const PairLawParams& p, const LawCoefficients<T>& c,
+                           const T& rolling_friction, const T n[3], const T& r_star, const T wi[3],
+                           const T wj[3], const T& normal_force_abs, T spring[3], T torque[3]) {
   const T wij[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
   const T mr = -r_star;
   const T vr[3] = {(wij[1] * n[2] - wij[2] * n[1]) * mr, (wij[2] * n[0] - wij[0] * n[2]) * mr,
                    (wij[0] * n[1] - wij[1] * n[0]) * mr};
-  const T limit = T(p.rolling_friction) * normal_force_abs;
+  const T limit = rolling_friction * normal_force_abs;
   T f[3];
   spring_dashpot_slider<T, M>(n, vr, c.rolling_stiffness, c.rolling_damping,
                               c.minus_inverse_rolling_stiffness, limit, limit, T(p.dt), spring, f);

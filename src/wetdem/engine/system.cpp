@@ -13,6 +13,7 @@
 #include "wetdem/core/error.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
 #include "wetdem/scene/random_placement.hpp"
+#include "wetdem/scene/species.hpp"
 
 namespace wetdem {
 
@@ -311,6 +312,24 @@ std::size_t System::apply_pour() {
         }
       }
     }
+    // several species: the species from the seed and the number (scene/species.hpp; numbers
+    // from 2^40 on, apart from the scene's initial particles), its radius and density
+    std::uint8_t kind = 0;
+    double density = o.density;
+    if (model.species.size() > 1) {
+      kind = draw_species(model.species, o.seed, (std::uint64_t{1} << 40) + poured_count);
+      const SpeciesModel& k = model.species[kind];
+      density = k.density;
+      r = k.radius;
+      if (k.radius_std > 0.0)
+        for (;;) {
+          const double z = rng.normal();
+          if (std::fabs(z) <= 3.0) {
+            r = k.radius + k.radius_std * z;
+            break;
+          }
+        }
+    }
     std::vector<Vec3> x;
     try {
       x = place_randomly({r}, region, scene, rng, "pour", 200);
@@ -318,7 +337,7 @@ std::size_t System::apply_pour() {
       break;  // the box is full now: the rest wait for the next list build
     }
     particles.add(pour_first_id + static_cast<std::uint32_t>(poured_count), x[0], o.velocity, {}, r,
-                  o.density, o.film_volume);
+                  density, o.film_volume, false, kind);
     initial_liquid += o.film_volume;
     ++poured_count;
     ++added;

@@ -14,6 +14,7 @@
 #include "wetdem/contact/contact_table.hpp"
 #include "wetdem/core/spin_barrier.hpp"
 #include "wetdem/engine/model.hpp"
+#include "wetdem/engine/pair_kernel.hpp"
 #include "wetdem/state/particles.hpp"
 
 namespace wetdem {
@@ -201,9 +202,15 @@ class System {
   std::vector<BridgeScratch> bridge_scratch_;
   std::vector<std::size_t> event_next_;  // where the merge of the threads' events is in each
   std::vector<double> wall_params_;      // force-pass scratch: the walls for the vector wall kernel
-  bool other_wall_shapes_ = false;       // an orifice, cone or box (WallKernelData::other_shapes)
-  double pass_uniform_radius_ = 0.0;     // the radius of all particles, or 0 (PairKernelData)
-  bool pass_uniform_mass_ = false;       // all particles of one mass, whose weight is pass_weight_
+  // several species: the numbers of each species pair and of each species at the walls, as the
+  // kernels read them (SpeciesTypes; prepare_species_types)
+  std::vector<lanes::PairLawParams> pair_type_laws_, wall_type_laws_;
+  std::vector<double> pair_type_numbers_, wall_type_numbers_;
+  void prepare_species_types();
+  SpeciesTypes species_types(bool pairs_of_particles) const;
+  bool other_wall_shapes_ = false;    // an orifice, cone or box (WallKernelData::other_shapes)
+  double pass_uniform_radius_ = 0.0;  // the radius of all particles, or 0 (PairKernelData)
+  bool pass_uniform_mass_ = false;    // all particles of one mass, whose weight is pass_weight_
   Vec3 pass_weight_;
   std::vector<PassPart> pass_parts_;  // per thread, in team_steps
   SpinBarrier pass_barrier_;          // (an omp barrier costs a system call here)

@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -232,8 +233,13 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   w.put(s.pour_first_id);
   w.put_vector(p.ruptures);  // (version 6: the bridge ruptures of each particle)
   w.put_vector(p.released_liquid);
+  // (version 7: the species of each particle; a run of one species writes version 6, byte for
+  // byte the checkpoint of before species)
+  const bool species =
+      std::any_of(p.species.begin(), p.species.end(), [](std::uint8_t a) { return a != 0; });
+  if (species) w.put_vector(p.species);
 
-  const std::uint32_t version = checkpoint_format_version;
+  const std::uint32_t version = species ? checkpoint_format_version : 6;
   const std::uint64_t size = w.bytes.size() - header_size;
   const std::uint32_t sum = crc(w.bytes.data() + header_size, size);
   char* h = w.bytes.data();
@@ -332,6 +338,10 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
     p.ruptures.assign(n, 0);
     p.released_liquid.assign(n, 0.0);
   }
+  if (version >= 7)
+    r.get_vector(p.species, n);
+  else  // (versions 4 to 6, before species: one species)
+    p.species.assign(n, 0);
   if (!rolling.empty() && rolling.size() != np)
     r.fail("the rolling springs do not match the pairs");
   if (!wall_rolling.empty() && wall_rolling.size() != nwe)

@@ -21,7 +21,9 @@
 
 namespace wetdem {
 
-inline constexpr std::uint32_t checkpoint_format_version = 6;
+// (7: with the species of each particle, written where any particle is of another species
+// than the first; else 6)
+inline constexpr std::uint32_t checkpoint_format_version = 7;
 
 struct CheckpointMeta {
   std::string case_text;                            // resolved case file (TOML)

@@ -33,8 +33,9 @@ std::vector<std::string> split(const std::string& line) {
 }  // namespace
 
 ParticleList parse_particle_csv(const std::string& text, const std::string& origin) {
-  static const std::vector<std::string> known = {
-      "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "radius", "film_volume", "fixed"};
+  static const std::vector<std::string> known = {"id",     "x",           "y",     "z",      "vx",
+                                                 "vy",     "vz",          "wx",    "wy",     "wz",
+                                                 "radius", "film_volume", "fixed", "species"};
   std::istringstream in(text);
   std::string line;
   std::size_t line_no = 0;
@@ -55,7 +56,7 @@ ParticleList parse_particle_csv(const std::string& text, const std::string& orig
     if (!ok)
       throw InputError(fmt::format(
           "{}:{}: unknown column '{}'; the columns are id,x,y,z,vx,vy,vz,wx,wy,wz,radius and "
-          "optionally film_volume and fixed",
+          "optionally film_volume, fixed and species",
           origin, line_no, header[c]));
     if (column.count(header[c]))
       throw InputError(fmt::format("{}:{}: column '{}' appears twice", origin, line_no, header[c]));
@@ -68,6 +69,7 @@ ParticleList parse_particle_csv(const std::string& text, const std::string& orig
 
   ParticleList list;
   list.has_film = column.count("film_volume") > 0;
+  list.has_species = column.count("species") > 0;
   std::set<std::uint32_t> ids;
   while (std::getline(in, line)) {
     ++line_no;
@@ -120,6 +122,13 @@ ParticleList parse_particle_csv(const std::string& text, const std::string& orig
       throw InputError(fmt::format("{}:{}: fixed = {} must be 0 or 1 (1: the particle never moves)",
                                    origin, line_no, fixed));
     r.fixed = fixed == 1.0;
+    const double species = value("species", 0);
+    if (!(species >= 0.0 && species <= 254.0 && species == std::floor(species)))
+      throw InputError(fmt::format(
+          "{}:{}: species = {} is not allowed (allowed: 0, 1, ... 254, the index of the "
+          "particle's [[species]] in the case file)",
+          origin, line_no, species));
+    r.species = static_cast<std::uint32_t>(species);
     if (r.fixed && !(r.velocity == Vec3{} && r.angular_velocity == Vec3{}))
       throw InputError(fmt::format(
           "{}:{}: particle {} is fixed (fixed = 1) but has a velocity or angular velocity; a "

@@ -61,6 +61,7 @@ VtuMesh particle_mesh(const System& s) {
     m.connectivity[i] = static_cast<std::int64_t>(i);
     m.offsets[i] = static_cast<std::int64_t>(i + 1);
     id[i] = p.id[i];
+    species[i] = p.species.empty() ? 0.0 : p.species[i];  // (its index in [[species]])
   }
   ParticleLiquid liq = particle_liquid(s);
   m.point_fields.push_back(scalar("id", std::move(id)));

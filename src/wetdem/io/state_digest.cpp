@@ -61,7 +61,12 @@ std::uint64_t state_digest(const System& s) {
   std::iota(by_id.begin(), by_id.end(), 0u);
   std::sort(by_id.begin(), by_id.end(),
             [&](std::uint32_t a, std::uint32_t b) { return p.id[a] < p.id[b]; });
+  // (the species enter where any particle is of another than the first: one-species runs keep
+  // the digests they had before species existed)
+  const bool species =
+      std::any_of(p.species.begin(), p.species.end(), [](std::uint8_t a) { return a != 0; });
   for (const std::uint32_t i : by_id) {
+    if (species) h.put(p.species[i]);
     h.put(p.id[i]);
     h.put(p.position[i]);
     h.put(p.velocity[i]);

@@ -33,6 +33,18 @@ nlohmann::ordered_json derived_numbers(const System& s) {
   j["rupture_distance_max"] = d.rupture_distance_max;
   j["bond"] = d.bond;
   j["capillary_number"] = d.capillary_number;
+  if (m.species.size() > 1) {  // each species, with its share of the particles
+    std::vector<std::size_t> count(m.species.size(), 0);
+    for (const std::uint8_t a : s.particles.species) ++count[a];
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (std::size_t a = 0; a < m.species.size(); ++a)
+      list.push_back({{"name", m.species[a].name},
+                      {"particles", count[a]},
+                      {"density", m.species[a].density},
+                      {"radius", m.species[a].radius},
+                      {"youngs_modulus", m.species[a].youngs_modulus}});
+    j["species"] = list;
+  }
   j["particle_steps"] = static_cast<double>(s.particles.size()) * (m.end_time / m.dt);
   j["warnings"] = m.warnings;
   return j;

@@ -36,6 +36,8 @@ namespace fs = std::filesystem;
 namespace wetdem {
 
 namespace {
+std::vector<std::string> species_names(const Model& m);
+std::vector<double> species_liquid(const System& s);
 
 volatile std::sig_atomic_t g_stop_signal = 0;
 
@@ -179,7 +181,7 @@ class Runner {
       sys_.initialize();
     analysis_ = std::make_unique<AnalysisRecorder>(dir_.string(), config_);
     ts_.open((dir_ / "timeseries.csv").string(), std::ios::trunc);
-    ts_ << timeseries_header(m.liquid.enabled, flow_column_);
+    ts_ << timeseries_header(m.liquid.enabled, flow_column_, species_names(m));
     if (!m.walls.empty()) {
       walls_.open((dir_ / "walls.csv").string(), std::ios::trunc);
       walls_ << wall_loads_header();
@@ -422,7 +424,7 @@ class Runner {
     const Model& m = sys_.model;
     const Diagnostics d = sys_.diagnostics();
     ts_ << timeseries_row(d, m.drum.angle(sys_.time), m.liquid.enabled, analysis_->record(sys_),
-                          flow_column_);
+                          flow_column_, species_liquid(sys_));
     if (flow_column_) {  // (the value written reads back to this double: fmt's shortest form)
       steady_t_.push_back(d.time);
       steady_u_.push_back(d.mean_velocity_x);
@@ -591,16 +593,20 @@ bool resume_may_change(const std::string& key) {
          key.rfind("steady.", 0) == 0 || key == "output.progress_interval";
 }
 
-std::string timeseries_header(bool liquid, bool flow_velocity) {
+std::string timeseries_header(bool liquid, bool flow_velocity,
+                              const std::vector<std::string>& species) {
   std::string h =
       "time,kinetic_energy,contacts,rotational_energy,wall_contacts,pairs,max_speed,drum_angle";
   if (liquid) h += ",film_volume,bridge_volume,liquid_total,liquid_error,bridges,empty_contacts";
   if (flow_velocity) h += ",depth_averaged_velocity";
+  if (liquid && species.size() > 1)
+    for (const std::string& name : species) h += ",liquid_" + name;
   return h + ",angle_of_repose\n";
 }
 
 std::string timeseries_row(const Diagnostics& d, double drum_angle, bool liquid,
-                           double angle_of_repose, bool flow_velocity) {
+                           double angle_of_repose, bool flow_velocity,
+                           const std::vector<double>& species_liquid) {
   std::string r =
       fmt::format("{},{},{},{},{},{},{},{}", d.time, d.kinetic_energy, d.contacts,
                   d.rotational_energy, d.wall_contacts, d.pairs, d.max_speed, drum_angle);
@@ -608,8 +614,34 @@ std::string timeseries_row(const Diagnostics& d, double drum_angle, bool liquid,
     r += fmt::format(",{},{},{},{},{},{}", d.film_volume, d.bridge_volume, d.liquid_total,
                      d.liquid_error, d.bridges, d.empty_contacts);
   if (flow_velocity) r += fmt::format(",{}", d.mean_velocity_x);
+  if (liquid)
+    for (const double v : species_liquid) r += fmt::format(",{}", v);
   return r + fmt::format(",{}\n", angle_of_repose);
 }
+
+namespace {
+// The names of a run's species where it has several, else none (timeseries_header).
+std::vector<std::string> species_names(const Model& m) {
+  std::vector<std::string> names;
+  if (m.species.size() > 1)
+    for (const SpeciesModel& s : m.species) names.push_back(s.name);
+  return names;
+}
+// The mean liquid per particle of each species where there are several (timeseries_row).
+std::vector<double> species_liquid(const System& s) {
+  const std::size_t n_species = s.model.species.size();
+  if (n_species <= 1 || !s.model.liquid.enabled) return {};
+  const ParticleLiquid liq = particle_liquid(s);
+  std::vector<double> sum(n_species, 0.0), count(n_species, 0.0);
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    sum[s.particles.species[i]] += liq.liquid[i];
+    count[s.particles.species[i]] += 1.0;
+  }
+  for (std::size_t a = 0; a < n_species; ++a)
+    sum[a] = count[a] > 0.0 ? sum[a] / count[a] : std::numeric_limits<double>::quiet_NaN();
+  return sum;
+}
+}  // namespace
 
 // --from: the state of a checkpoint (the file, or the newest valid one of a run directory) under
 // the model of `config`. The particles, their films, contacts, bridges and springs, the time and

@@ -48,11 +48,16 @@ RunResult resume_run(const RunOptions& options);
 
 // The header and one row of timeseries.csv; a layer flow's (flow_velocity) has the column
 // depth_averaged_velocity (Diagnostics::mean_velocity_x) before the last.
-std::string timeseries_header(bool liquid, bool flow_velocity = false);
+// With several species and liquid: liquid_<name> columns before the last, the mean liquid per
+// particle of each species [m^3] (its film and half of each of its bridges: the VTU's `liquid`),
+// where the liquid goes (the more wettable, or the smaller beads).
+std::string timeseries_header(bool liquid, bool flow_velocity = false,
+                              const std::vector<std::string>& species = {});
 // angle_of_repose [deg] (thesis 2.7.1) is the last column, NaN when there is no surface.
 std::string timeseries_row(const Diagnostics& d, double drum_angle, bool liquid,
                            double angle_of_repose = std::numeric_limits<double>::quiet_NaN(),
-                           bool flow_velocity = false);
+                           bool flow_velocity = false,
+                           const std::vector<double>& species_liquid = {});
 
 // The case text a run of `config` writes to its case.toml (after one comment line): every key,
 // a particle file's path made absolute. A study compares it with a point's directory.

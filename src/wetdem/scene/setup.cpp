@@ -15,6 +15,7 @@
 #include "wetdem/neighbor/linked_cells.hpp"
 #include "wetdem/scene/random_placement.hpp"
 #include "wetdem/scene/scene_kind.hpp"
+#include "wetdem/scene/species.hpp"
 
 namespace wetdem {
 
@@ -26,20 +27,28 @@ double sphere_volume(double r) {
 
 // Contact parameters of one interaction type (`sec`.law, contact/contact_laws.hpp); youngs_star,
 // shear_star and the reference pair (r*, m*) give Eq. 10 of the linear law, or Hertz-Mindlin.
+// A species pair's own restitution and friction (scene/species.hpp), in place of `sec`'s.
+struct PairMaterial {
+  double restitution, friction_static, friction_dynamic, rolling_friction;
+};
+
 ContactParams resolve_contact(const Config& c, const std::string& sec, double youngs_star,
-                              double shear_star, double r_star, double m_star) {
+                              double shear_star, double r_star, double m_star,
+                              const PairMaterial* material = nullptr) {
   ContactParams p;
   const std::string law = c.get_string(sec + ".law");
   const std::vector<std::string> laws = contact_law_names();
   p.law = static_cast<std::uint8_t>(std::find(laws.begin(), laws.end(), law) - laws.begin());
-  const double e = c.get_float(sec + ".restitution");
-  p.friction_static = c.get_float(sec + ".friction_static");
-  p.friction_dynamic = c.get_float(sec + ".friction_dynamic");
+  const double e = material ? material->restitution : c.get_float(sec + ".restitution");
+  p.friction_static = material ? material->friction_static : c.get_float(sec + ".friction_static");
+  p.friction_dynamic =
+      material ? material->friction_dynamic : c.get_float(sec + ".friction_dynamic");
   if (p.friction_dynamic > p.friction_static)
     throw InputError(fmt::format(
         "{}.friction_dynamic = {} must not exceed {}.friction_static = {} (allowed: [0, {}])", sec,
         p.friction_dynamic, sec, p.friction_static, p.friction_static));
-  p.rolling_friction = c.get_float(sec + ".rolling_friction");
+  p.rolling_friction =
+      material ? material->rolling_friction : c.get_float(sec + ".rolling_friction");
   p.rolling = p.rolling_friction > 0.0;
   if (p.law == contact_law_index<HertzMindlin>()) {
     // the keys of the linear law's k and gamma do not apply
@@ -119,15 +128,35 @@ std::filesystem::path particle_file_path(const Config& c) {
 
 // The radii of the particles: particles.count of them (or `count` when given), else as many as
 // particles.total_mass holds.
-std::vector<double> draw_radii(const Config& c, double density, std::int64_t count_given = 0) {
+// With several species (scene/species.hpp) each particle's species is drawn first (into
+// `species` where given), then its radius from the species' radius and radius_std, its mass
+// from the species' density.
+std::vector<double> draw_radii(const Config& c, double density, std::int64_t count_given = 0,
+                               std::vector<std::uint8_t>* species = nullptr) {
   const std::string dist = c.get_string("particles.radius_distribution");
   const double r0 = c.get_float("particles.radius");
   const double sigma = c.get_float("particles.radius_std");
   const auto& list = c.get_list("particles.radius_list");
   check_radius_distribution(
       c, fmt::format("particles.source = \"{}\"", c.get_string("particles.source")));
-  Random rng(static_cast<std::uint64_t>(c.get_int("simulation.seed")));
+  const std::uint64_t seed = static_cast<std::uint64_t>(c.get_int("simulation.seed"));
+  Random rng(seed);
+  const std::vector<SpeciesModel> kinds = resolve_species(c);
+  const bool typed = kinds.size() > 1;
+  std::uint8_t kind = 0;  // the species of the particle drawn last
+  std::uint64_t drawn = 0;
+  if (species != nullptr) species->clear();
   auto next = [&]() {
+    if (typed) {
+      kind = draw_species(kinds, seed, drawn++);
+      if (species != nullptr) species->push_back(kind);
+      const SpeciesModel& k = kinds[kind];
+      if (!(k.radius_std > 0.0)) return k.radius;
+      for (;;) {
+        const double z = rng.normal();
+        if (std::fabs(z) <= 3.0) return k.radius + k.radius_std * z;
+      }
+    }
     if (dist == "single") return r0;
     if (dist == "list") {
       auto k = static_cast<std::size_t>(rng.uniform() * static_cast<double>(list.size()));
@@ -149,8 +178,11 @@ std::vector<double> draw_radii(const Config& c, double density, std::int64_t cou
   double mass = 0.0;
   for (;;) {
     const double r = next();
-    const double m = density * sphere_volume(r);
-    if (mass + 0.5 * m > total) break;
+    const double m = (typed ? kinds[kind].density : density) * sphere_volume(r);
+    if (mass + 0.5 * m > total) {
+      if (species != nullptr && typed) species->pop_back();
+      break;
+    }
     radii.push_back(r);
     mass += m;
     if (radii.size() > 50000000)
@@ -185,7 +217,18 @@ std::uint64_t grid_perturbation_seed(std::uint64_t seed) {
 // differ bead by bead.
 constexpr double drum_grid_jitter = 0.05;
 
-void place_in_drum(Particles& ps, const std::vector<double>& radii, const Config& c, const Model& m,
+// The density [kg/m^3] and species of particle k of a scene whose species are `species` (empty:
+// one species, of `density`).
+double density_of(const Model& m, const std::vector<std::uint8_t>& species, std::size_t k,
+                  double density) {
+  return species.empty() ? density : m.species[species[k]].density;
+}
+std::uint8_t species_of(const std::vector<std::uint8_t>& species, std::size_t k) {
+  return species.empty() ? 0 : species[k];
+}
+
+void place_in_drum(Particles& ps, const std::vector<double>& radii,
+                   const std::vector<std::uint8_t>& species, const Config& c, const Model& m,
                    double density) {
   const double r_max = *std::max_element(radii.begin(), radii.end());
   const double s = c.get_float("drum.grid_spacing") * 2.0 * r_max;
@@ -254,16 +297,26 @@ void place_in_drum(Particles& ps, const std::vector<double>& radii, const Config
   }
   const double film = m.liquid.enabled ? film_share(c, radii.size()) : 0.0;
   for (std::size_t k = 0; k < places.size(); ++k)
-    ps.add(static_cast<std::uint32_t>(k), places[k], {}, {}, radii[k], density, film);
+    ps.add(static_cast<std::uint32_t>(k), places[k], {}, {}, radii[k],
+           density_of(m, species, k, density), film, false, species_of(species, k));
 }
 
 void place_from_file(Particles& ps, const Config& c, const Model& m, double density) {
   const std::filesystem::path file = particle_file_path(c);
   const ParticleList list = read_particle_csv(file.string());
   const double film = (m.liquid.enabled && !list.has_film) ? film_share(c, list.rows.size()) : 0.0;
-  for (const auto& r : list.rows)
-    ps.add(r.id, r.position, r.velocity, r.angular_velocity, r.radius, density,
-           m.liquid.enabled ? (list.has_film ? r.film_volume : film) : 0.0, r.fixed);
+  for (std::size_t k = 0; k < list.rows.size(); ++k) {
+    const ParticleRow& r = list.rows[k];
+    if (r.species >= m.species.size())
+      throw InputError(fmt::format(
+          "{}: particle {} has species = {}, but the case has {} species (allowed: 0 to {}{})",
+          file.string(), r.id, r.species, m.species.size(), m.species.size() - 1,
+          m.species.size() > 1 ? ", the index of its [[species]]" : "; add [[species]] tables"));
+    const double rho = m.species.size() > 1 ? m.species[r.species].density : density;
+    ps.add(r.id, r.position, r.velocity, r.angular_velocity, r.radius, rho,
+           m.liquid.enabled ? (list.has_film ? r.film_volume : film) : 0.0, r.fixed,
+           static_cast<std::uint8_t>(r.species));
+  }
   // particles inside the walls, no deep initial overlaps
   for (std::size_t i = 0; i < ps.size(); ++i) {
     for (const auto& w : m.walls) {
@@ -349,14 +402,16 @@ Particles place_by_fill(PlacementScene& scene, const Config& c, const Model& m, 
           "lower {1} m, upper {2} m",
           static_cast<char>('x' + a), lo[a], hi[a]));
   const std::int64_t count = fill_count_of_packing_fraction(c, region);
-  const std::vector<double> radii = draw_radii(c, density, count);
+  std::vector<std::uint8_t> species;
+  const std::vector<double> radii = draw_radii(c, density, count, &species);
   scene.walls = &m.walls;
   const std::vector<Vec3> x = place_randomly(radii, region, scene, rng, "fill");
   const double film = m.liquid.enabled ? film_share(c, radii.size()) : 0.0;
   const Vec3 v = c.get_vec3("fill.velocity");
   Particles ps;
   for (std::size_t k = 0; k < x.size(); ++k)
-    ps.add(first_id + static_cast<std::uint32_t>(k), x[k], v, {}, radii[k], density, film);
+    ps.add(first_id + static_cast<std::uint32_t>(k), x[k], v, {}, radii[k],
+           density_of(m, species, k, density), film, false, species_of(species, k));
   return ps;
 }
 
@@ -670,6 +725,15 @@ Model build_model(const Config& c) {
       r /= static_cast<double>(l.size());
     }
   }
+  if (c.species().size() > 1) {
+    // several species: the reference radius (the skin, `wetdem info`) is their mean, by number
+    double sum = 0.0, weight = 0.0;
+    for (const SpeciesModel& a : resolve_species(c)) {
+      sum += a.fraction * a.radius;
+      weight += a.fraction;
+    }
+    r = sum / weight;
+  }
   const double mp = density * sphere_volume(r);
   const double y_p = c.get_float("particles.youngs_modulus");
   const double nu_p = c.get_float("particles.poisson_ratio");
@@ -681,6 +745,46 @@ Model build_model(const Config& c) {
   m.particle_wall =
       resolve_contact(c, "particle_wall", effective_youngs_modulus(y_p, nu_p, y_w, nu_w),
                       effective_shear_modulus(y_p, nu_p, y_w, nu_w), r, mp);
+
+  // several species: the parameters of each pair of them and of each at the walls (the mixing
+  // rules of scene/species.hpp); the pass's flags are on where any type has them
+  m.species = resolve_species(c);
+  const std::size_t n_species = m.species.size();
+  if (n_species > 1) {
+    for (const SpeciesModel& a : m.species)
+      if (a.friction_dynamic > a.friction_static)
+        throw InputError(fmt::format(
+            "species '{}': friction_dynamic = {} must not exceed its friction_static = {} "
+            "(allowed: [0, {}])",
+            a.name, a.friction_dynamic, a.friction_static, a.friction_static));
+    bool rolling = false;
+    for (const SpeciesModel& a : m.species)
+      for (const SpeciesModel& b : m.species) {
+        using namespace mixing;
+        const PairMaterial pm{geometric_mean(a.restitution, b.restitution),
+                              geometric_mean(a.friction_static, b.friction_static),
+                              geometric_mean(a.friction_dynamic, b.friction_dynamic),
+                              geometric_mean(a.rolling_friction, b.rolling_friction)};
+        m.species_pairs.push_back(resolve_contact(
+            c, "particle_particle",
+            effective_youngs_modulus(a.youngs_modulus, a.poisson_ratio, b.youngs_modulus,
+                                     b.poisson_ratio),
+            effective_shear_modulus(a.youngs_modulus, a.poisson_ratio, b.youngs_modulus,
+                                    b.poisson_ratio),
+            reduced(a.radius, b.radius), reduced(species_mass(a), species_mass(b)), &pm));
+        rolling = rolling || m.species_pairs.back().rolling;
+      }
+    for (const SpeciesModel& a : m.species)
+      m.species_walls.push_back(
+          resolve_contact(c, "particle_wall",
+                          effective_youngs_modulus(a.youngs_modulus, a.poisson_ratio, y_w, nu_w),
+                          effective_shear_modulus(a.youngs_modulus, a.poisson_ratio, y_w, nu_w),
+                          a.radius, species_mass(a)));
+    // (every type computes the rolling springs where any has them, so that the portable and the
+    // vector kernels agree on a type whose mu_r is 0)
+    m.particle_particle.rolling = rolling;
+    for (ContactParams& t : m.species_pairs) t.rolling = rolling;
+  }
 
   auto& d = m.derived;
   d.particle_mass = mp;
@@ -698,6 +802,34 @@ Model build_model(const Config& c) {
          d.collision_time_pp);
   derive(m.particle_wall, "particle_wall", r, mp, d.stiffness_pw, d.damping_pw,
          d.collision_time_pw);
+  if (n_species > 1) {
+    // the first species' pair for k and gamma; the shortest collision time of all types
+    DerivedNumbers t;  // (k, gamma, t_c of one type)
+    for (std::size_t a = 0; a < n_species; ++a) {
+      const SpeciesModel& sa = m.species[a];
+      for (std::size_t b = 0; b < n_species; ++b) {
+        const SpeciesModel& sb = m.species[b];
+        derive(m.species_pairs[n_species * a + b], "particle_particle",
+               mixing::reduced(sa.radius, sb.radius),
+               mixing::reduced(species_mass(sa), species_mass(sb)), t.stiffness_pp, t.damping_pp,
+               t.collision_time_pp);
+        if (a == 0 && b == 0) {
+          d.stiffness_pp = t.stiffness_pp;
+          d.damping_pp = t.damping_pp;
+          d.collision_time_pp = t.collision_time_pp;
+        }
+        d.collision_time_pp = std::min(d.collision_time_pp, t.collision_time_pp);
+      }
+      derive(m.species_walls[a], "particle_wall", sa.radius, species_mass(sa), t.stiffness_pp,
+             t.damping_pp, t.collision_time_pp);
+      if (a == 0) {
+        d.stiffness_pw = t.stiffness_pp;
+        d.damping_pw = t.damping_pp;
+        d.collision_time_pw = t.collision_time_pp;
+      }
+      d.collision_time_pw = std::min(d.collision_time_pw, t.collision_time_pp);
+    }
+  }
   d.contact_law_pp = contact_law_name(m.particle_particle.law);
   d.contact_law_pw = contact_law_name(m.particle_wall.law);
   const double tc = std::min(d.collision_time_pp, d.collision_time_pw);
@@ -906,7 +1038,9 @@ System build_system(const Config& c) {
   const double density = c.get_float("particles.density");
   const std::string source = c.get_string("particles.source");
   if (source == "drum_grid") {
-    place_in_drum(s.particles, draw_radii(c, density), c, s.model, density);
+    std::vector<std::uint8_t> species;
+    const std::vector<double> radii = draw_radii(c, density, 0, &species);
+    place_in_drum(s.particles, radii, species, c, s.model, density);
   } else if (source == "file") {
     place_from_file(s.particles, c, s.model, density);
   }

@@ -19,10 +19,11 @@ void Particles::resize(std::size_t n) {
   image.resize(n);
   ruptures.resize(n);
   released_liquid.resize(n);
+  species.resize(n);
 }
 
 void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r,
-                    double rho, double film, bool fixed) {
+                    double rho, double film, bool fixed, std::uint8_t of_species) {
   const double m = rho * 4.0 / 3.0 * pi * r * r * r;
   id.push_back(pid);
   position.push_back(x);
@@ -38,6 +39,7 @@ void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3&
   image.push_back({});
   ruptures.push_back(0);
   released_liquid.push_back(0.0);
+  species.push_back(of_species);
 }
 
 namespace {
@@ -68,6 +70,8 @@ void Particles::permute(const std::vector<std::uint32_t>& order) {
   apply(image, order, tim);
   apply(ruptures, order, ti);
   apply(released_liquid, order, td);
+  std::vector<std::uint8_t> ts;
+  apply(species, order, ts);
 }
 
 }  // namespace wetdem

@@ -31,12 +31,14 @@ struct Particles {
   // each [m^3]: where and how much liquid is redistributed (thesis 3.2.3)
   std::vector<std::uint32_t> ruptures;
   std::vector<double> released_liquid;
+  // the species of each particle: its index in Model::species (all 0 with one species)
+  std::vector<std::uint8_t> species;
 
   std::size_t size() const { return id.size(); }
   void resize(std::size_t n);
   // Adds a sphere of density rho with the kinematics given (fixed: at rest, never moving).
   void add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r, double rho,
-           double film, bool fixed = false);
+           double film, bool fixed = false, std::uint8_t of_species = 0);
   bool fixed(std::size_t i) const { return inv_mass[i] == 0.0; }
   // the position as if no periodic boundary had wrapped it
   Vec3 unwrapped_position(std::size_t i, const PeriodicBox& box) const {
