@@ -1015,8 +1015,8 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     cs["contact_angle_deg"] = config.get_float("liquid.contact_angle");
     cs["beta"] = model.liquid.beta;
     cs["v_max"] = v_max;
-    cs["distribution_coefficient"] = model.liquid.distribution_coefficient;
-    cs["count_empty_contacts"] = model.liquid.count_empty_contacts;
+    cs["distribution_coefficient"] = model.liquid.migration.distribution_coefficient;
+    cs["count_empty_contacts"] = model.liquid.migration.count_empty_contacts;
   }
   j["case"] = cs;
   if (drum) j["froude"] = model.derived.froude;

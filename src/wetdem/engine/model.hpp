@@ -9,6 +9,7 @@
 #include "wetdem/boundary/periodic.hpp"
 #include "wetdem/contact/contact_law.hpp"
 #include "wetdem/liquid/bridge_laws.hpp"
+#include "wetdem/liquid/migration_rule.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
 #include "wetdem/walls/wall.hpp"
 
@@ -24,8 +25,7 @@ struct LiquidModel {
   BridgeLaw pair_law;                     // particle-particle bridges
   double beta = 0.6;                      // V_max = beta r^3 [-]
   double max_bridge_volume = 0;           // absolute V_max [m^3]; 0 = from beta
-  double distribution_coefficient = 0.5;  // C_D [-]
-  bool count_empty_contacts = true;       // thesis' altered rule
+  MigrationRule migration;                // the rule, its C_D and the thesis' altered rule
   double viscosity = 1e-3;                // mu_l [Pa s]
   bool lubrication = false;
 

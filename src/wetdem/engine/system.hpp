@@ -172,8 +172,8 @@ class System {
   void apply_bridge_events(std::size_t parts);
   void apply_bridge_events_team(std::size_t t, std::size_t threads);
   void apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch);
-  double share_over_bridges(BridgeScratch& scratch, std::uint32_t p, double share,
-                            std::int64_t skip_pair, std::int64_t skip_wall, bool with_walls);
+  void release_liquid(BridgeScratch& scratch, std::uint32_t p, double released,
+                      std::int64_t skip_pair, std::int64_t skip_wall, bool with_walls);
   void check_liquid_kept(double liquid_before) const;  // (debug builds)
   // Steps 3 to 5 of advance() for a state that needs no kick-drift and no rebuild (drifted,
   // the list good): fused steps, up to `count` of them, in one parallel region, until one needs
@@ -197,6 +197,7 @@ class System {
     std::vector<BridgeEvent> cross;     // team_steps: those that reach beyond its range
     std::vector<BridgeEvent> crossing;  // team_steps: every thread's cross events, merged
     std::vector<std::uint32_t> share_pairs, share_walls;  // a rupture's receiving bridges
+    std::vector<ShareReceiver> share_receivers;           // and what the rule sees of them
   };
   std::vector<BridgeScratch> bridge_scratch_;
   std::vector<std::size_t> event_next_;  // where the merge of the threads' events is in each

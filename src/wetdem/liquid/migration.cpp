@@ -1,21 +1,23 @@
-// The bridge stage (step 5 of SPEC section 3): formation and rupture of capillary bridges with
-// liquid migration, after the force pass, over every contact record.
+// The bridge stage (step 5 of SPEC section 3): the formation and rupture events of capillary
+// bridges, after the force pass, over every contact record, scheduled here and handed to the
+// liquid-migration rule (`liquid.migration_rule`, liquid/migration_rules.hpp; the thesis' rule,
+// its equations and sources: liquid/migration_thesis.hpp), which says where the liquid goes. This
+// file holds no liquid arithmetic: it finds the events, orders them, re-checks each one's
+// condition, gathers the rule's inputs (films, bridge volumes, V_max) and writes its results back
+// (films, bridge volumes with their record terms, was_in_contact, the springs a rupture clears).
 //
-// Formation (thesis 2.2; pair i, j first touching, delta >= 0): was_in_contact = true;
-//   V = V_f,i + V_f,j; V = 0: an empty contact; V <= V_max: V_b = V, both films emptied;
-//   else V_b = V_max, drawn from each film in proportion to it (i gives V_max V_f,i / V).
-//   A wall bridge draws on the particle's film alone (the wall holds no film).
-// Rupture (s >= S_c = (1 + theta/2) V_b^(1/3), thesis Eq. 7): was_in_contact = false; each of
-//   the two particles receives h = V_b/2 (the smaller id first) and shares C_D h evenly over its
-//   n other bridges to particles (q = C_D h / n each, capped at V_max; overflow and (1 - C_D) h
-//   go to its film; n = 0: all of h to the film). A wall bridge's rupture returns all of V_b to
-//   the particle, C_D of it shared over the particle's other bridges (wall bridges included).
-// Each rupture of a pair bridge with V_b > 0 counts one for both particles and adds its h = V_b/2
-//   to their released liquid (Particles::ruptures, released_liquid, written to the analysis
-//   frames: where and how much liquid is redistributed, thesis 3.2.3).
-// Which bridges exist (thesis 2.3, Appendix A): V_b > 0, and with count_empty_contacts (the
-//   altered rule, default) also the empty contacts (was_in_contact, V_b = 0) between bodies that
-//   may form bridges.
+// Formation: a pair i, j first touching (delta >= 0, not was_in_contact), or a particle and a wall
+//   whose `bridges` is true: was_in_contact = true, then the rule's form_pair_bridge /
+//   form_wall_bridge from the films (i: the smaller id) and V_max (Eq. 3: the pair radius, r_i at
+//   a wall); an empty contact changes nothing else.
+// Rupture (s >= S_c(V_b), thesis Eq. 7): was_in_contact = false, the springs cleared; with V_b > 0
+//   each particle receives the rule's release (pair_rupture_release, the smaller id first; a wall
+//   bridge: wall_rupture_release), which the rule hands out over the particle's receiving bridges
+//   (those that count as bridges, counts_as_bridge, but the ruptured one; its wall bridges when
+//   shares_with_wall_bridges) and its film (release_to_particle); then V_b = 0.
+// The rupture census: each rupture of a pair bridge with V_b > 0 counts one for both particles and
+//   adds what each received to their released liquid (Particles::ruptures, released_liquid,
+//   written to the analysis frames: where and how much liquid is redistributed, thesis 3.2.3).
 // Events are found in the force pass (in parallel) and applied here one by one in the order of
 // (min id, max id) of the two bodies (a wall counts as id 2^32 + wall index), so the result does
 // not depend on the thread count or the particles' internal order. Each event's condition is
@@ -34,14 +36,11 @@
 
 #include "wetdem/core/error.hpp"
 #include "wetdem/engine/system.hpp"
+#include "wetdem/liquid/migration_rules.hpp"
 
 namespace wetdem {
 
 namespace {
-
-inline bool exists(double bridge_volume, std::uint8_t was_in_contact, bool count_empty) {
-  return bridge_volume > 0.0 || (count_empty && was_in_contact);
-}
 
 // Calls f(k) for every k in [b, e) with flag[k] != 0, ascending. Events are few: the flags are
 // tested 64 at a time, then a word of 8 at a time, whose nonzero bytes are found by their bits.
@@ -234,73 +233,70 @@ void System::check_liquid_kept(double liquid_before) const {
                                step, liquid_before, liquid_after));
 }
 
-// A rupture's share: `share` evenly over particle p's existing bridges except pair `skip_pair`
-// and wall slot `skip_wall`; with_walls: wall bridges receive too. Returns what none could take.
-double System::share_over_bridges(BridgeScratch& scratch, std::uint32_t p, double share,
-                                  std::int64_t skip_pair, std::int64_t skip_wall, bool with_walls) {
+// The liquid `released` to particle p by a rupture, handed out by the migration rule over p's
+// receiving bridges (those that count as bridges, except pair `skip_pair` and wall slot
+// `skip_wall`; with_walls: its wall bridges too) and its film; the rule's volumes written back.
+void System::release_liquid(BridgeScratch& scratch, std::uint32_t p, double released,
+                            std::int64_t skip_pair, std::int64_t skip_wall, bool with_walls) {
   const LiquidModel& liq = model.liquid;
+  const MigrationRule& rule = liq.migration;
   const auto& rad = particles.radius;
-  const bool count_empty = liq.count_empty_contacts;
+  // (in the table's order, first then second, as everywhere)
+  auto pair_radius = [&](std::uint32_t k) {
+    return bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]);
+  };
   // the receiving bridges, found once (sharing only grows V_b: none stops or starts existing)
   std::vector<std::uint32_t>& to_pairs = scratch.share_pairs;
   std::vector<std::uint32_t>& to_walls = scratch.share_walls;
+  std::vector<ShareReceiver>& receivers = scratch.share_receivers;
   to_pairs.clear();
   to_walls.clear();
+  receivers.clear();
   pairs.for_each_pair(p, [&](std::uint32_t k) {
-    if (k != skip_pair && exists(pairs.bridge_volume[k], pairs.was_in_contact[k], count_empty))
+    if (k != skip_pair &&
+        counts_as_bridge(rule, {pairs.bridge_volume[k], pairs.was_in_contact[k] != 0, true})) {
       to_pairs.push_back(k);
+      receivers.push_back({pairs.bridge_volume[k], liq.v_max(pair_radius(k)), false});
+    }
   });
   if (with_walls) {
     for (std::uint32_t s = wall_table.start[p]; s < wall_table.start[p + 1]; ++s) {
-      if (static_cast<std::int64_t>(s) != skip_wall && model.walls[wall_table.wall[s]].bridges &&
-          exists(wall_table.record[s].bridge_volume, wall_table.record[s].was_in_contact,
-                 count_empty))
+      const ContactRecord& r = wall_table.record[s];
+      if (static_cast<std::int64_t>(s) != skip_wall &&
+          counts_as_bridge(rule, {r.bridge_volume, r.was_in_contact != 0,
+                                  model.walls[wall_table.wall[s]].bridges})) {
         to_walls.push_back(s);
+        receivers.push_back({r.bridge_volume, liq.v_max(rad[p]), false});
+      }
     }
   }
-  const std::size_t count = to_pairs.size() + to_walls.size();
-  if (count == 0) return share;
-  const double q_each = share / static_cast<double>(count);
-  double taken = 0.0;
-  for (const std::uint32_t k : to_pairs) {
-    const double vb = pairs.bridge_volume[k];
-    const double r = bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]);
-    const double add = std::min(q_each, std::max(0.0, liq.v_max(r) - vb));
-    if (add > 0.0) pairs.set_bridge_volume(k, vb + add, liq.pair_law, r);
-    taken += add;
+  const ParticleRelease out =
+      release_to_particle(rule, particles.film_volume[p], released, receivers);
+  for (std::size_t x = 0; x < to_pairs.size(); ++x)
+    if (receivers[x].grown)
+      pairs.set_bridge_volume(to_pairs[x], receivers[x].bridge_volume, liq.pair_law,
+                              pair_radius(to_pairs[x]));
+  for (std::size_t x = 0; x < to_walls.size(); ++x) {
+    const ShareReceiver& b = receivers[to_pairs.size() + x];
+    if (b.grown)
+      wall_table.set_bridge_volume(to_walls[x], b.bridge_volume,
+                                   model.walls[wall_table.wall[to_walls[x]]].bridge_law,
+                                   2.0 * rad[p]);
   }
-  for (const std::uint32_t s : to_walls) {
-    ContactRecord& r = wall_table.record[s];
-    const Wall& wall = model.walls[wall_table.wall[s]];
-    const double add = std::min(q_each, std::max(0.0, liq.v_max(rad[p]) - r.bridge_volume));
-    if (add > 0.0)
-      wall_table.set_bridge_volume(s, r.bridge_volume + add, wall.bridge_law, 2.0 * rad[p]);
-    taken += add;
-  }
-  return share - taken;
+  particles.film_volume[p] = out.film;
 }
-
-namespace {
-// A film volume after a change, never below zero: the shares of a rupture (q = C_D h / n each,
-// summed) and a formation's draw (V_max V_f / V) can round an ulp above what they split, which
-// with C_D = 1 (nothing else to the film) or a film drawn whole left -1 ulp of liquid; the
-// clamp adds that ulp back (the liquid error stays ~1e-13 relative) and changes nothing else.
-inline double film_volume_after(double film, double change) {
-  return std::max(0.0, film + change);
-}
-}  // namespace
 
 void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
   const LiquidModel& liq = model.liquid;
+  const MigrationRule& rule = liq.migration;
   auto& film = particles.film_volume;
   const auto& rad = particles.radius;
   const auto& id = particles.id;
-  const double cd = liq.distribution_coefficient;
   if (!e.wall) {
     const std::uint32_t k = e.index;
     const double gap = pairs.gap[k];
     std::uint32_t i = pairs.first[k], j = pairs.second[k];
-    // (in the table's order, first then second, as everywhere; only where liquid moves)
+    // (in the table's order, first then second, as everywhere)
     auto pair_radius = [&] {
       return bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]);
     };
@@ -308,21 +304,12 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
     if (!pairs.was_in_contact[k]) {
       if (!(gap <= 0.0)) return;
       pairs.was_in_contact[k] = 1;
-      const double v = film[i] + film[j];
-      if (v <= 0.0) return;  // an empty contact
       const double r = pair_radius();
-      const double vmax = liq.v_max(r);
-      if (v <= vmax) {
-        film[i] = 0.0;
-        film[j] = 0.0;
-        pairs.set_bridge_volume(k, v, liq.pair_law, r);
-      } else {
-        const double take_i = vmax * (film[i] / v);
-        const double take_j = vmax * (film[j] / v);
-        film[i] = film_volume_after(film[i], -take_i);
-        film[j] = film_volume_after(film[j], -take_j);
-        pairs.set_bridge_volume(k, take_i + take_j, liq.pair_law, r);
-      }
+      const PairFormation f = form_pair_bridge(rule, film[i], film[j], liq.v_max(r));
+      if (!f.bridge) return;  // an empty contact
+      film[i] = f.film_i;
+      film[j] = f.film_j;
+      pairs.set_bridge_volume(k, f.bridge_volume, liq.pair_law, r);
     } else {
       if (!(gap >= pairs.record[k].rupture_distance)) return;
       const double vb = pairs.bridge_volume[k];
@@ -330,15 +317,13 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
       pairs.record[k].sliding_spring = {};
       if (pairs.rolling) pairs.rolling_spring[k] = {};
       if (vb > 0.0) {
-        const double h = 0.5 * vb;
-        ++particles.ruptures[i];  // (the rupture maps of the analysis)
+        const double h = pair_rupture_release(rule, vb);  // to each particle
+        ++particles.ruptures[i];                          // (the rupture census of the analysis)
         ++particles.ruptures[j];
         particles.released_liquid[i] += h;
         particles.released_liquid[j] += h;
-        for (const std::uint32_t p : {i, j}) {
-          const double rest = share_over_bridges(scratch, p, cd * h, k, -1, false);
-          film[p] = film_volume_after(film[p], (1.0 - cd) * h + rest);
-        }
+        const bool with_walls = shares_with_wall_bridges(rule, false);
+        for (const std::uint32_t p : {i, j}) release_liquid(scratch, p, h, k, -1, with_walls);
       }
       pairs.set_bridge_volume(k, 0.0, liq.pair_law, pair_radius());
     }
@@ -351,21 +336,19 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
     if (!r.was_in_contact) {
       if (!(gap <= 0.0)) return;
       r.was_in_contact = 1;
-      const double v = film[p];
-      if (v <= 0.0) return;
-      const double take = std::min(v, liq.v_max(rad[p]));
-      film[p] -= take;
-      wall_table.set_bridge_volume(s, take, wall.bridge_law, 2.0 * rad[p]);
+      const WallFormation f = form_wall_bridge(rule, film[p], liq.v_max(rad[p]));
+      if (!f.bridge) return;  // an empty contact
+      film[p] = f.film;
+      wall_table.set_bridge_volume(s, f.bridge_volume, wall.bridge_law, 2.0 * rad[p]);
     } else {
       if (!(gap >= r.rupture_distance)) return;
       const double vb = r.bridge_volume;
       r.was_in_contact = 0;
       r.sliding_spring = {};
       if (wall_table.rolling) wall_table.rolling_spring[s] = {};
-      if (vb > 0.0) {
-        const double rest = share_over_bridges(scratch, p, cd * vb, -1, s, true);
-        film[p] = film_volume_after(film[p], (1.0 - cd) * vb + rest);
-      }
+      if (vb > 0.0)
+        release_liquid(scratch, p, wall_rupture_release(rule, vb), -1, s,
+                       shares_with_wall_bridges(rule, true));
       wall_table.set_bridge_volume(s, 0.0, wall.bridge_law, 2.0 * rad[p]);
     }
   }

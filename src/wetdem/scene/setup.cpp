@@ -733,8 +733,8 @@ Model build_model(const Config& c) {
   }
   liq.beta = c.get_float("liquid.beta");
   liq.max_bridge_volume = c.get_float("liquid.max_bridge_volume");
-  liq.distribution_coefficient = c.get_float("liquid.distribution_coefficient");
-  liq.count_empty_contacts = c.get_bool("liquid.count_empty_contacts");
+  liq.migration.distribution_coefficient = c.get_float("liquid.distribution_coefficient");
+  liq.migration.count_empty_contacts = c.get_bool("liquid.count_empty_contacts");
   liq.viscosity = c.get_float("liquid.viscosity");
   liq.lubrication = c.get_bool("liquid.lubrication");
   // The wall bridge's alpha scales a pair bridge's F_c (liquid.wall_bridge_reference = "pair")
