@@ -82,6 +82,7 @@ int info(const wetdem::Config& c, bool json) {
   if (m.liquid.enabled)
     std::cout << fmt::format(
         "bridge law           {}\n"
+        "migration rule       {}\n"
         "maximum bridge volume V_max = {:.6g} m^3 ({:.4g} nl)\n"
         "initial film volume  {:.6g} m^3 ({:.4g} nl) per particle\n"
         "liquid in the run    {:.6g} m^3: {:.6g} m^3 in the initial films, {:.6g} m^3 poured\n"
@@ -89,9 +90,10 @@ int info(const wetdem::Config& c, bool json) {
         "rupture distance max S_c(V_max) = {:.6g} m\n"
         "Bond number          Bo = {:.4g}\n"
         "capillary number     Ca = {:.4g} (v_r = 2 m/s)\n",
-        m.liquid.bridge_law, d.v_max, d.v_max * 1e12, d.film_volume_initial,
-        d.film_volume_initial * 1e12, d.liquid_initial + d.liquid_poured, d.liquid_initial,
-        d.liquid_poured, d.capillary_force_max, d.rupture_distance_max, d.bond, d.capillary_number);
+        m.liquid.bridge_law, m.liquid.migration_rule, d.v_max, d.v_max * 1e12,
+        d.film_volume_initial, d.film_volume_initial * 1e12, d.liquid_initial + d.liquid_poured,
+        d.liquid_initial, d.liquid_poured, d.capillary_force_max, d.rupture_distance_max, d.bond,
+        d.capillary_number);
   for (const auto& w : m.warnings) std::cout << "warning: " << w << "\n";
   return 0;
 }

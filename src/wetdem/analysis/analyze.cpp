@@ -1015,6 +1015,7 @@ AnalyzeResult analyze_run(const std::string& dir_s, const AnalyzeOptions& ao) {
     cs["contact_angle_deg"] = config.get_float("liquid.contact_angle");
     cs["beta"] = model.liquid.beta;
     cs["v_max"] = v_max;
+    cs["migration_rule"] = model.liquid.migration_rule;
     cs["distribution_coefficient"] = model.liquid.migration.distribution_coefficient;
     cs["count_empty_contacts"] = model.liquid.migration.count_empty_contacts;
   }

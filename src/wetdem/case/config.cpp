@@ -12,6 +12,7 @@
 #include "wetdem/contact/contact_laws.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/liquid/bridge_laws.hpp"
+#include "wetdem/liquid/migration_rules.hpp"
 
 namespace wetdem {
 
@@ -296,6 +297,11 @@ std::vector<KeySpec> build_schema() {
   add(num("liquid.beta", 0.6, "-", "maximum bridge volume V_max = beta r^3 (thesis Eq. 3)", 0, 100,
           true));
   add(num("liquid.max_bridge_volume", 0.0, "m^3", "absolute V_max; 0 = from beta", 0, inf));
+  add(choice("liquid.migration_rule", "thesis", migration_rule_names(),
+             "where the liquid goes when a bridge forms and when it ruptures: thesis = Hagen 2020 "
+             "section 2.2 (formation: both films up to V_max, drawn in proportion; rupture: V_b/2 "
+             "to each particle, C_D of it shared evenly over its other bridges up to their V_max, "
+             "the rest to its film; liquid/migration_thesis.hpp)"));
   add(num("liquid.distribution_coefficient", 0.5, "-",
           "C_D: share of a ruptured half-bridge that goes to the particle's other bridges", 0, 1));
   add(choice("liquid.wall_bridge_reference", "pair", {"pair", "sphere_plane"},

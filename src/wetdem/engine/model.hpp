@@ -25,6 +25,7 @@ struct LiquidModel {
   BridgeLaw pair_law;                     // particle-particle bridges
   double beta = 0.6;                      // V_max = beta r^3 [-]
   double max_bridge_volume = 0;           // absolute V_max [m^3]; 0 = from beta
+  std::string migration_rule = "thesis";  // liquid.migration_rule (liquid/migration_rules.hpp)
   MigrationRule migration;                // the rule, its C_D and the thesis' altered rule
   double viscosity = 1e-3;                // mu_l [Pa s]
   bool lubrication = false;

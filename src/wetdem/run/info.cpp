@@ -25,6 +25,7 @@ nlohmann::ordered_json derived_numbers(const System& s) {
   j["periodic"] = m.periodic.axes();  // the periodic axes ("" = none)
   j["liquid"] = m.liquid.enabled;
   j["bridge_law"] = m.liquid.bridge_law;
+  j["migration_rule"] = m.liquid.migration_rule;
   j["v_max"] = d.v_max;
   j["film_volume_initial"] = d.film_volume_initial;
   j["liquid_initial"] = d.liquid_initial;

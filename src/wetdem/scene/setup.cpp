@@ -12,6 +12,7 @@
 #include "wetdem/core/constants.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/io/particle_csv.hpp"
+#include "wetdem/liquid/migration_rules.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
 #include "wetdem/scene/random_placement.hpp"
 #include "wetdem/scene/scene_kind.hpp"
@@ -733,6 +734,13 @@ Model build_model(const Config& c) {
   }
   liq.beta = c.get_float("liquid.beta");
   liq.max_bridge_volume = c.get_float("liquid.max_bridge_volume");
+  {
+    const std::vector<std::string> rules = migration_rule_names();
+    const std::string rule = c.get_string("liquid.migration_rule");
+    liq.migration_rule = rule;
+    liq.migration.kind =
+        static_cast<std::uint8_t>(std::find(rules.begin(), rules.end(), rule) - rules.begin());
+  }
   liq.migration.distribution_coefficient = c.get_float("liquid.distribution_coefficient");
   liq.migration.count_empty_contacts = c.get_bool("liquid.count_empty_contacts");
   liq.viscosity = c.get_float("liquid.viscosity");
