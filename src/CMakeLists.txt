@@ -27,6 +27,8 @@ set(WETDEM_CORE_SOURCES
   wetdem/io/snapshot.cpp
   wetdem/io/vtu.cpp
   wetdem/liquid/migration.cpp
+  wetdem/mesh/stl.cpp
+  wetdem/mesh/triangle_mesh.cpp
   wetdem/neighbor/linked_cells.cpp
   wetdem/neighbor/search_simd.cpp
   wetdem/run/info.cpp
