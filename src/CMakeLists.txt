@@ -27,6 +27,7 @@ set(WETDEM_CORE_SOURCES
   wetdem/io/snapshot.cpp
   wetdem/io/vtu.cpp
   wetdem/liquid/migration.cpp
+  wetdem/mesh/mesh_contacts.cpp
   wetdem/mesh/stl.cpp
   wetdem/mesh/triangle_mesh.cpp
   wetdem/neighbor/linked_cells.cpp

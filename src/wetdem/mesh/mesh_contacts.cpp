@@ -1,0 +1,122 @@
+// The sphere-mesh contacts (mesh/mesh_contacts.hpp): the nearest point of every candidate, then
+// the local-minimum rule over the triangles around each edge and vertex.
+#include "wetdem/mesh/mesh_contacts.hpp"
+
+#include <algorithm>
+
+namespace wetdem {
+
+namespace {
+
+TriangleNearest nearest_of_triangle(const TriangleMesh& mesh, std::uint32_t t, const Vec3& x) {
+  return nearest_on_triangle(x, mesh.corner(t, 0), mesh.corner(t, 1), mesh.corner(t, 2),
+                             mesh_feature_snap);
+}
+
+}  // namespace
+
+void find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre, double radius, double reach,
+                        std::span<const std::uint32_t> candidates, MeshContactScratch& scratch,
+                        std::vector<MeshContact>& contacts) {
+  auto& evaluated = scratch.evaluated;
+  auto& decided = scratch.decided;
+  evaluated.clear();
+  decided.clear();
+  for (const std::uint32_t t : candidates) evaluated.push_back({t, {}});
+  std::sort(evaluated.begin(), evaluated.end(),
+            [](const auto& a, const auto& b) { return a.triangle < b.triangle; });
+  evaluated.erase(
+      std::unique(evaluated.begin(), evaluated.end(),
+                  [](const auto& a, const auto& b) { return a.triangle == b.triangle; }),
+      evaluated.end());
+  const std::size_t n_candidates = evaluated.size();
+  for (auto& e : evaluated) e.nearest = nearest_of_triangle(mesh, e.triangle, centre);
+
+  // the nearest point of any triangle: a candidate's (binary search), one looked up before, or
+  // evaluated now (a neighbour the candidate list lacks)
+  auto nearest_of = [&](std::uint32_t t) -> TriangleNearest {
+    const auto end = evaluated.begin() + static_cast<std::ptrdiff_t>(n_candidates);
+    const auto it = std::lower_bound(evaluated.begin(), end, t,
+                                     [](const auto& e, std::uint32_t v) { return e.triangle < v; });
+    if (it != end && it->triangle == t) return it->nearest;
+    for (std::size_t i = n_candidates; i < evaluated.size(); ++i)
+      if (evaluated[i].triangle == t) return evaluated[i].nearest;
+    evaluated.push_back({t, nearest_of_triangle(mesh, t, centre)});
+    return evaluated.back().nearest;
+  };
+  auto first_time = [&](MeshFeatureKind kind, std::uint32_t index) {
+    const std::pair<MeshFeatureKind, std::uint32_t> key{kind, index};
+    if (std::find(decided.begin(), decided.end(), key) != decided.end()) return false;
+    decided.push_back(key);
+    return true;
+  };
+
+  for (std::size_t i = 0; i < n_candidates; ++i) {
+    const std::uint32_t t = evaluated[i].triangle;
+    const TriangleNearest near = evaluated[i].nearest;
+    const Vec3 d = centre - near.point;
+    const double distance = norm(d);
+    const double gap = distance - radius;
+    if (!(gap <= reach)) continue;
+
+    MeshContact c;
+    c.gap = gap;
+    c.normal =
+        distance > 0.0 ? Vec3{d.x / distance, d.y / distance, d.z / distance} : mesh.normals[t];
+    c.point = near.point;
+    c.triangle = t;
+    c.feature = near.feature;
+    if (near.feature == TriangleFeature::Face) {
+      c.kind = MeshFeatureKind::Face;
+      c.feature_index = t;
+    } else if (is_edge(near.feature)) {
+      const std::uint32_t e = mesh.triangle_edges[t][edge_number(near.feature)];
+      if (!first_time(MeshFeatureKind::Edge, e)) continue;
+      const auto& ends = mesh.edge_vertices[e];
+      bool local_minimum = true;
+      for (const std::uint32_t u : mesh.edge_triangles(e)) {
+        if (u == t) continue;
+        const TriangleNearest other = nearest_of(u);
+        const bool same_edge =
+            is_edge(other.feature) && mesh.triangle_edges[u][edge_number(other.feature)] == e;
+        const bool end_vertex = is_vertex(other.feature) &&
+                                (mesh.triangles[u][vertex_number(other.feature)] == ends[0] ||
+                                 mesh.triangles[u][vertex_number(other.feature)] == ends[1]);
+        if (!same_edge && !end_vertex) {
+          local_minimum = false;
+          break;
+        }
+      }
+      if (!local_minimum) continue;
+      c.kind = MeshFeatureKind::Edge;
+      c.feature_index = e;
+    } else {
+      const std::uint32_t v = mesh.triangles[t][vertex_number(near.feature)];
+      if (!first_time(MeshFeatureKind::Vertex, v)) continue;
+      bool local_minimum = true;
+      for (const std::uint32_t u : mesh.vertex_triangles(v)) {
+        if (u == t) continue;
+        const TriangleNearest other = nearest_of(u);
+        if (!is_vertex(other.feature) || mesh.triangles[u][vertex_number(other.feature)] != v) {
+          local_minimum = false;
+          break;
+        }
+      }
+      if (!local_minimum) continue;
+      c.kind = MeshFeatureKind::Vertex;
+      c.feature_index = v;
+    }
+    contacts.push_back(c);
+  }
+}
+
+std::vector<MeshContact> find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre,
+                                            double radius, double reach,
+                                            std::span<const std::uint32_t> candidates) {
+  MeshContactScratch scratch;
+  std::vector<MeshContact> contacts;
+  find_mesh_contacts(mesh, centre, radius, reach, candidates, scratch, contacts);
+  return contacts;
+}
+
+}  // namespace wetdem
