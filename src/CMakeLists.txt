@@ -29,6 +29,7 @@ set(WETDEM_CORE_SOURCES
   wetdem/liquid/migration.cpp
   wetdem/mesh/mesh_contacts.cpp
   wetdem/mesh/stl.cpp
+  wetdem/mesh/triangle_grid.cpp
   wetdem/mesh/triangle_mesh.cpp
   wetdem/neighbor/linked_cells.cpp
   wetdem/neighbor/search_simd.cpp

@@ -1,0 +1,75 @@
+// A cell grid over a mesh's triangles: the broad phase of the sphere-mesh contacts, so that
+// finding the triangles near a particle costs O(triangles nearby), not O(triangles).
+//
+// Cubic cells of side h cover the mesh's bounding box grown by `reach`. Each triangle is binned
+// into every cell that holds a point within `reach` of it: the cells its bounding box, grown by
+// reach, overlaps, less those that are certainly farther. A block of cells is dropped when the
+// distance from its centre to the triangle exceeds reach + half the block's diagonal (then no
+// point of the block is within reach); else it is halved along its longest side, down to single
+// cells, which are kept. A slanted triangle thus fills a layer of cells about it, not the whole of
+// its box. Only occupied cells are stored (a hash of the cell index to a range of a list, the list
+// ascending in triangle index), so memory follows the surface, not the box's volume.
+//
+// Queries:
+//  * candidates(x): the triangles binned in x's cell, a superset of those within reach of x,
+//    ascending; nothing to merge, a pointer range.
+//  * triangles_within(x, d): exactly those within distance d of x (the nearest point of each
+//    candidate checked), ascending. For d <= reach that is a filter of x's cell; for d > reach the
+//    cells of the cube of half-side d - reach about x are merged (a triangle within d of x has a
+//    point within reach of some point within d - reach of x).
+// The cell side: by default max(reach, the median of the triangles' longest edges), a cell then
+// holds a few triangles of a uniform mesh, and a small triangle few cells; it is raised until the
+// binning needs fewer than 64 entries per triangle plus 2^22.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <unordered_map>
+#include <vector>
+
+#include "wetdem/core/vec3.hpp"
+#include "wetdem/mesh/triangle_mesh.hpp"
+
+namespace wetdem {
+
+class TriangleGrid {
+ public:
+  TriangleGrid() = default;
+  // Bins the mesh's triangles; reach >= 0 [m]; cell_size > 0 [m] sets h (0: the default above).
+  // Throws InputError for a negative or non-finite reach or cell size.
+  TriangleGrid(const TriangleMesh& mesh, double reach, double cell_size = 0.0);
+
+  double reach() const { return reach_; }
+  double cell_size() const { return cell_; }
+  std::size_t occupied_cells() const { return cell_start_.size(); }
+  std::size_t entries() const { return list_.size(); }
+
+  // The triangles binned in the cell of x (every triangle within reach of x among them),
+  // ascending; empty outside the grid.
+  std::span<const std::uint32_t> candidates(const Vec3& x) const;
+
+  // The triangles whose distance to x is <= d, ascending, into `out` (cleared first).
+  void triangles_within(const TriangleMesh& mesh, const Vec3& x, double d,
+                        std::vector<std::uint32_t>& out) const;
+
+ private:
+  struct CellRange {
+    std::uint32_t begin, end;
+  };
+  bool cell_of(const Vec3& x, std::int64_t (&c)[3]) const;  // false outside the grid
+  std::uint64_t key(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return static_cast<std::uint64_t>(i) +
+           static_cast<std::uint64_t>(dims_[0]) *
+               (static_cast<std::uint64_t>(j) +
+                static_cast<std::uint64_t>(dims_[1]) * static_cast<std::uint64_t>(k));
+  }
+
+  double reach_ = 0.0;
+  double cell_ = 1.0;
+  Vec3 origin_;  // the lower corner of cell (0, 0, 0)
+  std::int64_t dims_[3] = {0, 0, 0};
+  std::unordered_map<std::uint64_t, CellRange> cell_start_;
+  std::vector<std::uint32_t> list_;
+};
+
+}  // namespace wetdem
