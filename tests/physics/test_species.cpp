@@ -71,20 +71,19 @@ Config species_scene(const std::string& species, const std::vector<std::string>&
 }
 
 // Two beads from a particle file with a species column.
-System two_beads(const Config& base, std::uint32_t species_0, std::uint32_t species_1,
-                 double v_rel) {
+System two_beads(const Config& base, std::uint32_t species_0, std::uint32_t species_1, double v_rel,
+                 double g0 = 1e-8, double film = 0.0) {
   Config c = base;
   const std::filesystem::path file =
       std::filesystem::temp_directory_path() /
       fmt::format("wetdem_species_{}.csv", static_cast<long>(::getpid()));
   {
     std::ofstream out(file);
-    out << "id,x,y,z,vx,vy,vz,wx,wy,wz,radius,species\n";
-    const double g0 = 1e-8;
-    out << fmt::format("0,{:.17g},0,0,{:.17g},0,0,0,0,0,{:.17g},{}\n", -r_p - 0.5 * g0, 0.5 * v_rel,
-                       r_p, species_0);
-    out << fmt::format("1,{:.17g},0,0,{:.17g},0,0,0,0,0,{:.17g},{}\n", r_p + 0.5 * g0, -0.5 * v_rel,
-                       r_p, species_1);
+    out << "id,x,y,z,vx,vy,vz,wx,wy,wz,radius,species,film_volume\n";
+    out << fmt::format("0,{:.17g},0,0,{:.17g},0,0,0,0,0,{:.17g},{},{:.17g}\n", -r_p - 0.5 * g0,
+                       0.5 * v_rel, r_p, species_0, film);
+    out << fmt::format("1,{:.17g},0,0,{:.17g},0,0,0,0,0,{:.17g},{},{:.17g}\n", r_p + 0.5 * g0,
+                       -0.5 * v_rel, r_p, species_1, film);
   }
   c.set("particles.file=\"" + file.string() + "\"");
   System s = build_system(c);
@@ -252,5 +251,28 @@ TEST(Species, AParticleFileNamingAnUnknownSpeciesIsRefused) {
     ADD_FAILURE() << "species = 2 of two species was accepted";
   } catch (const InputError& e) {
     expect_has(std::string(e.what()), {"species = 2", "2 species", "0 to 1"});
+  }
+}
+
+TEST(Species, ABridgeBetweenTwoSpeciesTakesTheMeanCosineOfTheirAngles) {
+  // clean glass (theta = 20 deg) and silanised glass (80 deg), 5 nl films, touching: the bridge
+  // of 10 nl has Willett's F at contact 2 pi r gamma cos(theta_ab) (r = r_p for equal beads) and
+  // the rupture distance (1 + theta_ab / 2) V^(1/3), cos(theta_ab) = (cos 20 + cos 80) / 2
+  const char* angles =
+      "[[species]]\nname = \"clean\"\ncontact_angle = 20.0\n[[species]]\nname = "
+      "\"silanised\"\ncontact_angle = 80.0\n";
+  const double gamma = 0.072, film_v = 5.0 * nl;
+  const Config c = species_scene(angles, {fmt::format("liquid.surface_tension={}", gamma)});
+  for (const auto& [a, b, cos_ab] :
+       {std::tuple{0u, 1u, 0.5 * (std::cos(radians(20.0)) + std::cos(radians(80.0)))},
+        std::tuple{0u, 0u, std::cos(radians(20.0))}, std::tuple{1u, 1u, std::cos(radians(80.0))}}) {
+    System s = two_beads(c, a, b, 0.0, -1e-9, film_v);
+    forces_and_bridges(s);
+    const ContactRecord r = pair_record(s, 0, 1);
+    ASSERT_LT(rel(r.bridge_volume, 2.0 * film_v), 1e-12) << a << "-" << b;
+    EXPECT_LT(rel(r.capillary_max, 2.0 * pi * r_p * gamma * cos_ab), 1e-12) << a << "-" << b;
+    EXPECT_LT(rel(r.rupture_distance, (1.0 + 0.5 * std::acos(cos_ab)) * std::cbrt(2.0 * film_v)),
+              1e-12)
+        << a << "-" << b;
   }
 }

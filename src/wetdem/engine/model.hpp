@@ -23,6 +23,9 @@ struct LiquidModel {
   double contact_angle = 0.0;             // theta [rad]
   std::string bridge_law = "willett";     // liquid.bridge_law (liquid/bridge_laws.hpp)
   BridgeLaw pair_law;                     // particle-particle bridges
+  // several species (Model::species): the bridges of the pair of species (a, b) at a S + b, and
+  // of species a at wall w at a W + w (their contact angles: scene/species.hpp); else empty
+  std::vector<BridgeLaw> species_pair_laws, species_wall_laws;
   double beta = 0.6;                      // V_max = beta r^3 [-]
   double max_bridge_volume = 0;           // absolute V_max [m^3]; 0 = from beta
   std::string migration_rule = "thesis";  // liquid.migration_rule (liquid/migration_rules.hpp)

@@ -78,14 +78,14 @@ void System::restore() {
   const auto& rad = particles.radius;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const double shape =
-        refresh_capillary_terms(pairs.record[k], pairs.bridge_volume[k], model.liquid.pair_law,
+        refresh_capillary_terms(pairs.record[k], pairs.bridge_volume[k], pair_bridge_law_of(k),
                                 bridge_pair_radius(rad[pairs.first[k]], rad[pairs.second[k]]));
     if (pairs.shaped) pairs.capillary_shape[k] = shape;
   }
   for (std::size_t s = 0; s < wall_table.size(); ++s) {
-    const double shape = refresh_capillary_terms(
-        wall_table.record[s], wall_table.record[s].bridge_volume,
-        model.walls[wall_table.wall[s]].bridge_law, 2.0 * rad[wall_table.particle[s]]);
+    const double shape =
+        refresh_capillary_terms(wall_table.record[s], wall_table.record[s].bridge_volume,
+                                wall_bridge_law_of(s), 2.0 * rad[wall_table.particle[s]]);
     if (wall_table.shaped) wall_table.capillary_shape[s] = shape;
   }
   // the image shifts, which checkpoints do not hold: the minimum images of the saved positions

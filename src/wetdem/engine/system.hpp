@@ -208,6 +208,21 @@ class System {
   std::vector<lanes::PairLawParams> pair_type_laws_, wall_type_laws_;
   std::vector<double> pair_type_numbers_, wall_type_numbers_;
   void prepare_species_types();
+  // The bridge law of pair k and of wall entry s: the run's, or with several species that of
+  // the pair's species (LiquidModel::species_pair_laws, species_wall_laws).
+  const BridgeLaw& pair_bridge_law_of(std::size_t k) const {
+    const auto s = static_cast<std::uint32_t>(model.species.size());
+    if (s <= 1 || model.liquid.species_pair_laws.empty()) return model.liquid.pair_law;
+    return model.liquid.species_pair_laws[s * particles.species[pairs.first[k]] +
+                                          particles.species[pairs.second[k]]];
+  }
+  const BridgeLaw& wall_bridge_law_of(std::size_t s) const {
+    const std::uint32_t w = wall_table.wall[s];
+    if (model.species.size() <= 1 || model.liquid.species_wall_laws.empty())
+      return model.walls[w].bridge_law;
+    return model.liquid
+        .species_wall_laws[model.walls.size() * particles.species[wall_table.particle[s]] + w];
+  }
   SpeciesTypes species_types(bool pairs_of_particles) const;
   bool other_wall_shapes_ = false;    // an orifice, cone or box (WallKernelData::other_shapes)
   double pass_uniform_radius_ = 0.0;  // the radius of all particles, or 0 (PairKernelData)

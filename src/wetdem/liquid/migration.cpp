@@ -274,13 +274,12 @@ void System::release_liquid(BridgeScratch& scratch, std::uint32_t p, double rele
       release_to_particle(rule, particles.film_volume[p], released, receivers);
   for (std::size_t x = 0; x < to_pairs.size(); ++x)
     if (receivers[x].grown)
-      pairs.set_bridge_volume(to_pairs[x], receivers[x].bridge_volume, liq.pair_law,
-                              pair_radius(to_pairs[x]));
+      pairs.set_bridge_volume(to_pairs[x], receivers[x].bridge_volume,
+                              pair_bridge_law_of(to_pairs[x]), pair_radius(to_pairs[x]));
   for (std::size_t x = 0; x < to_walls.size(); ++x) {
     const ShareReceiver& b = receivers[to_pairs.size() + x];
     if (b.grown)
-      wall_table.set_bridge_volume(to_walls[x], b.bridge_volume,
-                                   model.walls[wall_table.wall[to_walls[x]]].bridge_law,
+      wall_table.set_bridge_volume(to_walls[x], b.bridge_volume, wall_bridge_law_of(to_walls[x]),
                                    2.0 * rad[p]);
   }
   particles.film_volume[p] = out.film;
@@ -309,7 +308,7 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
       if (!f.bridge) return;  // an empty contact
       film[i] = f.film_i;
       film[j] = f.film_j;
-      pairs.set_bridge_volume(k, f.bridge_volume, liq.pair_law, r);
+      pairs.set_bridge_volume(k, f.bridge_volume, pair_bridge_law_of(k), r);
     } else {
       if (!(gap >= pairs.record[k].rupture_distance)) return;
       const double vb = pairs.bridge_volume[k];
@@ -325,12 +324,11 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
         const bool with_walls = shares_with_wall_bridges(rule, false);
         for (const std::uint32_t p : {i, j}) release_liquid(scratch, p, h, k, -1, with_walls);
       }
-      pairs.set_bridge_volume(k, 0.0, liq.pair_law, pair_radius());
+      pairs.set_bridge_volume(k, 0.0, pair_bridge_law_of(k), pair_radius());
     }
   } else {
     const std::uint32_t s = e.index;
     const std::uint32_t p = wall_table.particle[s];
-    const Wall& wall = model.walls[wall_table.wall[s]];
     ContactRecord& r = wall_table.record[s];
     const double gap = wall_table.gap[s];
     if (!r.was_in_contact) {
@@ -339,7 +337,7 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
       const WallFormation f = form_wall_bridge(rule, film[p], liq.v_max(rad[p]));
       if (!f.bridge) return;  // an empty contact
       film[p] = f.film;
-      wall_table.set_bridge_volume(s, f.bridge_volume, wall.bridge_law, 2.0 * rad[p]);
+      wall_table.set_bridge_volume(s, f.bridge_volume, wall_bridge_law_of(s), 2.0 * rad[p]);
     } else {
       if (!(gap >= r.rupture_distance)) return;
       const double vb = r.bridge_volume;
@@ -349,7 +347,7 @@ void System::apply_bridge_event(const BridgeEvent& e, BridgeScratch& scratch) {
       if (vb > 0.0)
         release_liquid(scratch, p, wall_rupture_release(rule, vb), -1, s,
                        shares_with_wall_bridges(rule, true));
-      wall_table.set_bridge_volume(s, 0.0, wall.bridge_law, 2.0 * rad[p]);
+      wall_table.set_bridge_volume(s, 0.0, wall_bridge_law_of(s), 2.0 * rad[p]);
     }
   }
 }

@@ -1011,6 +1011,21 @@ Model build_model(const Config& c) {
                     : 0.0;
   }
 
+  // several species: the bridges of each pair of them and of each at every wall, with their
+  // contact angles (scene/species.hpp: the mean cosine of a pair; a wall bridge the species')
+  if (m.species.size() > 1 && liq.enabled) {
+    for (const SpeciesModel& a : m.species)
+      for (const SpeciesModel& b : m.species)
+        liq.species_pair_laws.push_back(
+            pair_bridge_law(liq.pair_law.kind, liq.surface_tension,
+                            mixing::contact_angle(a.contact_angle, b.contact_angle)));
+    for (const SpeciesModel& a : m.species)
+      for (const Wall& w : m.walls)
+        liq.species_wall_laws.push_back(
+            wall_bridge_law(liq.pair_law.kind, liq.surface_tension, a.contact_angle,
+                            sphere_plane ? 2.0 * w.bridge_force_factor : w.bridge_force_factor));
+  }
+
   m.skin = c.get_float("neighbor.skin") * 2.0 * r;
   m.sort_interval =
       static_cast<int>(std::min<std::int64_t>(c.get_int("neighbor.sort_interval"), 1 << 30));
