@@ -276,3 +276,43 @@ TEST(Species, ABridgeBetweenTwoSpeciesTakesTheMeanCosineOfTheirAngles) {
         << a << "-" << b;
   }
 }
+
+TEST(Species, ASpeciesPairTableGivesThatPairItsOwnNumbers) {
+  // the glass-steel pair with e = 0.5, mu_s = mu_d = 0.1 and theta = 30 deg of its own; the
+  // other pairs keep the mixing rules
+  const std::string toml = std::string(glass_and_steel) +
+                           "[[species_pair]]\nspecies = [\"steel\", \"glass\"]\nrestitution = "
+                           "0.5\nfriction_static = 0.1\nfriction_dynamic = 0.1\ncontact_angle = "
+                           "30.0\n";
+  const Model m = build_model(species_scene(toml, {"particles.source=\"none\""}));
+  const double mg = mass(rho_glass, r_p), ms = mass(rho_steel, r_p), m_star = mg * ms / (mg + ms);
+  const double k =
+      stiffness_eq10(youngs_star(e_glass, nu_glass, e_steel, nu_steel), 0.5 * r_p, m_star, 1.0);
+  for (const std::size_t t : {1u, 2u}) {
+    EXPECT_EQ(m.species_pairs[t].friction_static, 0.1);
+    EXPECT_EQ(m.species_pairs[t].friction_dynamic, 0.1);
+    EXPECT_LT(rel(m.species_pairs[t].damping, damping_of(k, m_star, 0.5)), 1e-12);
+    EXPECT_LT(rel(m.liquid.species_pair_laws[t].contact_angle, radians(30.0)), 1e-15);
+  }
+  EXPECT_EQ(m.species_pairs[3].friction_static, 0.25);  // steel-steel: its own
+  // refused: an unknown name, a pair given twice, mu_d > mu_s
+  auto refused = [&](const std::string& extra) {
+    try {
+      (void)build_model(
+          species_scene(std::string(glass_and_steel) + extra, {"particles.source=\"none\""}));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  expect_has(refused("[[species_pair]]\nspecies = [\"glass\", \"wood\"]\n"),
+             {"'wood'", "not a [[species]]", "'glass', 'steel'"});
+  expect_has(refused("[[species_pair]]\nspecies = [\"glass\", \"steel\"]\n[[species_pair]]\n"
+                     "species = [\"steel\", \"glass\"]\n"),
+             {"second [[species_pair]]"});
+  expect_has(refused("[[species_pair]]\nspecies = [\"glass\", \"steel\"]\nfriction_static = "
+                     "0.1\nfriction_dynamic = 0.2\n"),
+             {"friction_dynamic = 0.2", "friction_static = 0.1"});
+  expect_has(refused("[[species_pair]]\nspecies = [\"glass\", \"steel\"]\nrestitution = 1.5\n"),
+             {"species_pair.restitution", "1.5"});
+}

@@ -867,6 +867,61 @@ SpeciesSpec read_species(const toml::table& t, const std::vector<SpeciesSpec>& b
 }
 }  // namespace
 
+namespace {
+// One [[species_pair]] table, checked: two species names, each number in the range of the case
+// key it stands for (the names are checked against the [[species]] at setup).
+SpeciesPairSpec read_species_pair(const toml::table& t, const std::string& origin) {
+  SpeciesPairSpec sp;
+  sp.origin = origin;
+  bool named = false;
+  for (const auto& [k_entry, v_entry] : t) {
+    const std::string k(k_entry.str());
+    const toml::node& v = v_entry;
+    const std::string loc = where(v, origin);
+    if (k == "species") {
+      const auto* a = v.as_array();
+      if (!a || a->size() != 2 || !a->get(0)->is_string() || !a->get(1)->is_string())
+        throw InputError(fmt::format(
+            "{}: species_pair.species = {} is not allowed (allowed: the names of two [[species]], "
+            "e.g. [\"glass\", \"steel\"])",
+            loc, show(v)));
+      sp.a = *a->get(0)->value<std::string>();
+      sp.b = *a->get(1)->value<std::string>();
+      sp.origin = loc;
+      named = true;
+      continue;
+    }
+    static const std::vector<std::pair<std::string, std::string>> keys = {
+        {"restitution", "particle_particle.restitution"},
+        {"friction_static", "particle_particle.friction_static"},
+        {"friction_dynamic", "particle_particle.friction_dynamic"},
+        {"rolling_friction", "particle_particle.rolling_friction"},
+        {"contact_angle", "liquid.contact_angle"}};
+    const auto it =
+        std::find_if(keys.begin(), keys.end(), [&](const auto& e) { return e.first == k; });
+    if (it == keys.end())
+      throw InputError(
+          fmt::format("{}: unknown key '{}' in [[species_pair]] (allowed: species, restitution, "
+                      "friction_static, friction_dynamic, rolling_friction, contact_angle)",
+                      loc, k));
+    bool ok;
+    const double x = number_of(v, ok);
+    const KeySpec* spec = find_key(it->second);
+    if (!ok || !std::isfinite(x) || !in_range(*spec, x))
+      throw InputError(
+          fmt::format("{}: species_pair.{} = {} is not allowed (allowed: {}{}{}, as {})", loc, k,
+                      show(v), range_text(*spec), spec->unit == "-" ? "" : " ",
+                      spec->unit == "-" ? "" : spec->unit, it->second));
+    sp.values[k] = x;
+  }
+  if (!named)
+    throw InputError(fmt::format(
+        "{}: a [[species_pair]] needs species = [\"a\", \"b\"], the names of its two species",
+        origin));
+  return sp;
+}
+}  // namespace
+
 bool is_wall_key(const std::string& key) {
   if (key.rfind("wall.", 0) != 0 || std::count(key.begin(), key.end(), '.') != 2) return false;
   const std::string k = key.substr(key.rfind('.') + 1);
@@ -928,6 +983,19 @@ void Config::merge_toml(const void* table_ptr, const std::string& origin) {
         }
         check_wall(w, origin);
         walls_.push_back(w);
+      }
+      continue;
+    }
+    if (sec == "species_pair") {
+      const auto* arr = sec_node.as_array();
+      if (!arr)
+        throw InputError(
+            fmt::format("{}: 'species_pair' must be an array of tables ([[species_pair]])",
+                        where(sec_node, origin)));
+      for (const auto& snode : *arr) {
+        const auto* st = snode.as_table();
+        if (!st) throw InputError(fmt::format("{}: each [[species_pair]] must be a table", origin));
+        species_pairs_.push_back(read_species_pair(*st, origin));
       }
       continue;
     }
@@ -1109,6 +1177,11 @@ void Config::write(std::ostream& os, bool with_comments) const {
        << "\nangular_velocity = " << format_value(ConfigValue{w.angular_velocity})
        << "\nbridges = " << (w.bridges ? "true" : "false")
        << "\nbridge_force_factor = " << format_value(ConfigValue{w.bridge_force_factor}) << "\n";
+  }
+  for (const auto& sp : species_pairs_) {
+    os << "\n[[species_pair]]\nspecies = [" << format_value(ConfigValue{sp.a}) << ", "
+       << format_value(ConfigValue{sp.b}) << "]\n";
+    for (const auto& [k, v] : sp.values) os << k << " = " << format_value(ConfigValue{v}) << "\n";
   }
   for (const auto& sp : species_) {
     os << "\n[[species]]\nname = " << format_value(ConfigValue{sp.name}) << "\n";

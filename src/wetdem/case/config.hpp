@@ -74,6 +74,15 @@ struct SpeciesSpec {
   }
 };
 
+// Explicit numbers for one pair of species ([[species_pair]]: species = ["a", "b"]), in place of
+// the mixing rules' (scene/species.hpp): restitution, friction_static, friction_dynamic,
+// rolling_friction, contact_angle (degrees), each optional.
+struct SpeciesPairSpec {
+  std::string a, b;
+  std::map<std::string, double> values;
+  std::string origin;  // where it was given, for the messages of setup's checks
+};
+
 // The keys a [[species]] table may have besides `name`, each with the case key whose range and
 // unit it takes (and whose value it defaults to; fraction: "", default 1).
 const std::vector<std::pair<std::string, std::string>>& species_keys();
@@ -96,6 +105,7 @@ class Config {
   const std::vector<double>& get_list(const std::string& key) const;
   const std::vector<WallSpec>& walls() const { return walls_; }
   const std::vector<SpeciesSpec>& species() const { return species_; }
+  const std::vector<SpeciesPairSpec>& species_pairs() const { return species_pairs_; }
   // Keys the user gave (not defaults).
   bool is_set(const std::string& key) const;
 
@@ -113,6 +123,7 @@ class Config {
   std::map<std::string, bool> user_set_;
   std::vector<WallSpec> walls_;
   std::vector<SpeciesSpec> species_;
+  std::vector<SpeciesPairSpec> species_pairs_;
   std::string base_dir_ = ".";
 };
 

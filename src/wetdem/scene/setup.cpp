@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <set>
 
 #include "wetdem/contact/contact_laws.hpp"
 #include "wetdem/contact/stiffness.hpp"
@@ -677,6 +678,43 @@ double segment_height(double radius, double area) {
   return 0.5 * (lo + hi);
 }
 
+namespace {
+// The [[species_pair]] of species named a and b (either order), or null; checks them all once:
+// known names, no pair twice.
+const SpeciesPairSpec* species_pair_of(const Config& c, const std::string& a,
+                                       const std::string& b) {
+  const SpeciesPairSpec* found = nullptr;
+  for (const SpeciesPairSpec& p : c.species_pairs())
+    if ((p.a == a && p.b == b) || (p.a == b && p.b == a)) found = &p;
+  return found;
+}
+void check_species_pairs(const Config& c) {
+  std::vector<std::string> names;
+  for (const SpeciesSpec& s : c.species()) names.push_back(s.name);
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "'" : ", '") + n + "'";
+  std::set<std::pair<std::string, std::string>> seen;
+  for (const SpeciesPairSpec& p : c.species_pairs()) {
+    for (const std::string& n : {p.a, p.b})
+      if (std::find(names.begin(), names.end(), n) == names.end())
+        throw InputError(fmt::format(
+            "{}: species_pair.species names '{}', which is not a [[species]] of the case (its "
+            "species: {})",
+            p.origin, n, list.empty() ? "none" : list));
+    if (!seen.insert(std::minmax(p.a, p.b)).second)
+      throw InputError(
+          fmt::format("{}: a second [[species_pair]] for '{}' and '{}'", p.origin, p.a, p.b));
+    const double mu_s =
+        p.values.count("friction_static") ? p.values.at("friction_static") : INFINITY;
+    const double mu_d = p.values.count("friction_dynamic") ? p.values.at("friction_dynamic") : 0.0;
+    if (mu_d > mu_s)
+      throw InputError(fmt::format(
+          "{}: species_pair.friction_dynamic = {} must not exceed its friction_static = {}",
+          p.origin, mu_d, mu_s));
+  }
+}
+}  // namespace
+
 Model build_model(const Config& c) {
   Model m;
   m.dt = c.get_float("simulation.time_step");
@@ -750,6 +788,7 @@ Model build_model(const Config& c) {
   // several species: the parameters of each pair of them and of each at the walls (the mixing
   // rules of scene/species.hpp); the pass's flags are on where any type has them
   m.species = resolve_species(c);
+  check_species_pairs(c);
   const std::size_t n_species = m.species.size();
   if (n_species > 1) {
     for (const SpeciesModel& a : m.species)
@@ -762,10 +801,15 @@ Model build_model(const Config& c) {
     for (const SpeciesModel& a : m.species)
       for (const SpeciesModel& b : m.species) {
         using namespace mixing;
-        const PairMaterial pm{geometric_mean(a.restitution, b.restitution),
-                              geometric_mean(a.friction_static, b.friction_static),
-                              geometric_mean(a.friction_dynamic, b.friction_dynamic),
-                              geometric_mean(a.rolling_friction, b.rolling_friction)};
+        const SpeciesPairSpec* own = species_pair_of(c, a.name, b.name);
+        auto value = [&](const std::string& key, double mixed) {
+          return own != nullptr && own->values.count(key) ? own->values.at(key) : mixed;
+        };
+        const PairMaterial pm{
+            value("restitution", geometric_mean(a.restitution, b.restitution)),
+            value("friction_static", geometric_mean(a.friction_static, b.friction_static)),
+            value("friction_dynamic", geometric_mean(a.friction_dynamic, b.friction_dynamic)),
+            value("rolling_friction", geometric_mean(a.rolling_friction, b.rolling_friction))};
         m.species_pairs.push_back(resolve_contact(
             c, "particle_particle",
             effective_youngs_modulus(a.youngs_modulus, a.poisson_ratio, b.youngs_modulus,
@@ -1016,9 +1060,12 @@ Model build_model(const Config& c) {
   if (m.species.size() > 1 && liq.enabled) {
     for (const SpeciesModel& a : m.species)
       for (const SpeciesModel& b : m.species)
-        liq.species_pair_laws.push_back(
-            pair_bridge_law(liq.pair_law.kind, liq.surface_tension,
-                            mixing::contact_angle(a.contact_angle, b.contact_angle)));
+        liq.species_pair_laws.push_back(pair_bridge_law(
+            liq.pair_law.kind, liq.surface_tension,
+            species_pair_of(c, a.name, b.name) != nullptr &&
+                    species_pair_of(c, a.name, b.name)->values.count("contact_angle")
+                ? radians(species_pair_of(c, a.name, b.name)->values.at("contact_angle"))
+                : mixing::contact_angle(a.contact_angle, b.contact_angle)));
     for (const SpeciesModel& a : m.species)
       for (const Wall& w : m.walls)
         liq.species_wall_laws.push_back(
