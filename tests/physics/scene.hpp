@@ -35,7 +35,8 @@ struct Ball {
   std::uint32_t id = 0;
   Vec3 x, v, w;
   double radius = r_p;
-  double film = 0.0;  // V_f [m^3]
+  double film = 0.0;          // V_f [m^3]
+  std::uint32_t species = 0;  // its [[species]] (0: the only one, without [[species]])
 };
 
 // A generic scene: drum off, gravity off unless set, the given [[wall]] tables and `key=value`
@@ -68,12 +69,13 @@ inline System make_scene(Config c, const std::vector<Ball>& balls) {
       fmt::format("wetdem_scene_{}_{}.csv", static_cast<long>(::getpid()), counter++);
   {
     std::ofstream out(file);
-    out << "id,x,y,z,vx,vy,vz,wx,wy,wz,radius,film_volume\n";
+    out << "id,x,y,z,vx,vy,vz,wx,wy,wz,radius,film_volume,species\n";
     for (const auto& b : balls)
       out << fmt::format(
           "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
-          "{:.17g},{:.17g}\n",
-          b.id, b.x.x, b.x.y, b.x.z, b.v.x, b.v.y, b.v.z, b.w.x, b.w.y, b.w.z, b.radius, b.film);
+          "{:.17g},{:.17g},{}\n",
+          b.id, b.x.x, b.x.y, b.x.z, b.v.x, b.v.y, b.v.z, b.w.x, b.w.y, b.w.z, b.radius, b.film,
+          b.species);
   }
   c.set("particles.file=\"" + file.string() + "\"");
   System s = build_system(c);

@@ -11,8 +11,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 
 #include "scene.hpp"
 #include "support/messages.hpp"
@@ -61,35 +59,17 @@ double damping_of(double k, double m_star, double e) {
   return std::sqrt(4.0 * m_star * k / (1.0 + q * q));
 }
 
+// A scene of the species given (TOML) and the settings: scene.hpp's generic scene.
 Config species_scene(const std::string& species, const std::vector<std::string>& sets) {
-  Config c = Config::from_string(species, "<species test>");
-  c.set("drum.enabled=false");
-  c.set("particles.source=\"file\"");
-  c.set("simulation.gravity=[0.0, 0.0, 0.0]");
-  for (const auto& s : sets) c.set(s);
-  return c;
+  return scene_config(species, sets);
 }
 
-// Two beads from a particle file with a species column.
-System two_beads(const Config& base, std::uint32_t species_0, std::uint32_t species_1, double v_rel,
+// Two beads of the species given, head-on at v_rel along x, g0 apart, each with `film`.
+System two_beads(const Config& c, std::uint32_t species_0, std::uint32_t species_1, double v_rel,
                  double g0 = 1e-8, double film = 0.0) {
-  Config c = base;
-  const std::filesystem::path file =
-      std::filesystem::temp_directory_path() /
-      fmt::format("wetdem_species_{}.csv", static_cast<long>(::getpid()));
-  {
-    std::ofstream out(file);
-    out << "id,x,y,z,vx,vy,vz,wx,wy,wz,radius,species,film_volume\n";
-    out << fmt::format("0,{:.17g},0,0,{:.17g},0,0,0,0,0,{:.17g},{},{:.17g}\n", -r_p - 0.5 * g0,
-                       0.5 * v_rel, r_p, species_0, film);
-    out << fmt::format("1,{:.17g},0,0,{:.17g},0,0,0,0,0,{:.17g},{},{:.17g}\n", r_p + 0.5 * g0,
-                       -0.5 * v_rel, r_p, species_1, film);
-  }
-  c.set("particles.file=\"" + file.string() + "\"");
-  System s = build_system(c);
-  std::filesystem::remove(file);
-  s.initialize();
-  return s;
+  return make_scene(c,
+                    {{0, {-r_p - 0.5 * g0, 0, 0}, {0.5 * v_rel, 0, 0}, {}, r_p, film, species_0},
+                     {1, {r_p + 0.5 * g0, 0, 0}, {-0.5 * v_rel, 0, 0}, {}, r_p, film, species_1}});
 }
 
 }  // namespace
