@@ -264,6 +264,25 @@ def t_studies():
     return md(["study", "thesis", "points", "finished", "failed", "of"], rows)
 
 
+# The studies that answer the referee's points (replicates, the alpha reading), still running:
+# their points, finished and not, from study.csv.
+REFEREE_STUDY_LINES = [
+    ("capillary_replicates", "cases 2–7 × seeds 1–3 (seed 1: the capillary study's points)"),
+    ("alpha_reading", "cases 2–7 × α = 0.5 and no wall bridges"),
+]
+
+
+@table("referee_studies")
+def t_referee_studies():
+    rows = []
+    for name, points in REFEREE_STUDY_LINES:
+        st = study(name)
+        finished = [p for p, r in st.items() if r["status"] == "finished"]
+        rows.append([f"[{name}](validation/{name}/study.csv)", points, len(finished), len(st),
+                     ", ".join(f"`{p}`" for p in finished) or "–"])
+    return md(["study", "points", "finished", "of", "the finished points"], rows)
+
+
 def log_sessions(study_name, point):
     """The binaries of a point's sessions, in order, from its wetdem.log."""
     p = point_file(study_name, point, "wetdem.log")
