@@ -147,7 +147,8 @@ TEST(HostileCase, SectionsAndWallsThatAreNotTables) {
   expect_has(input_error([] { Config::from_string("[[wall]]\ncolour = \"red\"\n", "c.toml"); }),
              {"unknown wall key 'colour'", "allowed: name, type"});
   expect_has(input_error([] { Config::from_string("[[wall]]\ntype = \"sphere\"\n", "c.toml"); }),
-             {"wall.type must be \"plane\", \"cylinder\", \"orifice\", \"cone\" or \"box\""});
+             {"wall.type = 'sphere' is not allowed",
+              "\"plane\", \"cylinder\", \"orifice\", \"cone\", \"box\" or \"mesh\""});
   expect_has(input_error([] { Config::from_string("[[wall]]\nnormal = [0, 0, 0]\n", "c.toml"); }),
              {"zero normal"});
   expect_has(input_error([] { Config::from_string("[[wall]]\ntype = \"cylinder\"\n", "c.toml"); }),

@@ -736,14 +736,39 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
           w.name));
   } else if (k == "type") {
     auto t = wv.value<std::string>();
-    if (!t || (*t != "plane" && *t != "cylinder" && *t != "orifice" && *t != "cone" && *t != "box"))
+    if (!t || (*t != "plane" && *t != "cylinder" && *t != "orifice" && *t != "cone" &&
+               *t != "box" && *t != "mesh"))
       throw InputError(
-          fmt::format("{}: wall.type must be \"plane\", \"cylinder\", \"orifice\", \"cone\" or "
-                      "\"box\"",
-                      loc));
+          fmt::format("{}: wall.type = {} is not allowed (allowed: \"plane\", \"cylinder\", "
+                      "\"orifice\", \"cone\", \"box\" or \"mesh\")",
+                      loc, show(wv)));
     w.type = *t;
   } else if (k == "point") {
     w.point = get_vec();
+    w.point_given = true;
+  } else if (k == "file") {
+    const auto f = wv.value<std::string>();
+    if (!f || f->empty())
+      throw InputError(fmt::format(
+          "{}: wall.file = {} is not allowed (allowed: the path of an STL file in quotes, "
+          "relative to the case file's directory)",
+          loc, show(wv)));
+    w.file = *f;
+  } else if (k == "scale") {
+    bool ok;
+    const double v = number_of(wv, ok);
+    if (!ok || !std::isfinite(v) || !(v > 0.0) || v > 1e6)
+      throw InputError(fmt::format(
+          "{}: wall.scale = {} is not allowed (allowed: (0, 1e6] m per file unit; 0.001 for a "
+          "file in millimetres)",
+          loc, show(wv)));
+    w.scale = v;
+  } else if (k == "translate") {
+    w.translate = get_vec();
+  } else if (k == "rotation_axis") {
+    w.rotation_axis = get_vec();
+  } else if (k == "rotation_angle") {
+    w.rotation_angle = get_num(-360, 360);
   } else if (k == "normal" || k == "axis") {
     w.normal = get_vec();
   } else if (k == "radius") {
@@ -765,7 +790,8 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
   } else {
     throw InputError(fmt::format(
         "{}: unknown wall key '{}'; allowed: name, type, point, normal (or axis), radius, "
-        "angle, size, velocity, angular_velocity, bridges, bridge_force_factor",
+        "angle, size, velocity, angular_velocity, bridges, bridge_force_factor; a mesh's file, "
+        "scale, translate, rotation_axis, rotation_angle",
         loc, k));
   }
 }
@@ -787,6 +813,20 @@ void check_wall(const WallSpec& w, const std::string& origin) {
   if (w.type == "orifice" && !(w.radius > 0.0))
     throw InputError(
         fmt::format("{}: orifice wall '{}' needs radius > 0 (the hole's radius)", origin, w.name));
+  if (w.type == "mesh" && w.file.empty())
+    throw InputError(fmt::format(
+        "{}: mesh wall '{}' needs file = \"part.stl\" (an STL file, ASCII or binary, relative "
+        "to the case file's directory)",
+        origin, w.name));
+  if (w.type != "mesh" && !w.file.empty())
+    throw InputError(fmt::format(
+        "{}: wall '{}' has file = \"{}\" but type = \"{}\"; a file is read only by type = "
+        "\"mesh\"",
+        origin, w.name, w.file, w.type));
+  if (w.type == "mesh" && norm(w.rotation_axis) == 0.0)
+    throw InputError(fmt::format(
+        "{}: mesh wall '{}' has rotation_axis = [0, 0, 0] (allowed: any direction of length > 0)",
+        origin, w.name));
 }
 
 }  // namespace
@@ -871,7 +911,8 @@ bool is_wall_key(const std::string& key) {
   if (key.rfind("wall.", 0) != 0 || std::count(key.begin(), key.end(), '.') != 2) return false;
   const std::string k = key.substr(key.rfind('.') + 1);
   for (const char* allowed : {"point", "normal", "axis", "radius", "angle", "size", "velocity",
-                              "angular_velocity", "bridges", "bridge_force_factor"})
+                              "angular_velocity", "bridges", "bridge_force_factor", "file", "scale",
+                              "translate", "rotation_axis", "rotation_angle"})
     if (k == allowed) return key.rfind('.') > 5;
   return false;
 }
@@ -892,7 +933,8 @@ void Config::set_wall_key(const std::string& key, const std::string& value) {
   if (k == "name" || k == "type")
     throw InputError(fmt::format(
         "--set {}: a wall's {} cannot be changed by --set (allowed: point, normal, radius, angle, "
-        "size, velocity, angular_velocity, bridges, bridge_force_factor)",
+        "size, velocity, angular_velocity, bridges, bridge_force_factor, file, scale, "
+        "translate, rotation_axis, rotation_angle)",
         key, k));
   toml::table table;
   try {
@@ -1099,12 +1141,22 @@ void Config::write(std::ostream& os, bool with_comments) const {
   }
   for (const auto& w : walls_) {
     os << "\n[[wall]]\nname = " << format_value(ConfigValue{w.name})
-       << "\ntype = " << format_value(ConfigValue{w.type})
-       << "\npoint = " << format_value(ConfigValue{w.point})
-       << "\nnormal = " << format_value(ConfigValue{w.normal})
-       << "\nradius = " << format_value(ConfigValue{w.radius});
+       << "\ntype = " << format_value(ConfigValue{w.type});
+    // (a mesh's point, the centre of its surface rotation, defaults to translate: written only
+    // where given, so that a case read back means the same)
+    if (w.type != "mesh" || w.point_given) os << "\npoint = " << format_value(ConfigValue{w.point});
+    if (w.type != "mesh")
+      os << "\nnormal = " << format_value(ConfigValue{w.normal})
+         << "\nradius = " << format_value(ConfigValue{w.radius});
     if (w.type == "cone") os << "\nangle = " << format_value(ConfigValue{w.angle});
     if (w.type == "box") os << "\nsize = " << format_value(ConfigValue{w.size});
+    if (w.type == "mesh") {
+      os << "\nfile = " << format_value(ConfigValue{w.file})
+         << "\nscale = " << format_value(ConfigValue{w.scale})
+         << "\ntranslate = " << format_value(ConfigValue{w.translate})
+         << "\nrotation_axis = " << format_value(ConfigValue{w.rotation_axis})
+         << "\nrotation_angle = " << format_value(ConfigValue{w.rotation_angle});
+    }
     os << "\nvelocity = " << format_value(ConfigValue{w.velocity})
        << "\nangular_velocity = " << format_value(ConfigValue{w.angular_velocity})
        << "\nbridges = " << (w.bridges ? "true" : "false")

@@ -43,10 +43,13 @@ bool is_wall_key(const std::string& key);
 // One wall of a generic scene ([[wall]] in the case file).
 struct WallSpec {
   std::string name;
-  std::string type = "plane";         // "plane" | "cylinder" | "orifice" | "cone" | "box"
+  std::string type = "plane";         // "plane" | "cylinder" | "orifice" | "cone" | "box" |
+                                      // "mesh"
   Vec3 point;                         // plane: a point on it; cylinder: a point on the axis;
                                       // orifice: the hole's centre; cone: its apex; box: its
-                                      // centre [m]
+                                      // centre; mesh: the centre of angular_velocity (default:
+                                      // translate) [m]
+  bool point_given = false;           // `point` was set (a mesh's defaults to translate)
   Vec3 normal{0, 1, 0};               // plane: normal into the domain; cylinder, cone: axis [-]
   double radius = 0.0;                // cylinder inner radius; orifice: the hole's; cone: the
                                       // outlet's (the cone starts there) [m]
@@ -56,6 +59,13 @@ struct WallSpec {
   Vec3 angular_velocity;              // surface rotation rate about `point` [rad/s]
   bool bridges = false;               // may capillary bridges form with this wall
   double bridge_force_factor = 0.25;  // alpha [-]
+  // mesh (walls/mesh_wall.hpp): the STL file (relative paths from the case file's directory)
+  // and its placement x = R(rotation_axis, rotation_angle) (scale x_file) + translate
+  std::string file;
+  double scale = 1.0;           // metres per file unit [m]
+  Vec3 translate;               // [m]
+  Vec3 rotation_axis{0, 0, 1};  // [-]
+  double rotation_angle = 0.0;  // right-handed about rotation_axis [deg]
 };
 
 // One species of particles ([[species]] in the case file; scene/species.hpp). A key left out

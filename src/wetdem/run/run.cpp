@@ -581,6 +581,13 @@ std::string resolved_case_text(const Config& config) {
     if (f.is_relative()) f = fs::absolute(fs::path(config.base_dir()) / f);
     resolved.set("particles.file=" + fmt::format("\"{}\"", f.string()));
   }
+  // (mesh walls' STL files likewise: the case is read back from the run's directory)
+  for (const WallSpec& w : config.walls()) {
+    if (w.type != "mesh") continue;
+    fs::path f = w.file;
+    if (f.is_relative()) f = fs::absolute(fs::path(config.base_dir()) / f).lexically_normal();
+    resolved.set(fmt::format("wall.{}.file=\"{}\"", w.name, f.string()));
+  }
   return resolved.to_string(false);
 }
 

@@ -17,6 +17,7 @@
 #include "wetdem/scene/random_placement.hpp"
 #include "wetdem/scene/scene_kind.hpp"
 #include "wetdem/scene/species.hpp"
+#include "wetdem/walls/mesh_wall.hpp"
 
 namespace wetdem {
 
@@ -593,6 +594,11 @@ PeriodicBox build_periodic_box(const Config& c, const Model& m) {
     for (int k = 0; k < 3; ++k) {
       if (!box.periodic[k]) continue;
       const char a = static_cast<char>('x' + k);
+      if (w.shape == WallShape::Mesh)
+        throw InputError(
+            fmt::format("wall '{}' is a mesh, which does not repeat along the periodic axis {} "
+                        "(domain.periodic = \"{}\"); a mesh needs a scene without periodic axes",
+                        w.name, a, axes));
       if (w.shape == WallShape::Cone)
         throw InputError(
             fmt::format("wall '{}' is a cone, which does not repeat along the periodic axis {} "
@@ -676,6 +682,31 @@ double segment_height(double radius, double area) {
   }
   return 0.5 * (lo + hi);
 }
+
+namespace {
+// The geometry of a mesh wall: its STL file (relative to the case file's directory) read,
+// placed and checked; what the checks dropped or repaired (orientation) becomes a setup warning.
+// The grid's reach is a particle's diameter, the skin and the longest wall bridge of a particle
+// of the mean radius r: the usual query (a contact, a bridge) then reads one cell. (Farther
+// queries merge cells; the contacts, and the bits, do not depend on the reach.)
+MeshWallGeometry mesh_wall_of(const Config& c, const WallSpec& ws, double r,
+                              const BridgeLaw* bridge_law, Model& m) {
+  std::filesystem::path file = ws.file;
+  if (file.is_relative()) file = std::filesystem::path(c.base_dir()) / file;
+  MeshPlacement place;
+  place.scale = ws.scale;
+  place.translation = ws.translate;
+  place.rotation_axis = ws.rotation_axis;
+  place.rotation_angle = radians(ws.rotation_angle);
+  const double skin = c.get_float("neighbor.skin") * 2.0 * r;
+  const double bridge =
+      bridge_law != nullptr ? rupture_distance(*bridge_law, m.liquid.v_max(2.0 * r)) : 0.0;
+  MeshWallGeometry g = build_mesh_wall(file.string(), place, 2.0 * r + skin + bridge);
+  if (!g.report.issues.empty())
+    m.warnings.push_back(fmt::format("mesh wall '{}': {}", ws.name, g.report.text(10)));
+  return g;
+}
+}  // namespace
 
 Model build_model(const Config& c) {
   Model m;
@@ -939,6 +970,7 @@ Model build_model(const Config& c) {
               : ws.type == "orifice" ? WallShape::Orifice
               : ws.type == "cone"    ? WallShape::Cone
               : ws.type == "box"     ? WallShape::Box
+              : ws.type == "mesh"    ? WallShape::Mesh
                                      : WallShape::Plane;
     w.half_angle = radians(ws.angle);
     w.half_size = 0.5 * ws.size;
@@ -950,6 +982,12 @@ Model build_model(const Config& c) {
     w.bridges = ws.bridges;
     w.bridge_force_factor = ws.bridge_force_factor;
     w.bridge_law = wall_law(ws.bridge_force_factor, "wall." + ws.name + ".bridge_force_factor");
+    if (w.shape == WallShape::Mesh) {
+      w.mesh = std::make_shared<const MeshWallGeometry>(
+          mesh_wall_of(c, ws, r, liq.enabled && ws.bridges ? &w.bridge_law : nullptr, m));
+      w.point = ws.point_given ? ws.point : ws.translate;
+      w.normal = {};
+    }
     m.walls.push_back(w);
   }
   if (!liq.enabled)

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "wetdem/core/vec3.hpp"
@@ -24,7 +25,21 @@ namespace wetdem {
 // edges along x, y and z with half-lengths `half_size`; a sphere outside it meets the box's
 // nearest point, on a face, an edge or a corner (the force along the line from that point to the
 // centre), a sphere whose centre got inside it the nearest face.
-enum class WallShape : int { Plane = 0, CylinderInner = 1, Orifice = 2, Cone = 3, Box = 4 };
+// Mesh: a triangle mesh read from STL (walls/mesh_wall.hpp), two-sided; a sphere may touch it in
+// several places (a concave edge: two), each a contact of its own in the wall table
+// (contact/contact_table.hpp, WallTable::mesh_feature). `gap` gives the nearest of them.
+enum class WallShape : int {
+  Plane = 0,
+  CylinderInner = 1,
+  Orifice = 2,
+  Cone = 3,
+  Box = 4,
+  Mesh = 5
+};
+
+struct MeshWallGeometry;  // walls/mesh_wall.hpp
+// Wall::gap of a mesh (walls/mesh_wall.hpp, mesh_wall_nearest).
+void mesh_wall_nearest(const MeshWallGeometry& g, const Vec3& x, double r, double& s, Vec3& n);
 
 struct Wall {
   std::string name;
@@ -37,6 +52,9 @@ struct Wall {
                           // outlet's radius [m]
   double half_angle = 0;  // cone: half-opening angle [rad]
   Vec3 half_size;         // box: half its edge lengths along x, y, z [m]
+  // mesh: the placed, checked triangles and their grid (shared by the copies of a Model); the
+  // surface velocity turns about `point`
+  std::shared_ptr<const MeshWallGeometry> mesh;
   Vec3 velocity;          // [m/s]
   Vec3 angular_velocity;  // [rad/s], about `point`
   // Liquid (thesis 2.4, 3.2.2): whether bridges form, and the wall bridge law: the effective
@@ -128,6 +146,10 @@ struct Wall {
       e[face] = dk[face] >= 0.0 ? 1.0 : -1.0;
       n = {e[0], e[1], e[2]};
       s = -depth - r;
+      return;
+    }
+    if (shape == WallShape::Mesh) {
+      mesh_wall_nearest(*mesh, x, r, s, n);
       return;
     }
     if (shape == WallShape::Orifice) {
