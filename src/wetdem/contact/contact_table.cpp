@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iterator>
 
 #include "wetdem/core/error.hpp"
@@ -91,6 +92,10 @@ void WallTable::finish_topology() {
   active.assign(e, 0);
   rolling_spring.assign(rolling ? e : 0, {});
   capillary_shape.assign(shaped ? e : 0, 0.0);
+  mesh_feature.assign(meshes ? e : 0, no_mesh_feature);
+  mesh_point.assign(meshes ? e : 0, {});
+  mesh_normal.assign(meshes ? e : 0, {});
+  mesh_gap.assign(meshes ? e : 0, INFINITY);
   particle.resize(e);
   for (std::size_t p = 0; p + 1 < start.size(); ++p)
     for (std::uint32_t q = start[p]; q < start[p + 1]; ++q)
@@ -112,6 +117,8 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
   table.walls = walls.size();
   table.rolling = old.rolling;
   table.shaped = old.shaped;
+  table.meshes = std::any_of(walls.begin(), walls.end(),
+                             [](const Wall& w) { return w.shape == WallShape::Mesh; });
   table.start.assign(n + 1, 0);
   // each thread finds the entries of a contiguous block of particles; the blocks are joined in
   // order. An entry: its wall and its old entry (UINT32_MAX for a new one).
@@ -120,6 +127,8 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
   };
   const auto part = collect_in_chunks<Entry>(
       n, threads, [&](std::size_t b, std::size_t e, std::vector<Entry>& out) {
+        MeshQueryScratch mesh_scratch;
+        std::vector<MeshContact> near_contacts;
         for (std::size_t p = b; p < e; ++p) {
           const std::uint32_t op = old_index[p];
           const bool had = op != no_old_index && op + 1 < old.start.size();
@@ -128,6 +137,21 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
           const std::size_t before = out.size();
           for (std::uint32_t w = 0; w < walls.size(); ++w) {
             while (q < q_end && old.wall[q] < w) ++q;
+            if (walls[w].shape == WallShape::Mesh) {
+              // the slots (WallTable, above): the carried records first, in their order, then
+              // fresh ones up to the contacts within the skin, and a spare
+              std::size_t kept = 0;
+              for (; q < q_end && old.wall[q] == w; ++q)
+                if (old.record[q].was_in_contact || old.active[q]) {
+                  out.push_back({w, q});
+                  ++kept;
+                }
+              mesh_wall_contacts(*walls[w].mesh, x[p], r[p], skin, mesh_scratch, near_contacts);
+              if (kept == 0 && near_contacts.empty()) continue;
+              const std::size_t slots = std::max(kept, near_contacts.size()) + 1;
+              for (std::size_t k = kept; k < slots; ++k) out.push_back({w, UINT32_MAX});
+              continue;
+            }
             const bool found = q < q_end && old.wall[q] == w;
             const bool kept = found && (old.record[q].was_in_contact || old.active[q]);
             double gap;
@@ -166,7 +190,92 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
     table.active[e] = old.active[q];
     if (table.rolling) table.rolling_spring[e] = old.rolling_spring[q];
     if (table.shaped) table.capillary_shape[e] = old.capillary_shape[q];
+    if (table.meshes && old.meshes) {
+      table.mesh_feature[e] = old.mesh_feature[q];
+      table.mesh_point[e] = old.mesh_point[q];
+      table.mesh_normal[e] = old.mesh_normal[q];
+      table.mesh_gap[e] = old.mesh_gap[q];
+    }
   }
+}
+
+std::uint32_t match_mesh_contacts(WallTable& t, const Wall& w, std::size_t s0, std::size_t s1,
+                                  const Vec3& x, double r, bool bridges,
+                                  MeshMatchScratch& scratch) {
+  const std::size_t slots = s1 - s0;
+  // the contacts: touching, and (with bridges) out to the longest rupture distance of the
+  // group's bridges
+  double reach = 0.0;
+  if (bridges)
+    for (std::size_t s = s0; s < s1; ++s)
+      if (t.active[s] && t.record[s].was_in_contact)
+        reach = std::max(reach, t.record[s].rupture_distance);
+  std::vector<MeshContact>& found = scratch.found;
+  mesh_wall_contacts(*w.mesh, x, r, reach, scratch.query, found);
+  scratch.slot_of.assign(found.size(), -1);
+  scratch.taken.assign(slots, 0);
+  auto held = [&](std::size_t k) { return t.active[s0 + k] != 0; };
+  // 1. the same feature as a slot's last contact
+  for (std::size_t c = 0; c < found.size(); ++c) {
+    const std::uint32_t key = mesh_feature_key(found[c]);
+    for (std::size_t k = 0; k < slots; ++k) {
+      if (!held(k) || scratch.taken[k] || t.mesh_feature[s0 + k] != key) continue;
+      scratch.slot_of[c] = static_cast<std::int32_t>(k);
+      scratch.taken[k] = 1;
+      break;
+    }
+  }
+  // 2. moved onto a neighbouring feature: the nearest last contact point, within r / 2, normals
+  // less than 90 degrees apart (ties: the first slot)
+  const double near2 = 0.25 * r * r;
+  for (std::size_t c = 0; c < found.size(); ++c) {
+    if (scratch.slot_of[c] >= 0) continue;
+    std::int32_t best = -1;
+    double best_d2 = near2;
+    for (std::size_t k = 0; k < slots; ++k) {
+      const std::size_t s = s0 + k;
+      if (!held(k) || scratch.taken[k] || !(dot(found[c].normal, t.mesh_normal[s]) > 0.0)) continue;
+      const double d2 = norm2(found[c].point - t.mesh_point[s]);
+      if (d2 <= best_d2 && (best < 0 || d2 < best_d2)) {
+        best = static_cast<std::int32_t>(k);
+        best_d2 = d2;
+      }
+    }
+    if (best < 0) continue;
+    scratch.slot_of[c] = best;
+    scratch.taken[static_cast<std::size_t>(best)] = 1;
+  }
+  // 3. a touching contact new this pass: a free slot
+  std::uint32_t overflow = 0;
+  for (std::size_t c = 0; c < found.size(); ++c) {
+    if (scratch.slot_of[c] >= 0 || !(found[c].gap < 0.0)) continue;
+    std::size_t k = 0;
+    while (k < slots && (held(k) || scratch.taken[k])) ++k;
+    if (k == slots) {
+      ++overflow;
+      continue;
+    }
+    scratch.slot_of[c] = static_cast<std::int32_t>(k);
+    scratch.taken[k] = 1;
+  }
+  // the slots' geometry for the wall kernels, and their history for the next pass
+  for (std::size_t k = 0; k < slots; ++k) {
+    if (scratch.taken[k]) continue;
+    const std::size_t s = s0 + k;
+    // no contact: a bridge ends (its gap S_c: ruptured in the bridge stage), other records too
+    const bool bridged = held(k) && t.record[s].was_in_contact;
+    t.mesh_gap[s] = bridged ? t.record[s].rupture_distance : INFINITY;
+    if (!held(k)) t.mesh_feature[s] = no_mesh_feature;
+  }
+  for (std::size_t c = 0; c < found.size(); ++c) {
+    if (scratch.slot_of[c] < 0) continue;
+    const std::size_t s = s0 + static_cast<std::size_t>(scratch.slot_of[c]);
+    t.mesh_gap[s] = found[c].gap;
+    t.mesh_normal[s] = found[c].normal;
+    t.mesh_point[s] = found[c].point;
+    t.mesh_feature[s] = mesh_feature_key(found[c]);
+  }
+  return overflow;
 }
 
 namespace {

@@ -16,6 +16,7 @@
 #include "wetdem/contact/contact_law.hpp"
 #include "wetdem/core/vec3.hpp"
 #include "wetdem/liquid/bridge_laws.hpp"
+#include "wetdem/walls/mesh_wall.hpp"
 #include "wetdem/walls/wall.hpp"
 
 namespace wetdem {
@@ -152,6 +153,24 @@ struct PairTable {
 // (like the Verlet list), plus the carried entries with a record (was_in_contact) however far
 // they have moved, until the bridge stage ruptures them. Entries are ordered by particle, then
 // wall; most particles touch no wall and have none.
+//
+// A mesh wall (walls/mesh_wall.hpp) may touch a particle in several places (a concave edge: two
+// contacts; a box's corner: three), each a contact with a history of its own: a particle has a
+// group of entries for a mesh, its contact *slots*, side by side (same particle, same wall). At
+// a list build the group gets max(the contacts found within the skin, the entries with a record
+// carried) + 1 slots (one spare for a contact that appears between builds), the carried records
+// first. Every force pass (match_mesh_contacts) finds the particle's contacts and gives each the
+// slot whose record it continues:
+//   1. the slot whose contact last pass was on the same feature (face, edge or vertex);
+//   2. else (the contact slid onto a neighbouring triangle, edge or vertex) the slot whose last
+//      contact point is nearest, within half the particle's radius and with normals less than
+//      90 degrees apart;
+//   3. else, for a touching contact, a free slot (a fresh record).
+// Slots with a record that no contact continues end: a dry one as any contact that separates; a
+// bridged one is given the gap S_c, so the bridge stage ruptures it. A touching contact that
+// finds no free slot (more contacts appeared since the build than the spare holds) has no force
+// this pass and asks for a list build before the next step (System::mesh_rebuild_due_), which
+// gives it a slot; this is counted (System::mesh_slot_overflows).
 struct WallTable {
   std::size_t walls = 0;
   std::vector<std::uint32_t> start;     // size n+1: entries of particle p: [start[p], start[p+1])
@@ -168,6 +187,14 @@ struct WallTable {
   std::vector<Vec3> rolling_spring;     // per entry when rolling, else empty
   bool shaped = false;                  // the bridge law's third term kept (PairTable::shaped)
   std::vector<double> capillary_shape;  // per entry when shaped, else empty
+  // Mesh walls (`meshes`: any wall is a mesh; else all empty), per entry: the feature of the
+  // contact it holds (mesh_feature_key, walls/mesh_wall.hpp; no_mesh_feature: none, and for the
+  // entries of other walls), its contact point and normal in the last pass (the history the
+  // matching reads), and this pass's gap (the geometry the wall kernels read).
+  bool meshes = false;
+  std::vector<std::uint32_t> mesh_feature;
+  std::vector<Vec3> mesh_point, mesh_normal;
+  std::vector<double> mesh_gap;
 
   std::size_t size() const { return wall.size(); }
   // Entry s's V_b and the terms kept in step with it.
@@ -176,8 +203,17 @@ struct WallTable {
     const double shape = set_bridge_terms(record[s], volume, law, pair_radius);
     if (shaped) capillary_shape[s] = shape;
   }
-  // Entry of particle p and wall w, or -1.
+  // Entry of particle p and wall w (a mesh: its first slot), or -1.
   std::int64_t find(std::uint32_t p, std::uint32_t w) const;
+  // The unit normal of entry s's contact (from the wall to the particle at x, radius r) as the
+  // last pass had it: a mesh slot's from the table, another wall's from its shape.
+  Vec3 contact_normal(std::size_t s, const Wall& w, const Vec3& x, double r) const {
+    if (w.shape == WallShape::Mesh) return mesh_normal[s];
+    double unused;
+    Vec3 n;
+    w.gap(x, r, unused, n);
+    return n;
+  }
   // Sizes the per-entry arrays to wall.size() (zeros) and fills `particle` from `start`.
   void finish_topology();
 };
@@ -202,11 +238,27 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
                                  const std::vector<std::uint32_t>& cand_partner,
                                  std::size_t n_particles);
 // Rebuilds the wall table for the particles (x, r, in the new order): an entry for every
-// particle within `skin` of a wall, plus the entries of `old` (in the old order) that have a
-// record (was_in_contact) or a force, with their history. `old_index` as above (no_old_index: a
-// particle added since).
+// particle within `skin` of a wall (a mesh: its slots, above), plus the entries of `old` (in the
+// old order) that have a record (was_in_contact) or a force, with their history. `old_index` as
+// above (no_old_index: a particle added since).
 void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
                         const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
                         const WallTable& old, const std::vector<std::uint32_t>& old_index);
+
+// Buffers of a thread's mesh matching (no allocation per call once grown).
+struct MeshMatchScratch {
+  MeshQueryScratch query;
+  std::vector<MeshContact> found;
+  std::vector<std::int32_t> slot_of;  // per contact found: its slot in the group, or -1
+  std::vector<std::uint8_t> taken;    // per slot
+};
+
+// This pass's contacts of particle (x, r) with mesh wall `w`, matched to its slots [s0, s1) by
+// the rule above: each slot's mesh_gap, mesh_normal, mesh_point and mesh_feature set (a slot
+// without a contact: gap +infinity, or S_c for a bridge, which ends). `bridges`: wall bridges on
+// (the contacts are then sought out to the longest rupture distance of the group's bridges).
+// Returns how many touching contacts found no slot.
+std::uint32_t match_mesh_contacts(WallTable& t, const Wall& w, std::size_t s0, std::size_t s1,
+                                  const Vec3& x, double r, bool bridges, MeshMatchScratch& scratch);
 
 }  // namespace wetdem

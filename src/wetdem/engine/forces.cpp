@@ -193,7 +193,8 @@ void pair_kernel_scalar(const PairKernelData& d, PairTable& pairs, const LiquidM
 }
 
 // Whether a wall is of a shape whose gap the vector wall kernel takes lane by lane (it has planes
-// and cylinders in vectors): an orifice, cone or box.
+// and cylinders in vectors): an orifice, cone, box or mesh (a mesh slot's gap and normal from the
+// wall table).
 bool walls_of_other_shapes(const std::vector<Wall>& walls) {
   for (const Wall& w : walls)
     if (w.shape != WallShape::Plane && w.shape != WallShape::CylinderInner) return true;
@@ -210,7 +211,7 @@ std::string System::kernels() const {
   if (simd_pass()) {
     std::string text = simd_target_name(simd_target()) + " vector kernels";
     if (walls_of_other_shapes(model.walls))
-      text += " (the gaps of orifice, cone or box walls lane by lane)";
+      text += " (the gaps of orifice, cone, box or mesh walls lane by lane)";
     return text;
   }
   if (!use_simd) return "portable kernels (vector kernels switched off)";
@@ -313,16 +314,18 @@ SpeciesTypes System::species_types(bool pairs_of_particles) const {
 System::KickResult System::force_pass(bool kick, bool drift) {
   prepare_force_pass();
   double vmax2 = 0.0, disp2 = 0.0;
-  std::uint64_t not_finite = 0;
-#pragma omp parallel reduction(max : vmax2, disp2) reduction(+ : not_finite) \
+  std::uint64_t not_finite = 0, mesh_overflow = 0;
+#pragma omp parallel reduction(max : vmax2, disp2) reduction(+ : not_finite, mesh_overflow) \
     if (particles.size() >= parallel_threshold)
   {
     const PassPart r = force_pass_part(kick, drift);
     vmax2 = std::max(vmax2, r.max_speed2);
     disp2 = std::max(disp2, r.displacement2);
     not_finite += r.not_finite;
+    mesh_overflow += r.mesh_overflow;
   }
   balance_.update();
+  note_mesh_overflow(mesh_overflow);
   return {vmax2, not_finite == 0, disp2};
 }
 
@@ -411,6 +414,9 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   double* wt_capillary_force = wall_table.capillary_force.data();
   Vec3* wt_tangential_force = wall_table.tangential_force.data();
   Vec3* wt_rolling_spring = wall_table.rolling_spring.data();
+  const double* wt_mesh_gap = wall_table.mesh_gap.data();
+  const Vec3* wt_mesh_normal = wall_table.mesh_normal.data();
+  const bool meshes = wall_table.meshes;
 
   // Step 3b (+ 4), per particle p: gravity, then its wall entries in order (`wall_entry`), plus
   // the sums of its pair forces and torques (the block loop below), then, with kick,
@@ -429,7 +435,13 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
       const Wall& wall = walls[wt_wall[slot]];
       double gap;
       Vec3 nrm;
-      wall.gap(xp, rp, gap, nrm);
+      // (a mesh slot: this pass's contact of the slot, from match_mesh_contacts)
+      if (wall.shape == WallShape::Mesh) {
+        gap = wt_mesh_gap[slot];
+        nrm = wt_mesh_normal[slot];
+      } else {
+        wall.gap(xp, rp, gap, nrm);
+      }
       wt_gap[slot] = gap;
       if (!(gap < 0.0) && (!wt_active[slot] || !wt_record[slot].was_in_contact)) {
         if (wt_active[slot]) {  // just ended: a dry record ends here, its force is zero now
@@ -572,7 +584,9 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
                                  pw.rolling ? vec3_doubles(wt_rolling_spring) : nullptr,
                                  inv_mass,
                                  wt_shape,
-                                 wall_types};
+                                 wall_types,
+                                 wt_mesh_gap,
+                                 vec3_doubles(wt_mesh_normal)};
   const FinishData finish_data{vec3_doubles(force_out),
                                vec3_doubles(torque_out),
                                0,
@@ -612,6 +626,26 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
     }
     ForceScratch& scratch = scratch_[t];
     const std::uint64_t pass = pass_sequence_;
+    std::uint64_t mesh_overflow = 0;
+    // The contacts of the block's particles with the mesh walls, matched to their slots
+    // (contact/contact_table.hpp): each slot's gap and normal for the wall kernels below. A
+    // particle's slots of one mesh lie side by side.
+    auto mesh_contacts_of_block = [&](std::size_t b, std::size_t b_end) {
+      for (std::uint32_t slot = wt_start[b]; slot < wt_start[b_end];) {
+        const Wall& wall = walls[wt_wall[slot]];
+        if (wall.shape != WallShape::Mesh) {
+          ++slot;
+          continue;
+        }
+        const std::uint32_t p = wt_particle[slot];
+        std::uint32_t end = slot + 1;
+        while (end < wt_start[b_end] && wt_particle[end] == p && wt_wall[end] == wt_wall[slot])
+          ++end;
+        mesh_overflow += match_mesh_contacts(wall_table, wall, slot, end, x[p], rad[p],
+                                             wet && wall.bridges, scratch.mesh);
+        slot = end;
+      }
+    };
     bool earlier_done = t == 0;
     auto wait_for_earlier = [&] {  // the earlier threads' regions
       for (std::size_t u = 0; !earlier_done && u < t; ++u) region_ready_[u].wait_for(pass);
@@ -693,6 +727,7 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
         block_walls.torque = block_finish.torque = vec3_doubles(block_t);
         block_walls.force_first = block_finish.force_first = b;
       }
+      if (meshes) mesh_contacts_of_block(b, b_end);
       // gravity, then the block's wall entries in a straight loop (ordered by particle and wall)
       if (uniform_mass) {
         for (std::size_t p = b; p < b_end; ++p) {
@@ -761,9 +796,11 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
     }
     if (c0 < p_end) particles_of_block(c0, p_end, region);
     if (balance_.seconds.size() == threads) balance_.seconds[t] = omp_get_wtime() - t_start;
-    return PassPart{vmax2,           disp2,           not_finite,
-                    rows[p_begin],   rows[p_end],     wt_start[p_begin],
-                    wt_start[p_end], {p_begin, p_end}};
+    return PassPart{vmax2,           disp2,
+                    not_finite,      rows[p_begin],
+                    rows[p_end],     wt_start[p_begin],
+                    wt_start[p_end], {p_begin, p_end},
+                    mesh_overflow};
   }
 }
 

@@ -196,6 +196,10 @@ struct WallKernelData {
   const double* inv_mass;         // per particle, for a law that needs m* (else null)
   const double* capillary_shape;  // per entry, for a bridge law with a third term (else null)
   SpeciesTypes types;             // several species: each entry's numbers by its species
+  // mesh walls' slots (WallTable::mesh_gap, mesh_normal: 3 per entry): this pass's gap and
+  // normal of each, read lane by lane; null without mesh walls
+  const double* mesh_gap;
+  const double* mesh_normal;
 };
 void wall_kernel_simd(const WallKernelData& d, std::size_t s0, std::size_t s1);
 

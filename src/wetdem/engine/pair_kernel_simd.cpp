@@ -607,7 +607,8 @@ void WallKernelOf(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   };
   // Wall::gap of a plane or the inside of a cylinder (a sphere on its axis: no contact); stage
   // A reads the gap only (with_normal false leaves nrm undefined)
-  // (lane_particle and lane_wall hold the n lanes' particles and walls)
+  // (lane_particle, lane_wall and, where there are other shapes, lane_entry hold the n lanes'
+  // particles, walls and entries)
   auto geometry = [&](const VI& p, const VI& wall, unsigned n, Geometry& g, bool with_normal)
       __attribute__((always_inline)) {
     g.wall = wall;
@@ -645,11 +646,20 @@ void WallKernelOf(const WallKernelData& d, std::size_t s0, std::size_t s1) {
       for (int c = 0; c < 3; ++c) store_all(g.nrm[c], nrm_lanes[c]);
     for (std::uint64_t b = lanes_other; b != 0; b &= b - 1) {
       const unsigned l = static_cast<unsigned>(__builtin_ctzll(b));
-      const double* xp = d.position + 3 * static_cast<std::size_t>(lane_particle[l]);
-      const double rp = d.uniform_radius > 0.0 ? d.uniform_radius : d.radius[lane_particle[l]];
       double s;
       Vec3 nrm;
-      d.wall_objects[lane_wall[l]].gap({xp[0], xp[1], xp[2]}, rp, s, nrm);
+      const Wall& wall_object = d.wall_objects[lane_wall[l]];
+      if (wall_object.shape == WallShape::Mesh) {
+        // a mesh slot: this pass's contact, from the table (match_mesh_contacts)
+        const std::size_t entry = lane_entry[l];
+        s = d.mesh_gap[entry];
+        nrm = {d.mesh_normal[3 * entry], d.mesh_normal[3 * entry + 1],
+               d.mesh_normal[3 * entry + 2]};
+      } else {
+        const double* xp = d.position + 3 * static_cast<std::size_t>(lane_particle[l]);
+        const double rp = d.uniform_radius > 0.0 ? d.uniform_radius : d.radius[lane_particle[l]];
+        wall_object.gap({xp[0], xp[1], xp[2]}, rp, s, nrm);
+      }
       gap_lanes[l] = s;
       nrm_lanes[0][l] = nrm.x;
       nrm_lanes[1][l] = nrm.y;
@@ -675,6 +685,8 @@ void WallKernelOf(const WallKernelData& d, std::size_t s0, std::size_t s1) {
           chunk_end - s < W ? static_cast<unsigned>(chunk_end - s) : static_cast<unsigned>(W);
       const VI p = load_indices(d.particle + s, n, lane_particle);
       const VI wall = load_indices(d.wall + s, n, lane_wall);
+      if (d.other_shapes)
+        for (unsigned l = 0; l < n; ++l) lane_entry[l] = static_cast<std::uint32_t>(s + l);
       Geometry g;
       geometry(p, wall, n, g, false);
       store_lanes(g.gap, d.gap + s, n);

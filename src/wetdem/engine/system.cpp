@@ -88,6 +88,26 @@ void System::restore() {
         model.walls[wall_table.wall[s]].bridge_law, 2.0 * rad[wall_table.particle[s]]);
     if (wall_table.shaped) wall_table.capillary_shape[s] = shape;
   }
+  // mesh walls' slots: a checkpoint of a case without mesh walls (--from a case that made a wall
+  // a mesh) has none, and its entries start with no contact kept; those of a case that has no
+  // mesh walls any more are dropped
+  const bool meshes = std::any_of(model.walls.begin(), model.walls.end(),
+                                  [](const Wall& w) { return w.shape == WallShape::Mesh; });
+  WallTable& wt = wall_table;
+  for (std::size_t q = 1; q < wt.size(); ++q)
+    if (wt.particle[q] == wt.particle[q - 1] && wt.wall[q] == wt.wall[q - 1] &&
+        model.walls[wt.wall[q]].shape != WallShape::Mesh)
+      throw RunError(fmt::format(
+          "the checkpoint has several entries of one particle with wall '{}', which is no mesh",
+          model.walls[wt.wall[q]].name));
+  if (meshes != wt.meshes) {
+    wt.meshes = meshes;
+    wt.mesh_feature.assign(meshes ? wt.size() : 0, no_mesh_feature);
+    wt.mesh_point.assign(meshes ? wt.size() : 0, {});
+    wt.mesh_normal.assign(meshes ? wt.size() : 0, {});
+    if (!meshes) mesh_rebuild_due = false;
+  }
+  wt.mesh_gap.assign(meshes ? wt.size() : 0, INFINITY);
   // the image shifts, which checkpoints do not hold: the minimum images of the saved positions
   // are those of the last build (no pair moves half a period between builds)
   set_image_shifts();
@@ -157,6 +177,7 @@ void System::rebuild_neighbors(bool sort) {
   particles.position_at_build = particles.position;
   set_image_shifts();
   ++rebuilds;
+  mesh_rebuild_due = false;
 }
 
 std::vector<std::uint32_t> System::apply_outflow() {
@@ -486,6 +507,9 @@ std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_at
       not_finite += pass_parts_[t].not_finite;
     }
     k.finite = not_finite == 0;
+    std::uint64_t mesh_overflow = 0;
+    for (std::size_t t = 0; t < threads; ++t) mesh_overflow += pass_parts_[t].mesh_overflow;
+    note_mesh_overflow(mesh_overflow);
     drifted_ = fuse;
     drift_disp2_ = k.displacement2;
     check_kick(k);

@@ -52,10 +52,14 @@ struct OutflowEvent {
   bool reinserted = false;
 };
 
-// A formation or rupture candidate of the bridge stage, ordered by the ids of its two bodies.
+// A formation or rupture candidate of the bridge stage, ordered by the ids of its two bodies
+// (key_a < key_b; a wall's id is 2^32 + its index), then, for the several contacts of a particle
+// with one mesh wall, by the contact's feature (key_c: mesh_feature_key, faces before edges before
+// vertices, each by its index in the mesh; 0 for other walls and pairs).
 struct BridgeEvent {
   std::uint64_t key_a, key_b;
-  std::uint32_t index;  // pair index, or particle * walls + wall
+  std::uint32_t index;  // pair index, or wall-table entry
+  std::uint32_t key_c;
   bool wall;
 };
 
@@ -77,6 +81,11 @@ class System {
   std::uint64_t poured_count = 0;
   std::uint32_t pour_first_id = 0;
   std::vector<OutflowEvent> outflow_events;  // since the caller last took them
+  // Mesh walls (contact/contact_table.hpp, WallTable): the touching contacts that found no free
+  // slot in their pass (each had no force in it) since the start of this session, and whether
+  // one did in the last pass, which makes the next step build the list (kept in checkpoints).
+  std::uint64_t mesh_slot_overflows = 0;
+  bool mesh_rebuild_due = false;
   // Use the vector kernels (engine/pair_kernel_simd.cpp, on the target of core/simd.hpp; same
   // bits as the portable ones; tests switch them off to compare). WETDEM_SIMD=scalar turns them
   // off for the whole process.
@@ -155,8 +164,13 @@ class System {
     // the thread's pairs [pair_begin, pair_end) and wall entries [wall_begin, wall_end): the
     // rows of its particles, whose flags it set
     std::size_t pair_begin = 0, pair_end = 0, wall_begin = 0, wall_end = 0;
-    std::size_t range[2] = {0, 0};  // its particles [range[0], range[1])
+    std::size_t range[2] = {0, 0};    // its particles [range[0], range[1])
+    std::uint64_t mesh_overflow = 0;  // touching mesh contacts without a slot (WallTable)
   };
+  void note_mesh_overflow(std::uint64_t contacts) {
+    mesh_slot_overflows += contacts;
+    if (contacts > 0) mesh_rebuild_due = true;
+  }
   bool simd_pass() const;  // the vector kernels, for this model and processor
   // bodies_as_before: no one can have changed radii, masses or gravity since the last pass
   // (team_steps)
@@ -183,7 +197,8 @@ class System {
   // Throws RunError for a pass that made a velocity non-finite or too fast.
   void check_kick(const KickResult& k) const;
   bool rebuild_due(double displacement2) const {
-    return displacement2 > 0.25 * model.skin * model.skin || (model.pour.enabled && pour_due_now());
+    return displacement2 > 0.25 * model.skin * model.skin || mesh_rebuild_due ||
+           (model.pour.enabled && pour_due_now());
   }
   // A particle of the pour fell due since the last step (from the time and the count alone, so
   // a resumed run rebuilds at the same steps).
@@ -226,6 +241,7 @@ class System {
   struct alignas(64) ForceScratch {  // (a cache line of its own: the threads write theirs)
     PairScratch block, region;
     std::vector<Vec3> particle_force;  // a block's particles' forces, then torques (FinishData)
+    MeshMatchScratch mesh;             // the mesh walls' contacts of its particles
   };
   std::vector<ForceScratch> scratch_;
   // per thread: its region's terms for later threads' particles are in their sums (the pass's

@@ -171,7 +171,7 @@ std::size_t checkpoint_size_estimate(const System& s, const CheckpointMeta& meta
   for (const auto& [name, size] : meta.file_sizes) bytes += 16 + name.size() + sizeof size;
   bytes += n * (4 + 6 * 24 + 4 * 8 + 24 + 12 + 4 + 8) + 30 * 8;  // the particles' arrays
   bytes += (n + 1) * 8 + np * (8 + 49 + 8 + 1) + np * 24;        // the pairs, their springs
-  bytes += nw * (4 + 49 + 8 + 1 + 24);                           // the wall entries
+  bytes += nw * (4 + 49 + 8 + 1 + 24 + 52) + n + 16;             // the wall entries, meshes
   return bytes;
 }
 
@@ -237,9 +237,18 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   // byte the checkpoint of before species)
   const bool species =
       std::any_of(p.species.begin(), p.species.end(), [](std::uint8_t a) { return a != 0; });
-  if (species) w.put_vector(p.species);
+  // (version 8: the mesh walls' slots; a run without mesh walls writes version 6 or 7, byte for
+  // byte the checkpoint of before meshes)
+  const bool meshes = s.wall_table.meshes;
+  if (species || meshes) w.put_vector(p.species);
+  if (meshes) {
+    w.put_vector(s.wall_table.mesh_feature);
+    w.put_vector(s.wall_table.mesh_point);
+    w.put_vector(s.wall_table.mesh_normal);
+    w.put<std::uint8_t>(s.mesh_rebuild_due ? 1 : 0);
+  }
 
-  const std::uint32_t version = species ? checkpoint_format_version : 6;
+  const std::uint32_t version = meshes ? 8 : species ? 7 : 6;
   const std::uint64_t size = w.bytes.size() - header_size;
   const std::uint32_t sum = crc(w.bytes.data() + header_size, size);
   char* h = w.bytes.data();
@@ -342,6 +351,19 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
     r.get_vector(p.species, n);
   else  // (versions 4 to 6, before species: one species)
     p.species.assign(n, 0);
+  std::vector<std::uint32_t> mesh_feature;
+  std::vector<Vec3> mesh_point, mesh_normal;
+  std::uint8_t mesh_rebuild_due = 0;
+  if (version >= 8) {  // (the mesh walls' slots)
+    r.get_vector(mesh_feature, nwe);
+    r.get_vector(mesh_point, nwe);
+    r.get_vector(mesh_normal, nwe);
+    r.get(mesh_rebuild_due);
+    for (std::size_t k = 0; k < nwe; ++k)
+      if (!finite(mesh_point[k]) || !finite(mesh_normal[k]))
+        r.fail("a mesh wall's contact point or normal is not finite");
+    if (mesh_rebuild_due > 1) r.fail("the mesh walls' rebuild flag is neither 0 nor 1");
+  }
   if (!rolling.empty() && rolling.size() != np)
     r.fail("the rolling springs do not match the pairs");
   if (!wall_rolling.empty() && wall_rolling.size() != nwe)
@@ -364,9 +386,13 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   if (wall_start[0] != 0 || wall_start[n] != nwe) r.fail("the particle-wall rows do not add up");
   for (std::uint64_t i = 0; i < n; ++i)
     if (wall_start[i + 1] < wall_start[i]) r.fail("the particle-wall rows are not ascending");
+  // (ascending walls in a row; a mesh wall's slots, version 8, repeat their wall: System::restore
+  // checks that only mesh walls do)
   for (std::uint64_t i = 0; i < n; ++i)
     for (std::uint64_t q = wall_start[i]; q < wall_start[i + 1]; ++q)
-      if (wall_of[q] >= walls || (q > wall_start[i] && wall_of[q] <= wall_of[q - 1]))
+      if (wall_of[q] >= walls ||
+          (q > wall_start[i] && (version >= 8 ? wall_of[q] < wall_of[q - 1]
+                                              : wall_of[q] <= wall_of[q - 1])))
         r.fail("a particle-wall record refers to a wall that does not exist");
   // values the time loop can use: a crafted file with a correct checksum is refused here too
   if (!std::isfinite(s.time) || s.time < 0.0)
@@ -409,9 +435,16 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   t.active = std::move(active);
   s.wall_table.walls = walls;
   s.wall_table.rolling = !wall_rolling.empty();
+  s.wall_table.meshes = version >= 8;
   s.wall_table.start = std::move(wall_start);
   s.wall_table.wall = std::move(wall_of);
   s.wall_table.finish_topology();
+  if (version >= 8) {
+    s.wall_table.mesh_feature = std::move(mesh_feature);
+    s.wall_table.mesh_point = std::move(mesh_point);
+    s.wall_table.mesh_normal = std::move(mesh_normal);
+  }
+  s.mesh_rebuild_due = mesh_rebuild_due != 0;
   s.wall_table.record = std::move(wall_records);
   s.wall_table.gap = std::move(wall_gap);
   s.wall_table.active = std::move(wall_active);

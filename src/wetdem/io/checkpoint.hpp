@@ -22,8 +22,10 @@
 namespace wetdem {
 
 // (7: with the species of each particle, written where any particle is of another species
-// than the first; else 6)
-inline constexpr std::uint32_t checkpoint_format_version = 7;
+// than the first; else 6. 8: with the mesh walls' slots (their features, contact points and
+// normals, WallTable) and whether a list build is due for them, written where the case has a
+// mesh wall, with the species always; else 7 or 6)
+inline constexpr std::uint32_t checkpoint_format_version = 8;
 
 struct CheckpointMeta {
   std::string case_text;                            // resolved case file (TOML)

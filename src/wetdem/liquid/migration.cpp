@@ -19,8 +19,10 @@
 //   adds what each received to their released liquid (Particles::ruptures, released_liquid,
 //   written to the analysis frames: where and how much liquid is redistributed, thesis 3.2.3).
 // Events are found in the force pass (in parallel) and applied here one by one in the order of
-// (min id, max id) of the two bodies (a wall counts as id 2^32 + wall index), so the result does
-// not depend on the thread count or the particles' internal order. Each event's condition is
+// (min id, max id) of the two bodies (a wall counts as id 2^32 + wall index; the several
+// contacts of a particle with one mesh wall then by their feature: faces, edges, vertices, each by
+// its index in the mesh, BridgeEvent::key_c), so the result does not depend on the thread count
+// or the particles' internal order. Each event's condition is
 // checked again when it is applied: liquid added by an earlier event only grows V_b and S_c.
 // Between list rebuilds (System::team_steps) the threads apply the events that touch only their
 // own particles' data side by side, and thread 0 the others in between: each datum sees the
@@ -73,7 +75,8 @@ void for_each_flag(const std::vector<std::uint8_t>& flag, std::size_t b, std::si
 }
 
 bool serve_before(const BridgeEvent& x, const BridgeEvent& y) {
-  return x.key_a != y.key_a ? x.key_a < y.key_a : x.key_b < y.key_b;
+  if (x.key_a != y.key_a) return x.key_a < y.key_a;
+  return x.key_b != y.key_b ? x.key_b < y.key_b : x.key_c < y.key_c;
 }
 }  // namespace
 
@@ -127,7 +130,7 @@ void System::find_bridge_events(std::size_t t, std::size_t k0, std::size_t k1, s
   for_each_flag(pairs.event, k0, k1, [&](std::size_t k) {
     const std::uint32_t i = pairs.first[k], j = pairs.second[k];
     const std::uint64_t a = id[i], b = id[j];
-    const BridgeEvent e{std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), false};
+    const BridgeEvent e{std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(k), 0, false};
     const bool local =
         range == nullptr ||
         (j < p1 && (!pairs.was_in_contact[k] || (no_earlier_partner(i) && no_earlier_partner(j))));
@@ -135,8 +138,10 @@ void System::find_bridge_events(std::size_t t, std::size_t k0, std::size_t k1, s
   });
   for_each_flag(wall_table.event, w0, w1, [&](std::size_t w) {
     const std::uint32_t p = wall_table.particle[w];
+    // (a mesh's several contacts with p: by their features, distinct among its slots)
+    const std::uint32_t feature = wall_table.meshes ? wall_table.mesh_feature[w] : 0;
     const BridgeEvent e{id[p], (std::uint64_t{1} << 32) + wall_table.wall[w],
-                        static_cast<std::uint32_t>(w), true};
+                        static_cast<std::uint32_t>(w), feature, true};
     const bool local =
         range == nullptr || !wall_table.record[w].was_in_contact || no_earlier_partner(p);
     (local ? part : cross).push_back(e);
