@@ -12,9 +12,8 @@ std::vector<WallLoad> wall_loads(const System& s) {
     if (!t.active[k]) continue;
     const std::uint32_t i = t.particle[k];
     const Wall& wall = s.model.walls[t.wall[k]];
-    double gap;
-    Vec3 n;
-    wall.gap(p.position[i], p.radius[i], gap, n);
+    // (a mesh's slots: their own contacts' normals)
+    const Vec3 n = t.contact_normal(k, wall, p.position[i], p.radius[i]);
     WallLoad& load = out[t.wall[k]];
     const Vec3 normal = (-t.normal_force[k]) * n;
     const Vec3 friction = -1.0 * t.tangential_force[k];

@@ -1,6 +1,7 @@
-// Wall loads: the force and torque that the particles exert on each wall, by kind: the contacts'
-// normal force (spring and dashpot), their friction (the tangential force) and the capillary
-// bridges. Newton's third law on the wall table's entries of the last force pass:
+// Wall loads: the force and torque that the particles exert on each wall (a mesh wall: summed
+// over all of its contacts, WallTable), by kind: the contacts' normal force (spring and
+// dashpot), their friction (the tangential force) and the capillary bridges. Newton's third law on
+// the wall table's entries of the last force pass:
 //   F_wall = -(f_n n + f_t - F_cap n)       (n from the wall to the particle)
 //   T_wall = sum (x_c - x_0) x F_wall       (about the wall's point x_0)
 // with the contact point x_c = x - (r + s/2) n, where the force acts (s: the gap). A drum's

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "wetdem/walls/mesh_wall.hpp"
+
 namespace wetdem {
 
 ParticleLiquid particle_liquid(const System& s) {
@@ -134,9 +136,7 @@ VtuMesh contact_mesh(const System& s) {
     if (!(gap < 0.0) && !r.was_in_contact) continue;
     const std::size_t i = s.wall_table.particle[slot];
     const std::uint32_t w = s.wall_table.wall[slot];
-    Vec3 n;
-    double unused_gap;
-    s.model.walls[w].gap(p.position[i], p.radius[i], unused_gap, n);
+    const Vec3 n = s.wall_table.contact_normal(slot, s.model.walls[w], p.position[i], p.radius[i]);
     line(p.position[i], p.position[i] - (p.radius[i] + gap) * n);
     a.push_back(p.id[i]);
     b.push_back(-1.0 - static_cast<double>(w));
@@ -155,6 +155,23 @@ VtuMesh contact_mesh(const System& s) {
   m.cell_fields.push_back(scalar("capillary_force", std::move(fcap)));
   m.cell_fields.push_back(scalar("bridge_volume", std::move(vb)));
   m.cell_fields.push_back(scalar("contact_radius", std::move(radius)));
+  return m;
+}
+
+VtuMesh wall_mesh(const Wall& w) {
+  VtuMesh m;
+  if (w.shape != WallShape::Mesh || !w.mesh) return m;
+  const TriangleMesh& mesh = w.mesh->mesh;
+  m.points = mesh.vertices;
+  std::vector<double> triangle(mesh.triangle_count());
+  for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+    for (int k = 0; k < 3; ++k) m.connectivity.push_back(mesh.triangles[t][k]);
+    m.offsets.push_back(static_cast<std::int64_t>(3 * (t + 1)));
+    m.types.push_back(5);  // VTK_TRIANGLE
+    triangle[t] = static_cast<double>(mesh.source_triangle[t]);
+  }
+  m.cell_fields.push_back(scalar("triangle", std::move(triangle)));
+  m.cell_fields.push_back(vector("normal", mesh.normals));
   return m;
 }
 

@@ -24,5 +24,10 @@ VtuMesh particle_mesh(const System& s);
 // particle_a, particle_b (wall: -1 - wall index), overlap, normal_force, tangential_force,
 // capillary_force, bridge_volume, contact_radius (0 when not touching, never NaN).
 VtuMesh contact_mesh(const System& s);
+// A mesh wall's triangles at their place (walls/mesh_wall.hpp), for ParaView: cell fields
+// `triangle` (its index in the STL file, counted from 0) and `normal` (its unit normal, by its
+// vertex order after the orientation repair). Written once per run (meshes.pvd): the geometry
+// does not move.
+VtuMesh wall_mesh(const Wall& w);
 
 }  // namespace wetdem

@@ -220,20 +220,24 @@ VtuFile read_vtu(const std::string& path) {
 }
 
 void PvdSeries::add(double time, const std::string& file) {
-  entries_.emplace_back(time, file);
+  add(time, file, 0);
+}
+
+void PvdSeries::add(double time, const std::string& file, int part) {
+  entries_.push_back({time, file, part});
   write();
 }
 
 void PvdSeries::truncate_after(double t) {
-  std::erase_if(entries_, [&](const auto& e) { return e.first > t; });
+  std::erase_if(entries_, [&](const auto& e) { return e.time > t; });
 }
 
 void PvdSeries::write() const {
   std::string s =
       "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
       "byte_order=\"LittleEndian\">\n<Collection>\n";
-  for (const auto& [t, f] : entries_)
-    s += fmt::format("<DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, f);
+  for (const auto& [t, f, part] : entries_)
+    s += fmt::format("<DataSet timestep=\"{}\" group=\"\" part=\"{}\" file=\"{}\"/>\n", t, part, f);
   s += "</Collection>\n</VTKFile>\n";
   write_all(path_, s);
 }
@@ -248,7 +252,9 @@ void PvdSeries::load() {
     if (ts == std::string::npos || fs == std::string::npos) continue;
     const double t = std::stod(line.substr(ts + 10));
     const auto fe = line.find('"', fs + 6);
-    entries_.emplace_back(t, line.substr(fs + 6, fe - fs - 6));
+    const auto ps = line.find("part=\"");
+    const int part = ps == std::string::npos ? 0 : std::stoi(line.substr(ps + 6));
+    entries_.push_back({t, line.substr(fs + 6, fe - fs - 6), part});
   }
 }
 

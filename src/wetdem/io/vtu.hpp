@@ -24,7 +24,7 @@ struct VtuMesh {
   std::vector<Vec3> points;
   std::vector<std::int64_t> connectivity;
   std::vector<std::int64_t> offsets;
-  std::vector<std::uint8_t> types;  // 1 = vertex, 3 = line
+  std::vector<std::uint8_t> types;  // 1 = vertex, 3 = line, 5 = triangle
   std::vector<VtuField> point_fields;
   std::vector<VtuField> cell_fields;
 };
@@ -59,6 +59,9 @@ class PvdSeries {
   PvdSeries() = default;
   explicit PvdSeries(std::string path) : path_(std::move(path)) {}
   void add(double time, const std::string& relative_file);
+  // One of several datasets of the same time, each its own `part` (ParaView shows them as the
+  // blocks of one multiblock dataset).
+  void add(double time, const std::string& relative_file, int part);
   // Keeps only the entries with time <= t (used when a run resumes).
   void truncate_after(double t);
   void write() const;
@@ -68,7 +71,12 @@ class PvdSeries {
 
  private:
   std::string path_;
-  std::vector<std::pair<double, std::string>> entries_;
+  struct Entry {
+    double time;
+    std::string file;
+    int part;
+  };
+  std::vector<Entry> entries_;
 };
 
 // Writes `text` to `path` through a temporary file and a rename.

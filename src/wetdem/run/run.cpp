@@ -193,7 +193,23 @@ class Runner {
     }
     pvd_particles_ = PvdSeries((dir_ / "particles.pvd").string());
     pvd_contacts_ = PvdSeries((dir_ / "contacts.pvd").string());
+    write_meshes();
     write_outputs();
+  }
+
+  // The mesh walls' triangles, once (they do not move): snapshots/mesh_<wall>.vtu, each its
+  // part of meshes.pvd at time 0, beside the particles' snapshots.
+  void write_meshes() {
+    const Model& m = sys_.model;
+    if (!(m.output.vtu_interval > 0)) return;
+    PvdSeries series((dir_ / "meshes.pvd").string());
+    int part = 0;
+    for (const Wall& w : m.walls) {
+      if (w.shape != WallShape::Mesh) continue;
+      const std::string name = fmt::format("snapshots/mesh_{}.vtu", w.name);
+      write_vtu((dir_ / name).string(), wall_mesh(w), vtu_zlib_);
+      series.add(0.0, name, part++);
+    }
   }
 
   void start_resumed(const CheckpointMeta& meta, const std::string& from) {
@@ -241,6 +257,7 @@ class Runner {
       p->truncate_after(sys_.time);
       p->write();
     }
+    write_meshes();
   }
 
   RunResult loop() {
