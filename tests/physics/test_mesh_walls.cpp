@@ -424,6 +424,16 @@ TEST(MeshWall, MalformedStlFilesAreRefusedNamingTheTriangle) {
   const std::string fin_file = write_file("fin.stl", ascii_stl("fin", fin));
   expect_has(input_error([&] { build(fin_file); }),
              {"fin.stl", "non-manifold", fmt::format("triangle 12 (line {})", facet_line(12))});
+  // open edges where the mesh must be closed (the cube less a face)
+  const std::vector<Corners> open(cube.begin(), cube.end() - 2);
+  const std::string open_file = write_file("open.stl", ascii_stl("open", open));
+  expect_has(input_error([&] {
+               make_scene(scene_config(mesh_wall("part", open_file, false, "closed = true\n"),
+                                       {"liquid.enabled=false"}),
+                          {{0, {0.0, 0.02, 0.0}, {}, {}, r_p, 0.0}});
+             }),
+             {"open.stl", "must be closed", "4 open edges", "triangle"});
+  EXPECT_EQ(build(open_file).model.walls[0].mesh->report.open_edges, 4u);  // (allowed by default)
   // a missing file
   expect_has(input_error([&] { build((temp_dir() / "none.stl").string()); }), {"none.stl"});
   // repairs and dropped triangles: warnings of the setup, by triangle and line
@@ -504,7 +514,7 @@ TEST(MeshWall, TheCaseFileReadsTheMeshBesideItAndWritesItsKeysBack) {
   const std::string text = c.to_string(false);
   expect_has(text, {"type = 'mesh'", "file = 'part.stl'", "scale = 0.001",
                     "rotation_axis = [1.0, 0.0, 0.0]", "rotation_angle = -90.0",
-                    "translate = [0.0, 0.002, 0.0]"});
+                    "translate = [0.0, 0.002, 0.0]", "closed = false"});
   EXPECT_EQ(text.find("\npoint ="), std::string::npos) << text;  // (defaults to translate)
   const Config back = Config::from_string(text);
   ASSERT_EQ(back.walls().size(), 1u);
@@ -636,6 +646,8 @@ TEST(MeshWall, ABedInAMeshedBoxHasTheSameBitsOnEveryKernelAndThreadCount) {
     }
   }
   EXPECT_GT(events, 0u) << "no wall bridge events in the compared steps: a weak test";
+  // the spare slot of each group held every contact that appeared between list builds
+  EXPECT_EQ(portable.mesh_slot_overflows, 0u);
   expect_identical(continued(bed, 2, false, steps, false), portable, "portable, 1 vs 2 threads");
   expect_identical(continued(bed, 2, false, steps, true), portable,
                    "portable, 2 threads, advance_many (fused steps in one region)");

@@ -769,6 +769,10 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
     w.rotation_axis = get_vec();
   } else if (k == "rotation_angle") {
     w.rotation_angle = get_num(-360, 360);
+  } else if (k == "closed") {
+    if (!wv.is_boolean())
+      throw InputError(fmt::format("{}: wall.closed must be true or false", loc));
+    w.closed = *wv.value<bool>();
   } else if (k == "normal" || k == "axis") {
     w.normal = get_vec();
   } else if (k == "radius") {
@@ -791,7 +795,7 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
     throw InputError(fmt::format(
         "{}: unknown wall key '{}'; allowed: name, type, point, normal (or axis), radius, "
         "angle, size, velocity, angular_velocity, bridges, bridge_force_factor; a mesh's file, "
-        "scale, translate, rotation_axis, rotation_angle",
+        "scale, translate, rotation_axis, rotation_angle, closed",
         loc, k));
   }
 }
@@ -912,7 +916,7 @@ bool is_wall_key(const std::string& key) {
   const std::string k = key.substr(key.rfind('.') + 1);
   for (const char* allowed : {"point", "normal", "axis", "radius", "angle", "size", "velocity",
                               "angular_velocity", "bridges", "bridge_force_factor", "file", "scale",
-                              "translate", "rotation_axis", "rotation_angle"})
+                              "translate", "rotation_axis", "rotation_angle", "closed"})
     if (k == allowed) return key.rfind('.') > 5;
   return false;
 }
@@ -934,7 +938,7 @@ void Config::set_wall_key(const std::string& key, const std::string& value) {
     throw InputError(fmt::format(
         "--set {}: a wall's {} cannot be changed by --set (allowed: point, normal, radius, angle, "
         "size, velocity, angular_velocity, bridges, bridge_force_factor, file, scale, "
-        "translate, rotation_axis, rotation_angle)",
+        "translate, rotation_axis, rotation_angle, closed)",
         key, k));
   toml::table table;
   try {
@@ -1155,7 +1159,8 @@ void Config::write(std::ostream& os, bool with_comments) const {
          << "\nscale = " << format_value(ConfigValue{w.scale})
          << "\ntranslate = " << format_value(ConfigValue{w.translate})
          << "\nrotation_axis = " << format_value(ConfigValue{w.rotation_axis})
-         << "\nrotation_angle = " << format_value(ConfigValue{w.rotation_angle});
+         << "\nrotation_angle = " << format_value(ConfigValue{w.rotation_angle})
+         << "\nclosed = " << (w.closed ? "true" : "false");
     }
     os << "\nvelocity = " << format_value(ConfigValue{w.velocity})
        << "\nangular_velocity = " << format_value(ConfigValue{w.angular_velocity})

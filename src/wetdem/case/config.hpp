@@ -66,6 +66,7 @@ struct WallSpec {
   Vec3 translate;               // [m]
   Vec3 rotation_axis{0, 0, 1};  // [-]
   double rotation_angle = 0.0;  // right-handed about rotation_axis [deg]
+  bool closed = false;          // refuse a mesh with open edges (a vessel, a solid body)
 };
 
 // One species of particles ([[species]] in the case file; scene/species.hpp). A key left out

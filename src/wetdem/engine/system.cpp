@@ -643,8 +643,9 @@ std::size_t System::memory_bytes() const {
   b += bytes_of(w.start) + bytes_of(w.particle) + bytes_of(w.wall) + bytes_of(w.record) +
        bytes_of(w.gap) + bytes_of(w.normal_force) + bytes_of(w.capillary_force) +
        bytes_of(w.tangential_force) + bytes_of(w.event) + bytes_of(w.active) +
-       bytes_of(w.rolling_spring) + bytes_of(w.capillary_shape) + bytes_of(event_next_) +
-       bytes_of(wall_params_);
+       bytes_of(w.rolling_spring) + bytes_of(w.capillary_shape) + bytes_of(w.mesh_feature) +
+       bytes_of(w.mesh_point) + bytes_of(w.mesh_normal) + bytes_of(w.mesh_gap) +
+       bytes_of(event_next_) + bytes_of(wall_params_);
   for (const auto& part : bridge_scratch_)
     b += bytes_of(part.events) + bytes_of(part.cross) + bytes_of(part.crossing) +
          bytes_of(part.share_pairs) + bytes_of(part.share_walls);

@@ -360,6 +360,11 @@ class Runner {
         res.wall_seconds * 1e9 /
         std::max(1.0, static_cast<double>(res.steps) * static_cast<double>(res.particles));
     write_run_json(res);
+    if (sys_.mesh_slot_overflows > 0)  // (engine/WallTable: rare; each its one step without force)
+      log_(
+          "note: {} touching mesh contacts found no free slot between list builds (each had no "
+          "force for one step, and the list was built again at the next)",
+          sys_.mesh_slot_overflows);
     if (res.interrupted_by == 0)
       log_("done: {} steps in {} ({:.1f} ns per particle-step); results in {}", res.steps,
            duration_text(res.wall_seconds), res.ns_per_particle_step, opt_.out_dir);

@@ -701,7 +701,9 @@ MeshWallGeometry mesh_wall_of(const Config& c, const WallSpec& ws, double r,
   const double skin = c.get_float("neighbor.skin") * 2.0 * r;
   const double bridge =
       bridge_law != nullptr ? rupture_distance(*bridge_law, m.liquid.v_max(2.0 * r)) : 0.0;
-  MeshWallGeometry g = build_mesh_wall(file.string(), place, 2.0 * r + skin + bridge);
+  MeshOptions options;
+  options.require_closed = ws.closed;
+  MeshWallGeometry g = build_mesh_wall(file.string(), place, 2.0 * r + skin + bridge, options);
   if (!g.report.issues.empty())
     m.warnings.push_back(fmt::format("mesh wall '{}': {}", ws.name, g.report.text(10)));
   return g;
