@@ -193,7 +193,23 @@ class Runner {
     }
     pvd_particles_ = PvdSeries((dir_ / "particles.pvd").string());
     pvd_contacts_ = PvdSeries((dir_ / "contacts.pvd").string());
+    write_meshes();
     write_outputs();
+  }
+
+  // The mesh walls' triangles, once (they do not move): snapshots/mesh_<wall>.vtu, each its
+  // part of meshes.pvd at time 0, beside the particles' snapshots.
+  void write_meshes() {
+    const Model& m = sys_.model;
+    if (!(m.output.vtu_interval > 0)) return;
+    PvdSeries series((dir_ / "meshes.pvd").string());
+    int part = 0;
+    for (const Wall& w : m.walls) {
+      if (w.shape != WallShape::Mesh) continue;
+      const std::string name = fmt::format("snapshots/mesh_{}.vtu", w.name);
+      write_vtu((dir_ / name).string(), wall_mesh(w), vtu_zlib_);
+      series.add(0.0, name, part++);
+    }
   }
 
   void start_resumed(const CheckpointMeta& meta, const std::string& from) {
@@ -241,6 +257,7 @@ class Runner {
       p->truncate_after(sys_.time);
       p->write();
     }
+    write_meshes();
   }
 
   RunResult loop() {
@@ -343,6 +360,11 @@ class Runner {
         res.wall_seconds * 1e9 /
         std::max(1.0, static_cast<double>(res.steps) * static_cast<double>(res.particles));
     write_run_json(res);
+    if (sys_.mesh_slot_overflows > 0)  // (engine/WallTable: rare; each its one step without force)
+      log_(
+          "note: {} touching mesh contacts found no free slot between list builds (each had no "
+          "force for one step, and the list was built again at the next)",
+          sys_.mesh_slot_overflows);
     if (res.interrupted_by == 0)
       log_("done: {} steps in {} ({:.1f} ns per particle-step); results in {}", res.steps,
            duration_text(res.wall_seconds), res.ns_per_particle_step, opt_.out_dir);
@@ -580,6 +602,13 @@ std::string resolved_case_text(const Config& config) {
     fs::path f = config.get_string("particles.file");
     if (f.is_relative()) f = fs::absolute(fs::path(config.base_dir()) / f);
     resolved.set("particles.file=" + fmt::format("\"{}\"", f.string()));
+  }
+  // (mesh walls' STL files likewise: the case is read back from the run's directory)
+  for (const WallSpec& w : config.walls()) {
+    if (w.type != "mesh") continue;
+    fs::path f = w.file;
+    if (f.is_relative()) f = fs::absolute(fs::path(config.base_dir()) / f).lexically_normal();
+    resolved.set(fmt::format("wall.{}.file=\"{}\"", w.name, f.string()));
   }
   return resolved.to_string(false);
 }
