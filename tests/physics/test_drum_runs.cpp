@@ -24,6 +24,7 @@
 #include <functional>
 #include <iostream>
 
+#include "same_state.hpp"
 #include "scene.hpp"
 #include "wetdem/core/error.hpp"
 #include "wetdem/core/simd.hpp"
@@ -126,36 +127,6 @@ void check_conservation(const std::vector<std::string>& sets) {
   EXPECT_GT(plate_entries, least_plate_entries) << "few beads near the end plates: a weak test";
 }
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() &&
-         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
-}
-
-bool same_records(const std::vector<ContactRecord>& a, const std::vector<ContactRecord>& b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    const ContactRecord &x = a[k], &y = b[k];
-    if (std::memcmp(&x.sliding_spring, &y.sliding_spring, sizeof(Vec3)) != 0 ||
-        std::memcmp(&x.bridge_volume, &y.bridge_volume, sizeof(double)) != 0 ||
-        x.was_in_contact != y.was_in_contact)
-      return false;
-  }
-  return true;
-}
-
-bool same_records(const PairTable& a, const PairTable& b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    const PairRecord &x = a.record[k], &y = b.record[k];
-    if (std::memcmp(&x.sliding_spring, &y.sliding_spring, sizeof(Vec3)) != 0 ||
-        std::memcmp(&a.bridge_volume[k], &b.bridge_volume[k], sizeof(double)) != 0 ||
-        a.was_in_contact[k] != b.was_in_contact[k])
-      return false;
-  }
-  return true;
-}
-
 // The bed of a small wet drum after it has fallen and started to settle (t = 0.08 s).
 const System& settling_bed() {
   static const System bed = [] {
@@ -194,29 +165,6 @@ System determinism_run(int threads, bool simd = true, bool fused = false, std::s
   EXPECT_FALSE(s.drifted());
   omp_set_num_threads(before);
   return s;
-}
-
-void expect_identical(const System& a, const System& b, const std::string& what) {
-  EXPECT_EQ(a.step, b.step) << what;
-  EXPECT_TRUE(a.particles.id == b.particles.id) << what << ": internal order";
-  EXPECT_TRUE(same_bits(a.particles.position, b.particles.position)) << what << ": positions";
-  EXPECT_TRUE(same_bits(a.particles.velocity, b.particles.velocity)) << what << ": velocities";
-  EXPECT_TRUE(same_bits(a.particles.angular_velocity, b.particles.angular_velocity))
-      << what << ": angular velocities";
-  EXPECT_TRUE(same_bits(a.particles.film_volume, b.particles.film_volume)) << what << ": films";
-  EXPECT_TRUE(a.pairs.first == b.pairs.first && a.pairs.second == b.pairs.second)
-      << what << ": pair list";
-  EXPECT_TRUE(same_records(a.pairs, b.pairs)) << what << ": pair records";
-  EXPECT_TRUE(same_records(a.wall_table.record, b.wall_table.record)) << what << ": wall records";
-  // the per-pair outputs (a fused step skips them; the step before an output writes them)
-  EXPECT_TRUE(same_bits(a.pairs.normal_force, b.pairs.normal_force)) << what << ": f_n";
-  EXPECT_TRUE(same_bits(a.pairs.capillary_force, b.pairs.capillary_force)) << what << ": F_cap";
-  EXPECT_TRUE(same_bits(a.wall_table.normal_force, b.wall_table.normal_force))
-      << what << ": wall f_n";
-  EXPECT_TRUE(same_bits(a.wall_table.capillary_force, b.wall_table.capillary_force))
-      << what << ": wall F_cap";
-  EXPECT_TRUE(same_bits(a.wall_table.tangential_force, b.wall_table.tangential_force))
-      << what << ": wall f_t";
 }
 
 }  // namespace

@@ -29,6 +29,7 @@
 
 #include "../support/messages.hpp"
 #include "../unit/mesh_shapes.hpp"
+#include "same_state.hpp"
 #include "scene.hpp"
 #include "wetdem/core/simd.hpp"
 #include "wetdem/engine/wall_loads.hpp"
@@ -568,39 +569,6 @@ const System& box_bed() {
     return s;
   }();
   return bed;
-}
-
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() &&
-         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
-}
-
-void expect_identical(const System& a, const System& b, const std::string& what) {
-  EXPECT_EQ(a.step, b.step) << what;
-  EXPECT_TRUE(a.particles.id == b.particles.id) << what << ": internal order";
-  EXPECT_TRUE(same_bits(a.particles.position, b.particles.position)) << what << ": positions";
-  EXPECT_TRUE(same_bits(a.particles.velocity, b.particles.velocity)) << what << ": velocities";
-  EXPECT_TRUE(same_bits(a.particles.angular_velocity, b.particles.angular_velocity))
-      << what << ": angular velocities";
-  EXPECT_TRUE(same_bits(a.particles.film_volume, b.particles.film_volume)) << what << ": films";
-  EXPECT_TRUE(a.wall_table.wall == b.wall_table.wall && a.wall_table.start == b.wall_table.start)
-      << what << ": wall entries";
-  bool records = a.wall_table.size() == b.wall_table.size();
-  for (std::size_t k = 0; records && k < a.wall_table.size(); ++k) {
-    const ContactRecord &x = a.wall_table.record[k], &y = b.wall_table.record[k];
-    records = std::memcmp(&x, &y, offsetof(ContactRecord, was_in_contact) + 1) == 0;
-  }
-  EXPECT_TRUE(records) << what << ": wall records";
-  EXPECT_TRUE(same_bits(a.wall_table.mesh_feature, b.wall_table.mesh_feature))
-      << what << ": mesh features";
-  EXPECT_TRUE(same_bits(a.wall_table.mesh_point, b.wall_table.mesh_point))
-      << what << ": mesh contact points";
-  EXPECT_TRUE(same_bits(a.wall_table.normal_force, b.wall_table.normal_force))
-      << what << ": wall f_n";
-  EXPECT_TRUE(same_bits(a.wall_table.tangential_force, b.wall_table.tangential_force))
-      << what << ": wall f_t";
-  EXPECT_TRUE(same_bits(a.pairs.bridge_volume, b.pairs.bridge_volume)) << what << ": V_b";
 }
 
 System continued(const System& start, int threads, bool simd, std::uint64_t steps, bool many) {
