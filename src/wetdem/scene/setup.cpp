@@ -1097,13 +1097,14 @@ Model build_model(const Config& c) {
   // contact angles (scene/species.hpp: the mean cosine of a pair; a wall bridge the species')
   if (m.species.size() > 1 && liq.enabled) {
     for (const SpeciesModel& a : m.species)
-      for (const SpeciesModel& b : m.species)
-        liq.species_pair_laws.push_back(pair_bridge_law(
-            liq.pair_law.kind, liq.surface_tension,
-            species_pair_of(c, a.name, b.name) != nullptr &&
-                    species_pair_of(c, a.name, b.name)->values.count("contact_angle")
-                ? radians(species_pair_of(c, a.name, b.name)->values.at("contact_angle"))
-                : mixing::contact_angle(a.contact_angle, b.contact_angle)));
+      for (const SpeciesModel& b : m.species) {
+        const SpeciesPairSpec* own = species_pair_of(c, a.name, b.name);
+        const double theta = own != nullptr && own->values.count("contact_angle")
+                                 ? radians(own->values.at("contact_angle"))
+                                 : mixing::contact_angle(a.contact_angle, b.contact_angle);
+        liq.species_pair_laws.push_back(
+            pair_bridge_law(liq.pair_law.kind, liq.surface_tension, theta));
+      }
     for (const SpeciesModel& a : m.species)
       for (const Wall& w : m.walls)
         liq.species_wall_laws.push_back(
