@@ -17,6 +17,8 @@
 #   dry drum
 #   hopper: a cone, an orifice plate and a box, wet, rolling resistance with the walls
 #     (cases/validation/hopper_walls.toml)
+#   wet drum of two species that differ in size, restitution, friction and contact angle (each
+#     contact's numbers by its pair type: the kernels' table lookup)
 # Exits non-zero on the first difference. About two minutes here, most of it the cross build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -98,4 +100,28 @@ scene wet_rolling 0.15 "${drum[@]}" --set particle_particle.rolling_friction=0.1
 scene wet_lubrication 0.15 "${drum[@]}" --set liquid.lubrication=true --set liquid.viscosity=1e-3
 scene dry 0.15 "${drum[@]}" --set liquid.enabled=false
 scene hopper 0.25 cases/validation/hopper_walls.toml
+cat >"$work/two_species.toml" <<'EOF'
+[liquid]
+enabled = true
+
+[[species]]
+name = "large"
+radius = 1.25e-3
+restitution = 0.9
+friction_static = 0.2
+friction_dynamic = 0.2
+rolling_friction = 0.05
+contact_angle = 20.0
+fraction = 0.5
+
+[[species]]
+name = "small"
+radius = 1.0e-3
+restitution = 0.6
+friction_static = 0.5
+friction_dynamic = 0.4
+contact_angle = 70.0
+fraction = 0.5
+EOF
+scene two_species 0.15 "$work/two_species.toml" "${drum[@]}"
 echo "check_arm64: every Arm target gives the native bits in every scene"

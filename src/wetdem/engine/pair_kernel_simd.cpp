@@ -290,37 +290,36 @@ template <class Law>
 // The numbers of every type as columns where there are at most a vector's lanes of types (lane u
 // of column f: number f of type u), handed to the lanes by a table lookup instead of a gather
 // (as the wall kernel's walls): two species have four pair types.
+// (A plain array of vectors in the caller, not a struct holding them: a struct's implicit
+// constructor lies outside the target's attributes, which g++ refuses for NEON.)
 template <class Law>
-struct TypeColumns {
-  static constexpr std::size_t count = law_field_count<Law> + 3;
-  VecD column[count];
-  bool few = false;
-};
+constexpr std::size_t type_column_count = law_field_count<Law> + 3;
+// Fills column[0, type_column_count<Law>) and says whether the lookup is used.
 template <class Law>
-[[gnu::always_inline]] inline void load_type_columns(const SpeciesTypes& t, std::size_t types,
-                                                     TypeColumns<Law>& c) {
-  c.few = t.count > 1 && types <= N;
-  if (!c.few) return;
+[[gnu::always_inline]] inline bool load_type_columns(const SpeciesTypes& t, std::size_t types,
+                                                     VecD* column) {
+  if (!(t.count > 1 && types <= N)) return false;
   const D dd;
-  for (std::size_t f = 0; f < TypeColumns<Law>::count; ++f) {
+  for (std::size_t f = 0; f < type_column_count<Law>; ++f) {
     alignas(64) double v[N] = {};
     for (std::size_t u = 0; u < types; ++u) v[u] = t.numbers[type_stride<Law> * u + f];
-    c.column[f] = hn::Load(dd, v);
+    column[f] = hn::Load(dd, v);
   }
+  return true;
 }
 // The numbers of the types type[0, W) of the lanes (indices into t.numbers).
 template <class Law>
-[[gnu::always_inline]] inline void type_numbers(const SpeciesTypes& t, const TypeColumns<Law>& c,
+[[gnu::always_inline]] inline void type_numbers(const SpeciesTypes& t, bool few, const VecD* column,
                                                 std::uint32_t* type, LawNumbers<Law>& law,
                                                 lanes::Friction<VD>& friction) {
   constexpr std::size_t fields = law_field_count<Law>;
   const VI index = load_indices(type, W, type);
   auto number = [&](std::size_t f) {
-    if (!c.few) return gather(times(index, type_stride<Law>), t.numbers + f);
+    if (!few) return gather(times(index, type_stride<Law>), t.numbers + f);
     const D dd;
     VD r;
     for (int q = 0; q < P; ++q)
-      r.v[q] = hn::TableLookupLanes(c.column[f], hn::IndicesFromVec(dd, hn::Vec<DI>(index.v[q])));
+      r.v[q] = hn::TableLookupLanes(column[f], hn::IndicesFromVec(dd, hn::Vec<DI>(index.v[q])));
     return r;
   };
   for (std::size_t f = 0; f < fields; ++f) {
@@ -345,8 +344,9 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
   LawNumbers<Law> typed_law;
   lanes::Friction<VD> typed_friction;
   const bool typed = d.types.count > 1;  // several species: each pair its type's numbers
-  TypeColumns<Law> columns;
-  load_type_columns(d.types, std::size_t{d.types.count} * d.types.count, columns);
+  VecD type_column[type_column_count<Law>];
+  const bool few_types =
+      load_type_columns<Law>(d.types, std::size_t{d.types.count} * d.types.count, type_column);
   alignas(64) std::uint32_t first[W], second[W], pair[W], type[W];
   for (std::size_t m = 0; m < count; m += W) {
     const unsigned n = count - m < W ? static_cast<unsigned>(count - m) : static_cast<unsigned>(W);
@@ -411,7 +411,7 @@ void evaluate_forces(const PairKernelData& d, const std::uint32_t* work,
     if (typed) {
       for (unsigned l = 0; l < W; ++l)
         type[l] = d.types.count * d.types.species[first[l]] + d.types.species[second[l]];
-      type_numbers<Law>(d.types, columns, type, typed_law, typed_friction);
+      type_numbers<Law>(d.types, few_types, type_column, type, typed_law, typed_friction);
     }
     const LawNumbers<Law>& law = typed ? typed_law : pass_law;
     const lanes::Friction<VD>& friction = typed ? typed_friction : pass_friction;
@@ -610,8 +610,8 @@ void WallKernelOf(const WallKernelData& d, std::size_t s0, std::size_t s1) {
   LawNumbers<Law> typed_law;
   lanes::Friction<VD> typed_friction;
   const bool typed = d.types.count > 1;  // several species: each entry its species' numbers
-  TypeColumns<Law> columns;
-  load_type_columns(d.types, d.types.count, columns);
+  VecD type_column[type_column_count<Law>];
+  const bool few_types = load_type_columns<Law>(d.types, d.types.count, type_column);
   alignas(64) std::uint32_t type[W];
   const VD dt(d.law.dt);
   // Up to a vector's lanes of walls: each wall parameter in one vector (lane u: wall u), handed
@@ -793,7 +793,7 @@ void WallKernelOf(const WallKernelData& d, std::size_t s0, std::size_t s1) {
       // the contact law's coefficients (r* = r_p, m* = m_p), then the normal force
       if (typed) {
         for (unsigned l = 0; l < W; ++l) type[l] = d.types.species[lane_particle[l]];
-        type_numbers<Law>(d.types, columns, type, typed_law, typed_friction);
+        type_numbers<Law>(d.types, few_types, type_column, type, typed_law, typed_friction);
       }
       const LawNumbers<Law>& law = typed ? typed_law : pass_law;
       const lanes::Friction<VD>& friction = typed ? typed_friction : pass_friction;
