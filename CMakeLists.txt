@@ -13,6 +13,7 @@ option(WETDEM_TESTS "Build the test suite" ON)
 option(WETDEM_BENCH "Build the benchmarks" ON)
 option(WETDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(WETDEM_PYTHON "Build the Python module (python/, needs pybind11-dev)" ON)
+option(WETDEM_MPI "Runs on several ranks where MPI is found (OpenMPI)" ON)
 option(WETDEM_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

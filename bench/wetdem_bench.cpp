@@ -432,6 +432,8 @@ System tiled_drum(const System& drum, int copies, bool wet) {
     append(q.released_liquid, p.released_liquid);
     append(q.species, p.species);
   }
+  q.order_code.resize(q.size());
+  q.number_in_order();  // (the copies in their order: the one order of the tiled run)
   auto repeat = [m](auto& to, const auto& from) {
     to.clear();
     for (std::size_t k = 0; k < m; ++k) to.insert(to.end(), from.begin(), from.end());

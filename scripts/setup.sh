@@ -11,6 +11,7 @@ packages=(
   build-essential g++ cmake ninja-build git
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev zlib1g-dev libzstd-dev libhwy-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libopenmpi-dev openmpi-bin
   clang-format
   python3 python3-matplotlib python3-numpy python3-dev python3-pytest pybind11-dev python3-pybind11
 )

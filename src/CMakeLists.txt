@@ -33,6 +33,9 @@ set(WETDEM_CORE_SOURCES
   wetdem/mesh/triangle_mesh.cpp
   wetdem/neighbor/linked_cells.cpp
   wetdem/neighbor/search_simd.cpp
+  wetdem/parallel/rank_team.cpp
+  wetdem/parallel/slabs.cpp
+  wetdem/parallel/state_packet.cpp
   wetdem/run/info.cpp
   wetdem/run/run.cpp
   wetdem/run/steady.cpp
@@ -114,4 +117,16 @@ endfunction()
 wetdem_core_library(wetdem_core OFF)
 if(WETDEM_PYTHON)
   wetdem_core_library(wetdem_core_pic ON)
+endif()
+
+# Several ranks (parallel/mpi_team.cpp): built where MPI is found (scripts/setup.sh installs
+# OpenMPI); without it wetdem builds and runs on one rank as before.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND AND WETDEM_MPI)
+  add_library(wetdem_mpi STATIC wetdem/parallel/mpi_team.cpp)
+  target_link_libraries(wetdem_mpi PUBLIC wetdem_core MPI::MPI_CXX PRIVATE wetdem_warnings)
+  target_compile_definitions(wetdem_mpi PUBLIC WETDEM_MPI)
+  message(STATUS "wetdem: MPI found (${MPI_CXX_LIBRARY_VERSION_STRING}): runs on several ranks")
+elseif(WETDEM_MPI)
+  message(STATUS "wetdem: no MPI found: runs on one rank (scripts/setup.sh installs OpenMPI)")
 endif()

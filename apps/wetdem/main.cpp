@@ -21,8 +21,66 @@
 #include "wetdem/run/run.hpp"
 #include "wetdem/scene/setup.hpp"
 #include "wetdem/study/scheduler.hpp"
+#ifdef WETDEM_MPI
+#include <mpi.h>
+
+#include <cstdlib>
+#include <memory>
+
+#include "wetdem/parallel/mpi_team.hpp"
+#endif
 
 namespace {
+
+#ifdef WETDEM_MPI
+// MPI for `wetdem run` launched by mpirun (or srun): initialised here, finalised at the end. A
+// run that fails on a rank while the others wait ends them all (MPI_Abort) with its exit code.
+class MpiSession {
+ public:
+  MpiSession() {
+    if (std::getenv("OMPI_COMM_WORLD_SIZE") == nullptr && std::getenv("PMI_SIZE") == nullptr &&
+        std::getenv("PMIX_RANK") == nullptr)
+      return;
+    int provided = 0;
+    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+    on_ = true;
+  }
+  ~MpiSession() {
+    if (on_) MPI_Finalize();
+  }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  [[noreturn]] void abort(int code) const {
+    MPI_Abort(MPI_COMM_WORLD, code);
+    std::exit(code);
+  }
+
+ private:
+  bool on_ = false;
+  int rank_ = 0, size_ = 1;
+};
+MpiSession* g_mpi = nullptr;
+#endif
+
+// The exit code of a failed command; on several ranks the failure ends every rank, and only
+// rank 0 says why where all ranks found the same (`same_everywhere`: a bad case).
+int failed(int code, const char* what, const char* message, bool same_everywhere) {
+#ifdef WETDEM_MPI
+  if (g_mpi != nullptr && g_mpi->size() > 1) {
+    if (g_mpi->rank() == 0 || !same_everywhere)
+      std::fprintf(stderr, "wetdem: %s%s\n", what, message);
+    std::fflush(stderr);
+    g_mpi->abort(code);
+  }
+#endif
+  (void)same_everywhere;
+  std::fprintf(stderr, "wetdem: %s%s\n", what, message);
+  return code;
+}
 
 int analyze(const std::string& dir, const wetdem::AnalyzeOptions& o) {
   const wetdem::AnalyzeResult r = wetdem::analyze_run(dir, o);
@@ -258,6 +316,18 @@ int main(int argc, char** argv) {
       return analyze(analyze_dir, analyze_opt);
     }
     wetdem::RunOptions opt;
+#ifdef WETDEM_MPI
+    if (app.got_subcommand("run")) {
+      static MpiSession mpi;  // (static: finalised after main's locals, at exit)
+      static std::unique_ptr<wetdem::RankTeam> team;
+      g_mpi = &mpi;
+      if (mpi.size() > 1) {
+        team = wetdem::make_mpi_team(MPI_COMM_WORLD);
+        opt.team = team.get();
+        if (mpi.rank() != 0) no_progress = true;
+      }
+    }
+#endif
     opt.threads = threads;
     opt.adaptive_threads = !fixed_threads;
     opt.progress = !no_progress;
@@ -281,6 +351,7 @@ int main(int argc, char** argv) {
       result = wetdem::run_case(c, opt);
     }
     if (result.interrupted_by != 0) return 128 + result.interrupted_by;
+    if (opt.team != nullptr && opt.team->rank() != 0) return 0;  // (rank 0 analyses)
     if (!no_analyze && wetdem::analysis_at_end(opt.out_dir)) {
       try {
         analyze_opt.progress = !no_progress;
@@ -296,13 +367,10 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const wetdem::InputError& e) {
-    std::fprintf(stderr, "wetdem: error: %s\n", e.what());
-    return 2;
+    return failed(2, "error: ", e.what(), true);
   } catch (const wetdem::RunError& e) {
-    std::fprintf(stderr, "wetdem: run stopped: %s\n", e.what());
-    return 3;
+    return failed(3, "run stopped: ", e.what(), false);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "wetdem: internal error: %s\n", e.what());
-    return 4;
+    return failed(4, "internal error: ", e.what(), false);
   }
 }

@@ -28,6 +28,7 @@ void System::initialize() {
   update_walls(time);
   pour_first_id = 0;
   for (const std::uint32_t id : particles.id) pour_first_id = std::max(pour_first_id, id + 1);
+  particles.number_in_order();
   rebuild_neighbors(model.sort_interval > 0);
   // The forces of the start state, for the first half-kick. The pass also advances the sliding
   // and rolling springs by v_t dt, as every step's pass does; at the start that would be one
@@ -128,10 +129,17 @@ void System::rebuild_neighbors(bool sort) {
   // shift then holds until the next build)
   if (box.any())
     for (std::size_t i = 0; i < n; ++i) box.wrap(particles.position[i], particles.image[i]);
+  // a domain decomposition: the particles go to their ranks first (this rank's tables are then
+  // those of its new particles, in their order)
+  bool removed = false;
+  if (ranks != nullptr) {
+    ranks->migrate(*this);
+    n = particles.size();
+    removed = true;
+  }
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   // the outlet: particles leave (or come back at the top) here, before the list is built
-  bool removed = false;
   if (model.outflow.enabled) {
     std::vector<std::uint32_t> stay = apply_outflow();
     if (stay.size() < n) {
@@ -147,11 +155,17 @@ void System::rebuild_neighbors(bool sort) {
     n = particles.size();
     removed = removed || added > 0;  // (a table of another size: the fresh rebuild)
   }
-  if (sort && n > 0) {
-    const double r_max = *std::max_element(particles.radius.begin(), particles.radius.end());
+  if (sort && (n > 0 || ranks != nullptr)) {
+    double r_max = n > 0 ? *std::max_element(particles.radius.begin(), particles.radius.end()) : 0;
+    if (ranks != nullptr) r_max = ranks->max_over_ranks(r_max);
+    const double cell = 2.0 * r_max + model.skin;
+    const CellGrid grid =
+        ranks != nullptr ? ranks->sort_grid(*this, cell) : make_grid(particles.position, cell);
+    std::vector<std::uint64_t> key;
     const std::vector<std::uint32_t> sorted =
-        sort_order(particles.position, 2.0 * r_max + model.skin, model.sort_order);
+        sort_order(particles.position, particles.id, grid, model.sort_order, key);
     particles.permute(sorted);
+    for (std::size_t k = 0; k < n; ++k) particles.order_code[k] = key[sorted[k]];
     std::vector<std::uint32_t> composed(n);  // (no_old_index stays: sorted[k] < n)
     for (std::size_t k = 0; k < n; ++k) composed[k] = order[sorted[k]];
     order = std::move(composed);
@@ -178,6 +192,7 @@ void System::rebuild_neighbors(bool sort) {
   set_image_shifts();
   ++rebuilds;
   mesh_rebuild_due = false;
+  if (ranks != nullptr) ranks->after_rebuild(*this);
 }
 
 std::vector<std::uint32_t> System::apply_outflow() {
@@ -420,8 +435,11 @@ void System::advance(bool fuse_next) {
   }
   drifted_ = false;
   mark(stage_times.kick_drift);
-  // 2. neighbour update, when any particle moved half the skin since the last build
-  if (rebuild_due(disp2)) {
+  // 2. neighbour update, when any particle moved half the skin since the last build (on any
+  // rank)
+  bool due = rebuild_due(disp2);
+  if (ranks != nullptr) due = ranks->max_over_ranks(due ? 1.0 : 0.0) > 0.0;
+  if (due) {
     const bool sort = model.sort_interval > 0 &&
                       (rebuilds % static_cast<std::uint64_t>(model.sort_interval)) == 0;
     rebuild_neighbors(sort);
@@ -440,6 +458,7 @@ void System::advance(bool fuse_next) {
   if (model.liquid.enabled) bridge_stage();
   mark(stage_times.bridge_stage);
   stage_times.steps += profile;
+  if (ranks != nullptr) ranks->after_step(*this);
 }
 
 void System::check_kick(const KickResult& k) const {
@@ -455,6 +474,10 @@ void System::check_kick(const KickResult& k) const {
 std::uint64_t System::advance_many(std::uint64_t count, const volatile std::sig_atomic_t* stop) {
   const bool team = omp_get_max_threads() > 1 && particles.size() >= parallel_threshold;
   std::uint64_t done = 0;
+  if (ranks != nullptr) {  // (a rank's part: unfused steps, the exchanges between them)
+    for (; done < count; ++done) advance(false);
+    return done;
+  }
   while (done < count) {
     if (team && drifted_ && !rebuild_due(drift_disp2_)) {
       done += team_steps(count - done, stop);

@@ -15,6 +15,7 @@
 #include "wetdem/core/spin_barrier.hpp"
 #include "wetdem/engine/model.hpp"
 #include "wetdem/engine/pair_kernel.hpp"
+#include "wetdem/engine/rank_exchange.hpp"
 #include "wetdem/state/particles.hpp"
 
 namespace wetdem {
@@ -100,6 +101,10 @@ class System {
   // Pairs and wall entries from which the bridge stage finds its events on all threads (below,
   // a parallel region costs more than it saves). Any value gives the same bits; tests make it 0.
   std::size_t bridge_parallel_from = std::size_t{1} << 16;
+  // A domain decomposition's other ranks (parallel/mpi_team.hpp), or none: this System is then
+  // one rank's part of the run (its owned particles and their ghosts), stepped one unfused step
+  // at a time, and asks them at each list build and after each step (engine/rank_exchange.hpp).
+  RankExchange* ranks = nullptr;
   // Per-stage wall times (for `wetdem_bench --profile`); off by default.
   bool profile = false;
   StageTimes stage_times;
@@ -154,6 +159,11 @@ class System {
   // second half kick; with drift also step 1 of the next step (kick and drift).
   KickResult force_pass(bool kick, bool drift = false);
   void bridge_stage();
+  // The bridge stage in two halves, for a domain decomposition (RankExchange::bridge_stage):
+  // every formation and rupture candidate of this System's tables, in the order in which the
+  // stage serves them; and the stage's application of such events, one by one in that order.
+  std::vector<BridgeEvent> bridge_events();
+  void apply_events(const std::vector<BridgeEvent>& events);
 
  private:
   // The parts of force_pass: the serial preparation, then each thread's share (the threads of

@@ -351,6 +351,8 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
     r.get_vector(p.species, n);
   else  // (versions 4 to 6, before species: one species)
     p.species.assign(n, 0);
+  p.order_code.resize(n);
+  p.number_in_order();  // (the saved order is the one order of the run)
   std::vector<std::uint32_t> mesh_feature;
   std::vector<Vec3> mesh_point, mesh_normal;
   std::uint8_t mesh_rebuild_due = 0;

@@ -81,6 +81,10 @@ bool serve_before(const BridgeEvent& x, const BridgeEvent& y) {
 }  // namespace
 
 void System::bridge_stage() {
+  if (ranks != nullptr) {  // (a domain decomposition: every rank's events, in their order)
+    ranks->bridge_stage(*this);
+    return;
+  }
   // The events, found by the threads in chunks of the pair and wall tables; each thread sorts
   // its own, and the sorted parts are merged as the events are applied. No two events have the
   // same key, so the order is the same for any thread count.
@@ -97,6 +101,17 @@ void System::bridge_stage() {
                        n_walls * (t + 1) / nt);
   }
   apply_bridge_events(parts);
+}
+
+std::vector<BridgeEvent> System::bridge_events() {
+  prepare_bridge_events(1);
+  find_bridge_events(0, 0, pairs.size(), 0, liquid_walls_ ? wall_table.size() : 0);
+  return bridge_scratch_[0].events;
+}
+
+void System::apply_events(const std::vector<BridgeEvent>& events) {
+  prepare_bridge_events(1);
+  for (const BridgeEvent& e : events) apply_bridge_event(e, bridge_scratch_[0]);
 }
 
 void System::prepare_bridge_events(std::size_t threads) {

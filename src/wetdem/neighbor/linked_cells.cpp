@@ -21,8 +21,8 @@ std::size_t CellGrid::cell_of(const Vec3& x, int c[3]) const {
 }
 
 CellGrid make_grid(const std::vector<Vec3>& position, double min_cell) {
-  CellGrid g;
   if (position.empty()) {
+    CellGrid g;
     g.cell = min_cell;
     return g;
   }
@@ -31,9 +31,14 @@ CellGrid make_grid(const std::vector<Vec3>& position, double min_cell) {
     lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
     hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
   }
+  return make_grid(lo, hi, position.size(), min_cell);
+}
+
+CellGrid make_grid(const Vec3& lo, const Vec3& hi, std::size_t count, double min_cell) {
+  CellGrid g;
   g.origin = lo;
   double cell = min_cell;
-  const double max_cells = 8.0 * static_cast<double>(position.size()) + 64.0;
+  const double max_cells = 8.0 * static_cast<double>(count) + 64.0;
   for (;;) {
     const double cx = std::floor((hi.x - lo.x) / cell) + 1;
     const double cy = std::floor((hi.y - lo.y) / cell) + 1;
@@ -254,12 +259,20 @@ std::uint64_t spread_bits(std::uint64_t v) {  // 21 bits -> every third bit
 
 std::vector<std::uint32_t> sort_order(const std::vector<Vec3>& position, double cell,
                                       SortOrder how) {
+  std::vector<std::uint32_t> index(position.size());
+  std::iota(index.begin(), index.end(), 0u);
+  std::vector<std::uint64_t> key;
+  return sort_order(position, index, make_grid(position, cell), how, key);
+}
+
+std::vector<std::uint32_t> sort_order(const std::vector<Vec3>& position,
+                                      const std::vector<std::uint32_t>& id, const CellGrid& g,
+                                      SortOrder how, std::vector<std::uint64_t>& key) {
   const std::size_t n = position.size();
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
+  key.assign(n, 0);
   if (n == 0) return order;
-  const CellGrid g = make_grid(position, cell);
-  std::vector<std::uint64_t> key(n);
   for (std::size_t i = 0; i < n; ++i) {
     int c[3];
     const std::size_t number = g.cell_of(position[i], c);
@@ -269,7 +282,7 @@ std::vector<std::uint32_t> sort_order(const std::vector<Vec3>& position, double 
                                            spread_bits(static_cast<std::uint64_t>(c[2])) << 2;
   }
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return key[a] != key[b] ? key[a] < key[b] : a < b;
+    return key[a] != key[b] ? key[a] < key[b] : id[a] < id[b];
   });
   return order;
 }

@@ -39,6 +39,9 @@ struct CellGrid {
 // Builds a grid that covers the points with cells of at least `min_cell`, at most ~8 cells per
 // point (larger cells for sparse clouds).
 CellGrid make_grid(const std::vector<Vec3>& position, double min_cell);
+// The same grid for `count` points within [lo, hi] (a domain decomposition's whole cloud, from
+// the ranks' bounds: the same grid on every rank).
+CellGrid make_grid(const Vec3& lo, const Vec3& hi, std::size_t count, double min_cell);
 
 // Verlet list candidates in CSR form: partners of i in [start[i], start[i+1]). simd: the
 // candidate test eight at a time where the processor has AVX-512 (the same list; tests switch
@@ -58,5 +61,11 @@ enum class SortOrder {
 // particle that goes to place k. Both orders are the same for any thread count.
 std::vector<std::uint32_t> sort_order(const std::vector<Vec3>& position, double cell,
                                       SortOrder how);
+// The order by `how` over grid g, ties by id (so that it depends on the particles alone, not on
+// where they stand in the arrays: the same relative order on every rank); key[i]: particle i's
+// cell key (Particles::order_code).
+std::vector<std::uint32_t> sort_order(const std::vector<Vec3>& position,
+                                      const std::vector<std::uint32_t>& id, const CellGrid& g,
+                                      SortOrder how, std::vector<std::uint64_t>& key);
 
 }  // namespace wetdem

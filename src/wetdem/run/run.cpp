@@ -195,6 +195,7 @@ class Runner {
     pvd_contacts_ = PvdSeries((dir_ / "contacts.pvd").string());
     write_meshes();
     write_outputs();
+    if (opt_.team != nullptr) attach_team();
   }
 
   // The mesh walls' triangles, once (they do not move): snapshots/mesh_<wall>.vtu, each its
@@ -258,6 +259,22 @@ class Runner {
       p->write();
     }
     write_meshes();
+    if (opt_.team != nullptr) attach_team();
+  }
+
+  // Several ranks: each takes its part of the state; this rank keeps the whole for the outputs
+  // (gathered before each, `whole_at_`).
+  void attach_team() {
+    opt_.team->attach(sys_);
+    attached_ = true;
+    whole_at_ = sys_.step;
+    log_("{} ranks (MPI), {} threads each on rank 0: slabs of space, the same bits as one rank",
+         opt_.team->size(), omp_get_max_threads());
+  }
+  void gather() {
+    if (!attached_ || whole_at_ == sys_.step) return;
+    opt_.team->gather(sys_);
+    whole_at_ = sys_.step;
   }
 
   RunResult loop() {
@@ -280,6 +297,13 @@ class Runner {
     // 200 bytes per particle less, docs/performance.md)
     malloc_trim(0);
     RunResult res;
+    // several ranks: they follow until this loop ends, however it ends
+    struct Finish {
+      RankTeam* team;
+      ~Finish() {
+        if (team != nullptr) team->finish(std::uncaught_exceptions() > 0);
+      }
+    } finish{opt_.team};
     try {
       while (!ended_ && sys_.step < total) {
         // The state is looked at after a step that writes outputs or a checkpoint, reports
@@ -291,7 +315,12 @@ class Runner {
         if (ck_every) count = std::min(count, to_multiple(ck_every));
         omp_set_num_threads(governor.threads());
         const auto call_start = clock::now();
-        sys_.advance_many(count, &g_stop_signal);
+        if (opt_.team != nullptr) {
+          const int stop = opt_.team->advance(sys_, count, g_stop_signal);
+          if (stop != 0) g_stop_signal = stop;
+        } else {
+          sys_.advance_many(count, &g_stop_signal);
+        }
         const auto call_end = clock::now();
         if (opt_.adaptive_threads &&
             governor.record(count, std::chrono::duration<double>(call_end - call_start).count(),
@@ -443,6 +472,7 @@ class Runner {
   }
 
   void write_outputs() {
+    gather();
     const Model& m = sys_.model;
     const Diagnostics d = sys_.diagnostics();
     ts_ << timeseries_row(d, m.drum.angle(sys_.time), m.liquid.enabled, analysis_->record(sys_),
@@ -493,6 +523,7 @@ class Runner {
   }
 
   void write_checkpoint() {
+    gather();
     ts_.flush();
     if (outflow_.is_open()) outflow_.flush();
     if (walls_.is_open()) walls_.flush();
@@ -541,6 +572,7 @@ class Runner {
   }
 
   void write_run_json(const RunResult& res) {
+    gather();
     const Diagnostics d = sys_.diagnostics();
     nlohmann::ordered_json j;
     j["version"] = build_version();
@@ -549,6 +581,7 @@ class Runner {
     j["particles"] = res.particles;
     j["steps"] = res.steps;
     j["threads"] = threads_;
+    j["ranks"] = opt_.team != nullptr ? opt_.team->size() : 1;
     j["wall_seconds"] = res.wall_seconds;
     j["ns_per_particle_step"] = res.ns_per_particle_step;
     j["time"] = sys_.time;
@@ -589,7 +622,9 @@ class Runner {
   bool steady_enabled_ = false;
   SteadyCriterion steady_;
   std::vector<double> steady_t_, steady_u_;
-  bool ended_ = false;  // ended early: steady
+  bool attached_ = false;       // several ranks: the team has its parts
+  std::uint64_t whole_at_ = 0;  // the step of the whole state in sys_
+  bool ended_ = false;          // ended early: steady
   std::string ended_by_;
   double ended_at_ = 0.0;
 };
@@ -677,6 +712,26 @@ std::vector<double> species_liquid(const System& s) {
 // the counters come from the checkpoint; everything else (time step, contact parameters, liquid
 // and its laws, drum speed, walls, outputs) from the case. The time goes on from the
 // checkpoint's, rounded to a whole number of the case's steps.
+namespace {
+// Several ranks: a case whose model they cannot run yet is refused before any file is touched.
+void check_on_ranks(const System& sys, const RankTeam& team) {
+  const std::string why = not_on_ranks(sys.model);
+  if (!why.empty() && team.size() > 1)
+    throw InputError(
+        fmt::format("this case cannot run on {} ranks yet: {}; run it without mpirun (one rank)",
+                    team.size(), why));
+}
+
+// A rank other than 0: its part of `whole`, then what rank 0 says, until the run ends.
+RunResult follow_team(System& whole, RankTeam& team) {
+  SignalGuard signals;
+  team.attach(whole);
+  whole = System{};  // (only rank 0 keeps the whole state)
+  if (team.follow(&g_stop_signal)) throw RunError("the run failed on rank 0 (its log says why)");
+  return {};
+}
+}  // namespace
+
 System state_from_checkpoint(const Config& config, const std::string& from,
                              const std::string& out_dir) {
   std::error_code ec;
@@ -738,6 +793,11 @@ RunResult run_case(const Config& config, const RunOptions& opt) {
   // validates everything before a file is touched
   System sys = from_state ? state_from_checkpoint(config, opt.start_from, opt.out_dir)
                           : build_system(config);
+  if (opt.team != nullptr) check_on_ranks(sys, *opt.team);
+  if (opt.team != nullptr && opt.team->rank() != 0) {  // (rank 0 writes every file)
+    if (!from_state) sys.initialize();
+    return follow_team(sys, *opt.team);
+  }
   prepare_directory(opt.out_dir);
   const auto steps = static_cast<std::uint64_t>(std::llround(sys.model.end_time / sys.model.dt));
   std::error_code ec;
@@ -781,6 +841,8 @@ RunResult resume_run(const RunOptions& opt) {
       CheckpointMeta meta;
       decode_checkpoint(bytes, path.string(), sys, meta);
       sys.restore();
+      if (opt.team != nullptr) check_on_ranks(sys, *opt.team);
+      if (opt.team != nullptr && opt.team->rank() != 0) return follow_team(sys, *opt.team);
       if (!problems.empty()) std::fprintf(stderr, "wetdem: %s", problems.c_str());
       prepare_directory(opt.out_dir);
       Runner runner(std::move(sys), config, opt);

@@ -9,6 +9,7 @@
 
 #include "wetdem/case/config.hpp"
 #include "wetdem/engine/system.hpp"
+#include "wetdem/parallel/rank_team.hpp"
 
 namespace wetdem {
 
@@ -25,6 +26,9 @@ struct RunOptions {
   // directory's newest valid one) instead of the case's particles; the case gives the rest
   std::string start_from;
   std::string command_line;
+  // A run on several ranks (mpirun; parallel/rank_team.hpp): rank 0 runs the loop and writes
+  // every file, the others follow it. None: one rank.
+  RankTeam* team = nullptr;
 };
 
 struct RunResult {

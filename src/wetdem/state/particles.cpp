@@ -20,6 +20,7 @@ void Particles::resize(std::size_t n) {
   ruptures.resize(n);
   released_liquid.resize(n);
   species.resize(n);
+  order_code.resize(n, order_last);
 }
 
 void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3& w, double r,
@@ -40,6 +41,7 @@ void Particles::add(std::uint32_t pid, const Vec3& x, const Vec3& v, const Vec3&
   ruptures.push_back(0);
   released_liquid.push_back(0.0);
   species.push_back(of_species);
+  order_code.push_back(order_last);
 }
 
 namespace {
@@ -72,6 +74,8 @@ void Particles::permute(const std::vector<std::uint32_t>& order) {
   apply(released_liquid, order, td);
   std::vector<std::uint8_t> ts;
   apply(species, order, ts);
+  std::vector<std::uint64_t> tc;
+  apply(order_code, order, tc);
 }
 
 }  // namespace wetdem

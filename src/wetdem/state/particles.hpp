@@ -33,6 +33,18 @@ struct Particles {
   std::vector<double> released_liquid;
   // the species of each particle: its index in Model::species (all 0 with one species)
   std::vector<std::uint8_t> species;
+  // The particle's place in the one order of the whole run: ascending (order_code, id) is the
+  // index order, on one rank and on every rank of a domain decomposition (whose local orders
+  // are then parts of the one order, so that every sum over a particle's pairs, which runs in
+  // the order of its partners, gives the same bits on any number of ranks). Set at each re-sort
+  // (the cell key, neighbor/linked_cells.hpp sort_order), to the index when a run starts or
+  // reads a checkpoint (number_in_order), and to after-all for a particle added since
+  // (order_last).
+  std::vector<std::uint64_t> order_code;
+  static constexpr std::uint64_t order_last = ~std::uint64_t{0};
+  void number_in_order() {
+    for (std::size_t i = 0; i < order_code.size(); ++i) order_code[i] = i;
+  }
 
   std::size_t size() const { return id.size(); }
   void resize(std::size_t n);

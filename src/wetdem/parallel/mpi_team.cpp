@@ -1,0 +1,514 @@
+#include "wetdem/parallel/mpi_team.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <vector>
+
+#include "wetdem/core/error.hpp"
+#include "wetdem/engine/system.hpp"
+#include "wetdem/parallel/slabs.hpp"
+#include "wetdem/parallel/state_packet.hpp"
+
+namespace wetdem {
+
+namespace {
+
+// The bins of the histogram that cuts the slabs.
+constexpr std::size_t slab_bins = 1024;
+// What a ghost takes from its owner after each step, per particle.
+constexpr std::size_t ghost_doubles = 18;
+
+enum Command : long long { finish_run = 0, advance_steps = 1, gather_state = 2 };
+
+class MpiTeam final : public RankTeam, public RankExchange {
+ public:
+  explicit MpiTeam(MPI_Comm comm) : comm_(comm) {
+    MPI_Comm_rank(comm_, &rank_);
+    MPI_Comm_size(comm_, &size_);
+  }
+  int rank() const override { return rank_; }
+  int size() const override { return size_; }
+
+  void attach(const System& whole) override {
+    const std::string why = not_on_ranks(whole.model);
+    if (!why.empty())
+      throw InputError(fmt::format("this case cannot run on {} ranks yet: {}", size_, why));
+    local_ = System{};
+    local_.model = whole.model;
+    local_.use_simd = whole.use_simd;
+    copy_run_counters(whole, local_);
+    local_.pairs.rolling = whole.pairs.rolling;
+    local_.pairs.shaped = whole.pairs.shaped;
+    local_.wall_table.walls = whole.wall_table.walls;
+    local_.wall_table.rolling = whole.wall_table.rolling;
+    local_.wall_table.shaped = whole.wall_table.shaped;
+    local_.wall_table.meshes = whole.wall_table.meshes;
+    // the slabs of the positions at the last list build (as every rank has the whole state,
+    // without a word between them)
+    const auto& xb = whole.particles.position_at_build;
+    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (const Vec3& x : xb) {
+      lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+      hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+    }
+    axis_ = xb.empty() ? 0 : longest_axis(lo, hi);
+    double r_max = 0.0;
+    for (const double r : whole.particles.radius) r_max = std::max(r_max, r);
+    std::vector<double> count(slab_bins, 0.0);
+    const double a0 = xb.empty() ? 0.0 : axis_of(lo, axis_);
+    const double a1 = xb.empty() ? 0.0 : axis_of(hi, axis_);
+    for (const Vec3& x : xb) ++count[bin_of(axis_of(x, axis_), a0, a1)];
+    slabs_ = balanced_slabs(axis_, a0, a1, count, size_,
+                            ghost_width(r_max, whole.model.skin, longest_bridge(whole)));
+    std::vector<std::uint8_t> take(xb.size()), take_pair(whole.pairs.size());
+    for (std::size_t i = 0; i < xb.size(); ++i) take[i] = slabs_.reaches(rank_, xb[i]);
+    for (std::size_t k = 0; k < whole.pairs.size(); ++k)
+      take_pair[k] = take[whole.pairs.first[k]] && take[whole.pairs.second[k]];
+    assemble_packets(local_, {extract_packet(whole, take, take_pair)});
+    local_.restore();
+    local_.ranks = this;
+    after_rebuild(local_);
+  }
+
+  int advance(System& whole, std::uint64_t count, int stop_signal) override {
+    command(advance_steps, static_cast<long long>(count));
+    const int stop = run_steps(count, stop_signal);
+    whole.time = local_.time;
+    whole.step = local_.step;
+    return stop;
+  }
+
+  void gather(System& whole) override {
+    command(gather_state, 0);
+    send_owned();
+    std::vector<StatePacket> packets;
+    for (int r = 0; r < size_; ++r) {
+      const char* at = gathered_.data() + displacement_[static_cast<std::size_t>(r)];
+      packets.push_back(decode_packet(at, static_cast<std::size_t>(sizes_[r])));
+    }
+    assemble_packets(whole, packets);
+    copy_run_counters(local_, whole);
+  }
+
+  void finish(bool failed) override { command(finish_run, failed ? 1 : 0); }
+
+  bool follow(const volatile std::sig_atomic_t* stop) override {
+    for (;;) {
+      long long c[2] = {0, 0};
+      MPI_Bcast(c, 2, MPI_LONG_LONG, 0, comm_);
+      if (c[0] == finish_run) return c[1] != 0;
+      if (c[0] == advance_steps) {
+        run_steps(static_cast<std::uint64_t>(c[1]), stop != nullptr ? *stop : 0);
+      } else if (c[0] == gather_state) {
+        send_owned();
+      }
+    }
+  }
+
+  // RankExchange
+  double max_over_ranks(double local) override {
+    double all = local;
+    MPI_Allreduce(&local, &all, 1, MPI_DOUBLE, MPI_MAX, comm_);
+    return all;
+  }
+
+  CellGrid sort_grid(const System& s, double min_cell) override {
+    Vec3 lo, hi;
+    double n = 0.0;
+    owned_bounds(s.particles.position, lo, hi, n);
+    return make_grid(lo, hi, static_cast<std::size_t>(n), min_cell);
+  }
+
+  void migrate(System& s) override {
+    const auto& x = s.particles.position;
+    const std::size_t n = x.size();
+    // the new slabs: a histogram of the owned particles along the axis
+    Vec3 lo, hi;
+    double total = 0.0;
+    owned_bounds(x, lo, hi, total);
+    const double a0 = axis_of(lo, axis_), a1 = axis_of(hi, axis_);
+    std::vector<double> count(slab_bins, 0.0), all(slab_bins, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      if (owned_[i]) ++count[bin_of(axis_of(x[i], axis_), a0, a1)];
+    MPI_Allreduce(count.data(), all.data(), static_cast<int>(slab_bins), MPI_DOUBLE, MPI_SUM,
+                  comm_);
+    double r_max = 0.0;
+    for (const double r : s.particles.radius) r_max = std::max(r_max, r);
+    const Slabs next = balanced_slabs(
+        axis_, a0, a1, all, size_,
+        ghost_width(max_over_ranks(r_max), s.model.skin, max_over_ranks(longest_bridge(s))));
+    // to each rank: the owned particles it holds now, the pairs among those of which this rank
+    // owns the first (every pair travels from one rank only), their wall entries
+    std::vector<std::string> out(static_cast<std::size_t>(size_));
+    std::vector<std::uint8_t> take(n), take_pair(s.pairs.size());
+    for (int d = 0; d < size_; ++d) {
+      for (std::size_t i = 0; i < n; ++i) take[i] = owned_[i] && next.reaches(d, x[i]);
+      for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+        const std::uint32_t a = s.pairs.first[k], b = s.pairs.second[k];
+        take_pair[k] = owned_[a] && next.reaches(d, x[a]) && next.reaches(d, x[b]);
+      }
+      out[static_cast<std::size_t>(d)] = encode_packet(extract_packet(s, take, take_pair));
+    }
+    std::vector<int> send_size(static_cast<std::size_t>(size_)), recv_size(send_size.size());
+    std::vector<int> send_at(send_size.size() + 1, 0), recv_at(send_size.size() + 1, 0);
+    std::string send;
+    for (int d = 0; d < size_; ++d) {
+      send_size[static_cast<std::size_t>(d)] = checked_size(out[static_cast<std::size_t>(d)]);
+      send += out[static_cast<std::size_t>(d)];
+    }
+    MPI_Alltoall(send_size.data(), 1, MPI_INT, recv_size.data(), 1, MPI_INT, comm_);
+    for (std::size_t d = 0; d < send_size.size(); ++d) {
+      send_at[d + 1] = send_at[d] + send_size[d];
+      recv_at[d + 1] = recv_at[d] + recv_size[d];
+    }
+    std::string received(static_cast<std::size_t>(recv_at.back()), '\0');
+    MPI_Alltoallv(send.data(), send_size.data(), send_at.data(), MPI_BYTE, received.data(),
+                  recv_size.data(), recv_at.data(), MPI_BYTE, comm_);
+    std::vector<StatePacket> packets;
+    for (std::size_t d = 0; d < send_size.size(); ++d)
+      packets.push_back(
+          decode_packet(received.data() + recv_at[d], static_cast<std::size_t>(recv_size[d])));
+    assemble_packets(s, packets);
+    slabs_ = next;
+    const auto& y = s.particles.position;
+    owned_.assign(y.size(), 0);
+    for (std::size_t i = 0; i < y.size(); ++i) owned_[i] = slabs_.owner(y[i]) == rank_;
+  }
+
+  void after_rebuild(System& s) override {
+    const auto& xb = s.particles.position_at_build;
+    by_id_.resize(xb.size());
+    for (std::uint32_t i = 0; i < xb.size(); ++i) by_id_[i] = {s.particles.id[i], i};
+    std::sort(by_id_.begin(), by_id_.end());
+    owned_.assign(xb.size(), 0);
+    send_.assign(static_cast<std::size_t>(size_), {});
+    recv_.assign(static_cast<std::size_t>(size_), {});
+    for (std::size_t i = 0; i < xb.size(); ++i) {
+      const int o = slabs_.owner(xb[i]);
+      const auto k = static_cast<std::uint32_t>(i);
+      if (o == rank_) {
+        owned_[i] = 1;
+        for (int d = 0; d < size_; ++d)
+          if (d != rank_ && slabs_.reaches(d, xb[i]))
+            send_[static_cast<std::size_t>(d)].push_back(k);
+      } else {
+        recv_[static_cast<std::size_t>(o)].push_back(k);
+      }
+    }
+  }
+
+  // Every rank's events in their one order, applied to the union of their footprints as one
+  // rank would: the bridge stage reads and writes the films of an event's two particles and, at
+  // a rupture, every bridge of each (its receiving bridges), and one event may change what a
+  // later one reads, on another rank. So: (1) each rank finds the candidates of the pairs whose
+  // first particle it owns and of its owned particles' wall entries; (2) every rank learns every
+  // candidate; (3) the owner of each particle of a candidate sends it with all its pairs (and
+  // their partners) and wall entries; (4) every rank builds one small System of all of them and
+  // applies the events there in their order (System::apply_events, the one-rank code); (5) each
+  // rank takes back what it holds of it: films, bridge volumes and records, the springs that a
+  // rupture cleared. Steps without a candidate anywhere cost one exchange of the count.
+  void bridge_stage(System& s) override {
+    struct Key {
+      std::uint64_t a, b;
+      std::uint32_t c, wall;
+    };
+    std::vector<Key> mine;
+    for (const BridgeEvent& e : s.bridge_events()) {
+      const std::uint32_t p = e.wall ? s.wall_table.particle[e.index] : s.pairs.first[e.index];
+      if (owned_[p]) mine.push_back({e.key_a, e.key_b, e.key_c, e.wall ? 1u : 0u});
+    }
+    const std::vector<Key> keys = all_of(mine);
+    if (keys.empty()) return;
+    // (3) the footprints of the events' particles this rank owns
+    const Particles& p = s.particles;
+    std::vector<std::uint8_t> take(p.size(), 0), take_pair(s.pairs.size(), 0);
+    auto footprint = [&](std::uint64_t id) {
+      const std::int64_t i = local_index(id);
+      if (i < 0 || !owned_[static_cast<std::size_t>(i)]) return;
+      const auto q = static_cast<std::uint32_t>(i);
+      take[q] = 1;
+      s.pairs.for_each_pair(q, [&](std::uint32_t k) {
+        take_pair[k] = 1;
+        take[s.pairs.first[k]] = take[s.pairs.second[k]] = 1;
+      });
+    };
+    for (const Key& k : keys) {
+      footprint(k.a);
+      if (!k.wall) footprint(k.b);
+    }
+    const std::vector<StatePacket> packets =
+        all_packets(encode_packet(extract_packet(s, take, take_pair)));
+    // (4) one System of the footprints, the events applied in their order
+    System mini;
+    mini.model = s.model;
+    mini.pairs.rolling = s.pairs.rolling;
+    mini.pairs.shaped = s.pairs.shaped;
+    mini.wall_table.walls = s.wall_table.walls;
+    mini.wall_table.rolling = s.wall_table.rolling;
+    mini.wall_table.shaped = s.wall_table.shaped;
+    mini.wall_table.meshes = s.wall_table.meshes;
+    assemble_packets(mini, packets, true);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> mini_index(mini.particles.size());
+    for (std::uint32_t i = 0; i < mini_index.size(); ++i) mini_index[i] = {mini.particles.id[i], i};
+    std::sort(mini_index.begin(), mini_index.end());
+    auto index_in = [](const std::vector<std::pair<std::uint32_t, std::uint32_t>>& map,
+                       std::uint64_t id) -> std::int64_t {
+      const auto it = std::lower_bound(
+          map.begin(), map.end(),
+          std::pair<std::uint32_t, std::uint32_t>{static_cast<std::uint32_t>(id), 0});
+      return it != map.end() && it->first == id ? static_cast<std::int64_t>(it->second)
+                                                : std::int64_t{-1};
+    };
+    std::vector<BridgeEvent> events;
+    for (const Key& k : keys) {
+      const std::int64_t i = index_in(mini_index, k.a);
+      const std::int64_t j = k.wall ? i : index_in(mini_index, k.b);
+      std::int64_t at = -1;
+      if (i < 0 || j < 0) {
+        at = -1;
+      } else if (k.wall) {
+        at = mini.wall_table.find(static_cast<std::uint32_t>(i),
+                                  static_cast<std::uint32_t>(k.b - (std::uint64_t{1} << 32)));
+      } else {
+        at = mini.pairs.find(static_cast<std::uint32_t>(std::min(i, j)),
+                             static_cast<std::uint32_t>(std::max(i, j)));
+      }
+      if (at < 0)
+        throw RunError(fmt::format(
+            "the record of the bridge event of {} and {} did not reach rank {} ({} particles, {} "
+            "pairs of the events' footprints)",
+            k.a, k.b, rank_, mini.particles.size(), mini.pairs.size()));
+      events.push_back({k.a, k.b, static_cast<std::uint32_t>(at), k.c, k.wall != 0});
+    }
+    mini.apply_events(events);
+    // (5) what this rank holds of it
+    Particles& to = s.particles;
+    std::vector<std::int64_t> here(mini.particles.size());
+    for (std::size_t i = 0; i < here.size(); ++i) {
+      here[i] = local_index(mini.particles.id[i]);
+      if (here[i] < 0) continue;
+      const auto l = static_cast<std::size_t>(here[i]);
+      to.film_volume[l] = mini.particles.film_volume[i];
+      to.ruptures[l] = mini.particles.ruptures[i];
+      to.released_liquid[l] = mini.particles.released_liquid[i];
+    }
+    const PairTable& mp = mini.pairs;
+    for (std::size_t k = 0; k < mp.size(); ++k) {
+      const std::int64_t a = here[mp.first[k]], b = here[mp.second[k]];
+      if (a < 0 || b < 0) continue;
+      const std::int64_t l = s.pairs.find(static_cast<std::uint32_t>(std::min(a, b)),
+                                          static_cast<std::uint32_t>(std::max(a, b)));
+      if (l < 0) continue;
+      const auto q = static_cast<std::size_t>(l);
+      s.pairs.record[q] = mp.record[k];
+      s.pairs.bridge_volume[q] = mp.bridge_volume[k];
+      s.pairs.was_in_contact[q] = mp.was_in_contact[k];
+      if (s.pairs.rolling) s.pairs.rolling_spring[q] = mp.rolling_spring[k];
+      if (s.pairs.shaped) s.pairs.capillary_shape[q] = mp.capillary_shape[k];
+    }
+    const WallTable& mw = mini.wall_table;
+    for (std::size_t e = 0; e < mw.size(); ++e) {
+      const std::int64_t a = here[mw.particle[e]];
+      if (a < 0) continue;
+      const std::int64_t l = s.wall_table.find(static_cast<std::uint32_t>(a), mw.wall[e]);
+      if (l < 0) continue;
+      const auto q = static_cast<std::size_t>(l);
+      s.wall_table.record[q] = mw.record[e];
+      if (s.wall_table.rolling) s.wall_table.rolling_spring[q] = mw.rolling_spring[e];
+      if (s.wall_table.shaped) s.wall_table.capillary_shape[q] = mw.capillary_shape[e];
+    }
+  }
+
+  void after_step(System& s) override {
+    Particles& p = s.particles;
+    std::vector<MPI_Request> requests;
+    std::vector<std::vector<double>> out(static_cast<std::size_t>(size_)),
+        in(static_cast<std::size_t>(size_));
+    for (int d = 0; d < size_; ++d) {
+      const auto& list = recv_[static_cast<std::size_t>(d)];
+      if (list.empty()) continue;
+      auto& buf = in[static_cast<std::size_t>(d)];
+      buf.resize(ghost_doubles * list.size());
+      requests.emplace_back();
+      MPI_Irecv(buf.data(), static_cast<int>(buf.size()), MPI_DOUBLE, d, 7, comm_,
+                &requests.back());
+    }
+    for (int d = 0; d < size_; ++d) {
+      const auto& list = send_[static_cast<std::size_t>(d)];
+      if (list.empty()) continue;
+      auto& buf = out[static_cast<std::size_t>(d)];
+      buf.reserve(ghost_doubles * list.size());
+      for (const std::uint32_t i : list) {
+        for (const Vec3* v :
+             {&p.position[i], &p.velocity[i], &p.angular_velocity[i], &p.force[i], &p.torque[i]})
+          buf.insert(buf.end(), {v->x, v->y, v->z});
+        buf.push_back(p.film_volume[i]);
+        buf.push_back(p.released_liquid[i]);
+        buf.push_back(static_cast<double>(p.ruptures[i]));
+      }
+      requests.emplace_back();
+      MPI_Isend(buf.data(), static_cast<int>(buf.size()), MPI_DOUBLE, d, 7, comm_,
+                &requests.back());
+    }
+    MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+    for (int d = 0; d < size_; ++d) {
+      const auto& list = recv_[static_cast<std::size_t>(d)];
+      const double* q = in[static_cast<std::size_t>(d)].data();
+      for (const std::uint32_t i : list) {
+        for (Vec3* v :
+             {&p.position[i], &p.velocity[i], &p.angular_velocity[i], &p.force[i], &p.torque[i]}) {
+          *v = {q[0], q[1], q[2]};
+          q += 3;
+        }
+        p.film_volume[i] = q[0];
+        p.released_liquid[i] = q[1];
+        p.ruptures[i] = static_cast<std::uint32_t>(q[2]);
+        q += 3;
+      }
+    }
+  }
+
+ private:
+  // Every rank's items, in rank order.
+  template <class T>
+  std::vector<T> all_of(const std::vector<T>& mine) {
+    int bytes = static_cast<int>(mine.size() * sizeof(T));
+    std::vector<int> size(static_cast<std::size_t>(size_)), at(size.size() + 1, 0);
+    MPI_Allgather(&bytes, 1, MPI_INT, size.data(), 1, MPI_INT, comm_);
+    for (std::size_t r = 0; r < size.size(); ++r) at[r + 1] = at[r] + size[r];
+    std::vector<T> all(static_cast<std::size_t>(at.back()) / sizeof(T));
+    MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), size.data(), at.data(), MPI_BYTE,
+                   comm_);
+    return all;
+  }
+  // Every rank's packet.
+  std::vector<StatePacket> all_packets(const std::string& mine) {
+    int bytes = checked_size(mine);
+    std::vector<int> size(static_cast<std::size_t>(size_)), at(size.size() + 1, 0);
+    MPI_Allgather(&bytes, 1, MPI_INT, size.data(), 1, MPI_INT, comm_);
+    for (std::size_t r = 0; r < size.size(); ++r) at[r + 1] = at[r] + size[r];
+    std::string all(static_cast<std::size_t>(at.back()), '\0');
+    MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), size.data(), at.data(), MPI_BYTE,
+                   comm_);
+    std::vector<StatePacket> packets;
+    for (std::size_t r = 0; r < size.size(); ++r)
+      packets.push_back(decode_packet(all.data() + at[r], static_cast<std::size_t>(size[r])));
+    return packets;
+  }
+  // The local index of the particle of this id, or -1.
+  std::int64_t local_index(std::uint64_t id) const {
+    const auto it = std::lower_bound(
+        by_id_.begin(), by_id_.end(),
+        std::pair<std::uint32_t, std::uint32_t>{static_cast<std::uint32_t>(id), 0});
+    return it != by_id_.end() && it->first == id ? static_cast<std::int64_t>(it->second)
+                                                 : std::int64_t{-1};
+  }
+
+  void command(long long what, long long value) {
+    long long c[2] = {what, value};
+    MPI_Bcast(c, 2, MPI_LONG_LONG, 0, comm_);
+  }
+
+  // Steps every rank; returns the signal seen on any rank. A step that fails on a rank (a
+  // numeric blow-up) ends the whole run there (the other ranks are inside the step's exchanges,
+  // past where they could hear of it): the files written so far and the last checkpoint stay.
+  int run_steps(std::uint64_t count, int stop_signal) {
+    try {
+      local_.advance_many(count);
+    } catch (const RunError& e) {
+      std::fprintf(stderr, "wetdem: error on rank %d at step %llu: %s\n", rank_,
+                   static_cast<unsigned long long>(local_.step), e.what());
+      std::fflush(stderr);
+      MPI_Abort(comm_, 3);
+    }
+    int stop = stop_signal;
+    MPI_Allreduce(&stop_signal, &stop, 1, MPI_INT, MPI_MAX, comm_);
+    return stop;
+  }
+
+  // This rank's owned particles and the pairs whose first it owns, to rank 0.
+  void send_owned() {
+    std::vector<std::uint8_t> take_pair(local_.pairs.size());
+    for (std::size_t k = 0; k < take_pair.size(); ++k) take_pair[k] = owned_[local_.pairs.first[k]];
+    const std::string bytes = encode_packet(extract_packet(local_, owned_, take_pair));
+    int size = checked_size(bytes);
+    sizes_.assign(static_cast<std::size_t>(size_), 0);
+    MPI_Gather(&size, 1, MPI_INT, sizes_.data(), 1, MPI_INT, 0, comm_);
+    displacement_.assign(static_cast<std::size_t>(size_) + 1, 0);
+    for (std::size_t r = 0; r < sizes_.size(); ++r)
+      displacement_[r + 1] = displacement_[r] + sizes_[r];
+    if (rank_ == 0) gathered_.assign(static_cast<std::size_t>(displacement_.back()), '\0');
+    MPI_Gatherv(bytes.data(), size, MPI_BYTE, gathered_.data(), sizes_.data(), displacement_.data(),
+                MPI_BYTE, 0, comm_);
+  }
+
+  // The bounds and the number of the owned particles of every rank.
+  void owned_bounds(const std::vector<Vec3>& x, Vec3& lo, Vec3& hi, double& n) {
+    double v[7] = {INFINITY, INFINITY, INFINITY, INFINITY, INFINITY, INFINITY, 0.0};
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (!owned_[i]) continue;
+      v[0] = std::min(v[0], x[i].x);
+      v[1] = std::min(v[1], x[i].y);
+      v[2] = std::min(v[2], x[i].z);
+      v[3] = std::min(v[3], -x[i].x);
+      v[4] = std::min(v[4], -x[i].y);
+      v[5] = std::min(v[5], -x[i].z);
+      v[6] -= 1.0;
+    }
+    double all[7];
+    MPI_Allreduce(v, all, 7, MPI_DOUBLE, MPI_MIN, comm_);
+    double count = -v[6], sum = 0.0;
+    MPI_Allreduce(&count, &sum, 1, MPI_DOUBLE, MPI_SUM, comm_);
+    lo = {all[0], all[1], all[2]};
+    hi = {-all[3], -all[4], -all[5]};
+    n = sum;
+    if (sum == 0.0) lo = hi = Vec3{};
+  }
+
+  static std::size_t bin_of(double a, double a0, double a1) {
+    if (!(a1 > a0)) return 0;
+    const double b = std::floor((a - a0) / (a1 - a0) * static_cast<double>(slab_bins));
+    return static_cast<std::size_t>(std::clamp(b, 0.0, static_cast<double>(slab_bins - 1)));
+  }
+  // Every particle that a pair of an owned particle can reach: within the list's skin (a pair's
+  // centres are at most 2 r_max + skin apart when its gap is within the skin), or bridged, with
+  // a gap below its rupture distance S_c at the last bridge stage (plus a skin for the motion
+  // since), with a margin for the rounding of the coordinates.
+  static double ghost_width(double r_max, double skin, double longest_bridge) {
+    return (2.0 * r_max + skin + longest_bridge) * (1.0 + 1e-6);
+  }
+  // The largest rupture distance of a record kept beyond the skin (a bridge, an empty contact).
+  static double longest_bridge(const System& s) {
+    double d = 0.0;
+    for (std::size_t k = 0; k < s.pairs.size(); ++k)
+      if (s.pairs.was_in_contact[k]) d = std::max(d, s.pairs.record[k].rupture_distance);
+    return d;
+  }
+  static int checked_size(const std::string& s) {
+    if (s.size() > static_cast<std::size_t>(INT32_MAX))
+      throw RunError("a rank's part of the state exceeds 2 GB in one message");
+    return static_cast<int>(s.size());
+  }
+
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1, axis_ = 0;
+  System local_;
+  Slabs slabs_;
+  std::vector<std::uint8_t> owned_;
+  std::vector<std::vector<std::uint32_t>> send_, recv_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> by_id_;  // (id, local index), by id
+  std::vector<int> sizes_, displacement_;
+  std::string gathered_;
+};
+
+}  // namespace
+
+std::unique_ptr<RankTeam> make_mpi_team(MPI_Comm comm) {
+  return std::make_unique<MpiTeam>(comm);
+}
+
+}  // namespace wetdem
