@@ -94,3 +94,16 @@ target_sources(wetdem_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_particle_csv.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_checkpoint.cpp)
 target_link_libraries(wetdem_tests PRIVATE ZLIB::ZLIB)
+
+# Runs on several MPI ranks end in the bits of one rank (tests/ranks/check_ranks.sh: the wet and
+# dry drums on 1-4 ranks of 1 and 2 threads, an impact, SIGTERM on 3 ranks resumed on 2 and 1,
+# SIGKILL, a refusal). Alone on the cores: it times a signal.
+if(TARGET wetdem_mpi)
+  find_program(WETDEM_MPIRUN mpirun)
+  if(WETDEM_MPIRUN)
+    add_test(NAME ranks_same_bits
+      COMMAND bash ${PROJECT_SOURCE_DIR}/tests/ranks/check_ranks.sh $<TARGET_FILE:wetdem>
+              ${CMAKE_CURRENT_BINARY_DIR}/ranks_work)
+    set_tests_properties(ranks_same_bits PROPERTIES TIMEOUT 1800 RUN_SERIAL TRUE)
+  endif()
+endif()

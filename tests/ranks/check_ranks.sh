@@ -1,0 +1,163 @@
+#!/usr/bin/env bash
+# Runs on several MPI ranks (parallel/mpi_team.hpp) end in the bits of one rank: each scene is
+# brought to a flowing state on one rank, written as a checkpoint, and continued for STEPS steps
+# with mpirun on 1, 2, 3 and 4 ranks of 1 and 2 OpenMP threads each (more ranks than cores:
+# --oversubscribe, passive waits), and without mpirun; every continuation must end in the same
+# state_digest (run.json) and write the same timeseries.csv. Then a run stopped by SIGTERM on 3
+# ranks resumes on 2 and on 1 rank to the bits of the run that never stopped, a run whose rank
+# was killed (SIGKILL) resumes from its last checkpoint, and a case that ranks cannot run yet is
+# refused with a message.
+#   bash tests/ranks/check_ranks.sh WETDEM_BINARY [WORK_DIR]
+# Scenes: the wet default drum (the thesis' case 4, 6112 beads, flowing); a dry drum; a wet bed
+# thrown against the drum's top.
+set -euo pipefail
+wetdem=$(readlink -f "$1")
+work=${2:-$(mktemp -d)}
+mkdir -p "$work"
+here=$(cd "$(dirname "$0")/../.." && pwd)
+steps=2000
+dt=2.5e-6
+export OMP_WAIT_POLICY=passive
+mpi=(mpirun --oversubscribe --bind-to none)
+[ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)
+quiet=(--no-progress --no-analyze --set checkpoint.interval=1e9)
+fail() {
+  echo "check_ranks: $*" >&2
+  exit 1
+}
+digest() { sed -n 's/^  "state_digest": "\([0-9a-f]*\)",$/\1/p' "$1/run.json"; }
+end_of() { awk -v s="$1" -v n="$2" -v dt="$dt" 'BEGIN { printf "%.9f", s + n * dt }'; }
+
+# scene NAME SETTLE_TIME CASE [--set ...]: the start state, then the continuations
+scene() {
+  local name=$1 settle=$2
+  shift 2
+  local start=$work/$name/start
+  rm -rf "$work/$name"
+  "$wetdem" run "$@" --out "$start" --threads 2 "${quiet[@]}" --set output.vtu_interval=0 \
+    --set simulation.end_time="$settle" >"$work/$name.log" 2>&1 || fail "$name: the start run failed"
+  local end reference="" bridges
+  end=$(end_of "$settle" "$steps")
+  bridges=$(tail -1 "$start/timeseries.csv" | cut -d, -f3,13)
+  for how in serial 1x1 1x2 2x1 2x2 3x1 3x2 4x1 4x2; do
+    local dir=$work/$name/$how
+    cp -r "$start" "$dir"
+    if [ $how = serial ]; then
+      "$wetdem" run --resume "$dir" --threads 1 "${quiet[@]}" --set simulation.end_time="$end" \
+        >>"$work/$name.log" 2>&1 || fail "$name: the run without mpirun failed"
+    else
+      "${mpi[@]}" -np "${how%x*}" "$wetdem" run --resume "$dir" --threads "${how#*x}" \
+        --fixed-threads "${quiet[@]}" --set simulation.end_time="$end" >>"$work/$name.log" 2>&1 ||
+        fail "$name: $how (ranks x threads) failed: $(tail -3 "$work/$name.log")"
+    fi
+    local d
+    d=$(digest "$dir")
+    if [ -z "$reference" ]; then
+      reference=$d
+      echo "check_ranks: $name (contacts, bridges at the start: $bridges): $steps steps, one rank: $d"
+    elif [ "$d" != "$reference" ] || ! cmp -s "$work/$name/serial/timeseries.csv" "$dir/timeseries.csv"; then
+      fail "$name: $how (ranks x threads) ends in $d, one rank in $reference"
+    else
+      echo "check_ranks: $name: $how (ranks x threads) = one rank, bit for bit"
+    fi
+  done
+}
+
+scene wet_drum 0.3 "$here/cases/wet_case4.toml" --set drum.rotation_start=0.05
+scene dry_drum 0.2 "$here/cases/dry_25rpm.toml" --set particles.count=1500 \
+  --set drum.diameter=0.05 --set drum.rotation_start=0.05
+# impact: the bed of a small wet drum, then gravity turned upward (200 m/s^2): the bed lifts off
+# the drum's bottom, flies and hits its top, where hundreds of contacts and bridges form and
+# break within the 2000 steps, across the slabs' borders
+small=(--set particles.count=1500 --set drum.diameter=0.05 --set liquid.total_volume=9.8e-07
+  --set drum.rotation_start=1 --threads 2 "${quiet[@]}" --set output.vtu_interval=0)
+rm -rf "$work/impact" "$work/impact_bed" "$work/impact_start"
+"$wetdem" run "$here/cases/wet_case4.toml" "${small[@]}" --set simulation.end_time=0.15 \
+  --out "$work/impact_bed" >"$work/impact.log" 2>&1 || fail "impact: the bed failed"
+"$wetdem" run "$here/cases/wet_case4.toml" "${small[@]}" --set "simulation.gravity=[0.0, 200.0, 0.0]" \
+  --from "$work/impact_bed" --set simulation.end_time=0.1625 --out "$work/impact_start" \
+  >>"$work/impact.log" 2>&1 || fail "impact: the start failed"
+reference=""
+end=$(end_of 0.1625 "$steps")
+for how in serial 2x1 3x2 4x1; do
+  dir=$work/impact/$how
+  mkdir -p "$work/impact"
+  cp -r "$work/impact_start" "$dir"
+  if [ $how = serial ]; then
+    "$wetdem" run --resume "$dir" --threads 1 "${quiet[@]}" --set simulation.end_time="$end" \
+      >>"$work/impact.log" 2>&1 || fail "impact: the run without mpirun failed"
+  else
+    "${mpi[@]}" -np "${how%x*}" "$wetdem" run --resume "$dir" --threads "${how#*x}" \
+      --fixed-threads "${quiet[@]}" --set simulation.end_time="$end" >>"$work/impact.log" 2>&1 ||
+      fail "impact: $how failed: $(tail -3 "$work/impact.log")"
+  fi
+  d=$(digest "$dir")
+  if [ -z "$reference" ]; then
+    reference=$d
+    before=$(tail -1 "$work/impact_start/timeseries.csv" | cut -d, -f3,13)
+    after=$(tail -1 "$dir/timeseries.csv" | cut -d, -f3,13)
+    echo "check_ranks: impact: contacts, bridges $before -> $after in $steps steps; one rank: $d"
+  elif [ "$d" != "$reference" ]; then
+    fail "impact: $how ends in $d, one rank in $reference"
+  else
+    echo "check_ranks: impact: $how (ranks x threads) = one rank, bit for bit"
+  fi
+done
+
+# stopped on 3 ranks (SIGTERM to mpirun, which hands it to every rank), resumed on 2, then on 1
+run=$work/stopped
+rm -rf "$run" "$work/unstopped"
+long=0.33
+cp -r "$work/wet_drum/start" "$work/unstopped"
+"$wetdem" run --resume "$work/unstopped" --threads 2 "${quiet[@]}" --set simulation.end_time=$long \
+  >"$work/stop.log" 2>&1 || fail "stop: the run that never stops failed"
+cp -r "$work/wet_drum/start" "$run"
+"${mpi[@]}" -np 3 "$wetdem" run --resume "$run" --threads 1 "${quiet[@]}" \
+  --set simulation.end_time=$long >>"$work/stop.log" 2>&1 &
+launcher=$!
+for _ in $(seq 200); do
+  grep -q "ranks (MPI)" "$run/wetdem.log" 2>/dev/null && break
+  sleep 0.1
+done
+sleep 2
+kill -TERM $launcher
+code=0
+wait $launcher || code=$?
+grep -q "stopped by SIGTERM" "$run/wetdem.log" || fail "stop: the 3 ranks did not stop on SIGTERM (exit $code)"
+"${mpi[@]}" -np 2 "$wetdem" run --resume "$run" --threads 1 "${quiet[@]}" \
+  --set simulation.end_time=0.315 >>"$work/stop.log" 2>&1 || fail "stop: the resume on 2 ranks failed"
+"$wetdem" run --resume "$run" --threads 2 "${quiet[@]}" --set simulation.end_time=$long \
+  >>"$work/stop.log" 2>&1 || fail "stop: the resume on 1 rank failed"
+[ "$(digest "$run")" = "$(digest "$work/unstopped")" ] ||
+  fail "stop: stopped on 3 ranks, resumed on 2 and 1: $(digest "$run"), never stopped: $(digest "$work/unstopped")"
+echo "check_ranks: stopped on 3 ranks (SIGTERM), resumed on 2, then 1 = never stopped, bit for bit"
+
+# a rank killed (SIGKILL): the run ends; its last checkpoint resumes
+run=$work/killed
+rm -rf "$run"
+cp -r "$work/wet_drum/start" "$run"
+"${mpi[@]}" -np 2 "$wetdem" run --resume "$run" --threads 1 "${quiet[@]}" --set checkpoint.every=0.005 \
+  --set simulation.end_time=$long >"$work/kill.log" 2>&1 &
+launcher=$!
+for _ in $(seq 300); do
+  [ "$(ls "$run/checkpoints" | wc -l)" -ge 2 ] && break
+  sleep 0.1
+done
+pkill -KILL -f "^$wetdem run --resume $run" || true
+wait $launcher || true
+"$wetdem" run --resume "$run" --threads 2 "${quiet[@]}" --set simulation.end_time=$long \
+  >>"$work/kill.log" 2>&1 || fail "kill: the resume after SIGKILL failed"
+[ "$(digest "$run")" = "$(digest "$work/unstopped")" ] || fail "kill: the resumed run differs"
+echo "check_ranks: a rank killed (SIGKILL): its last checkpoint resumed = never stopped, bit for bit"
+
+# not yet on several ranks: refused before any file is written
+out=$work/refused
+rm -rf "$out"
+code=0
+"${mpi[@]}" -np 2 "$wetdem" run "$here/cases/chute/chute_dry_22deg.toml" --out "$out" "${quiet[@]}" \
+  >"$work/refused.log" 2>&1 || code=$?
+grep -q "cannot run on 2 ranks yet: periodic boundaries" "$work/refused.log" ||
+  fail "refused: no message for the periodic chute on 2 ranks: $(tail -3 "$work/refused.log")"
+[ ! -e "$out/timeseries.csv" ] || fail "refused: files were written"
+echo "check_ranks: the periodic chute on 2 ranks is refused with a message (exit $code)"
+echo "check_ranks: every run on several ranks ends in the bits of one rank"
