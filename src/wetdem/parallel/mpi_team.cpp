@@ -185,6 +185,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
     for (std::uint32_t i = 0; i < xb.size(); ++i) by_id_[i] = {s.particles.id[i], i};
     std::sort(by_id_.begin(), by_id_.end());
     owned_.assign(xb.size(), 0);
+    private_.assign(xb.size(), 0);
     send_.assign(static_cast<std::size_t>(size_), {});
     recv_.assign(static_cast<std::size_t>(size_), {});
     for (std::size_t i = 0; i < xb.size(); ++i) {
@@ -192,113 +193,215 @@ class MpiTeam final : public RankTeam, public RankExchange {
       const auto k = static_cast<std::uint32_t>(i);
       if (o == rank_) {
         owned_[i] = 1;
+        private_[i] = 1;
         for (int d = 0; d < size_; ++d)
-          if (d != rank_ && slabs_.reaches(d, xb[i]))
+          if (d != rank_ && slabs_.reaches(d, xb[i])) {
             send_[static_cast<std::size_t>(d)].push_back(k);
+            private_[i] = 0;
+          }
       } else {
         recv_[static_cast<std::size_t>(o)].push_back(k);
       }
     }
   }
 
-  // Every rank's events in their one order, applied to the union of their footprints as one
-  // rank would: the bridge stage reads and writes the films of an event's two particles and, at
-  // a rupture, every bridge of each (its receiving bridges), and one event may change what a
-  // later one reads, on another rank. So: (1) each rank finds the candidates of the pairs whose
-  // first particle it owns and of its owned particles' wall entries; (2) every rank learns every
-  // candidate; (3) the owner of each particle of a candidate sends it with all its pairs (and
-  // their partners) and wall entries; (4) every rank builds one small System of all of them and
-  // applies the events there in their order (System::apply_events, the one-rank code); (5) each
-  // rank takes back what it holds of it: films, bridge volumes and records, the springs that a
-  // rupture cleared. Steps without a candidate anywhere cost one exchange of the count.
+  // The bridge stage reads and writes, for each event: the films of its bodies P (the two
+  // particles; a wall event's one) and its own record; a rupture also every bridge of each
+  // particle of P (its receiving bridges, whose partners are N(P)). One event may change what a
+  // later one reads, so events that touch a datum in common must be applied in their order.
+  //   Local events: those of a pair whose first particle this rank owns (or of its owned
+  // particle's wall entry) whose whole footprint, P and (a rupture) N(P), are particles that this
+  // rank owns and no other holds: their data lives here only. They are applied here, in their
+  // order, on this System.
+  //   Cross events: the others, and every local event that shares a datum with one (until none
+  // does: a local event can only share one with a cross event of this rank, as its data lives
+  // here only). Every rank learns every cross event; the owner of each particle of their P sends
+  // it (with, for a rupture, all its pairs, their partners and its wall entries); every rank
+  // applies the cross events in their order on one small System of these footprints
+  // (System::apply_events, the one-rank code) and takes back what they can have changed and it
+  // holds: the films of their P, their own records, a rupture's receiving bridges.
+  // Local and cross events then touch no datum in common: applied apart, each datum sees its
+  // events in the one-rank order.
   void bridge_stage(System& s) override {
     struct Key {
       std::uint64_t a, b;
-      std::uint32_t c, wall;
+      std::uint32_t c, flags;  // flags: 1 a wall event, 2 a rupture (the record exists)
     };
-    std::vector<Key> mine;
+    const Particles& p = s.particles;
+    const PairTable& pt = s.pairs;
+    const WallTable& wt = s.wall_table;
+    std::vector<BridgeEvent> local;
+    std::vector<std::uint8_t> is_local;
     for (const BridgeEvent& e : s.bridge_events()) {
-      const std::uint32_t p = e.wall ? s.wall_table.particle[e.index] : s.pairs.first[e.index];
-      if (owned_[p]) mine.push_back({e.key_a, e.key_b, e.key_c, e.wall ? 1u : 0u});
+      const std::uint32_t q = e.wall ? wt.particle[e.index] : pt.first[e.index];
+      if (owned_[q]) local.push_back(e);
     }
+    auto bodies = [&](const BridgeEvent& e, std::uint32_t out[2]) -> int {
+      if (e.wall) {
+        out[0] = wt.particle[e.index];
+        return 1;
+      }
+      out[0] = pt.first[e.index];
+      out[1] = pt.second[e.index];
+      return 2;
+    };
+    auto rupture = [&](const BridgeEvent& e) {
+      return e.wall ? wt.record[e.index].was_in_contact != 0 : pt.was_in_contact[e.index] != 0;
+    };
+    // (1) local or cross by the footprint
+    is_local.assign(local.size(), 1);
+    for (std::size_t x = 0; x < local.size(); ++x) {
+      std::uint32_t b[2];
+      const int nb = bodies(local[x], b);
+      bool all_private = true;
+      for (int u = 0; u < nb; ++u) {
+        all_private = all_private && private_[b[u]];
+        if (rupture(local[x]))
+          pt.for_each_pair(b[u], [&](std::uint32_t k) {
+            all_private = all_private && private_[pt.first[k]] && private_[pt.second[k]];
+          });
+      }
+      is_local[x] = all_private;
+    }
+    // (2) the local events that share a datum with a cross event become cross, until none does:
+    // mark 1 on the P of cross events, 2 on the P of cross ruptures
+    std::vector<std::uint8_t>& mark = mark_;
+    mark.assign(p.size(), 0);
+    auto mark_cross = [&](const BridgeEvent& e) {
+      std::uint32_t b[2];
+      const int nb = bodies(e, b);
+      for (int u = 0; u < nb; ++u)
+        mark[b[u]] = static_cast<std::uint8_t>(mark[b[u]] | (rupture(e) ? 3 : 1));
+    };
+    for (std::size_t x = 0; x < local.size(); ++x)
+      if (!is_local[x]) mark_cross(local[x]);
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::size_t x = 0; x < local.size(); ++x) {
+        if (!is_local[x]) continue;
+        std::uint32_t b[2];
+        const int nb = bodies(local[x], b);
+        bool shares = false;
+        for (int u = 0; u < nb; ++u) {
+          shares = shares || (mark[b[u]] & 1);
+          if (rupture(local[x]))
+            pt.for_each_pair(b[u], [&](std::uint32_t k) {
+              shares = shares || (mark[pt.first[k]] & 2) || (mark[pt.second[k]] & 2);
+            });
+        }
+        if (shares) {
+          is_local[x] = 0;
+          mark_cross(local[x]);
+          changed = true;
+        }
+      }
+    }
+    std::vector<Key> mine;
+    std::vector<BridgeEvent> here;
+    for (std::size_t x = 0; x < local.size(); ++x) {
+      const BridgeEvent& e = local[x];
+      if (is_local[x])
+        here.push_back(e);
+      else
+        mine.push_back({e.key_a, e.key_b, e.key_c, (e.wall ? 1u : 0u) | (rupture(e) ? 2u : 0u)});
+    }
+    // (3) the local events, here
+    s.apply_events(here);
+    // (4) the cross events, everywhere
     const std::vector<Key> keys = all_of(mine);
     if (keys.empty()) return;
-    // (3) the footprints of the events' particles this rank owns
-    const Particles& p = s.particles;
-    std::vector<std::uint8_t> take(p.size(), 0), take_pair(s.pairs.size(), 0);
-    auto footprint = [&](std::uint64_t id) {
+    std::vector<Key> order = keys;
+    std::sort(order.begin(), order.end(), [](const Key& x, const Key& y) {
+      if (x.a != y.a) return x.a < y.a;
+      return x.b != y.b ? x.b < y.b : x.c < y.c;
+    });
+    // the footprints of the cross events' particles this rank owns, and the pairs of those it
+    // reports
+    std::vector<std::uint8_t> take(p.size(), 0), take_pair(pt.size(), 0);
+    auto footprint = [&](std::uint64_t id, bool ruptures) {
       const std::int64_t i = local_index(id);
       if (i < 0 || !owned_[static_cast<std::size_t>(i)]) return;
       const auto q = static_cast<std::uint32_t>(i);
       take[q] = 1;
-      s.pairs.for_each_pair(q, [&](std::uint32_t k) {
-        take_pair[k] = 1;
-        take[s.pairs.first[k]] = take[s.pairs.second[k]] = 1;
-      });
+      if (ruptures)
+        pt.for_each_pair(q, [&](std::uint32_t k) {
+          take_pair[k] = 1;
+          take[pt.first[k]] = take[pt.second[k]] = 1;
+        });
     };
-    for (const Key& k : keys) {
-      footprint(k.a);
-      if (!k.wall) footprint(k.b);
+    for (const Key& k : order) {
+      footprint(k.a, k.flags & 2);
+      if (!(k.flags & 1)) footprint(k.b, k.flags & 2);
     }
+    for (std::size_t x = 0; x < local.size(); ++x)
+      if (!is_local[x] && !local[x].wall) {
+        const std::uint32_t k = local[x].index;
+        take_pair[k] = 1;
+        take[pt.first[k]] = take[pt.second[k]] = 1;
+      }
     const std::vector<StatePacket> packets =
         all_packets(encode_packet(extract_packet(s, take, take_pair)));
-    // (4) one System of the footprints, the events applied in their order
     System mini;
     mini.model = s.model;
-    mini.pairs.rolling = s.pairs.rolling;
-    mini.pairs.shaped = s.pairs.shaped;
-    mini.wall_table.walls = s.wall_table.walls;
-    mini.wall_table.rolling = s.wall_table.rolling;
-    mini.wall_table.shaped = s.wall_table.shaped;
-    mini.wall_table.meshes = s.wall_table.meshes;
+    mini.pairs.rolling = pt.rolling;
+    mini.pairs.shaped = pt.shaped;
+    mini.wall_table.walls = wt.walls;
+    mini.wall_table.rolling = wt.rolling;
+    mini.wall_table.shaped = wt.shaped;
+    mini.wall_table.meshes = wt.meshes;
     assemble_packets(mini, packets, true);
     std::vector<std::pair<std::uint32_t, std::uint32_t>> mini_index(mini.particles.size());
     for (std::uint32_t i = 0; i < mini_index.size(); ++i) mini_index[i] = {mini.particles.id[i], i};
     std::sort(mini_index.begin(), mini_index.end());
-    auto index_in = [](const std::vector<std::pair<std::uint32_t, std::uint32_t>>& map,
-                       std::uint64_t id) -> std::int64_t {
+    auto index_in = [&](std::uint64_t id) -> std::int64_t {
       const auto it = std::lower_bound(
-          map.begin(), map.end(),
+          mini_index.begin(), mini_index.end(),
           std::pair<std::uint32_t, std::uint32_t>{static_cast<std::uint32_t>(id), 0});
-      return it != map.end() && it->first == id ? static_cast<std::int64_t>(it->second)
-                                                : std::int64_t{-1};
+      return it != mini_index.end() && it->first == id ? static_cast<std::int64_t>(it->second)
+                                                       : std::int64_t{-1};
     };
+    // what the cross events can change: the films of their P (1), a rupture's receiving
+    // bridges (2: its P's pairs and wall entries), their own records
+    std::vector<std::uint8_t> touched(mini.particles.size(), 0), own_pair(mini.pairs.size(), 0),
+        own_entry(mini.wall_table.size(), 0);
     std::vector<BridgeEvent> events;
-    for (const Key& k : keys) {
-      const std::int64_t i = index_in(mini_index, k.a);
-      const std::int64_t j = k.wall ? i : index_in(mini_index, k.b);
+    for (const Key& k : order) {
+      const bool wall = k.flags & 1;
+      const std::int64_t i = index_in(k.a);
+      const std::int64_t j = wall ? i : index_in(k.b);
       std::int64_t at = -1;
-      if (i < 0 || j < 0) {
-        at = -1;
-      } else if (k.wall) {
-        at = mini.wall_table.find(static_cast<std::uint32_t>(i),
-                                  static_cast<std::uint32_t>(k.b - (std::uint64_t{1} << 32)));
-      } else {
-        at = mini.pairs.find(static_cast<std::uint32_t>(std::min(i, j)),
-                             static_cast<std::uint32_t>(std::max(i, j)));
-      }
+      if (i >= 0 && j >= 0)
+        at = wall ? mini.wall_table.find(static_cast<std::uint32_t>(i),
+                                         static_cast<std::uint32_t>(k.b - (std::uint64_t{1} << 32)))
+                  : mini.pairs.find(static_cast<std::uint32_t>(std::min(i, j)),
+                                    static_cast<std::uint32_t>(std::max(i, j)));
       if (at < 0)
         throw RunError(fmt::format(
             "the record of the bridge event of {} and {} did not reach rank {} ({} particles, {} "
             "pairs of the events' footprints)",
             k.a, k.b, rank_, mini.particles.size(), mini.pairs.size()));
-      events.push_back({k.a, k.b, static_cast<std::uint32_t>(at), k.c, k.wall != 0});
+      const std::uint8_t how = (k.flags & 2) ? 3 : 1;
+      touched[static_cast<std::size_t>(i)] |= how;
+      touched[static_cast<std::size_t>(j)] |= how;
+      (wall ? own_entry : own_pair)[static_cast<std::size_t>(at)] = 1;
+      events.push_back({k.a, k.b, static_cast<std::uint32_t>(at), k.c, wall});
     }
     mini.apply_events(events);
     // (5) what this rank holds of it
     Particles& to = s.particles;
-    std::vector<std::int64_t> here(mini.particles.size());
-    for (std::size_t i = 0; i < here.size(); ++i) {
-      here[i] = local_index(mini.particles.id[i]);
-      if (here[i] < 0) continue;
-      const auto l = static_cast<std::size_t>(here[i]);
+    std::vector<std::int64_t> held(mini.particles.size());
+    for (std::size_t i = 0; i < held.size(); ++i) {
+      held[i] = local_index(mini.particles.id[i]);
+      if (held[i] < 0 || !touched[i]) continue;
+      const auto l = static_cast<std::size_t>(held[i]);
       to.film_volume[l] = mini.particles.film_volume[i];
       to.ruptures[l] = mini.particles.ruptures[i];
       to.released_liquid[l] = mini.particles.released_liquid[i];
     }
     const PairTable& mp = mini.pairs;
     for (std::size_t k = 0; k < mp.size(); ++k) {
-      const std::int64_t a = here[mp.first[k]], b = here[mp.second[k]];
+      if (!own_pair[k] && !(touched[mp.first[k]] & 2) && !(touched[mp.second[k]] & 2)) continue;
+      const std::int64_t a = held[mp.first[k]], b = held[mp.second[k]];
       if (a < 0 || b < 0) continue;
       const std::int64_t l = s.pairs.find(static_cast<std::uint32_t>(std::min(a, b)),
                                           static_cast<std::uint32_t>(std::max(a, b)));
@@ -312,7 +415,8 @@ class MpiTeam final : public RankTeam, public RankExchange {
     }
     const WallTable& mw = mini.wall_table;
     for (std::size_t e = 0; e < mw.size(); ++e) {
-      const std::int64_t a = here[mw.particle[e]];
+      if (!own_entry[e] && !(touched[mw.particle[e]] & 2)) continue;
+      const std::int64_t a = held[mw.particle[e]];
       if (a < 0) continue;
       const std::int64_t l = s.wall_table.find(static_cast<std::uint32_t>(a), mw.wall[e]);
       if (l < 0) continue;
@@ -501,6 +605,8 @@ class MpiTeam final : public RankTeam, public RankExchange {
   std::vector<std::uint8_t> owned_;
   std::vector<std::vector<std::uint32_t>> send_, recv_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> by_id_;  // (id, local index), by id
+  // owned here and held by no other rank (no ghost elsewhere): its data lives here only
+  std::vector<std::uint8_t> private_, mark_;
   std::vector<int> sizes_, displacement_;
   std::string gathered_;
 };
