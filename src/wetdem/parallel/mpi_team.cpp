@@ -22,7 +22,7 @@ constexpr std::size_t slab_bins = 1024;
 // What a ghost takes from its owner after each step, per particle.
 constexpr std::size_t ghost_doubles = 18;
 
-enum Command : long long { finish_run = 0, advance_steps = 1, gather_state = 2 };
+enum Command : long long { finish_run = 0, advance_steps = 1, gather_state = 2, tell_traffic = 3 };
 
 class MpiTeam final : public RankTeam, public RankExchange {
  public:
@@ -96,6 +96,11 @@ class MpiTeam final : public RankTeam, public RankExchange {
 
   void finish(bool failed) override { command(finish_run, failed ? 1 : 0); }
 
+  RankTraffic traffic() override {
+    command(tell_traffic, 0);
+    return gather_traffic();
+  }
+
   bool follow(const volatile std::sig_atomic_t* stop) override {
     for (;;) {
       long long c[2] = {0, 0};
@@ -105,6 +110,8 @@ class MpiTeam final : public RankTeam, public RankExchange {
         run_steps(static_cast<std::uint64_t>(c[1]), stop != nullptr ? *stop : 0);
       } else if (c[0] == gather_state) {
         send_owned();
+      } else if (c[0] == tell_traffic) {
+        gather_traffic();
       }
     }
   }
@@ -112,7 +119,12 @@ class MpiTeam final : public RankTeam, public RankExchange {
   // RankExchange
   double max_over_ranks(double local) override {
     double all = local;
-    MPI_Allreduce(&local, &all, 1, MPI_DOUBLE, MPI_MAX, comm_);
+    {
+      const double since = MPI_Wtime();
+      MPI_Allreduce(&local, &all, 1, MPI_DOUBLE, MPI_MAX, comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
+    }
     return all;
   }
 
@@ -134,8 +146,13 @@ class MpiTeam final : public RankTeam, public RankExchange {
     std::vector<double> count(slab_bins, 0.0), all(slab_bins, 0.0);
     for (std::size_t i = 0; i < n; ++i)
       if (owned_[i]) ++count[bin_of(axis_of(x[i], axis_), a0, a1)];
-    MPI_Allreduce(count.data(), all.data(), static_cast<int>(slab_bins), MPI_DOUBLE, MPI_SUM,
-                  comm_);
+    {
+      const double since = MPI_Wtime();
+      MPI_Allreduce(count.data(), all.data(), static_cast<int>(slab_bins), MPI_DOUBLE, MPI_SUM,
+                    comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
+    }
     double r_max = 0.0;
     for (const double r : s.particles.radius) r_max = std::max(r_max, r);
     const Slabs next = balanced_slabs(
@@ -143,35 +160,56 @@ class MpiTeam final : public RankTeam, public RankExchange {
         ghost_width(max_over_ranks(r_max), s.model.skin, max_over_ranks(longest_bridge(s))));
     // to each rank: the owned particles it holds now, the pairs among those of which this rank
     // owns the first (every pair travels from one rank only), their wall entries
-    std::vector<std::string> out(static_cast<std::size_t>(size_));
+    // (this rank's own part stays a packet; the others' go as bytes, in buffers kept between
+    // builds)
     std::vector<std::uint8_t> take(n), take_pair(s.pairs.size());
+    std::vector<int> send_size(static_cast<std::size_t>(size_)), recv_size(send_size.size());
+    std::vector<int> send_at(send_size.size() + 1, 0), recv_at(send_size.size() + 1, 0);
+    std::string& send = send_buffer_;
+    send.clear();
+    StatePacket kept;
     for (int d = 0; d < size_; ++d) {
       for (std::size_t i = 0; i < n; ++i) take[i] = owned_[i] && next.reaches(d, x[i]);
       for (std::size_t k = 0; k < s.pairs.size(); ++k) {
         const std::uint32_t a = s.pairs.first[k], b = s.pairs.second[k];
         take_pair[k] = owned_[a] && next.reaches(d, x[a]) && next.reaches(d, x[b]);
       }
-      out[static_cast<std::size_t>(d)] = encode_packet(extract_packet(s, take, take_pair));
+      if (d == rank_) {
+        kept = extract_packet(s, take, take_pair);
+        continue;
+      }
+      const std::size_t before = send.size();
+      append_packet(extract_packet(s, take, take_pair), send);
+      if (send.size() - before > static_cast<std::size_t>(INT32_MAX))
+        throw RunError("a rank's part of the state exceeds 2 GB in one message");
+      send_size[static_cast<std::size_t>(d)] = static_cast<int>(send.size() - before);
     }
-    std::vector<int> send_size(static_cast<std::size_t>(size_)), recv_size(send_size.size());
-    std::vector<int> send_at(send_size.size() + 1, 0), recv_at(send_size.size() + 1, 0);
-    std::string send;
-    for (int d = 0; d < size_; ++d) {
-      send_size[static_cast<std::size_t>(d)] = checked_size(out[static_cast<std::size_t>(d)]);
-      send += out[static_cast<std::size_t>(d)];
+    {
+      const double since = MPI_Wtime();
+      MPI_Alltoall(send_size.data(), 1, MPI_INT, recv_size.data(), 1, MPI_INT, comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
     }
-    MPI_Alltoall(send_size.data(), 1, MPI_INT, recv_size.data(), 1, MPI_INT, comm_);
     for (std::size_t d = 0; d < send_size.size(); ++d) {
       send_at[d + 1] = send_at[d] + send_size[d];
       recv_at[d + 1] = recv_at[d] + recv_size[d];
     }
-    std::string received(static_cast<std::size_t>(recv_at.back()), '\0');
-    MPI_Alltoallv(send.data(), send_size.data(), send_at.data(), MPI_BYTE, received.data(),
-                  recv_size.data(), recv_at.data(), MPI_BYTE, comm_);
+    std::string& received = receive_buffer_;
+    received.resize(static_cast<std::size_t>(recv_at.back()));
+    traffic_.bytes += static_cast<double>(send.size());
+    {
+      const double since = MPI_Wtime();
+      MPI_Alltoallv(send.data(), send_size.data(), send_at.data(), MPI_BYTE, received.data(),
+                    recv_size.data(), recv_at.data(), MPI_BYTE, comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
+    }
     std::vector<StatePacket> packets;
     for (std::size_t d = 0; d < send_size.size(); ++d)
-      packets.push_back(
-          decode_packet(received.data() + recv_at[d], static_cast<std::size_t>(recv_size[d])));
+      packets.push_back(static_cast<int>(d) == rank_
+                            ? std::move(kept)
+                            : decode_packet(received.data() + recv_at[d],
+                                            static_cast<std::size_t>(recv_size[d])));
     assemble_packets(s, packets);
     slabs_ = next;
     const auto& y = s.particles.position;
@@ -430,8 +468,10 @@ class MpiTeam final : public RankTeam, public RankExchange {
   void after_step(System& s) override {
     Particles& p = s.particles;
     std::vector<MPI_Request> requests;
-    std::vector<std::vector<double>> out(static_cast<std::size_t>(size_)),
-        in(static_cast<std::size_t>(size_));
+    std::vector<std::vector<double>>& out = ghost_out_;
+    std::vector<std::vector<double>>& in = ghost_in_;
+    out.resize(static_cast<std::size_t>(size_));
+    in.resize(static_cast<std::size_t>(size_));
     for (int d = 0; d < size_; ++d) {
       const auto& list = recv_[static_cast<std::size_t>(d)];
       if (list.empty()) continue;
@@ -445,6 +485,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
       const auto& list = send_[static_cast<std::size_t>(d)];
       if (list.empty()) continue;
       auto& buf = out[static_cast<std::size_t>(d)];
+      buf.clear();
       buf.reserve(ghost_doubles * list.size());
       for (const std::uint32_t i : list) {
         for (const Vec3* v :
@@ -457,8 +498,14 @@ class MpiTeam final : public RankTeam, public RankExchange {
       requests.emplace_back();
       MPI_Isend(buf.data(), static_cast<int>(buf.size()), MPI_DOUBLE, d, 7, comm_,
                 &requests.back());
+      ++traffic_.messages;
+      traffic_.bytes += static_cast<double>(buf.size() * sizeof(double));
     }
-    MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+    {
+      const double since = MPI_Wtime();
+      MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+      traffic_.seconds += MPI_Wtime() - since;
+    }
     for (int d = 0; d < size_; ++d) {
       const auto& list = recv_[static_cast<std::size_t>(d)];
       const double* q = in[static_cast<std::size_t>(d)].data();
@@ -477,27 +524,68 @@ class MpiTeam final : public RankTeam, public RankExchange {
   }
 
  private:
+  // Every rank's counters since it attached, at rank 0 (each field: the largest rank's).
+  RankTraffic gather_traffic() {
+    const Counters& c = traffic_;
+    const double per = 1.0 / std::max(c.steps, 1.0);
+    double mine[6] = {c.steps,          c.step_seconds,      c.seconds,
+                      c.messages * per, c.collectives * per, c.bytes * per};
+    double most[6] = {};
+    MPI_Reduce(mine, most, 6, MPI_DOUBLE, MPI_MAX, 0, comm_);
+    RankTraffic t;
+    t.ranks = size_;
+    t.steps = most[0];
+    t.step_seconds = most[1];
+    t.communication_seconds = most[2];
+    t.messages_per_step = most[3];
+    t.collectives_per_step = most[4];
+    t.bytes_per_step = most[5];
+    return t;
+  }
+
   // Every rank's items, in rank order.
   template <class T>
   std::vector<T> all_of(const std::vector<T>& mine) {
     int bytes = static_cast<int>(mine.size() * sizeof(T));
+    traffic_.bytes += bytes;
     std::vector<int> size(static_cast<std::size_t>(size_)), at(size.size() + 1, 0);
-    MPI_Allgather(&bytes, 1, MPI_INT, size.data(), 1, MPI_INT, comm_);
+    {
+      const double since = MPI_Wtime();
+      MPI_Allgather(&bytes, 1, MPI_INT, size.data(), 1, MPI_INT, comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
+    }
     for (std::size_t r = 0; r < size.size(); ++r) at[r + 1] = at[r] + size[r];
     std::vector<T> all(static_cast<std::size_t>(at.back()) / sizeof(T));
-    MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), size.data(), at.data(), MPI_BYTE,
-                   comm_);
+    {
+      const double since = MPI_Wtime();
+      MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), size.data(), at.data(), MPI_BYTE,
+                     comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
+    }
     return all;
   }
   // Every rank's packet.
   std::vector<StatePacket> all_packets(const std::string& mine) {
     int bytes = checked_size(mine);
+    traffic_.bytes += bytes;
     std::vector<int> size(static_cast<std::size_t>(size_)), at(size.size() + 1, 0);
-    MPI_Allgather(&bytes, 1, MPI_INT, size.data(), 1, MPI_INT, comm_);
+    {
+      const double since = MPI_Wtime();
+      MPI_Allgather(&bytes, 1, MPI_INT, size.data(), 1, MPI_INT, comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
+    }
     for (std::size_t r = 0; r < size.size(); ++r) at[r + 1] = at[r] + size[r];
     std::string all(static_cast<std::size_t>(at.back()), '\0');
-    MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), size.data(), at.data(), MPI_BYTE,
-                   comm_);
+    {
+      const double since = MPI_Wtime();
+      MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), size.data(), at.data(), MPI_BYTE,
+                     comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
+    }
     std::vector<StatePacket> packets;
     for (std::size_t r = 0; r < size.size(); ++r)
       packets.push_back(decode_packet(all.data() + at[r], static_cast<std::size_t>(size[r])));
@@ -521,6 +609,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
   // numeric blow-up) ends the whole run there (the other ranks are inside the step's exchanges,
   // past where they could hear of it): the files written so far and the last checkpoint stay.
   int run_steps(std::uint64_t count, int stop_signal) {
+    const double start = MPI_Wtime();
     try {
       local_.advance_many(count);
     } catch (const RunError& e) {
@@ -529,8 +618,15 @@ class MpiTeam final : public RankTeam, public RankExchange {
       std::fflush(stderr);
       MPI_Abort(comm_, 3);
     }
+    traffic_.steps += static_cast<double>(count);
+    traffic_.step_seconds += MPI_Wtime() - start;
     int stop = stop_signal;
-    MPI_Allreduce(&stop_signal, &stop, 1, MPI_INT, MPI_MAX, comm_);
+    {
+      const double since = MPI_Wtime();
+      MPI_Allreduce(&stop_signal, &stop, 1, MPI_INT, MPI_MAX, comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
+    }
     return stop;
   }
 
@@ -564,9 +660,19 @@ class MpiTeam final : public RankTeam, public RankExchange {
       v[6] -= 1.0;
     }
     double all[7];
-    MPI_Allreduce(v, all, 7, MPI_DOUBLE, MPI_MIN, comm_);
+    {
+      const double since = MPI_Wtime();
+      MPI_Allreduce(v, all, 7, MPI_DOUBLE, MPI_MIN, comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
+    }
     double count = -v[6], sum = 0.0;
-    MPI_Allreduce(&count, &sum, 1, MPI_DOUBLE, MPI_SUM, comm_);
+    {
+      const double since = MPI_Wtime();
+      MPI_Allreduce(&count, &sum, 1, MPI_DOUBLE, MPI_SUM, comm_);
+      traffic_.seconds += MPI_Wtime() - since;
+      ++traffic_.collectives;
+    }
     lo = {all[0], all[1], all[2]};
     hi = {-all[3], -all[4], -all[5]};
     n = sum;
@@ -608,6 +714,14 @@ class MpiTeam final : public RankTeam, public RankExchange {
   // owned here and held by no other rank (no ghost elsewhere): its data lives here only
   std::vector<std::uint8_t> private_, mark_;
   std::vector<int> sizes_, displacement_;
+  std::string send_buffer_, receive_buffer_;               // migrate's
+  std::vector<std::vector<double>> ghost_out_, ghost_in_;  // after_step's
+  // this rank's communication in the steps (not the gathers for outputs): the wall time in
+  // blocking MPI calls (waits included), point-to-point messages sent, collective calls, bytes
+  // it sent, and the steps and their wall time
+  struct Counters {
+    double seconds = 0, messages = 0, collectives = 0, bytes = 0, steps = 0, step_seconds = 0;
+  } traffic_;
   std::string gathered_;
 };
 

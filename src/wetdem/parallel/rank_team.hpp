@@ -17,6 +17,16 @@ struct Model;
 // Why a run of `m` cannot go on several ranks yet (what is not built for them), or empty.
 std::string not_on_ranks(const Model& m);
 
+// What the ranks sent while they stepped (each: the largest over the ranks).
+struct RankTraffic {
+  int ranks = 1;
+  double steps = 0, step_seconds = 0;  // steps taken, and their wall time [s]
+  double communication_seconds = 0;    // of it in blocking MPI calls, waits included [s]
+  double messages_per_step = 0;        // point-to-point messages sent (the ghosts)
+  double collectives_per_step = 0;     // collective calls (reductions, all-to-all, all-gathers)
+  double bytes_per_step = 0;           // bytes sent
+};
+
 class RankTeam {
  public:
   virtual ~RankTeam() = default;
@@ -31,6 +41,8 @@ class RankTeam {
   virtual int advance(System& whole, std::uint64_t count, int stop_signal) = 0;
   // Rank 0: the whole state, gathered from the ranks, into `whole`.
   virtual void gather(System& whole) = 0;
+  // Rank 0: what the ranks sent, since they attached.
+  virtual RankTraffic traffic() = 0;
   // Rank 0: the run is over (failed: it ended with an error); the other ranks return from follow.
   virtual void finish(bool failed) = 0;
   // The other ranks: do what rank 0 says until it finishes; returns whether the run failed.

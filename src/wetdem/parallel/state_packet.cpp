@@ -131,6 +131,11 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
     std::uint32_t id, packet, index, entry;  // entry: its first wall entry in the packet
   };
   std::vector<Place> place;
+  {
+    std::size_t total = 0;
+    for (const StatePacket& p : packets) total += p.particles.size();
+    place.reserve(total);
+  }
   for (std::uint32_t a = 0; a < packets.size(); ++a) {
     const StatePacket& p = packets[a];
     std::uint32_t entry = 0;
@@ -153,6 +158,13 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
   }
   const std::size_t n = place.size();
   Particles parts;
+  std::size_t total_pairs = 0, total_entries = 0;
+  for (const StatePacket& p : packets) {
+    total_pairs += p.pair_first_id.size();
+    total_entries += p.walls.wall.size();
+  }
+  // (reserved: the arrays grow by one element at a time below)
+  particle_arrays(parts, parts, [n](auto& v, auto&) { v.reserve(n); });
   PairTable& old_pairs = s.pairs;
   WallTable walls;
   walls.walls = s.wall_table.walls;
@@ -160,6 +172,7 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
   walls.shaped = s.wall_table.shaped;
   walls.meshes = s.wall_table.meshes;
   walls.start.assign(n + 1, 0);
+  wall_arrays(walls, walls, [&](auto& v, auto&) { v.reserve(total_entries); });
   for (std::size_t k = 0; k < n; ++k) {
     const StatePacket& p = packets[place[k].packet];
     particle_arrays(parts, p.particles, Append{place[k].index});
@@ -186,6 +199,7 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
     std::uint32_t first, second, packet, index;
   };
   std::vector<PairPlace> pp;
+  pp.reserve(total_pairs);
   for (std::uint32_t a = 0; a < packets.size(); ++a) {
     const StatePacket& p = packets[a];
     for (std::uint32_t k = 0; k < p.pair_first_id.size(); ++k) {
@@ -212,6 +226,9 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
   pairs.rolling = old_pairs.rolling;
   pairs.shaped = old_pairs.shaped;
   pairs.row_start.assign(n + 1, 0);
+  pairs.first.reserve(pp.size());
+  pairs.second.reserve(pp.size());
+  pair_arrays(pairs, pairs, [&](auto& v, auto&) { v.reserve(pp.size()); });
   for (const PairPlace& q : pp) {
     pairs.first.push_back(q.first);
     pairs.second.push_back(q.second);
@@ -229,6 +246,7 @@ namespace {
 
 class Writer {
  public:
+  explicit Writer(std::string& out) : out_(out) {}
   template <class T>
   void put(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
@@ -240,10 +258,9 @@ class Writer {
     put(static_cast<std::uint64_t>(v.size()));
     out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
-  std::string take() { return std::move(out_); }
 
  private:
-  std::string out_;
+  std::string& out_;
 };
 
 class Reader {
@@ -282,7 +299,13 @@ constexpr std::uint64_t packet_magic = 0x74656b6361707764ull;  // "dwpacket"
 }  // namespace
 
 std::string encode_packet(const StatePacket& p) {
-  Writer w;
+  std::string out;
+  append_packet(p, out);
+  return out;
+}
+
+void append_packet(const StatePacket& p, std::string& out) {
+  Writer w(out);
   w.put(packet_magic);
   particle_arrays(p.particles, p.particles, [&](const auto& v, const auto&) { w.put(v); });
   w.put(p.pair_first_id);
@@ -294,7 +317,6 @@ std::string encode_packet(const StatePacket& p) {
                                  p.walls.meshes};
   for (const std::uint8_t f : flags) w.put(f);
   w.put(static_cast<std::uint64_t>(p.walls.walls));
-  return w.take();
 }
 
 StatePacket decode_packet(const char* bytes, std::size_t size) {

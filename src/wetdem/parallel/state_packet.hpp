@@ -51,6 +51,7 @@ void copy_run_counters(const System& from, System& to);
 // Bytes, and back (within one build: the same layout on every rank). decode throws RunError for
 // bytes that are not a packet.
 std::string encode_packet(const StatePacket& p);
+void append_packet(const StatePacket& p, std::string& out);  // (encode_packet, appended)
 StatePacket decode_packet(const char* bytes, std::size_t size);
 
 }  // namespace wetdem

@@ -573,6 +573,17 @@ class Runner {
 
   void write_run_json(const RunResult& res) {
     gather();
+    RankTraffic traffic;
+    if (attached_) {
+      traffic = opt_.team->traffic();
+      log_.file_only(fmt::format(
+          "{} ranks: {:.0f} steps in {:.1f} s, {:.1f} % of it communicating (waits included); "
+          "per step and rank {:.1f} messages to neighbours, {:.1f} collective calls, {:.0f} bytes "
+          "sent (each the largest rank's)",
+          traffic.ranks, traffic.steps, traffic.step_seconds,
+          100.0 * traffic.communication_seconds / std::max(traffic.step_seconds, 1e-300),
+          traffic.messages_per_step, traffic.collectives_per_step, traffic.bytes_per_step));
+    }
     const Diagnostics d = sys_.diagnostics();
     nlohmann::ordered_json j;
     j["version"] = build_version();
@@ -582,6 +593,13 @@ class Runner {
     j["steps"] = res.steps;
     j["threads"] = threads_;
     j["ranks"] = opt_.team != nullptr ? opt_.team->size() : 1;
+    if (attached_)
+      j["rank_traffic"] = {{"steps", traffic.steps},
+                           {"step_seconds", traffic.step_seconds},
+                           {"communication_seconds", traffic.communication_seconds},
+                           {"messages_per_step", traffic.messages_per_step},
+                           {"collectives_per_step", traffic.collectives_per_step},
+                           {"bytes_per_step", traffic.bytes_per_step}};
     j["wall_seconds"] = res.wall_seconds;
     j["ns_per_particle_step"] = res.ns_per_particle_step;
     j["time"] = sys_.time;
