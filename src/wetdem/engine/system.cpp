@@ -458,7 +458,17 @@ void System::advance(bool fuse_next) {
   if (model.liquid.enabled) bridge_stage();
   mark(stage_times.bridge_stage);
   stage_times.steps += profile;
-  if (ranks != nullptr) ranks->after_step(*this);
+  if (ranks != nullptr) {
+    ranks->after_step(*this);
+    // (a fused step's drift moved the ghosts by their partial forces; they have their owners'
+    // positions now, and the largest displacement is taken again over them all)
+    if (drifted_) {
+      double d2 = 0.0;
+      const auto& xb = particles.position_at_build;
+      for (std::size_t i = 0; i < particles.size(); ++i) d2 = std::max(d2, norm2(x[i] - xb[i]));
+      drift_disp2_ = d2;
+    }
+  }
 }
 
 void System::check_kick(const KickResult& k) const {
@@ -474,8 +484,8 @@ void System::check_kick(const KickResult& k) const {
 std::uint64_t System::advance_many(std::uint64_t count, const volatile std::sig_atomic_t* stop) {
   const bool team = omp_get_max_threads() > 1 && particles.size() >= parallel_threshold;
   std::uint64_t done = 0;
-  if (ranks != nullptr) {  // (a rank's part: unfused steps, the exchanges between them)
-    for (; done < count; ++done) advance(false);
+  if (ranks != nullptr) {  // (a rank's part: the exchanges between the steps, no team)
+    for (; done < count; ++done) advance(done + 1 < count);
     return done;
   }
   while (done < count) {
