@@ -78,6 +78,20 @@ struct Append {
   }
 };
 
+// Copies every present array of a packet to its places (an optional array that is off in
+// the packets stays empty).
+struct Scatter {
+  const std::vector<std::int64_t>& to;
+  std::size_t size;
+  template <class T>
+  void operator()(std::vector<T>& into, const std::vector<T>& from) const {
+    if (from.empty()) return;
+    if (into.size() != size) into.resize(size);
+    for (std::size_t i = 0; i < from.size(); ++i)
+      if (to[i] >= 0) into[static_cast<std::size_t>(to[i])] = from[i];
+  }
+};
+
 }  // namespace
 
 StatePacket extract_packet(const System& s, const std::vector<std::uint8_t>& take,
@@ -128,28 +142,28 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
   // the particles in the one order: (packet, index) of each, sorted
   struct Place {
     std::uint64_t code;
-    std::uint32_t id, packet, index, entry;  // entry: its first wall entry in the packet
+    std::uint32_t id, packet, index;
   };
   std::vector<Place> place;
+  std::size_t total_pairs = 0;
   {
     std::size_t total = 0;
-    for (const StatePacket& p : packets) total += p.particles.size();
+    for (const StatePacket& p : packets) {
+      total += p.particles.size();
+      total_pairs += p.pair_first_id.size();
+    }
     place.reserve(total);
   }
   for (std::uint32_t a = 0; a < packets.size(); ++a) {
-    const StatePacket& p = packets[a];
-    std::uint32_t entry = 0;
-    for (std::uint32_t i = 0; i < p.particles.size(); ++i) {
-      place.push_back({p.particles.order_code[i], p.particles.id[i], a, i, entry});
-      entry += p.wall_entries[i];
-    }
+    const Particles& q = packets[a].particles;
+    for (std::uint32_t i = 0; i < q.size(); ++i) place.push_back({q.order_code[i], q.id[i], a, i});
   }
-  std::stable_sort(place.begin(), place.end(), [](const Place& a, const Place& b) {
-    return a.code != b.code ? a.code < b.code : a.id < b.id;
+  std::stable_sort(place.begin(), place.end(), [](const Place& x, const Place& y) {
+    return x.code != y.code ? x.code < y.code : x.id < y.id;
   });
   if (copies) {
     place.erase(std::unique(place.begin(), place.end(),
-                            [](const Place& a, const Place& b) { return a.id == b.id; }),
+                            [](const Place& x, const Place& y) { return x.id == y.id; }),
                 place.end());
   } else {
     for (std::size_t k = 1; k < place.size(); ++k)
@@ -157,31 +171,33 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
         throw RunError(fmt::format("particle {} arrived at a rank twice", place[k].id));
   }
   const std::size_t n = place.size();
+  // where each packet's particles go (-1: a copy left out), and their wall entries
+  std::vector<std::vector<std::int64_t>> to(packets.size());
+  for (std::size_t a = 0; a < packets.size(); ++a) to[a].assign(packets[a].particles.size(), -1);
+  for (std::size_t k = 0; k < n; ++k)
+    to[place[k].packet][place[k].index] = static_cast<std::int64_t>(k);
   Particles parts;
-  std::size_t total_pairs = 0, total_entries = 0;
-  for (const StatePacket& p : packets) {
-    total_pairs += p.pair_first_id.size();
-    total_entries += p.walls.wall.size();
-  }
-  // (reserved: the arrays grow by one element at a time below)
-  particle_arrays(parts, parts, [n](auto& v, auto&) { v.reserve(n); });
-  PairTable& old_pairs = s.pairs;
+  for (std::size_t a = 0; a < packets.size(); ++a)
+    particle_arrays(parts, packets[a].particles, Scatter{to[a], n});
   WallTable walls;
   walls.walls = s.wall_table.walls;
   walls.rolling = s.wall_table.rolling;
   walls.shaped = s.wall_table.shaped;
   walls.meshes = s.wall_table.meshes;
   walls.start.assign(n + 1, 0);
-  wall_arrays(walls, walls, [&](auto& v, auto&) { v.reserve(total_entries); });
-  for (std::size_t k = 0; k < n; ++k) {
-    const StatePacket& p = packets[place[k].packet];
-    particle_arrays(parts, p.particles, Append{place[k].index});
-    const std::uint32_t entries = p.wall_entries[place[k].index];
-    for (std::uint32_t q = 0; q < entries; ++q)
-      wall_arrays(walls, p.walls, Append{place[k].entry + q});
-    walls.start[k + 1] = walls.start[k] + entries;
+  for (std::size_t k = 0; k < n; ++k)
+    walls.start[k + 1] = walls.start[k] + packets[place[k].packet].wall_entries[place[k].index];
+  const std::size_t entries = walls.start[n];
+  for (std::size_t a = 0; a < packets.size(); ++a) {
+    const StatePacket& p = packets[a];
+    std::vector<std::int64_t> entry_to(p.walls.wall.size(), -1);
+    std::size_t e = 0;
+    for (std::size_t i = 0; i < p.particles.size(); ++i)
+      for (std::uint32_t q = 0; q < p.wall_entries[i]; ++q, ++e)
+        if (to[a][i] >= 0) entry_to[e] = walls.start[static_cast<std::size_t>(to[a][i])] + q;
+    wall_arrays(walls, p.walls, Scatter{entry_to, entries});
   }
-  walls.particle.resize(walls.wall.size());
+  walls.particle.resize(entries);
   for (std::size_t k = 0; k < n; ++k)
     for (std::uint32_t q = walls.start[k]; q < walls.start[k + 1]; ++q)
       walls.particle[q] = static_cast<std::uint32_t>(k);
@@ -209,13 +225,13 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
                     static_cast<std::uint32_t>(std::max(i, j)), a, k});
     }
   }
-  std::stable_sort(pp.begin(), pp.end(), [](const PairPlace& a, const PairPlace& b) {
-    return a.first != b.first ? a.first < b.first : a.second < b.second;
+  std::stable_sort(pp.begin(), pp.end(), [](const PairPlace& x, const PairPlace& y) {
+    return x.first != y.first ? x.first < y.first : x.second < y.second;
   });
   if (copies)
     pp.erase(std::unique(pp.begin(), pp.end(),
-                         [](const PairPlace& a, const PairPlace& b) {
-                           return a.first == b.first && a.second == b.second;
+                         [](const PairPlace& x, const PairPlace& y) {
+                           return x.first == y.first && x.second == y.second;
                          }),
              pp.end());
   for (std::size_t k = 1; k < pp.size(); ++k)
@@ -223,18 +239,22 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
       throw RunError(fmt::format("the pair of particles {} and {} arrived at a rank twice",
                                  parts.id[pp[k].first], parts.id[pp[k].second]));
   PairTable pairs;
-  pairs.rolling = old_pairs.rolling;
-  pairs.shaped = old_pairs.shaped;
+  pairs.rolling = s.pairs.rolling;
+  pairs.shaped = s.pairs.shaped;
   pairs.row_start.assign(n + 1, 0);
-  pairs.first.reserve(pp.size());
-  pairs.second.reserve(pp.size());
-  pair_arrays(pairs, pairs, [&](auto& v, auto&) { v.reserve(pp.size()); });
-  for (const PairPlace& q : pp) {
-    pairs.first.push_back(q.first);
-    pairs.second.push_back(q.second);
-    ++pairs.row_start[q.first + 1];
-    pair_arrays(pairs, packets[q.packet].pairs, Append{q.index});
+  pairs.first.resize(pp.size());
+  pairs.second.resize(pp.size());
+  std::vector<std::vector<std::int64_t>> pair_to(packets.size());
+  for (std::size_t a = 0; a < packets.size(); ++a)
+    pair_to[a].assign(packets[a].pair_first_id.size(), -1);
+  for (std::size_t k = 0; k < pp.size(); ++k) {
+    pairs.first[k] = pp[k].first;
+    pairs.second[k] = pp[k].second;
+    ++pairs.row_start[pp[k].first + 1];
+    pair_to[pp[k].packet][pp[k].index] = static_cast<std::int64_t>(k);
   }
+  for (std::size_t a = 0; a < packets.size(); ++a)
+    pair_arrays(pairs, packets[a].pairs, Scatter{pair_to[a], pp.size()});
   for (std::size_t i = 0; i < n; ++i) pairs.row_start[i + 1] += pairs.row_start[i];
   pairs.build_incidence(n);
   s.particles = std::move(parts);
