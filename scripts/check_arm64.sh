@@ -27,7 +27,7 @@ native=build/bin/wetdem
 [ -x "$native" ] || { echo "check_arm64: build the native wetdem first (README)" >&2; exit 2; }
 bash scripts/setup.sh --arm64
 cmake -S . -B "$build" -G Ninja -DCMAKE_TOOLCHAIN_FILE=cmake/aarch64-linux-gnu.cmake \
-  -DWETDEM_BENCH=OFF -DWETDEM_PYTHON=OFF -DWETDEM_TESTS=OFF
+  -DWETDEM_BENCH=OFF -DWETDEM_PYTHON=OFF -DWETDEM_TESTS=OFF -DWETDEM_MPI=OFF
 cmake --build "$build" --target wetdem
 export QEMU_LD_PREFIX=/usr/aarch64-linux-gnu
 arm="qemu-aarch64 $build/bin/wetdem"

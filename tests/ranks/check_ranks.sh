@@ -9,7 +9,8 @@
 # refused with a message.
 #   bash tests/ranks/check_ranks.sh WETDEM_BINARY [WORK_DIR]
 # Scenes: the wet default drum (the thesis' case 4, 6112 beads, flowing); a dry drum; a wet bed
-# thrown against the drum's top.
+# thrown against the drum's top; the periodic wet chute; a wet bed in an open box of triangles (a
+# mesh wall).
 set -euo pipefail
 wetdem=$(readlink -f "$1")
 work=${2:-$(mktemp -d)}
@@ -104,6 +105,85 @@ for how in serial 2x1 3x2 4x1; do
   fi
 done
 
+# the wet chute, periodic along and across the flow (the slabs are cut along the height, the
+# one axis that is not periodic), falling onto its rough base of fixed beads
+scene chute 0.1 "$here/cases/chute/chute_wet_22deg.toml"
+
+# a wet bed settling in an open box of triangles (a mesh wall from an STL file, wall bridges):
+# its contacts with the mesh's faces, edges and corners, on either side of the slabs' borders
+mesh=$work/mesh_bin
+rm -rf "$mesh" "$work/mesh_start"
+mkdir -p "$mesh"
+python3 - "$mesh/box.stl" <<'PY'
+import sys
+L, H = 0.015, 0.04  # an open box, 30 x 30 mm, 40 mm high
+quads = [[(-L, 0, -L), (L, 0, -L), (L, 0, L), (-L, 0, L)],
+         [(-L, 0, -L), (-L, H, -L), (L, H, -L), (L, 0, -L)],
+         [(-L, 0, L), (L, 0, L), (L, H, L), (-L, H, L)],
+         [(-L, 0, -L), (-L, 0, L), (-L, H, L), (-L, H, -L)],
+         [(L, 0, -L), (L, H, -L), (L, H, L), (L, 0, L)]]
+out = ["solid box"]
+for q in quads:
+    for t in ([q[0], q[1], q[2]], [q[0], q[2], q[3]]):
+        out += [" facet normal 0 0 0", "  outer loop"]
+        out += ["   vertex %r %r %r" % p for p in t]
+        out += ["  endloop", " endfacet"]
+open(sys.argv[1], "w").write("\n".join(out + ["endsolid box"]) + "\n")
+PY
+cat >"$mesh/mesh_bin.toml" <<'TOML'
+[simulation]
+time_step = 2.5e-6
+end_time = 0.1
+
+[drum]
+enabled = false
+
+[particles]
+source = "fill"
+count = 800
+
+[fill]
+shape = "box"
+lower = [-0.013, 0.003, -0.013]
+upper = [0.013, 0.038, 0.013]
+
+[particle_wall]
+rolling_friction = 0.05
+
+[[wall]]
+name = "bin"
+type = "mesh"
+file = "box.stl"
+bridges = true
+TOML
+"$wetdem" run "$mesh/mesh_bin.toml" --threads 2 "${quiet[@]}" --set output.vtu_interval=0 \
+  --out "$work/mesh_start" >"$work/mesh.log" 2>&1 || fail "mesh: the start failed"
+reference=""
+end=$(end_of 0.1 "$steps")
+for how in serial 2x1 3x2 4x1; do
+  dir=$work/mesh/$how
+  rm -rf "$dir"
+  mkdir -p "$work/mesh"
+  cp -r "$work/mesh_start" "$dir"
+  if [ $how = serial ]; then
+    "$wetdem" run --resume "$dir" --threads 1 "${quiet[@]}" --set simulation.end_time="$end" \
+      >>"$work/mesh.log" 2>&1 || fail "mesh: the run without mpirun failed"
+  else
+    "${mpi[@]}" -np "${how%x*}" "$wetdem" run --resume "$dir" --threads "${how#*x}" \
+      --fixed-threads "${quiet[@]}" --set simulation.end_time="$end" >>"$work/mesh.log" 2>&1 ||
+      fail "mesh: $how failed: $(tail -3 "$work/mesh.log")"
+  fi
+  d=$(digest "$dir")
+  if [ -z "$reference" ]; then
+    reference=$d
+    echo "check_ranks: mesh: contacts, wall contacts $(tail -1 "$dir/timeseries.csv" | cut -d, -f3,5); one rank: $d"
+  elif [ "$d" != "$reference" ] || ! cmp -s "$work/mesh/serial/walls.csv" "$dir/walls.csv"; then
+    fail "mesh: $how ends in $d, one rank in $reference"
+  else
+    echo "check_ranks: mesh: $how (ranks x threads) = one rank, bit for bit (walls.csv too)"
+  fi
+done
+
 # stopped on 3 ranks (SIGTERM to mpirun, which hands it to every rank), resumed on 2, then on 1
 run=$work/stopped
 rm -rf "$run" "$work/unstopped"
@@ -154,10 +234,10 @@ echo "check_ranks: a rank killed (SIGKILL): its last checkpoint resumed = never 
 out=$work/refused
 rm -rf "$out"
 code=0
-"${mpi[@]}" -np 2 "$wetdem" run "$here/cases/chute/chute_dry_22deg.toml" --out "$out" "${quiet[@]}" \
+"${mpi[@]}" -np 2 "$wetdem" run "$here/cases/silo/silo_dry_D5d.toml" --out "$out" "${quiet[@]}" \
   >"$work/refused.log" 2>&1 || code=$?
-grep -q "cannot run on 2 ranks yet: periodic boundaries" "$work/refused.log" ||
-  fail "refused: no message for the periodic chute on 2 ranks: $(tail -3 "$work/refused.log")"
+grep -q "cannot run on 2 ranks yet: an outlet" "$work/refused.log" ||
+  fail "refused: no message for the silo's outlet on 2 ranks: $(tail -3 "$work/refused.log")"
 [ ! -e "$out/timeseries.csv" ] || fail "refused: files were written"
-echo "check_ranks: the periodic chute on 2 ranks is refused with a message (exit $code)"
+echo "check_ranks: the silo (an outlet) on 2 ranks is refused with a message (exit $code)"
 echo "check_ranks: every run on several ranks ends in the bits of one rank"

@@ -100,6 +100,10 @@ TEST(Slabs, CutsOwnersAndGhostLayersByHand) {
   EXPECT_FALSE(s.reaches(1, {0.0, 0.34, 0.0}));
   EXPECT_FALSE(s.reaches(1, {0.0, 0.76, 0.0}));
   EXPECT_EQ(longest_axis({0, 0, 0}, {1, 3, 2}), 1);
+  const bool not_y[3] = {true, false, true};  // (y periodic: the slabs go along z)
+  EXPECT_EQ(longest_axis({0, 0, 0}, {1, 3, 2}, not_y), 2);
+  const bool none[3] = {false, false, false};
+  EXPECT_EQ(longest_axis({0, 0, 0}, {1, 3, 2}, none), -1);
   // no particles: every cut at the bottom, all owned by the last slab (none empty reversed)
   const Slabs e = balanced_slabs(0, 0.0, 1.0, std::vector<double>(10, 0.0), 3, 0.1);
   EXPECT_LE(e.cut[1], e.cut[2]);

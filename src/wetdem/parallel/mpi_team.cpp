@@ -55,7 +55,11 @@ class MpiTeam final : public RankTeam, public RankExchange {
       lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
       hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
     }
-    axis_ = xb.empty() ? 0 : longest_axis(lo, hi);
+    // (along an axis that is not periodic: every rank then holds the whole period of the
+    // others, and its list finds the images across them as one rank does)
+    bool cut_along[3];
+    for (int a = 0; a < 3; ++a) cut_along[a] = !whole.model.periodic.periodic[a];
+    axis_ = xb.empty() ? 0 : longest_axis(lo, hi, cut_along);
     double r_max = 0.0;
     for (const double r : whole.particles.radius) r_max = std::max(r_max, r);
     std::vector<double> count(slab_bins, 0.0);
@@ -92,6 +96,9 @@ class MpiTeam final : public RankTeam, public RankExchange {
     }
     assemble_packets(whole, packets);
     copy_run_counters(local_, whole);
+    // (a mesh contact without a slot asks every rank that holds its particle for a build: the
+    // flag of the whole is any rank's; the count of such contacts, rank 0's)
+    whole.mesh_rebuild_due = any_rebuild_due_;
   }
 
   void finish(bool failed) override { command(finish_run, failed ? 1 : 0); }
@@ -409,8 +416,8 @@ class MpiTeam final : public RankTeam, public RankExchange {
       const std::int64_t j = wall ? i : index_in(k.b);
       std::int64_t at = -1;
       if (i >= 0 && j >= 0)
-        at = wall ? mini.wall_table.find(static_cast<std::uint32_t>(i),
-                                         static_cast<std::uint32_t>(k.b - (std::uint64_t{1} << 32)))
+        at = wall ? wall_slot(mini.wall_table, static_cast<std::uint32_t>(i),
+                              static_cast<std::uint32_t>(k.b - (std::uint64_t{1} << 32)), k.c)
                   : mini.pairs.find(static_cast<std::uint32_t>(std::min(i, j)),
                                     static_cast<std::uint32_t>(std::max(i, j)));
       if (at < 0)
@@ -456,8 +463,11 @@ class MpiTeam final : public RankTeam, public RankExchange {
       if (!own_entry[e] && !(touched[mw.particle[e]] & 2)) continue;
       const std::int64_t a = held[mw.particle[e]];
       if (a < 0) continue;
-      const std::int64_t l = s.wall_table.find(static_cast<std::uint32_t>(a), mw.wall[e]);
-      if (l < 0) continue;
+      // (a mesh's slots of one particle: the same place in the group here)
+      const std::int64_t first = mw.find(mw.particle[e], mw.wall[e]);
+      const std::int64_t group = s.wall_table.find(static_cast<std::uint32_t>(a), mw.wall[e]);
+      if (group < 0) continue;
+      const std::int64_t l = group + (static_cast<std::int64_t>(e) - first);
       const auto q = static_cast<std::size_t>(l);
       s.wall_table.record[q] = mw.record[e];
       if (s.wall_table.rolling) s.wall_table.rolling_spring[q] = mw.rolling_spring[e];
@@ -541,6 +551,16 @@ class MpiTeam final : public RankTeam, public RankExchange {
     t.collectives_per_step = most[4];
     t.bytes_per_step = most[5];
     return t;
+  }
+
+  // The wall entry of particle p with wall w whose event key is `feature` (a mesh's slot by its
+  // contact's feature, BridgeEvent::key_c; another wall's one entry), or -1.
+  static std::int64_t wall_slot(const WallTable& t, std::uint32_t p, std::uint32_t w,
+                                std::uint32_t feature) {
+    if (static_cast<std::size_t>(p) + 1 >= t.start.size()) return -1;
+    for (std::uint32_t q = t.start[p]; q < t.start[p + 1]; ++q)
+      if (t.wall[q] == w && (!t.meshes || t.mesh_feature[q] == feature)) return q;
+    return -1;
   }
 
   // Every rank's items, in rank order.
@@ -632,6 +652,9 @@ class MpiTeam final : public RankTeam, public RankExchange {
 
   // This rank's owned particles and the pairs whose first it owns, to rank 0.
   void send_owned() {
+    int due = local_.mesh_rebuild_due ? 1 : 0, any = 0;
+    MPI_Reduce(&due, &any, 1, MPI_INT, MPI_MAX, 0, comm_);
+    any_rebuild_due_ = any != 0;
     std::vector<std::uint8_t> take_pair(local_.pairs.size());
     for (std::size_t k = 0; k < take_pair.size(); ++k) take_pair[k] = owned_[local_.pairs.first[k]];
     const std::string bytes = encode_packet(extract_packet(local_, owned_, take_pair));
@@ -714,7 +737,8 @@ class MpiTeam final : public RankTeam, public RankExchange {
   // owned here and held by no other rank (no ghost elsewhere): its data lives here only
   std::vector<std::uint8_t> private_, mark_;
   std::vector<int> sizes_, displacement_;
-  std::string send_buffer_, receive_buffer_;               // migrate's
+  bool any_rebuild_due_ = false;              // gather: any rank's System::mesh_rebuild_due
+  std::string send_buffer_, receive_buffer_;  // migrate's
   std::vector<std::vector<double>> ghost_out_, ghost_in_;  // after_step's
   // this rank's communication in the steps (not the gathers for outputs): the wall time in
   // blocking MPI calls (waits included), point-to-point messages sent, collective calls, bytes

@@ -5,8 +5,8 @@
 // (positions, velocities, forces, torques, films), neighbour to neighbour. Every rank computes
 // the pairs of its owned particles with their ghosts itself, so no force travels back, and the
 // sums over a particle's pairs run in the one order of the run: the bits of one rank.
-// Not yet on several ranks (refused with a message): periodic boundaries, the outlet,
-// pouring and mesh walls.
+// Not yet on several ranks (refused with a message): periodic boundaries, the outlet and
+// pouring.
 #pragma once
 
 #include <mpi.h>

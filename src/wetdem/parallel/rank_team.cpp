@@ -1,18 +1,15 @@
 #include "wetdem/parallel/rank_team.hpp"
 
-#include <algorithm>
-
 #include "wetdem/engine/model.hpp"
 
 namespace wetdem {
 
 std::string not_on_ranks(const Model& m) {
-  if (m.periodic.any()) return "periodic boundaries (ghosts across a period are not built yet)";
+  if (m.periodic.periodic[0] && m.periodic.periodic[1] && m.periodic.periodic[2])
+    return "periodic boundaries along all three axes (the slabs are cut along an axis that is "
+           "not periodic)";
   if (m.outflow.enabled) return "an outlet (outflow.*)";
   if (m.pour.enabled) return "pouring (pour.*)";
-  if (std::any_of(m.walls.begin(), m.walls.end(),
-                  [](const Wall& w) { return w.shape == WallShape::Mesh; }))
-    return "mesh walls";
   return {};
 }
 

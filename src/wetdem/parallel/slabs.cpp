@@ -17,11 +17,11 @@ bool Slabs::reaches(int r, const Vec3& x) const {
   return a >= cut[r] - ghost && a < cut[r + 1] + ghost;
 }
 
-int longest_axis(const Vec3& lo, const Vec3& hi) {
+int longest_axis(const Vec3& lo, const Vec3& hi, const bool allowed[3]) {
   const double e[3] = {hi.x - lo.x, hi.y - lo.y, hi.z - lo.z};
-  int a = 0;
-  for (int k = 1; k < 3; ++k)
-    if (e[k] > e[a]) a = k;
+  int a = -1;
+  for (int k = 0; k < 3; ++k)
+    if ((allowed == nullptr || allowed[k]) && (a < 0 || e[k] > e[a])) a = k;
   return a;
 }
 

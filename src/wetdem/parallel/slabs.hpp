@@ -27,8 +27,9 @@ inline double axis_of(const Vec3& x, int axis) {
   return axis == 0 ? x.x : axis == 1 ? x.y : x.z;
 }
 
-// The axis along which [lo, hi] is longest (ties: x before y before z).
-int longest_axis(const Vec3& lo, const Vec3& hi);
+// The axis along which [lo, hi] is longest (ties: x before y before z), among the `allowed` ones
+// (all by default); -1 where none is allowed.
+int longest_axis(const Vec3& lo, const Vec3& hi, const bool allowed[3] = nullptr);
 
 // Cuts for `ranks` slabs from the histogram `count` of the particles' coordinates along `axis`
 // over [lo, hi] (bin b: [lo + b w, lo + (b + 1) w), w = (hi - lo) / bins): cut k at the first bin
