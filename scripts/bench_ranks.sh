@@ -17,6 +17,8 @@ wetdem=$build/bin/wetdem
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export OMP_WAIT_POLICY=passive
+# (shared-memory transfers without ptrace: containers often forbid it)
+export OMPI_MCA_btl_vader_single_copy_mechanism=none
 mpi=(mpirun --oversubscribe --bind-to none)
 [ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)
 configs="1x1 1x2 2x1 2x2 3x1 4x1"

@@ -19,6 +19,8 @@ here=$(cd "$(dirname "$0")/../.." && pwd)
 steps=2000
 dt=2.5e-6
 export OMP_WAIT_POLICY=passive
+# (shared-memory transfers without ptrace: containers often forbid it)
+export OMPI_MCA_btl_vader_single_copy_mechanism=none
 mpi=(mpirun --oversubscribe --bind-to none)
 [ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)
 quiet=(--no-progress --no-analyze --set checkpoint.interval=1e9)
