@@ -148,12 +148,37 @@ TEST(InputErrors, AWallIsSetByItsName) {
   EXPECT_FALSE(is_wall_key("wall.radius"));
 }
 
+TEST(InputErrors, SetSpeciesKeysByNameChecksThemAsTheCaseFileDoes) {
+  Config c = Config::from_string(
+      "[[species]]\nname = \"clean\"\ncontact_angle = 20.0\n[[species]]\nname = \"silanised\"\n",
+      "<two species>");
+  c.set("species.silanised.contact_angle=80");
+  c.set("species.clean.radius = 1.0e-3");
+  ASSERT_EQ(c.species().size(), 2u);
+  EXPECT_EQ(c.species()[0].get("contact_angle", 0.0), 20.0);
+  EXPECT_EQ(c.species()[0].get("radius", 0.0), 1.0e-3);
+  EXPECT_EQ(c.species()[1].get("contact_angle", 0.0), 80.0);
+  // the case text keeps them (a resumed run and a study point read it back)
+  const Config back = Config::from_string(c.to_string(false), "<back>");
+  EXPECT_EQ(back.species()[1].get("contact_angle", 0.0), 80.0);
+  expect_has(input_error([&] { c.set("species.steel.density=7800"); }),
+             {"species.steel.density", "no species named 'steel'", "'clean', 'silanised'"});
+  expect_has(input_error([&] { c.set("species.clean.colour=1"); }),
+             {"unknown key 'colour' in [[species]]"});
+  expect_has(input_error([&] { c.set("species.clean.contact_angle=200"); }),
+             {"species.contact_angle = 200", "is not allowed", "liquid.contact_angle"});
+  expect_has(input_error([&] { c.set("species.clean.name=\"steel\""); }),
+             {"species.clean.name", "cannot be changed"});
+  EXPECT_TRUE(is_species_key("species.clean.contact_angle"));
+  EXPECT_FALSE(is_species_key("species.clean.colour"));
+  EXPECT_FALSE(is_species_key("species.contact_angle"));
+}
+
 // The pair and wall tables index with 32 bits: a list that would hold more entries (a large bed
 // with neighbor.skin of several diameters) is refused with what to lower, never wrapped around.
 TEST(InputErrors, MoreThan32BitListEntriesAreRefused) {
   EXPECT_NO_THROW(check_32bit_count(4294967295u, "pair table"));
-  const std::string msg = error_message<RunError>([] {
-    check_32bit_count(std::size_t{4294967296}, "neighbour list");
-  });
+  const std::string msg =
+      error_message<RunError>([] { check_32bit_count(std::size_t{4294967296}, "neighbour list"); });
   expect_has(msg, {"neighbour list", "4294967296", "32-bit", "neighbor.skin"});
 }

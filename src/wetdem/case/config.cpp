@@ -668,6 +668,10 @@ void Config::set(const std::string& assignment) {
     set_wall_key(key, value);  // (its own messages for a wall or key that is not there)
     return;
   }
+  if (key.rfind("species.", 0) == 0 && std::count(key.begin(), key.end(), '.') == 2) {
+    set_species_key(key, value);  // (likewise for a species)
+    return;
+  }
   if (!find_key(key))
     throw InputError(
         fmt::format("--set: unknown key '{}'; did you mean '{}'?", key, nearest_key(key)));
@@ -974,6 +978,42 @@ bool is_wall_key(const std::string& key) {
                               "translate", "rotation_axis", "rotation_angle", "closed"})
     if (k == allowed) return key.rfind('.') > 5;
   return false;
+}
+
+bool is_species_key(const std::string& key) {
+  if (key.rfind("species.", 0) != 0 || std::count(key.begin(), key.end(), '.') != 2) return false;
+  const std::string k = key.substr(key.rfind('.') + 1);
+  for (const auto& [name, unused] : species_keys())
+    if (k == name) return key.rfind('.') > 8;
+  return false;
+}
+
+// --set species.NAME.KEY=VALUE: one key of the [[species]] named NAME (a study axis may vary a
+// species' contact angle or radius by its name), checked as in the case file.
+void Config::set_species_key(const std::string& key, const std::string& value) {
+  const auto dot = key.find('.', 8);
+  const std::string name = key.substr(8, dot - 8), k = key.substr(dot + 1);
+  auto it = std::find_if(species_.begin(), species_.end(),
+                         [&](const SpeciesSpec& s) { return s.name == name; });
+  if (it == species_.end()) {
+    std::string names;
+    for (const auto& s : species_) names += (names.empty() ? "'" : ", '") + s.name + "'";
+    throw InputError(fmt::format("--set {}: the case has no species named '{}' (its species: {})",
+                                 key, name, names.empty() ? "none" : names));
+  }
+  if (k == "name")
+    throw InputError(fmt::format("--set {}: a species' name cannot be changed by --set", key));
+  toml::table table;
+  try {
+    table = toml::parse(std::string_view(toml_safe_text(k + " = " + value, "--set")),
+                        std::string_view("--set"));
+  } catch (const toml::parse_error& e) {
+    throw InputError(
+        fmt::format("--set '{}={}': cannot read the value: {}", key, value, e.description()));
+  }
+  // (the one key read and checked as a [[species]] table's, then put in place)
+  const SpeciesSpec one = read_species(table, {}, "--set " + key);
+  for (const auto& [kk, v] : one.values) it->values[kk] = v;
 }
 
 // --set wall.NAME.KEY=VALUE: one key of the wall named NAME (a study axis or Case.set may vary

@@ -39,6 +39,9 @@ std::string nearest_key(const std::string& key);
 // Whether `key` names a key of a wall by the wall's name, wall.NAME.KEY (--set and study axes:
 // wall.floor.radius); the wall itself is looked up when the key is set.
 bool is_wall_key(const std::string& key);
+// Whether `key` names a key of a species by its name, species.NAME.KEY (--set and study axes:
+// species.clean.contact_angle); the species itself is looked up when the key is set.
+bool is_species_key(const std::string& key);
 
 // One wall of a generic scene ([[wall]] in the case file).
 struct WallSpec {
@@ -129,6 +132,7 @@ class Config {
  private:
   void merge_toml(const void* table, const std::string& origin);
   void set_wall_key(const std::string& key, const std::string& value);
+  void set_species_key(const std::string& key, const std::string& value);
   void assign(const KeySpec& spec, const void* node, const std::string& origin);
   std::map<std::string, ConfigValue> values_;
   std::map<std::string, bool> user_set_;

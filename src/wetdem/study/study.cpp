@@ -269,7 +269,7 @@ Study load_study(const std::string& path) {
           if (!k->is_string())
             w.fail(*k, fmt::format("axis '{}': key must be a case key or a list of them", a.name));
           const std::string key = k->as_string()->get();
-          if (!find_key(key) && !is_wall_key(key))
+          if (!find_key(key) && !is_wall_key(key) && !is_species_key(key))
             w.fail(*k, fmt::format("axis '{}': unknown case key '{}'; did you mean '{}'?", a.name,
                                    key, nearest_key(key)));
           a.keys.push_back(key);
