@@ -249,6 +249,11 @@ int main(int argc, char** argv) {
   stu->add_option("--threads,-t", threads,
                   "threads per point (default: the study file's, else cores / jobs)")
       ->check(CLI::Range(0, 1024));
+  int study_mpi = 0;
+  stu->add_option("--mpi", study_mpi,
+                  "run each point on this many MPI ranks (mpirun -np N; --threads per rank; the "
+                  "same bits as one rank)")
+      ->check(CLI::Range(1, 4096));
   stu->add_option("--check", check_file, "validate every point of a study file without running it")
       ->check(CLI::ExistingFile);
   stu->add_option("--status", status_dir, "print how far the study in DIR got");
@@ -299,6 +304,7 @@ int main(int argc, char** argv) {
       so.out_dir = study_out;
       so.jobs = jobs;
       so.threads = threads;
+      so.mpi_ranks = study_mpi;
       so.progress = !no_progress;
       so.figures = !no_figures;
       so.python = analyze_opt.python;

@@ -352,6 +352,26 @@ int run_study(const Study& study, const StudyOptions& opt) {
     return 0;
   }
   const std::string exe = opt.executable.empty() ? self_executable() : opt.executable;
+  // --mpi R: the runs under mpirun (found in PATH before any point starts)
+  std::vector<std::string> launcher;
+  if (opt.mpi_ranks > 0) {
+    std::string mpirun;
+    const char* path = std::getenv("PATH");
+    for (std::string rest = path != nullptr ? path : ""; mpirun.empty();) {
+      const auto colon = rest.find(':');
+      const fs::path candidate = fs::path(rest.substr(0, colon)) / "mpirun";
+      if (!rest.empty() && ::access(candidate.c_str(), X_OK) == 0) mpirun = candidate.string();
+      if (colon == std::string::npos) break;
+      rest = rest.substr(colon + 1);
+    }
+    if (mpirun.empty())
+      throw InputError(fmt::format(
+          "--mpi {}: no mpirun in PATH (scripts/setup.sh installs OpenMPI's)", opt.mpi_ranks));
+    launcher = {mpirun, "-np", std::to_string(opt.mpi_ranks), "--bind-to", "none"};
+    if (::geteuid() == 0) launcher.push_back("--allow-run-as-root");
+    if (static_cast<long>(opt.mpi_ranks) * threads * opt.jobs > cores)
+      launcher.push_back("--oversubscribe");
+  }
   std::vector<std::size_t> queue;
   double work_total = 0.0, work_done_before = 0.0;
   std::size_t finished = 0, left_out = 0;
@@ -430,6 +450,7 @@ int run_study(const Study& study, const StudyOptions& opt) {
       if (j.action != Action::Analyze) {
         args.insert(args.end(), {"--threads", std::to_string(threads), "--no-progress"});
         if (!opt.figures) args.push_back("--no-figures");
+        if (!launcher.empty()) args.insert(args.begin(), launcher.begin(), launcher.end());
       }
       j.start_time = j.action == Action::Fresh ? 0.0 : time_reached(pd);
       std::error_code removed;
@@ -452,8 +473,13 @@ int run_study(const Study& study, const StudyOptions& opt) {
       if (r == running[k].pid || (r < 0 && errno != EINTR)) {
         const auto& p = study.points[running[k].point];
         const int code = r < 0 ? -1 : (WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st));
+        // (mpirun ends with 1 where its ranks stopped on the signal: the run says so last)
         const bool stopped =
-            running[k].signalled && (code == 128 + SIGINT || code == 128 + SIGTERM);
+            running[k].signalled &&
+            (code == 128 + SIGINT || code == 128 + SIGTERM ||
+             (!launcher.empty() &&
+              last_line(d / "logs" / (p.name + ".txt")).find("checkpoint written") !=
+                  std::string::npos));
         if (code == 0 && point_finished(d / "points" / p.name)) {
           ++finished;
         } else if (code == 0) {

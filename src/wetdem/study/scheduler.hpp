@@ -14,9 +14,12 @@
 namespace wetdem {
 
 struct StudyOptions {
-  std::string out_dir;   // empty: studies/<study name>
-  int jobs = 1;          // points run at once
-  int threads = 0;       // threads per point; 0: the study file's, else cores / jobs
+  std::string out_dir;  // empty: studies/<study name>
+  int jobs = 1;         // points run at once
+  int threads = 0;      // threads per point; 0: the study file's, else cores / jobs
+  // Each point's run on this many MPI ranks (`mpirun -np R wetdem run ...`, mpirun from PATH;
+  // docs/scaling.md), each rank of `threads` threads; 0: no mpirun. The bits are the same.
+  int mpi_ranks = 0;
   bool progress = true;  // one progress line for the whole study on stderr
   bool figures = true;   // draw the points' and the study's figures
   std::string python = "/usr/bin/python3";
