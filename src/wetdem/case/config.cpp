@@ -795,17 +795,40 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
     w.angle = get_num(0, 90);
   } else if (k == "size") {
     w.size = get_vec();
+  } else if (k == "motion_velocity") {
+    w.motion_velocity = get_vec();
+  } else if (k == "motion_amplitude") {
+    w.motion_amplitude = get_vec();
+  } else if (k == "motion_frequency") {
+    w.motion_frequency = get_num(0, 1e6);
+  } else if (k == "motion_start") {
+    w.motion_start = get_num(0, 1e9);
+  } else if (k == "motion_end") {
+    w.motion_end = get_num(0, 1e9);
   } else {
     throw InputError(fmt::format(
         "{}: unknown wall key '{}'; allowed: name, type, point, normal (or axis), radius, "
-        "angle, size, velocity, angular_velocity, bridges, bridge_force_factor; a mesh's file, "
-        "scale, translate, rotation_axis, rotation_angle, closed",
+        "angle, size, velocity, angular_velocity, bridges, bridge_force_factor, motion_velocity, "
+        "motion_amplitude, motion_frequency, motion_start, motion_end; a mesh's file, scale, "
+        "translate, rotation_axis, rotation_angle, closed",
         loc, k));
   }
 }
 
 // The checks of a whole wall, once its keys are read.
 void check_wall(const WallSpec& w, const std::string& origin) {
+  if (w.motion_end <= w.motion_start)
+    throw InputError(fmt::format(
+        "{}: wall '{}' has motion_end = {} s, not after motion_start = {} s (allowed: a later "
+        "time, or no motion_end: it moves on)",
+        origin, w.name, w.motion_end, w.motion_start));
+  const bool moves = norm2(w.motion_velocity) > 0.0 ||
+                     (norm2(w.motion_amplitude) > 0.0 && w.motion_frequency > 0.0);
+  if (moves && w.type == "mesh")
+    throw InputError(fmt::format(
+        "{}: wall '{}' is a mesh: a mesh's geometry does not move yet (motion_* is for planes, "
+        "cylinders, orifices, cones and boxes; a mesh's surface may turn: angular_velocity)",
+        origin, w.name));
   if (norm(w.normal) == 0.0)
     throw InputError(fmt::format("{}: wall '{}' has a zero normal/axis", origin, w.name));
   if (w.type == "cylinder" && !(w.radius > 0.0))
@@ -973,9 +996,27 @@ SpeciesPairSpec read_species_pair(const toml::table& t, const std::string& origi
 bool is_wall_key(const std::string& key) {
   if (key.rfind("wall.", 0) != 0 || std::count(key.begin(), key.end(), '.') != 2) return false;
   const std::string k = key.substr(key.rfind('.') + 1);
-  for (const char* allowed : {"point", "normal", "axis", "radius", "angle", "size", "velocity",
-                              "angular_velocity", "bridges", "bridge_force_factor", "file", "scale",
-                              "translate", "rotation_axis", "rotation_angle", "closed"})
+  for (const char* allowed : {"point",
+                              "normal",
+                              "axis",
+                              "radius",
+                              "angle",
+                              "size",
+                              "velocity",
+                              "angular_velocity",
+                              "bridges",
+                              "bridge_force_factor",
+                              "file",
+                              "scale",
+                              "translate",
+                              "rotation_axis",
+                              "rotation_angle",
+                              "closed",
+                              "motion_velocity",
+                              "motion_amplitude",
+                              "motion_frequency",
+                              "motion_start",
+                              "motion_end"})
     if (k == allowed) return key.rfind('.') > 5;
   return false;
 }
@@ -1032,7 +1073,7 @@ void Config::set_wall_key(const std::string& key, const std::string& value) {
   if (k == "name" || k == "type")
     throw InputError(fmt::format(
         "--set {}: a wall's {} cannot be changed by --set (allowed: point, normal, radius, angle, "
-        "size, velocity, angular_velocity, bridges, bridge_force_factor, file, scale, "
+        "size, velocity, angular_velocity, bridges, bridge_force_factor, motion_*, file, scale, "
         "translate, rotation_axis, rotation_angle, closed)",
         key, k));
   toml::table table;
@@ -1269,6 +1310,17 @@ void Config::write(std::ostream& os, bool with_comments) const {
          << "\nrotation_axis = " << format_value(ConfigValue{w.rotation_axis})
          << "\nrotation_angle = " << format_value(ConfigValue{w.rotation_angle})
          << "\nclosed = " << (w.closed ? "true" : "false");
+    }
+    const bool moves = norm2(w.motion_velocity) > 0.0 || norm2(w.motion_amplitude) > 0.0 ||
+                       w.motion_frequency > 0.0 || w.motion_start > 0.0 ||
+                       std::isfinite(w.motion_end);
+    if (moves) {
+      os << "\nmotion_velocity = " << format_value(ConfigValue{w.motion_velocity})
+         << "\nmotion_amplitude = " << format_value(ConfigValue{w.motion_amplitude})
+         << "\nmotion_frequency = " << format_value(ConfigValue{w.motion_frequency})
+         << "\nmotion_start = " << format_value(ConfigValue{w.motion_start});
+      if (std::isfinite(w.motion_end))
+        os << "\nmotion_end = " << format_value(ConfigValue{w.motion_end});
     }
     os << "\nvelocity = " << format_value(ConfigValue{w.velocity})
        << "\nangular_velocity = " << format_value(ConfigValue{w.angular_velocity})

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -70,6 +71,11 @@ struct WallSpec {
   Vec3 rotation_axis{0, 0, 1};  // [-]
   double rotation_angle = 0.0;  // right-handed about rotation_axis [deg]
   bool closed = false;          // refuse a mesh with open edges (a vessel, a solid body)
+  // a prescribed translation of the geometry (walls/wall_motion.hpp): velocity, oscillation
+  // amplitude and frequency, from motion_start to motion_end [m/s, m, Hz, s, s]
+  Vec3 motion_velocity, motion_amplitude;
+  double motion_frequency = 0.0, motion_start = 0.0;
+  double motion_end = std::numeric_limits<double>::infinity();
 };
 
 // One species of particles ([[species]] in the case file; scene/species.hpp). A key left out

@@ -19,10 +19,10 @@ class Config;
 
 struct LiquidModel {
   bool enabled = false;
-  double surface_tension = 0.0;           // gamma [N/m]
-  double contact_angle = 0.0;             // theta [rad]
-  std::string bridge_law = "willett";     // liquid.bridge_law (liquid/bridge_laws.hpp)
-  BridgeLaw pair_law;                     // particle-particle bridges
+  double surface_tension = 0.0;        // gamma [N/m]
+  double contact_angle = 0.0;          // theta [rad]
+  std::string bridge_law = "willett";  // liquid.bridge_law (liquid/bridge_laws.hpp)
+  BridgeLaw pair_law;                  // particle-particle bridges
   // several species (Model::species): the bridges of the pair of species (a, b) at a S + b, and
   // of species a at wall w at a W + w (their contact angles: scene/species.hpp); else empty
   std::vector<BridgeLaw> species_pair_laws, species_wall_laws;
@@ -150,6 +150,9 @@ struct Model {
   double skin = 0.0;  // [m]
   int sort_interval = 20;
   SortOrder sort_order = SortOrder::Cells;
+  // Moving walls (Wall::motion): the list is built at least every this many steps (0: no wall
+  // moves; scene/setup.cpp)
+  std::uint64_t wall_rebuild_every = 0;
   OutputModel output;
   DerivedNumbers derived;
   std::vector<std::string> warnings;  // said once at setup (e.g. dt close to the limit)

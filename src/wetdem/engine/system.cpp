@@ -116,6 +116,12 @@ void System::restore() {
 }
 
 void System::update_walls(double t) {
+  // (walls/wall_motion.hpp: the geometry at its place plus d(t), the contacts with its velocity)
+  for (auto& w : model.walls)
+    if (w.motion.moves()) {
+      w.point = w.home + w.motion.displacement(t);
+      w.velocity = w.home_velocity + w.motion.velocity_at(t);
+    }
   if (!model.drum.enabled) return;
   const double omega = model.drum.angular_velocity(t);
   for (auto& w : model.walls)

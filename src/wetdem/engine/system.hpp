@@ -208,7 +208,8 @@ class System {
   void check_kick(const KickResult& k) const;
   bool rebuild_due(double displacement2) const {
     return displacement2 > 0.25 * model.skin * model.skin || mesh_rebuild_due ||
-           (model.pour.enabled && pour_due_now());
+           (model.pour.enabled && pour_due_now()) ||
+           (model.wall_rebuild_every > 0 && step % model.wall_rebuild_every == 0);
   }
   // A particle of the pour fell due since the last step (from the time and the count alone, so
   // a resumed run rebuilds at the same steps).

@@ -1023,6 +1023,11 @@ Model build_model(const Config& c) {
     w.radius = ws.radius;
     w.velocity = ws.velocity;
     w.angular_velocity = ws.angular_velocity;
+    w.motion.velocity = ws.motion_velocity;
+    w.motion.amplitude = ws.motion_amplitude;
+    w.motion.frequency = ws.motion_frequency;
+    w.motion.start = ws.motion_start;
+    w.motion.end = ws.motion_end;
     w.bridges = ws.bridges;
     w.bridge_force_factor = ws.bridge_force_factor;
     w.bridge_law = wall_law(ws.bridge_force_factor, "wall." + ws.name + ".bridge_force_factor");
@@ -1032,6 +1037,8 @@ Model build_model(const Config& c) {
       w.point = ws.point_given ? ws.point : ws.translate;
       w.normal = {};
     }
+    w.home = w.point;
+    w.home_velocity = w.velocity;
     m.walls.push_back(w);
   }
   if (!liq.enabled)
@@ -1113,6 +1120,24 @@ Model build_model(const Config& c) {
   }
 
   m.skin = c.get_float("neighbor.skin") * 2.0 * r;
+  // Moving walls: the list is built every `wall_rebuild_every` steps, so that no wall moves more
+  // than half the skin between two builds (the Verlet list's bound for a particle, here for a
+  // wall: together at most the skin); a step count, so a resumed run builds at the same steps.
+  m.wall_rebuild_every = 0;
+  for (const Wall& w : m.walls) {
+    if (!w.motion.moves()) continue;
+    const double per_step = w.motion.top_speed() * m.dt;
+    const double every = std::floor(0.5 * m.skin / per_step);
+    if (!(every >= 1.0))
+      throw InputError(fmt::format(
+          "wall '{}' moves up to {:.4g} m/s: {:.4g} m a step, more than half of neighbor.skin "
+          "({:.4g} m); allowed: at most skin / (2 dt) = {:.4g} m/s (a larger neighbor.skin, a "
+          "smaller time step or a slower motion)",
+          w.name, w.motion.top_speed(), per_step, m.skin, 0.5 * m.skin / m.dt));
+    const auto steps = static_cast<std::uint64_t>(std::min(every, 1e9));
+    m.wall_rebuild_every =
+        m.wall_rebuild_every == 0 ? steps : std::min(m.wall_rebuild_every, steps);
+  }
   m.sort_interval =
       static_cast<int>(std::min<std::int64_t>(c.get_int("neighbor.sort_interval"), 1 << 30));
   m.sort_order =

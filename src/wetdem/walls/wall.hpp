@@ -1,7 +1,9 @@
 // Walls: contact partners of infinite mass and radius with a surface velocity field
 //   v_w(x) = velocity + angular_velocity x (x - point)
-// (a rotating drum: v_w = omega x (x - x_axis)). The geometry stays fixed; only the surface moves,
-// which is exact for a cylinder turning about its own axis and for plates turning in their plane.
+// (a rotating drum: v_w = omega x (x - x_axis)). The surface moves, which is exact for a cylinder
+// turning about its own axis and for plates turning in their plane; the geometry itself may move
+// by a prescribed translation (`motion`, walls/wall_motion.hpp: a piston, a gate, a shaker), whose
+// velocity is then part of `velocity`.
 #pragma once
 
 #include <cmath>
@@ -10,6 +12,7 @@
 
 #include "wetdem/core/vec3.hpp"
 #include "wetdem/liquid/bridge_law.hpp"
+#include "wetdem/walls/wall_motion.hpp"
 
 namespace wetdem {
 
@@ -57,6 +60,10 @@ struct Wall {
   std::shared_ptr<const MeshWallGeometry> mesh;
   Vec3 velocity;          // [m/s]
   Vec3 angular_velocity;  // [rad/s], about `point`
+  // A prescribed translation of the geometry (walls/wall_motion.hpp; not for meshes): at time t
+  // `point` is home + d(t) and `velocity` home_velocity + u(t) (System::update_walls).
+  WallMotion motion;
+  Vec3 home, home_velocity;
   // Liquid (thesis 2.4, 3.2.2): whether bridges form, and the wall bridge law: the effective
   // angle cos(theta_w) = alpha cos(theta) / 2 gives F_max,wall = alpha 2 pi r_p gamma cos(theta)
   // with the sphere-plane radius 2 r_p, and sets the wall bridge's rupture distance.
