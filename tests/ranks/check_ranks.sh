@@ -31,21 +31,20 @@ fail() {
 digest() { sed -n 's/^  "state_digest": "\([0-9a-f]*\)",$/\1/p' "$1/run.json"; }
 end_of() { awk -v s="$1" -v n="$2" -v dt="$dt" 'BEGIN { printf "%.9f", s + n * dt }'; }
 
-# scene NAME SETTLE_TIME CASE [--set ...]: the start state, then the continuations
-scene() {
-  local name=$1 settle=$2
-  shift 2
-  local start=$work/$name/start
-  rm -rf "$work/$name"
-  "$wetdem" run "$@" --out "$start" --threads 2 "${quiet[@]}" --set output.vtu_interval=0 \
-    --set simulation.end_time="$settle" >"$work/$name.log" 2>&1 || fail "$name: the start run failed"
-  local end reference="" bridges
+# continue NAME START_DIR START_TIME CONFIGS...: the state START_DIR continued STEPS steps without
+# mpirun (serial) and as each RANKSxTHREADS; every one must end in the serial run's state_digest,
+# timeseries.csv and (where there are walls) walls.csv
+continue_on_ranks() {
+  local name=$1 start=$2 settle=$3
+  shift 3
+  local end reference="" d
   end=$(end_of "$settle" "$steps")
-  bridges=$(tail -1 "$start/timeseries.csv" | cut -d, -f3,13)
-  for how in serial 1x1 1x2 2x1 2x2 3x1 3x2 4x1 4x2; do
-    local dir=$work/$name/$how
+  rm -rf "$work/$name/runs"
+  mkdir -p "$work/$name/runs"
+  for how in serial "$@"; do
+    local dir=$work/$name/runs/$how
     cp -r "$start" "$dir"
-    if [ $how = serial ]; then
+    if [ "$how" = serial ]; then
       "$wetdem" run --resume "$dir" --threads 1 "${quiet[@]}" --set simulation.end_time="$end" \
         >>"$work/$name.log" 2>&1 || fail "$name: the run without mpirun failed"
     else
@@ -53,17 +52,31 @@ scene() {
         --fixed-threads "${quiet[@]}" --set simulation.end_time="$end" >>"$work/$name.log" 2>&1 ||
         fail "$name: $how (ranks x threads) failed: $(tail -3 "$work/$name.log")"
     fi
-    local d
     d=$(digest "$dir")
     if [ -z "$reference" ]; then
       reference=$d
-      echo "check_ranks: $name (contacts, bridges at the start: $bridges): $steps steps, one rank: $d"
-    elif [ "$d" != "$reference" ] || ! cmp -s "$work/$name/serial/timeseries.csv" "$dir/timeseries.csv"; then
-      fail "$name: $how (ranks x threads) ends in $d, one rank in $reference"
-    else
-      echo "check_ranks: $name: $how (ranks x threads) = one rank, bit for bit"
+      echo "check_ranks: $name: contacts, wall contacts, bridges $(tail -1 "$start/timeseries.csv" |
+        cut -d, -f3,5,13) -> $(tail -1 "$dir/timeseries.csv" | cut -d, -f3,5,13) in $steps steps; one rank: $d"
+      continue
     fi
+    local serial=$work/$name/runs/serial
+    [ "$d" = "$reference" ] && cmp -s "$serial/timeseries.csv" "$dir/timeseries.csv" ||
+      fail "$name: $how (ranks x threads) ends in $d, one rank in $reference"
+    [ ! -f "$serial/walls.csv" ] || cmp -s "$serial/walls.csv" "$dir/walls.csv" ||
+      fail "$name: $how (ranks x threads) writes another walls.csv"
+    echo "check_ranks: $name: $how (ranks x threads) = one rank, bit for bit"
   done
+}
+# scene NAME SETTLE_TIME CASE [--set ...]: the start state from the case, then its continuations
+# on 1-4 ranks of 1 and 2 threads
+scene() {
+  local name=$1 settle=$2
+  shift 2
+  rm -rf "$work/$name"
+  "$wetdem" run "$@" --out "$work/$name/start" --threads 2 "${quiet[@]}" \
+    --set output.vtu_interval=0 --set simulation.end_time="$settle" >"$work/$name.log" 2>&1 ||
+    fail "$name: the start run failed"
+  continue_on_ranks "$name" "$work/$name/start" "$settle" 1x1 1x2 2x1 2x2 3x1 3x2 4x1 4x2
 }
 
 scene wet_drum 0.3 "$here/cases/wet_case4.toml" --set drum.rotation_start=0.05
@@ -80,32 +93,7 @@ rm -rf "$work/impact" "$work/impact_bed" "$work/impact_start"
 "$wetdem" run "$here/cases/wet_case4.toml" "${small[@]}" --set "simulation.gravity=[0.0, 200.0, 0.0]" \
   --from "$work/impact_bed" --set simulation.end_time=0.1625 --out "$work/impact_start" \
   >>"$work/impact.log" 2>&1 || fail "impact: the start failed"
-reference=""
-end=$(end_of 0.1625 "$steps")
-for how in serial 2x1 3x2 4x1; do
-  dir=$work/impact/$how
-  mkdir -p "$work/impact"
-  cp -r "$work/impact_start" "$dir"
-  if [ $how = serial ]; then
-    "$wetdem" run --resume "$dir" --threads 1 "${quiet[@]}" --set simulation.end_time="$end" \
-      >>"$work/impact.log" 2>&1 || fail "impact: the run without mpirun failed"
-  else
-    "${mpi[@]}" -np "${how%x*}" "$wetdem" run --resume "$dir" --threads "${how#*x}" \
-      --fixed-threads "${quiet[@]}" --set simulation.end_time="$end" >>"$work/impact.log" 2>&1 ||
-      fail "impact: $how failed: $(tail -3 "$work/impact.log")"
-  fi
-  d=$(digest "$dir")
-  if [ -z "$reference" ]; then
-    reference=$d
-    before=$(tail -1 "$work/impact_start/timeseries.csv" | cut -d, -f3,13)
-    after=$(tail -1 "$dir/timeseries.csv" | cut -d, -f3,13)
-    echo "check_ranks: impact: contacts, bridges $before -> $after in $steps steps; one rank: $d"
-  elif [ "$d" != "$reference" ]; then
-    fail "impact: $how ends in $d, one rank in $reference"
-  else
-    echo "check_ranks: impact: $how (ranks x threads) = one rank, bit for bit"
-  fi
-done
+continue_on_ranks impact "$work/impact_start" 0.1625 2x1 3x2 4x1
 
 # the wet chute, periodic along and across the flow (the slabs are cut along the height, the
 # one axis that is not periodic), falling onto its rough base of fixed beads
@@ -160,31 +148,7 @@ bridges = true
 TOML
 "$wetdem" run "$mesh/mesh_bin.toml" --threads 2 "${quiet[@]}" --set output.vtu_interval=0 \
   --out "$work/mesh_start" >"$work/mesh.log" 2>&1 || fail "mesh: the start failed"
-reference=""
-end=$(end_of 0.1 "$steps")
-for how in serial 2x1 3x2 4x1; do
-  dir=$work/mesh/$how
-  rm -rf "$dir"
-  mkdir -p "$work/mesh"
-  cp -r "$work/mesh_start" "$dir"
-  if [ $how = serial ]; then
-    "$wetdem" run --resume "$dir" --threads 1 "${quiet[@]}" --set simulation.end_time="$end" \
-      >>"$work/mesh.log" 2>&1 || fail "mesh: the run without mpirun failed"
-  else
-    "${mpi[@]}" -np "${how%x*}" "$wetdem" run --resume "$dir" --threads "${how#*x}" \
-      --fixed-threads "${quiet[@]}" --set simulation.end_time="$end" >>"$work/mesh.log" 2>&1 ||
-      fail "mesh: $how failed: $(tail -3 "$work/mesh.log")"
-  fi
-  d=$(digest "$dir")
-  if [ -z "$reference" ]; then
-    reference=$d
-    echo "check_ranks: mesh: contacts, wall contacts $(tail -1 "$dir/timeseries.csv" | cut -d, -f3,5); one rank: $d"
-  elif [ "$d" != "$reference" ] || ! cmp -s "$work/mesh/serial/walls.csv" "$dir/walls.csv"; then
-    fail "mesh: $how ends in $d, one rank in $reference"
-  else
-    echo "check_ranks: mesh: $how (ranks x threads) = one rank, bit for bit (walls.csv too)"
-  fi
-done
+continue_on_ranks mesh "$work/mesh_start" 0.1 2x1 3x2 4x1
 
 # stopped on 3 ranks (SIGTERM to mpirun, which hands it to every rank), resumed on 2, then on 1
 run=$work/stopped

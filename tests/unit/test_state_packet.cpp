@@ -48,9 +48,7 @@ TEST(StatePacket, AStateCutInThreeAndJoinedIsTheStateItWas) {
   System joined;
   joined.model = whole.model;
   copy_run_counters(whole, joined);
-  joined.pairs.rolling = whole.pairs.rolling;
-  joined.wall_table.walls = whole.wall_table.walls;
-  joined.wall_table.rolling = whole.wall_table.rolling;
+  copy_table_kinds(whole, joined);
   assemble_packets(joined, {parts[2], parts[0], parts[1]});  // (any order of the packets)
   test::expect_identical(joined, whole, "joined");
   EXPECT_TRUE(test::same_bits(joined.particles.order_code, whole.particles.order_code));

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <numeric>
 #include <vector>
 
@@ -41,12 +42,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
     local_.model = whole.model;
     local_.use_simd = whole.use_simd;
     copy_run_counters(whole, local_);
-    local_.pairs.rolling = whole.pairs.rolling;
-    local_.pairs.shaped = whole.pairs.shaped;
-    local_.wall_table.walls = whole.wall_table.walls;
-    local_.wall_table.rolling = whole.wall_table.rolling;
-    local_.wall_table.shaped = whole.wall_table.shaped;
-    local_.wall_table.meshes = whole.wall_table.meshes;
+    copy_table_kinds(whole, local_);
     // the slabs of the positions at the last list build (as every rank has the whole state,
     // without a word between them)
     const auto& xb = whole.particles.position_at_build;
@@ -388,12 +384,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
         all_packets(encode_packet(extract_packet(s, take, take_pair)));
     System mini;
     mini.model = s.model;
-    mini.pairs.rolling = pt.rolling;
-    mini.pairs.shaped = pt.shaped;
-    mini.wall_table.walls = wt.walls;
-    mini.wall_table.rolling = wt.rolling;
-    mini.wall_table.shaped = wt.shaped;
-    mini.wall_table.meshes = wt.meshes;
+    copy_table_kinds(s, mini);
     assemble_packets(mini, packets, true);
     std::vector<std::pair<std::uint32_t, std::uint32_t>> mini_index(mini.particles.size());
     for (std::uint32_t i = 0; i < mini_index.size(); ++i) mini_index[i] = {mini.particles.id[i], i};
@@ -563,52 +554,39 @@ class MpiTeam final : public RankTeam, public RankExchange {
     return -1;
   }
 
+  // Every rank's bytes, in rank order; at[r]: where rank r's begin (at[ranks]: the end).
+  std::string all_bytes(const char* mine, int bytes, std::vector<int>& at) {
+    traffic_.bytes += bytes;
+    std::vector<int> size(static_cast<std::size_t>(size_));
+    at.assign(size.size() + 1, 0);
+    std::string all;
+    const double since = MPI_Wtime();
+    MPI_Allgather(&bytes, 1, MPI_INT, size.data(), 1, MPI_INT, comm_);
+    for (std::size_t r = 0; r < size.size(); ++r) at[r + 1] = at[r] + size[r];
+    all.resize(static_cast<std::size_t>(at.back()));
+    MPI_Allgatherv(mine, bytes, MPI_BYTE, all.data(), size.data(), at.data(), MPI_BYTE, comm_);
+    traffic_.seconds += MPI_Wtime() - since;
+    traffic_.collectives += 2;
+    return all;
+  }
   // Every rank's items, in rank order.
   template <class T>
   std::vector<T> all_of(const std::vector<T>& mine) {
-    int bytes = static_cast<int>(mine.size() * sizeof(T));
-    traffic_.bytes += bytes;
-    std::vector<int> size(static_cast<std::size_t>(size_)), at(size.size() + 1, 0);
-    {
-      const double since = MPI_Wtime();
-      MPI_Allgather(&bytes, 1, MPI_INT, size.data(), 1, MPI_INT, comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
-    for (std::size_t r = 0; r < size.size(); ++r) at[r + 1] = at[r] + size[r];
-    std::vector<T> all(static_cast<std::size_t>(at.back()) / sizeof(T));
-    {
-      const double since = MPI_Wtime();
-      MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), size.data(), at.data(), MPI_BYTE,
-                     comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
-    return all;
+    std::vector<int> at;
+    const std::string all = all_bytes(reinterpret_cast<const char*>(mine.data()),
+                                      static_cast<int>(mine.size() * sizeof(T)), at);
+    std::vector<T> items(all.size() / sizeof(T));
+    std::memcpy(items.data(), all.data(), all.size());
+    return items;
   }
   // Every rank's packet.
   std::vector<StatePacket> all_packets(const std::string& mine) {
-    int bytes = checked_size(mine);
-    traffic_.bytes += bytes;
-    std::vector<int> size(static_cast<std::size_t>(size_)), at(size.size() + 1, 0);
-    {
-      const double since = MPI_Wtime();
-      MPI_Allgather(&bytes, 1, MPI_INT, size.data(), 1, MPI_INT, comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
-    for (std::size_t r = 0; r < size.size(); ++r) at[r + 1] = at[r] + size[r];
-    std::string all(static_cast<std::size_t>(at.back()), '\0');
-    {
-      const double since = MPI_Wtime();
-      MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), size.data(), at.data(), MPI_BYTE,
-                     comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
+    std::vector<int> at;
+    const std::string all = all_bytes(mine.data(), checked_size(mine), at);
     std::vector<StatePacket> packets;
-    for (std::size_t r = 0; r < size.size(); ++r)
-      packets.push_back(decode_packet(all.data() + at[r], static_cast<std::size_t>(size[r])));
+    for (std::size_t r = 0; r + 1 < at.size(); ++r)
+      packets.push_back(
+          decode_packet(all.data() + at[r], static_cast<std::size_t>(at[r + 1] - at[r])));
     return packets;
   }
   // The local index of the particle of this id, or -1.

@@ -138,6 +138,15 @@ void copy_run_counters(const System& from, System& to) {
   to.mesh_rebuild_due = from.mesh_rebuild_due;
 }
 
+void copy_table_kinds(const System& from, System& to) {
+  to.pairs.rolling = from.pairs.rolling;
+  to.pairs.shaped = from.pairs.shaped;
+  to.wall_table.walls = from.wall_table.walls;
+  to.wall_table.rolling = from.wall_table.rolling;
+  to.wall_table.shaped = from.wall_table.shaped;
+  to.wall_table.meshes = from.wall_table.meshes;
+}
+
 void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool copies) {
   // the particles in the one order: (packet, index) of each, sorted
   struct Place {

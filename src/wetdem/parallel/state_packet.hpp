@@ -47,6 +47,9 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
 // The run's counters, the same on every rank (time, step, list builds, the liquid audit's
 // totals, the outlet's and pour's counts), from one System to another.
 void copy_run_counters(const System& from, System& to);
+// What kind of records the tables keep (rolling springs, a bridge law's third term, mesh slots,
+// the walls' number), from one System to another whose tables packets will fill.
+void copy_table_kinds(const System& from, System& to);
 
 // Bytes, and back (within one build: the same layout on every rank). decode throws RunError for
 // bytes that are not a packet.
