@@ -5,8 +5,8 @@
 # --oversubscribe, passive waits), and without mpirun; every continuation must end in the same
 # state_digest (run.json) and write the same timeseries.csv. Then a run stopped by SIGTERM on 3
 # ranks resumes on 2 and on 1 rank to the bits of the run that never stopped, a run whose rank
-# was killed (SIGKILL) resumes from its last checkpoint, and a case that ranks cannot run yet is
-# refused with a message.
+# was killed (SIGKILL) resumes from its last checkpoint, a study runs its points on 2 ranks, and a
+# case that ranks cannot run yet is refused with a message.
 #   bash tests/ranks/check_ranks.sh WETDEM_BINARY [WORK_DIR]
 # Scenes: the wet default drum (the thesis' case 4, 6112 beads, flowing); a dry drum; a wet bed
 # thrown against the drum's top; the periodic wet chute; a wet bed in an open box of triangles (a
@@ -195,6 +195,43 @@ wait $launcher || true
   >>"$work/kill.log" 2>&1 || fail "kill: the resume after SIGKILL failed"
 [ "$(digest "$run")" = "$(digest "$work/unstopped")" ] || fail "kill: the resumed run differs"
 echo "check_ranks: a rank killed (SIGKILL): its last checkpoint resumed = never stopped, bit for bit"
+
+# a study whose points run on 2 ranks each (wetdem study --mpi 2) ends in the one-rank study's
+# digests
+study=$work/study
+rm -rf "$study"
+mkdir -p "$study"
+cat >"$study/tiny.toml" <<'TOML'
+[simulation]
+end_time = 0.06
+[particles]
+count = 400
+[drum]
+diameter = 0.03
+rotation_start = 0.02
+[liquid]
+total_volume = 2.6e-07
+TOML
+cat >"$study/study.toml" <<'TOML'
+[study]
+name = "tiny_ranks"
+title = "two speeds"
+case = "tiny.toml"
+[[axis]]
+name = "rpm"
+key = "drum.rpm"
+values = [25, 45]
+TOML
+"$wetdem" study "$study/study.toml" --out "$study/one" --threads 1 --no-figures --no-progress \
+  >"$work/study.log" 2>&1 || fail "study: the one-rank study failed"
+"$wetdem" study "$study/study.toml" --out "$study/two" --threads 1 --mpi 2 --no-figures \
+  --no-progress >>"$work/study.log" 2>&1 || fail "study: the study on 2 ranks failed: $(tail -3 "$work/study.log")"
+for point in rpm25 rpm45; do
+  grep -q "2 ranks (MPI)" "$study/two/points/$point/wetdem.log" || fail "study: $point ran on one rank"
+  [ "$(digest "$study/two/points/$point")" = "$(digest "$study/one/points/$point")" ] ||
+    fail "study: $point on 2 ranks ends in $(digest "$study/two/points/$point"), on one in $(digest "$study/one/points/$point")"
+done
+echo "check_ranks: a study with --mpi 2: every point in the one-rank study's digest"
 
 # not yet on several ranks: refused before any file is written
 out=$work/refused
