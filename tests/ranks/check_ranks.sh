@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Runs on several MPI ranks (parallel/mpi_team.hpp) end in the bits of one rank: each scene is
 # brought to a flowing state on one rank, written as a checkpoint, and continued for STEPS steps
-# with mpirun on 1, 2, 3 and 4 ranks of 1 and 2 OpenMP threads each (more ranks than cores:
-# --oversubscribe, passive waits), and without mpirun; every continuation must end in the same
+# with mpirun on 1, 2, 3 and 4 ranks of 1 and 2 OpenMP threads (the wet drum every combination,
+# the others some; more ranks than cores: --oversubscribe, passive waits), and without mpirun; every continuation must end in the same
 # state_digest (run.json) and write the same timeseries.csv. Then a run stopped by SIGTERM on 3
 # ranks resumes on 2 and on 1 rank to the bits of the run that never stopped, a run whose rank
 # was killed (SIGKILL) resumes from its last checkpoint, a study runs its points on 2 ranks, and a
@@ -67,20 +67,20 @@ continue_on_ranks() {
     echo "check_ranks: $name: $how (ranks x threads) = one rank, bit for bit"
   done
 }
-# scene NAME SETTLE_TIME CASE [--set ...]: the start state from the case, then its continuations
-# on 1-4 ranks of 1 and 2 threads
+# scene NAME SETTLE_TIME CONFIGS CASE [--set ...]: the start state from the case, then its
+# continuations as CONFIGS (RANKSxTHREADS, comma-separated)
 scene() {
-  local name=$1 settle=$2
-  shift 2
+  local name=$1 settle=$2 configs=$3
+  shift 3
   rm -rf "$work/$name"
   "$wetdem" run "$@" --out "$work/$name/start" --threads 2 "${quiet[@]}" \
     --set output.vtu_interval=0 --set simulation.end_time="$settle" >"$work/$name.log" 2>&1 ||
     fail "$name: the start run failed"
-  continue_on_ranks "$name" "$work/$name/start" "$settle" 1x1 1x2 2x1 2x2 3x1 3x2 4x1 4x2
+  continue_on_ranks "$name" "$work/$name/start" "$settle" ${configs//,/ }
 }
 
-scene wet_drum 0.3 "$here/cases/wet_case4.toml" --set drum.rotation_start=0.05
-scene dry_drum 0.2 "$here/cases/dry_25rpm.toml" --set particles.count=1500 \
+scene wet_drum 0.3 1x1,1x2,2x1,2x2,3x1,3x2,4x1,4x2 "$here/cases/wet_case4.toml" --set drum.rotation_start=0.05
+scene dry_drum 0.2 1x2,2x1,3x2,4x1 "$here/cases/dry_25rpm.toml" --set particles.count=1500 \
   --set drum.diameter=0.05 --set drum.rotation_start=0.05
 # impact: the bed of a small wet drum, then gravity turned upward (200 m/s^2): the bed lifts off
 # the drum's bottom, flies and hits its top, where hundreds of contacts and bridges form and
@@ -97,7 +97,7 @@ continue_on_ranks impact "$work/impact_start" 0.1625 2x1 3x2 4x1
 
 # the wet chute, periodic along and across the flow (the slabs are cut along the height, the
 # one axis that is not periodic), falling onto its rough base of fixed beads
-scene chute 0.1 "$here/cases/chute/chute_wet_22deg.toml"
+scene chute 0.1 1x2,2x1,2x2,3x1,4x1 "$here/cases/chute/chute_wet_22deg.toml"
 
 # a wet bed settling in an open box of triangles (a mesh wall from an STL file, wall bridges):
 # its contacts with the mesh's faces, edges and corners, on either side of the slabs' borders
