@@ -150,6 +150,12 @@ int info(const wetdem::Config& c, bool json) {
                 : "");
       }
   }
+  for (const wetdem::Wall& w : m.walls)
+    if (w.motion.moves())
+      std::cout << fmt::format(
+          "moving wall {:<8} up to {:.4g} m/s from t = {:.6g} s (the list built at least every "
+          "{} steps)\n",
+          w.name, w.motion.top_speed(), w.motion.start, m.wall_rebuild_every);
   for (int a = 0; a < 3; ++a)
     if (m.periodic.periodic[a])
       std::cout << fmt::format("periodic along {}     period [{:.6g}, {:.6g}) m\n",
