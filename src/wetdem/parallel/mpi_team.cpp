@@ -122,12 +122,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
   // RankExchange
   double max_over_ranks(double local) override {
     double all = local;
-    {
-      const double since = MPI_Wtime();
-      MPI_Allreduce(&local, &all, 1, MPI_DOUBLE, MPI_MAX, comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
+    collective([&] { MPI_Allreduce(&local, &all, 1, MPI_DOUBLE, MPI_MAX, comm_); });
     return all;
   }
 
@@ -149,13 +144,10 @@ class MpiTeam final : public RankTeam, public RankExchange {
     std::vector<double> count(slab_bins, 0.0), all(slab_bins, 0.0);
     for (std::size_t i = 0; i < n; ++i)
       if (owned_[i]) ++count[bin_of(axis_of(x[i], axis_), a0, a1)];
-    {
-      const double since = MPI_Wtime();
+    collective([&] {
       MPI_Allreduce(count.data(), all.data(), static_cast<int>(slab_bins), MPI_DOUBLE, MPI_SUM,
                     comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
+    });
     double r_max = 0.0;
     for (const double r : s.particles.radius) r_max = std::max(r_max, r);
     const Slabs next = balanced_slabs(
@@ -187,12 +179,8 @@ class MpiTeam final : public RankTeam, public RankExchange {
         throw RunError("a rank's part of the state exceeds 2 GB in one message");
       send_size[static_cast<std::size_t>(d)] = static_cast<int>(send.size() - before);
     }
-    {
-      const double since = MPI_Wtime();
-      MPI_Alltoall(send_size.data(), 1, MPI_INT, recv_size.data(), 1, MPI_INT, comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
+    collective(
+        [&] { MPI_Alltoall(send_size.data(), 1, MPI_INT, recv_size.data(), 1, MPI_INT, comm_); });
     for (std::size_t d = 0; d < send_size.size(); ++d) {
       send_at[d + 1] = send_at[d] + send_size[d];
       recv_at[d + 1] = recv_at[d] + recv_size[d];
@@ -200,13 +188,10 @@ class MpiTeam final : public RankTeam, public RankExchange {
     std::string& received = receive_buffer_;
     received.resize(static_cast<std::size_t>(recv_at.back()));
     traffic_.bytes += static_cast<double>(send.size());
-    {
-      const double since = MPI_Wtime();
+    collective([&] {
       MPI_Alltoallv(send.data(), send_size.data(), send_at.data(), MPI_BYTE, received.data(),
                     recv_size.data(), recv_at.data(), MPI_BYTE, comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
+    });
     std::vector<StatePacket> packets;
     for (std::size_t d = 0; d < send_size.size(); ++d)
       packets.push_back(static_cast<int>(d) == rank_
@@ -554,6 +539,15 @@ class MpiTeam final : public RankTeam, public RankExchange {
     return -1;
   }
 
+  // A blocking collective call, counted and timed (traffic_).
+  template <class F>
+  void collective(F&& call) {
+    const double since = MPI_Wtime();
+    call();
+    traffic_.seconds += MPI_Wtime() - since;
+    ++traffic_.collectives;
+  }
+
   // Every rank's bytes, in rank order; at[r]: where rank r's begin (at[ranks]: the end).
   std::string all_bytes(const char* mine, int bytes, std::vector<int>& at) {
     traffic_.bytes += bytes;
@@ -619,12 +613,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
     traffic_.steps += static_cast<double>(count);
     traffic_.step_seconds += MPI_Wtime() - start;
     int stop = stop_signal;
-    {
-      const double since = MPI_Wtime();
-      MPI_Allreduce(&stop_signal, &stop, 1, MPI_INT, MPI_MAX, comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
+    collective([&] { MPI_Allreduce(&stop_signal, &stop, 1, MPI_INT, MPI_MAX, comm_); });
     return stop;
   }
 
@@ -661,19 +650,9 @@ class MpiTeam final : public RankTeam, public RankExchange {
       v[6] -= 1.0;
     }
     double all[7];
-    {
-      const double since = MPI_Wtime();
-      MPI_Allreduce(v, all, 7, MPI_DOUBLE, MPI_MIN, comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
+    collective([&] { MPI_Allreduce(v, all, 7, MPI_DOUBLE, MPI_MIN, comm_); });
     double count = -v[6], sum = 0.0;
-    {
-      const double since = MPI_Wtime();
-      MPI_Allreduce(&count, &sum, 1, MPI_DOUBLE, MPI_SUM, comm_);
-      traffic_.seconds += MPI_Wtime() - since;
-      ++traffic_.collectives;
-    }
+    collective([&] { MPI_Allreduce(&count, &sum, 1, MPI_DOUBLE, MPI_SUM, comm_); });
     lo = {all[0], all[1], all[2]};
     hi = {-all[3], -all[4], -all[5]};
     n = sum;
