@@ -24,8 +24,10 @@
 #ifdef WETDEM_MPI
 #include <mpi.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <memory>
+#include <thread>
 
 #include "wetdem/parallel/mpi_team.hpp"
 #endif
@@ -74,6 +76,9 @@ int failed(int code, const char* what, const char* message, bool same_everywhere
     if (g_mpi->rank() == 0 || !same_everywhere)
       std::fprintf(stderr, "wetdem: %s%s\n", what, message);
     std::fflush(stderr);
+    // (the others leave the ending to rank 0, which says why first; an abort from them could
+    // end it before it has)
+    if (g_mpi->rank() != 0 && same_everywhere) std::this_thread::sleep_for(std::chrono::seconds(5));
     g_mpi->abort(code);
   }
 #endif
