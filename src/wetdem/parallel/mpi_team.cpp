@@ -207,9 +207,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
 
   void after_rebuild(System& s) override {
     const auto& xb = s.particles.position_at_build;
-    by_id_.resize(xb.size());
-    for (std::uint32_t i = 0; i < xb.size(); ++i) by_id_[i] = {s.particles.id[i], i};
-    std::sort(by_id_.begin(), by_id_.end());
+    by_id_ = IdIndex(s.particles.id);
     owned_.assign(xb.size(), 0);
     private_.assign(xb.size(), 0);
     send_.assign(static_cast<std::size_t>(size_), {});
@@ -371,16 +369,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
     mini.model = s.model;
     copy_table_kinds(s, mini);
     assemble_packets(mini, packets, true);
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> mini_index(mini.particles.size());
-    for (std::uint32_t i = 0; i < mini_index.size(); ++i) mini_index[i] = {mini.particles.id[i], i};
-    std::sort(mini_index.begin(), mini_index.end());
-    auto index_in = [&](std::uint64_t id) -> std::int64_t {
-      const auto it = std::lower_bound(
-          mini_index.begin(), mini_index.end(),
-          std::pair<std::uint32_t, std::uint32_t>{static_cast<std::uint32_t>(id), 0});
-      return it != mini_index.end() && it->first == id ? static_cast<std::int64_t>(it->second)
-                                                       : std::int64_t{-1};
-    };
+    const IdIndex mini_index(mini.particles.id);
     // what the cross events can change: the films of their P (1), a rupture's receiving
     // bridges (2: its P's pairs and wall entries), their own records
     std::vector<std::uint8_t> touched(mini.particles.size(), 0), own_pair(mini.pairs.size(), 0),
@@ -388,8 +377,8 @@ class MpiTeam final : public RankTeam, public RankExchange {
     std::vector<BridgeEvent> events;
     for (const Key& k : order) {
       const bool wall = k.flags & 1;
-      const std::int64_t i = index_in(k.a);
-      const std::int64_t j = wall ? i : index_in(k.b);
+      const std::int64_t i = mini_index.find(k.a);
+      const std::int64_t j = wall ? i : mini_index.find(k.b);
       std::int64_t at = -1;
       if (i >= 0 && j >= 0)
         at = wall ? wall_slot(mini.wall_table, static_cast<std::uint32_t>(i),
@@ -584,13 +573,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
     return packets;
   }
   // The local index of the particle of this id, or -1.
-  std::int64_t local_index(std::uint64_t id) const {
-    const auto it = std::lower_bound(
-        by_id_.begin(), by_id_.end(),
-        std::pair<std::uint32_t, std::uint32_t>{static_cast<std::uint32_t>(id), 0});
-    return it != by_id_.end() && it->first == id ? static_cast<std::int64_t>(it->second)
-                                                 : std::int64_t{-1};
-  }
+  std::int64_t local_index(std::uint64_t id) const { return by_id_.find(id); }
 
   void command(long long what, long long value) {
     long long c[2] = {what, value};
@@ -690,7 +673,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
   Slabs slabs_;
   std::vector<std::uint8_t> owned_;
   std::vector<std::vector<std::uint32_t>> send_, recv_;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> by_id_;  // (id, local index), by id
+  IdIndex by_id_;  // the local index of each particle by its id
   // owned here and held by no other rank (no ghost elsewhere): its data lives here only
   std::vector<std::uint8_t> private_, mark_;
   std::vector<int> sizes_, displacement_;

@@ -123,6 +123,19 @@ StatePacket extract_packet(const System& s, const std::vector<std::uint8_t>& tak
   return p;
 }
 
+IdIndex::IdIndex(const std::vector<std::uint32_t>& ids) : by_id_(ids.size()) {
+  for (std::size_t i = 0; i < ids.size(); ++i) by_id_[i] = {ids[i], static_cast<std::uint32_t>(i)};
+  std::sort(by_id_.begin(), by_id_.end());
+}
+
+std::int64_t IdIndex::find(std::uint64_t id) const {
+  const auto it =
+      std::lower_bound(by_id_.begin(), by_id_.end(),
+                       std::pair<std::uint32_t, std::uint32_t>{static_cast<std::uint32_t>(id), 0});
+  return it != by_id_.end() && it->first == id ? static_cast<std::int64_t>(it->second)
+                                               : std::int64_t{-1};
+}
+
 void copy_run_counters(const System& from, System& to) {
   to.time = from.time;
   to.step = from.step;
@@ -211,15 +224,7 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
     for (std::uint32_t q = walls.start[k]; q < walls.start[k + 1]; ++q)
       walls.particle[q] = static_cast<std::uint32_t>(k);
   // the pairs whose two particles are here, by their new indices
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> by_id(n);  // (id, new index)
-  for (std::size_t k = 0; k < n; ++k) by_id[k] = {place[k].id, static_cast<std::uint32_t>(k)};
-  std::sort(by_id.begin(), by_id.end());
-  auto index_of = [&](std::uint32_t id) -> std::int64_t {
-    const auto it = std::lower_bound(by_id.begin(), by_id.end(),
-                                     std::pair<std::uint32_t, std::uint32_t>{id, 0});
-    return it != by_id.end() && it->first == id ? static_cast<std::int64_t>(it->second)
-                                                : std::int64_t{-1};
-  };
+  const IdIndex new_index(parts.id);
   struct PairPlace {
     std::uint32_t first, second, packet, index;
   };
@@ -228,7 +233,8 @@ void assemble_packets(System& s, const std::vector<StatePacket>& packets, bool c
   for (std::uint32_t a = 0; a < packets.size(); ++a) {
     const StatePacket& p = packets[a];
     for (std::uint32_t k = 0; k < p.pair_first_id.size(); ++k) {
-      const std::int64_t i = index_of(p.pair_first_id[k]), j = index_of(p.pair_second_id[k]);
+      const std::int64_t i = new_index.find(p.pair_first_id[k]),
+                         j = new_index.find(p.pair_second_id[k]);
       if (i < 0 || j < 0) continue;
       pp.push_back({static_cast<std::uint32_t>(std::min(i, j)),
                     static_cast<std::uint32_t>(std::max(i, j)), a, k});

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "wetdem/contact/contact_table.hpp"
@@ -18,6 +19,17 @@
 namespace wetdem {
 
 class System;
+
+// Where each particle of a list of ids stands: its index by its id (a binary search).
+class IdIndex {
+ public:
+  explicit IdIndex(const std::vector<std::uint32_t>& ids = {});
+  // the index of the particle of this id, or -1
+  std::int64_t find(std::uint64_t id) const;
+
+ private:
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> by_id_;  // (id, index), by id
+};
 
 struct StatePacket {
   Particles particles;  // in the one order
