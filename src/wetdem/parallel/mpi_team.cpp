@@ -559,7 +559,7 @@ class MpiTeam final : public RankTeam, public RankExchange {
     const std::string all = all_bytes(reinterpret_cast<const char*>(mine.data()),
                                       static_cast<int>(mine.size() * sizeof(T)), at);
     std::vector<T> items(all.size() / sizeof(T));
-    std::memcpy(items.data(), all.data(), all.size());
+    if (!items.empty()) std::memcpy(items.data(), all.data(), items.size() * sizeof(T));
     return items;
   }
   // Every rank's packet.

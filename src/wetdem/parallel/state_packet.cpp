@@ -313,7 +313,7 @@ class Reader {
     get(n);
     if (n > static_cast<std::uint64_t>(end_ - at_) / sizeof(T)) fail();
     v.resize(n);
-    std::memcpy(v.data(), at_, n * sizeof(T));
+    if (n != 0) std::memcpy(v.data(), at_, n * sizeof(T));
     at_ += n * sizeof(T);
   }
   bool done() const { return at_ == end_; }
