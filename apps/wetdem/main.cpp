@@ -156,11 +156,15 @@ int info(const wetdem::Config& c, bool json) {
       }
   }
   for (const wetdem::Wall& w : m.walls)
-    if (w.motion.moves())
+    if (w.top_speed > 0.0)
       std::cout << fmt::format(
-          "moving wall {:<8} up to {:.4g} m/s from t = {:.6g} s (the list built at least every "
+          "moving wall {:<8} up to {:.4g} m/s{} from t = {:.6g} s (the list built at least every "
           "{} steps)\n",
-          w.name, w.motion.top_speed(), w.motion.start, m.wall_rebuild_every);
+          w.name, w.top_speed,
+          w.turns_with_drum  ? ", turning with the drum"
+          : w.motion.turns() ? ", turning"
+                             : "",
+          w.turns_with_drum ? m.drum.rotation_start : w.motion.start, m.wall_rebuild_every);
   for (int a = 0; a < 3; ++a)
     if (m.periodic.periodic[a])
       std::cout << fmt::format("periodic along {}     period [{:.6g}, {:.6g}) m\n",

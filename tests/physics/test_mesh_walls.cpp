@@ -44,37 +44,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path temp_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() /
-                       fmt::format("wetdem_mesh_walls_{}", static_cast<long>(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-std::string write_file(const std::string& name, const std::string& bytes) {
-  const fs::path p = temp_dir() / name;
-  std::ofstream out(p, std::ios::binary);
-  out << bytes;
-  return p.string();
-}
-
-// The rectangle o + s u + t v (s, t in [0, 1]) as n x n cells of two triangles, each cell cut
-// along its diagonal from (s, t) = (0, 0); the triangles' normals along u x v.
-std::vector<Corners> rectangle(const Vec3& o, const Vec3& u, const Vec3& v, int n) {
-  std::vector<Corners> out;
-  const double h = 1.0 / n;
-  auto at = [&](int i, int j) { return o + (i * h) * u + (j * h) * v; };
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      out.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-      out.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-    }
-  return out;
-}
-
 // The plane y = 0 over x, z in [-half, half], facing +y, as an n x n mesh: its cells' corners
 // lie at x, z = -half + k 2 half / n (with n even, one at the origin).
 std::vector<Corners> floor_mesh(double half, int n) {
@@ -90,7 +59,7 @@ std::string mesh_wall(const std::string& name, const std::string& file, bool bri
 }
 
 std::string floor_stl(const std::string& name, double half, int n) {
-  return write_file(name + ".stl", ascii_stl(name, floor_mesh(half, n)));
+  return write_test_file(name + ".stl", ascii_stl(name, floor_mesh(half, n)));
 }
 
 const std::string plane_floor = plane_wall("floor", {0, 0, 0}, {0, 1, 0}, false);
@@ -283,7 +252,7 @@ TEST(MeshWall, AnInnerEdgeGivesTwoContactsWithTheForceOfTwoPlanes) {
   std::vector<Corners> l = rectangle({0.0, 0.0, 5e-3}, {10e-3, 0.0, 0.0}, {0.0, 0.0, -10e-3}, 2);
   for (const Corners& t : rectangle({0.0, 0.0, -5e-3}, {0.0, 10e-3, 0.0}, {0.0, 0.0, 10e-3}, 2))
     l.push_back(t);
-  const std::string file = write_file("inner_edge.stl", ascii_stl("l", l));
+  const std::string file = write_test_file("inner_edge.stl", ascii_stl("l", l));
   const std::vector<Ball> ball = {{0, {r_p - delta, r_p - delta, 0.3e-3}, {}, {}, r_p, 0.0}};
   System mesh = make_scene(scene_config(mesh_wall("corner", file), {"liquid.enabled=false"}), ball);
   System planes = make_scene(scene_config(plane_wall("floor", {0, 0, 0}, {0, 1, 0}, false) +
@@ -314,7 +283,7 @@ TEST(MeshWall, AnInnerEdgeGivesTwoContactsWithTheForceOfTwoPlanes) {
   }
   // over the convex top edge of a box mesh (y = 5 mm, z = 5 mm, along x), 30 degrees up from
   // its side: one contact, along the line from the edge
-  const std::string cube = write_file(
+  const std::string cube = write_test_file(
       "cube.stl", ascii_stl("cube", cube_triangles({-5e-3, -5e-3, -5e-3}, {5e-3, 5e-3, 5e-3})));
   const double a = 30.0 * pi / 180.0;
   const Vec3 n{0.0, std::sin(a), std::cos(a)};
@@ -405,29 +374,31 @@ TEST(MeshWall, MalformedStlFilesAreRefusedNamingTheTriangle) {
     return out;
   };
   // ASCII: a broken keyword, a word for a number, a non-finite coordinate
-  const std::string broken = write_file("broken.stl", with_line(vertex_line(3, 2) + 1, "endlop"));
+  const std::string broken =
+      write_test_file("broken.stl", with_line(vertex_line(3, 2) + 1, "endlop"));
   expect_has(input_error([&] { build(broken); }),
              {"broken.stl:", fmt::format(":{}:", vertex_line(3, 2) + 1), "triangle 3"});
   const std::string word =
-      write_file("word.stl", with_line(vertex_line(6, 2), "      vertex 1 two 0.5"));
+      write_test_file("word.stl", with_line(vertex_line(6, 2), "      vertex 1 two 0.5"));
   expect_has(input_error([&] { build(word); }),
              {fmt::format("word.stl:{}:", vertex_line(6, 2)), "'two'", "triangle 6"});
-  const std::string nan = write_file("nan.stl", with_line(vertex_line(5, 1), "vertex 0 nan 0"));
+  const std::string nan =
+      write_test_file("nan.stl", with_line(vertex_line(5, 1), "vertex 0 nan 0"));
   expect_has(input_error([&] { build(nan); }), {"nan.stl", "triangle 5 (line 37)", "not finite"});
   // binary: truncated, with its byte count and the one its count asks for
   const std::string bytes = binary_stl("cube", cube);
-  const std::string cut = write_file("cut.stl", bytes.substr(0, bytes.size() - 17));
+  const std::string cut = write_test_file("cut.stl", bytes.substr(0, bytes.size() - 17));
   expect_has(input_error([&] { build(cut); }),
              {"cut.stl", "12 triangles", "684 bytes", "has 667 bytes"});
   // a non-manifold edge: a fin on the cube's edge (three triangles share it)
   std::vector<Corners> fin = cube;
   fin.push_back({Vec3{-5e-3, -5e-3, -5e-3}, Vec3{5e-3, -5e-3, -5e-3}, Vec3{0.0, -9e-3, -9e-3}});
-  const std::string fin_file = write_file("fin.stl", ascii_stl("fin", fin));
+  const std::string fin_file = write_test_file("fin.stl", ascii_stl("fin", fin));
   expect_has(input_error([&] { build(fin_file); }),
              {"fin.stl", "non-manifold", fmt::format("triangle 12 (line {})", facet_line(12))});
   // open edges where the mesh must be closed (the cube less a face)
   const std::vector<Corners> open(cube.begin(), cube.end() - 2);
-  const std::string open_file = write_file("open.stl", ascii_stl("open", open));
+  const std::string open_file = write_test_file("open.stl", ascii_stl("open", open));
   expect_has(input_error([&] {
                make_scene(scene_config(mesh_wall("part", open_file, false, "closed = true\n"),
                                        {"liquid.enabled=false"}),
@@ -436,13 +407,13 @@ TEST(MeshWall, MalformedStlFilesAreRefusedNamingTheTriangle) {
              {"open.stl", "must be closed", "4 open edges", "triangle"});
   EXPECT_EQ(build(open_file).model.walls[0].mesh->report.open_edges, 4u);  // (allowed by default)
   // a missing file
-  expect_has(input_error([&] { build((temp_dir() / "none.stl").string()); }), {"none.stl"});
+  expect_has(input_error([&] { build((test_temp_dir() / "none.stl").string()); }), {"none.stl"});
   // repairs and dropped triangles: warnings of the setup, by triangle and line
   std::vector<Corners> repaired = cube;
   repaired[7] = reversed(repaired[7]);  // one triangle against its neighbours
   repaired.push_back(cube[4]);          // a duplicate
   repaired.push_back({Vec3{0, 0, 0}, Vec3{1e-3, 0, 0}, Vec3{2e-3, 0, 0}});  // zero area
-  const System fixed = build(write_file("repaired.stl", ascii_stl("r", repaired)));
+  const System fixed = build(write_test_file("repaired.stl", ascii_stl("r", repaired)));
   std::string warnings;
   for (const std::string& w : fixed.model.warnings) warnings += w + "\n";
   expect_has(warnings, {"mesh wall 'part'", "repaired.stl",
@@ -473,7 +444,7 @@ TEST(MeshWall, MalformedStlFilesAreRefusedNamingTheTriangle) {
 TEST(MeshWall, TheCaseFileReadsTheMeshBesideItAndWritesItsKeysBack) {
   // a file in millimetres beside the case, scaled, turned 90 degrees about x (the file's
   // z = 0 plane becomes y = 0) and moved up 2 mm
-  const fs::path dir = temp_dir() / "case";
+  const fs::path dir = test_temp_dir() / "case";
   fs::create_directories(dir);
   {
     std::ofstream stl(dir / "part.stl");
@@ -548,7 +519,7 @@ Config box_case() {
   add(rectangle({h, 0.0, h}, {0.0, top, 0.0}, {0.0, 0.0, -2 * h}, 8));   // x = +h, facing -x
   add(rectangle({h, 0.0, -h}, {0.0, top, 0.0}, {-2 * h, 0.0, 0.0}, 8));  // z = -h, facing +z
   add(rectangle({-h, 0.0, h}, {0.0, top, 0.0}, {2 * h, 0.0, 0.0}, 8));   // z = +h, facing -z
-  const std::string file = write_file("box.stl", binary_stl("box", box));
+  const std::string file = write_test_file("box.stl", binary_stl("box", box));
   Config c = Config::from_string(mesh_wall("box", file, true), "<meshed box>");
   for (const std::string& s :
        {std::string("drum.enabled=false"), std::string("particles.source=\"fill\""),

@@ -7,16 +7,30 @@
 //    F = k v t / 2 + gamma v / 2 (k, gamma of particle_wall);
 //  * a wet bed on a shaken floor continues bitwise from a checkpoint and on two threads (the
 //    motion is a pure function of the time; the list is built at fixed steps);
-//  * a motion too fast for the skin, a moving mesh and an end before the start are refused.
+//  * a motion too fast for the skin, an analytic wall that would turn and an end before the
+//    start are refused.
+// Meshes that move (the queries made in the mesh's own frame, Wall::posed):
+//  * Rodrigues' rotation by hand;
+//  * a meshed piston feels the analytic piston's springs in series, F = k v t / 2 + gamma v / 2;
+//  * a paddle (a meshed plate through the z axis) turning about z: its gap to a bead is the
+//    plane's through the axis at the angle phi(t), its contact normal that plane's normal, and
+//    the bead it strikes leaves with the surface's velocity at the contact, Omega z x q;
+//  * a turntable (a meshed floor turning about the vertical through its centre) starts a bead at
+//    rest rolling at 2/7 of the floor's speed under it (the sphere on a moving belt: friction
+//    mu m g until v = (2/7) u), as the analytic floor whose surface turns;
+//  * a turning paddle in a wet bed continues bitwise from a checkpoint and on two threads, and
+//    ParaView gets it where it is at each snapshot.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "../support/messages.hpp"
+#include "../unit/mesh_shapes.hpp"
 #include "same_state.hpp"
 #include "scene.hpp"
 #include "wetdem/engine/wall_loads.hpp"
 #include "wetdem/io/checkpoint.hpp"
+#include "wetdem/io/snapshot.hpp"
 
 using namespace wetdem;
 using namespace wetdem::test;
@@ -140,14 +154,251 @@ TEST(MovingWalls, AMotionTooFastAMovingMeshAndAnEndBeforeTheStartAreRefused) {
                           {{0, {0.0, 0.005, 0.0}, {}, {}, r_p, 0.0}});
              }),
              {"wall 'piston' moves up to 100 m/s", "neighbor.skin", "allowed: at most"});
-  const std::string mesh =
-      "[[wall]]\nname = \"blade\"\ntype = \"mesh\"\nfile = \"blade.stl\"\n"
-      "motion_velocity = [0.1, 0.0, 0.0]\n";
-  expect_has(input_error([&] { Config::from_string(mesh, "<mesh>"); }),
-             {"wall 'blade' is a mesh", "does not move yet"});
+  const std::string turning_plane =
+      plane_wall("gate", {0, 0, 0}, {0, 1, 0}, false) + "motion_angular_velocity = 1.0\n";
+  expect_has(input_error([&] { Config::from_string(turning_plane, "<gate>"); }),
+             {"wall 'gate' is a plane", "only a mesh's geometry turns", "angular_velocity"});
   const std::string backwards = plane_wall("gate", {0, 0, 0}, {0, 1, 0}, false) +
                                 "motion_velocity = [0.1, 0.0, 0.0]\nmotion_start = 2.0\n"
                                 "motion_end = 1.0\n";
   expect_has(input_error([&] { Config::from_string(backwards, "<gate>"); }),
              {"wall 'gate'", "motion_end = 1", "not after motion_start = 2"});
+}
+
+TEST(WallMotion, RodriguesRotationByHand) {
+  // a quarter turn about z takes x to y; a third of a turn about (1, 1, 1) takes x to y to z
+  const Rotation q = Rotation::about({0, 0, 1}, pi / 2);
+  const Vec3 y = q.apply({1, 0, 0});
+  EXPECT_NEAR(y.x, 0.0, 1e-15);
+  EXPECT_NEAR(y.y, 1.0, 1e-15);
+  const Rotation t = Rotation::about((1.0 / std::sqrt(3.0)) * Vec3{1, 1, 1}, 2.0 * pi / 3.0);
+  const Vec3 a = t.apply({1, 0, 0}), b = t.apply({0, 1, 0});
+  EXPECT_NEAR(a.y, 1.0, 1e-15);
+  EXPECT_NEAR(b.z, 1.0, 1e-15);
+  // the inverse turn undoes it
+  const Vec3 v{0.3, -0.2, 0.7}, back = t.apply_inverse(t.apply(v));
+  EXPECT_NEAR(norm(back - v), 0.0, 1e-15);
+  // a turning motion: phi = Omega tau + Phi sin(2 pi f tau), its rate the derivative
+  WallMotion m;
+  m.angular_velocity = 2.0;
+  m.angle_amplitude = 0.1;
+  m.frequency = 5.0;
+  m.start = 0.5;
+  EXPECT_TRUE(m.turns());
+  EXPECT_FALSE(m.translates());
+  EXPECT_EQ(m.angle(0.4), 0.0);
+  EXPECT_NEAR(m.angle(0.55), 2.0 * 0.05 + 0.1, 1e-15);  // a quarter period: sin = 1
+  EXPECT_NEAR(m.angular_velocity_at(0.6), 2.0 + 2.0 * pi * 5.0 * 0.1 * -1.0, 1e-12);
+  EXPECT_NEAR(m.top_speed(0.01), (2.0 + 2.0 * pi * 5.0 * 0.1) * 0.01, 1e-15);
+}
+
+namespace {
+// a square plate of 2 half x 2 half in the plane through `centre` spanned by u and v, as an
+// n x n mesh in an ASCII STL file
+std::string plate_stl(const std::string& name, const Vec3& centre, const Vec3& u, const Vec3& v,
+                      double half, int n) {
+  return write_test_file(name + ".stl",
+                         ascii_stl(name, rectangle(centre - half * u - half * v, (2.0 * half) * u,
+                                                   (2.0 * half) * v, n)));
+}
+std::string mesh_wall(const std::string& name, const std::string& file, const std::string& more) {
+  return fmt::format("[[wall]]\nname = \"{}\"\ntype = \"mesh\"\nfile = \"{}\"\n{}", name, file,
+                     more);
+}
+}  // namespace
+
+TEST(MovingMeshes, AMeshedPistonFeelsTheSpringsInSeries) {
+  const double v = 1e-3;
+  const std::string piston = plate_stl("piston", {0, 2.0 * r_p, 0}, {1, 0, 0}, {0, 0, 1}, 4e-3, 2);
+  const std::string walls =
+      plane_wall("floor", {0, 0, 0}, {0, 1, 0}, false) +
+      mesh_wall("piston", piston, fmt::format("motion_velocity = [0.0, {:.17g}, 0.0]\n", -v));
+  const Config c = scene_config(walls, {"liquid.enabled=false"});
+  System s = make_scene(c, {{0, {0.3e-3, r_p, -0.2e-3}, {}, {}, r_p, 0.0}});
+  s.initialize();
+  ASSERT_TRUE(s.model.walls[1].posed);
+  ASSERT_GT(s.model.wall_rebuild_every, 0u);
+  const double k = s.model.particle_wall.stiffness, gamma = s.model.particle_wall.damping;
+  s.advance_many(4000);
+  const double t = s.time;
+  const std::vector<WallLoad> loads = wall_loads(s);
+  const double expected = k * v * t / 2.0 + gamma * v / 2.0;
+  ASSERT_EQ(loads.size(), 2u);
+  EXPECT_NEAR(loads[1].force().y, expected, 0.01 * expected);
+  EXPECT_NEAR(-loads[0].force().y, expected, 0.01 * expected);
+  EXPECT_NEAR(s.particles.position[0].y, r_p - v * t / 2.0, 0.01 * v * t / 2.0);
+  EXPECT_DOUBLE_EQ(s.model.walls[1].point.y, -v * t);  // (its pivot: translate, the origin)
+}
+
+TEST(MovingMeshes, ATurningPaddleIsWhereItsAngleSaysAndStrikesWithItsSurfaceVelocity) {
+  // the plate x in [0, 8 mm], y = 0 (facing +y), z in [-4, 4] mm, turning about z through the
+  // origin at Omega from t = 0: at phi its plane is the one through the axis with normal
+  // n = (-sin phi, cos phi, 0). A bead at rest at (rho cos a, rho sin a, 0), a = 0.6 rad.
+  const double omega = 2.0, rho = 5e-3, a = 0.6;
+  const std::string paddle = plate_stl("paddle", {4e-3, 0, 0}, {1, 0, 0}, {0, 0, -1}, 4e-3, 4);
+  const std::string walls =
+      mesh_wall("paddle", paddle, fmt::format("motion_angular_velocity = {:.17g}\n", omega));
+  const Config c = scene_config(walls, {"liquid.enabled=false"});
+  const Vec3 x0{rho * std::cos(a), rho * std::sin(a), 0.0};
+  System s = make_scene(c, {{0, x0, {}, {}, r_p, 0.0}});
+  s.initialize();
+  const Wall& w = s.model.walls[0];
+  ASSERT_TRUE(w.posed);
+  // as the bead waits: a probe 0.5 mm off the plate, 6 mm out along it at phi = Omega t, has the
+  // gap 0.5 mm - r and the normal n; the mesh in ParaView has its corner (8, 0, 4) mm there
+  for (int k = 0; k < 4; ++k) {
+    s.advance_many(5000);
+    const double phi = omega * s.time, h = 0.5e-3;
+    const Vec3 n{-std::sin(phi), std::cos(phi), 0.0}, along{std::cos(phi), std::sin(phi), 0.0};
+    double gap;
+    Vec3 normal;
+    w.gap(6e-3 * along + h * n, r_p, gap, normal);
+    EXPECT_NEAR(gap, h - r_p, 1e-12) << "t = " << s.time;
+    EXPECT_NEAR(norm(normal - n), 0.0, 1e-12) << "t = " << s.time;
+    const VtuMesh shown = wall_mesh(w);
+    bool found = false;
+    for (const Vec3& p : shown.points)
+      found = found || norm(p - (8e-3 * along + Vec3{0.0, 0.0, 4e-3})) < 1e-12;
+    EXPECT_TRUE(found) << "t = " << s.time;
+    EXPECT_EQ(norm(s.particles.velocity[0]), 0.0) << "struck early";
+  }
+  // it strikes the bead (no gravity, no friction on a head-on push): the bead leaves along the
+  // paddle's normal at (1 + e) times the surface's speed there, Omega rho_c, e = 0.9 for the
+  // contact's short time against the slow paddle; its speed is bounded by that
+  const double strike_angle = a - std::asin(r_p / rho);  // the paddle's angle at first touch
+  while (s.time < strike_angle / omega + 0.05) s.advance_many(1000);
+  const Vec3 v = s.particles.velocity[0];
+  // the contact point sat at about rho cos(a - phi_strike) from the axis
+  const double rho_c = std::sqrt(rho * rho - r_p * r_p);
+  EXPECT_NEAR(norm(v), 1.9 * omega * rho_c, 0.02 * 1.9 * omega * rho_c);
+}
+
+TEST(MovingMeshes, ATurntableStartsABeadRollingAtTwoSeventhsOfItsSpeed) {
+  // a meshed floor (y = 0, 16 mm square, 128 triangles) turning about the vertical through the
+  // origin at Omega; a bead resting at rho from the axis, at rest. Under it the floor moves at
+  // u = Omega y x (rho x) = -Omega rho z; friction mu_d m g acts until the bead rolls, at
+  // v = (2/7) u (m dv = F dt, (2/5) m r^2 dw = F r dt), after t* = 2 u / (7 mu g) = 0.5 ms
+  const double omega = 1.0, rho = 5e-3, g = 9.81;
+  const std::string floor = plate_stl("turntable", {0, 0, 0}, {1, 0, 0}, {0, 0, -1}, 8e-3, 8);
+  auto run = [&](const std::string& walls) {
+    System s = make_scene(
+        scene_config(walls, {"liquid.enabled=false", "simulation.gravity=[0.0, -9.81, 0.0]"}),
+        {{0, {rho, r_p, 0.0}, {}, {}, r_p, 0.0}});
+    s.advance_many(2000);  // 5 ms: settled on the floor at rest (the floor still)
+    return s;
+  };
+  const std::string turning = fmt::format(
+      "motion_axis = [0.0, 1.0, 0.0]\nmotion_angular_velocity = {:.17g}\nmotion_start = 0.005\n",
+      omega);
+  System mesh = run(mesh_wall("floor", floor, turning));
+  System plane = run(plane_wall("floor", {0, 0, 0}, {0, 1, 0}, false));
+  ASSERT_TRUE(mesh.model.walls[0].posed);
+  // the analytic floor's surface turns from the same time (the plane itself is unchanged)
+  plane.model.walls[0].angular_velocity = {0.0, omega, 0.0};
+  EXPECT_NEAR(norm(mesh.particles.velocity[0]), 0.0, 1e-6);
+  const double mu = mesh.model.particle_wall.friction_dynamic;
+  const double t_star = 2.0 * omega * rho / (7.0 * mu * g);
+  ASSERT_LT(t_star, 1e-3);
+  mesh.advance_many(1200);  // 3 ms
+  plane.advance_many(1200);
+  const Vec3 vm = mesh.particles.velocity[0], vp = plane.particles.velocity[0];
+  const double rolling = 2.0 / 7.0 * omega * rho;
+  EXPECT_NEAR(-vm.z, rolling, 0.01 * rolling);
+  EXPECT_NEAR(-vp.z, rolling, 0.01 * rolling);
+  EXPECT_NEAR(norm(vm - vp), 0.0, 1e-3 * rolling) << "the turning mesh against the turning plane";
+}
+
+namespace {
+// a wet bed in a box of planes, stirred by a vertical paddle (the plane z = 0 over
+// |x| < 5.75 mm, 0.5 < y < 12 mm) turning about the vertical axis at 20 rad/s from 80 ms on
+Config stirred_bed() {
+  const std::string paddle =
+      plate_stl("stirrer", {0, 6.25e-3, 0}, {1, 0, 0}, {0, 1, 0}, 5.75e-3, 4);
+  std::string walls = plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true);
+  walls += plane_wall("left", {-0.01, 0, 0}, {1, 0, 0}, false);
+  walls += plane_wall("right", {0.01, 0, 0}, {-1, 0, 0}, false);
+  walls += plane_wall("back", {0, 0, -0.01}, {0, 0, 1}, false);
+  walls += plane_wall("front", {0, 0, 0.01}, {0, 0, -1}, false);
+  walls += mesh_wall("paddle", paddle,
+                     "scale = 1.0\npoint = [0.0, 0.0, 0.0]\nmotion_axis = [0.0, 1.0, 0.0]\n"
+                     "motion_angular_velocity = 20.0\nmotion_start = 0.08\nbridges = true\n");
+  return scene_config(walls, {"simulation.gravity=[0.0, -9.81, 0.0]", "liquid.enabled=true"});
+}
+System stirred_start() {
+  std::vector<Ball> balls;
+  std::uint32_t id = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int l = 0; l < 6; ++l)
+        balls.push_back(
+            {id++,
+             {-0.0075 + 0.003 * i + 1e-5 * j, 0.0015 + 0.0026 * j, -0.0075 + 0.003 * l + 1e-5 * i},
+             {},
+             {},
+             r_p,
+             4e-10});
+  System s = make_scene(stirred_bed(), balls);
+  s.initialize();
+  s.advance_many(40000);  // landed and bridged by 80 ms, stirred for 20 ms
+  return s;
+}
+}  // namespace
+
+TEST(MovingMeshes, AStirredWetBedContinuesBitwiseFromACheckpointAndOnTwoThreads) {
+  const System bed = stirred_start();
+  ASSERT_GT(std::fabs(bed.model.walls[5].turn.r[0].z), 0.1) << "the paddle did not turn";
+  const std::string bytes = encode_checkpoint(bed, {});
+  System resumed;
+  resumed.model = bed.model;  // (restore puts the paddle where it is at the checkpoint's time)
+  resumed.model.walls[5].turn = {};
+  CheckpointMeta meta;
+  decode_checkpoint(bytes, "<stirred bed>", resumed, meta);
+  resumed.restore();
+  System straight = bed;
+  std::size_t touching = 0, mesh_bridges = 0;  // (summed over the blocks of 100 steps)
+  {
+    ThreadCount one(1);
+    for (int block = 0; block < 40; ++block) {
+      straight.advance_many(100);
+      for (std::size_t k = 0; k < straight.wall_table.size(); ++k) {
+        if (straight.wall_table.wall[k] != 5) continue;
+        touching += straight.wall_table.gap[k] < 0.0;
+        mesh_bridges += straight.wall_table.record[k].bridge_volume > 0.0;
+      }
+    }
+  }
+  EXPECT_GT(touching, 5u) << "the paddle touches few beads: a weak test";
+  EXPECT_GT(mesh_bridges, 5u) << "few bridges with the paddle: a weak test";
+  {
+    ThreadCount two(2);
+    resumed.advance_many(4000);
+  }
+  EXPECT_EQ(straight.mesh_slot_overflows, 0u);
+  expect_identical(resumed, straight, "resumed on 2 threads vs straight on 1");
+}
+
+TEST(MovingMeshes, TurnsThatCannotBeAreRefused) {
+  const std::string blade =
+      "[[wall]]\nname = \"blade\"\ntype = \"mesh\"\nfile = \"blade.stl\"\n"
+      "motion_angular_velocity = 1.0\nangular_velocity = [0.0, 0.0, 1.0]\n";
+  expect_has(input_error([&] { Config::from_string(blade, "<blade>"); }),
+             {"wall 'blade' turns", "has an angular_velocity"});
+  const std::string drum =
+      "[[wall]]\nname = \"shell\"\ntype = \"mesh\"\nfile = \"d.stl\"\n"
+      "turns_with_drum = true\nmotion_angular_velocity = 1.0\n";
+  expect_has(input_error([&] { Config::from_string(drum, "<drum>"); }),
+             {"wall 'shell' turns with the drum", "allowed: one of them"});
+  const std::string paddle = plate_stl("fast_paddle", {4e-3, 0, 0}, {1, 0, 0}, {0, 0, -1}, 4e-3, 1);
+  const std::string fast = mesh_wall("paddle", paddle, "motion_angular_velocity = 20000.0\n");
+  expect_has(input_error([&] {
+               make_scene(scene_config(fast, {"liquid.enabled=false"}),
+                          {{0, {0.0, 0.005, 0.0}, {}, {}, r_p, 0.0}});
+             }),
+             {"wall 'paddle' moves up to 160 m/s", "neighbor.skin"});
+  const std::string no_drum = mesh_wall("shell", paddle, "turns_with_drum = true\n");
+  expect_has(input_error([&] {
+               make_scene(scene_config(no_drum, {"liquid.enabled=false"}),
+                          {{0, {0.0, 0.005, 0.0}, {}, {}, r_p, 0.0}});
+             }),
+             {"wall 'shell' has turns_with_drum = true", "no drum"});
 }

@@ -7,10 +7,13 @@
 #pragma once
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -110,6 +113,39 @@ inline std::string binary_stl(const std::string& header, const std::vector<Corne
     s.push_back('\0');
   }
   return s;
+}
+
+// A directory of this test process's own (under the system's temporary directory), and a file
+// of the given bytes in it; its path.
+inline std::filesystem::path test_temp_dir() {
+  static const std::filesystem::path dir = [] {
+    const std::filesystem::path d =
+        std::filesystem::temp_directory_path() /
+        fmt::format("wetdem_mesh_tests_{}", static_cast<long>(::getpid()));
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+inline std::string write_test_file(const std::string& name, const std::string& bytes) {
+  const std::filesystem::path p = test_temp_dir() / name;
+  std::ofstream out(p, std::ios::binary);
+  out << bytes;
+  return p.string();
+}
+
+// The rectangle o + s u + t v (s, t in [0, 1]) as n x n cells of two triangles, each cell cut
+// along its diagonal from (s, t) = (0, 0); the triangles' normals along u x v.
+inline std::vector<Corners> rectangle(const Vec3& o, const Vec3& u, const Vec3& v, int n) {
+  std::vector<Corners> out;
+  const double h = 1.0 / n;
+  auto at = [&](int i, int j) { return o + (i * h) * u + (j * h) * v; };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      out.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      out.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  return out;
 }
 
 inline StlFile soup(const std::string& origin, const std::vector<Corners>& triangles) {

@@ -265,6 +265,9 @@ std::vector<KeySpec> build_schema() {
   add(boolean("drum.end_plates", true,
               "the two end plates at z = 0 and z = L; false for a drum slice periodic along its "
               "axis (domain.periodic = \"z\", the period [0, L]), free of end-wall effects"));
+  add(boolean("drum.cylinder", true,
+              "the analytic cylinder wall; false where a [[wall]] stands for it (a mesh with "
+              "turns_with_drum = true: the drum as a rotating STL mesh)"));
   add(boolean("drum.cylinder_bridges", true, "capillary bridges form with the cylinder wall"));
   add(boolean("drum.plate_bridges", false,
               "capillary bridges form with the end plates (FEP coated: false)"));
@@ -805,12 +808,23 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
     w.motion_start = get_num(0, 1e9);
   } else if (k == "motion_end") {
     w.motion_end = get_num(0, 1e9);
+  } else if (k == "motion_axis") {
+    w.motion_axis = get_vec();
+  } else if (k == "motion_angular_velocity") {
+    w.motion_angular_velocity = get_num(-1e6, 1e6);
+  } else if (k == "motion_angle_amplitude") {
+    w.motion_angle_amplitude = get_num(-360, 360);
+  } else if (k == "turns_with_drum") {
+    if (!wv.is_boolean())
+      throw InputError(fmt::format("{}: wall.turns_with_drum must be true or false", loc));
+    w.turns_with_drum = *wv.value<bool>();
   } else {
     throw InputError(fmt::format(
         "{}: unknown wall key '{}'; allowed: name, type, point, normal (or axis), radius, "
         "angle, size, velocity, angular_velocity, bridges, bridge_force_factor, motion_velocity, "
         "motion_amplitude, motion_frequency, motion_start, motion_end; a mesh's file, scale, "
-        "translate, rotation_axis, rotation_angle, closed",
+        "translate, rotation_axis, rotation_angle, closed, motion_axis, motion_angular_velocity, "
+        "motion_angle_amplitude, turns_with_drum",
         loc, k));
   }
 }
@@ -822,12 +836,31 @@ void check_wall(const WallSpec& w, const std::string& origin) {
         "{}: wall '{}' has motion_end = {} s, not after motion_start = {} s (allowed: a later "
         "time, or no motion_end: it moves on)",
         origin, w.name, w.motion_end, w.motion_start));
-  const bool moves = norm2(w.motion_velocity) > 0.0 ||
-                     (norm2(w.motion_amplitude) > 0.0 && w.motion_frequency > 0.0);
-  if (moves && w.type == "mesh")
+  const bool turns = w.motion_angular_velocity != 0.0 ||
+                     (w.motion_angle_amplitude != 0.0 && w.motion_frequency > 0.0);
+  if (turns && w.type != "mesh")
     throw InputError(fmt::format(
-        "{}: wall '{}' is a mesh: a mesh's geometry does not move yet (motion_* is for planes, "
-        "cylinders, orifices, cones and boxes; a mesh's surface may turn: angular_velocity)",
+        "{}: wall '{}' is a {}: only a mesh's geometry turns (motion_angular_velocity, "
+        "motion_angle_amplitude); an analytic wall's surface may turn (angular_velocity), exact "
+        "for a cylinder, cone or orifice about its own axis, or describe it as a mesh",
+        origin, w.name, w.type));
+  if (turns && norm(w.motion_axis) == 0.0)
+    throw InputError(fmt::format("{}: wall '{}' has a zero motion_axis", origin, w.name));
+  if (turns && norm2(w.angular_velocity) > 0.0)
+    throw InputError(fmt::format(
+        "{}: wall '{}' turns (motion_angular_velocity, motion_angle_amplitude) and has an "
+        "angular_velocity: a turning mesh's surface moves with its turn; leave angular_velocity "
+        "out",
+        origin, w.name));
+  if (w.turns_with_drum && (turns || norm2(w.angular_velocity) > 0.0))
+    throw InputError(fmt::format(
+        "{}: wall '{}' turns with the drum and has its own turn (motion_angular_velocity, "
+        "motion_angle_amplitude or angular_velocity); allowed: one of them",
+        origin, w.name));
+  if (w.turns_with_drum && w.point_given && w.type == "mesh")
+    throw InputError(fmt::format(
+        "{}: wall '{}' turns with the drum, about the drum's axis (z through the origin): leave "
+        "its point out",
         origin, w.name));
   if (norm(w.normal) == 0.0)
     throw InputError(fmt::format("{}: wall '{}' has a zero normal/axis", origin, w.name));
@@ -1016,7 +1049,11 @@ bool is_wall_key(const std::string& key) {
                               "motion_amplitude",
                               "motion_frequency",
                               "motion_start",
-                              "motion_end"})
+                              "motion_end",
+                              "motion_axis",
+                              "motion_angular_velocity",
+                              "motion_angle_amplitude",
+                              "turns_with_drum"})
     if (k == allowed) return key.rfind('.') > 5;
   return false;
 }
@@ -1074,7 +1111,7 @@ void Config::set_wall_key(const std::string& key, const std::string& value) {
     throw InputError(fmt::format(
         "--set {}: a wall's {} cannot be changed by --set (allowed: point, normal, radius, angle, "
         "size, velocity, angular_velocity, bridges, bridge_force_factor, motion_*, file, scale, "
-        "translate, rotation_axis, rotation_angle, closed)",
+        "translate, rotation_axis, rotation_angle, closed, turns_with_drum)",
         key, k));
   toml::table table;
   try {
@@ -1313,17 +1350,23 @@ void Config::write(std::ostream& os, bool with_comments) const {
     }
     const bool moves = norm2(w.motion_velocity) > 0.0 || norm2(w.motion_amplitude) > 0.0 ||
                        w.motion_frequency > 0.0 || w.motion_start > 0.0 ||
-                       std::isfinite(w.motion_end);
+                       std::isfinite(w.motion_end) || w.motion_angular_velocity != 0.0 ||
+                       w.motion_angle_amplitude != 0.0;
     if (moves) {
       os << "\nmotion_velocity = " << format_value(ConfigValue{w.motion_velocity})
          << "\nmotion_amplitude = " << format_value(ConfigValue{w.motion_amplitude})
          << "\nmotion_frequency = " << format_value(ConfigValue{w.motion_frequency})
          << "\nmotion_start = " << format_value(ConfigValue{w.motion_start});
+      if (w.type == "mesh")
+        os << "\nmotion_axis = " << format_value(ConfigValue{w.motion_axis})
+           << "\nmotion_angular_velocity = " << format_value(ConfigValue{w.motion_angular_velocity})
+           << "\nmotion_angle_amplitude = " << format_value(ConfigValue{w.motion_angle_amplitude});
       if (std::isfinite(w.motion_end))
         os << "\nmotion_end = " << format_value(ConfigValue{w.motion_end});
     }
     os << "\nvelocity = " << format_value(ConfigValue{w.velocity})
        << "\nangular_velocity = " << format_value(ConfigValue{w.angular_velocity})
+       << "\nturns_with_drum = " << (w.turns_with_drum ? "true" : "false")
        << "\nbridges = " << (w.bridges ? "true" : "false")
        << "\nbridge_force_factor = " << format_value(ConfigValue{w.bridge_force_factor}) << "\n";
   }

@@ -76,6 +76,12 @@ struct WallSpec {
   Vec3 motion_velocity, motion_amplitude;
   double motion_frequency = 0.0, motion_start = 0.0;
   double motion_end = std::numeric_limits<double>::infinity();
+  // a mesh's turn about motion_axis through `point`: a constant rate and an oscillation's
+  // amplitude at motion_frequency [rad/s, deg]
+  Vec3 motion_axis{0, 0, 1};
+  double motion_angular_velocity = 0.0, motion_angle_amplitude = 0.0;
+  // a drum wall: turns with the drum schedule about z through the origin (a mesh: its geometry)
+  bool turns_with_drum = false;
 };
 
 // One species of particles ([[species]] in the case file; scene/species.hpp). A key left out

@@ -109,6 +109,21 @@ std::int64_t WallTable::find(std::uint32_t p, std::uint32_t w) const {
   return -1;
 }
 
+// The contacts of the sphere (x, r) with mesh wall w where it is now: a mesh that moves is
+// queried in its own frame (Wall::posed), and its contacts' points and normals come back here.
+static void wall_mesh_contacts(const Wall& w, const Vec3& x, double r, double reach,
+                               MeshQueryScratch& scratch, std::vector<MeshContact>& out) {
+  if (!w.posed) {
+    mesh_wall_contacts(*w.mesh, x, r, reach, scratch, out);
+    return;
+  }
+  mesh_wall_contacts(*w.mesh, w.to_mesh_frame(x), r, reach, scratch, out);
+  for (MeshContact& c : out) {
+    c.point = w.from_mesh_frame(c.point);
+    c.normal = w.turn.apply(c.normal);
+  }
+}
+
 void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
                         const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
                         const WallTable& old, const std::vector<std::uint32_t>& old_index) {
@@ -146,7 +161,7 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
                   out.push_back({w, q});
                   ++kept;
                 }
-              mesh_wall_contacts(*walls[w].mesh, x[p], r[p], skin, mesh_scratch, near_contacts);
+              wall_mesh_contacts(walls[w], x[p], r[p], skin, mesh_scratch, near_contacts);
               if (kept == 0 && near_contacts.empty()) continue;
               const std::size_t slots = std::max(kept, near_contacts.size()) + 1;
               for (std::size_t k = kept; k < slots; ++k) out.push_back({w, UINT32_MAX});
@@ -211,7 +226,7 @@ std::uint32_t match_mesh_contacts(WallTable& t, const Wall& w, std::size_t s0, s
       if (t.active[s] && t.record[s].was_in_contact)
         reach = std::max(reach, t.record[s].rupture_distance);
   std::vector<MeshContact>& found = scratch.found;
-  mesh_wall_contacts(*w.mesh, x, r, reach, scratch.query, found);
+  wall_mesh_contacts(w, x, r, reach, scratch.query, found);
   scratch.slot_of.assign(found.size(), -1);
   scratch.taken.assign(slots, 0);
   auto held = [&](std::size_t k) { return t.active[s0 + k] != 0; };

@@ -117,15 +117,24 @@ void System::restore() {
 
 void System::update_walls(double t) {
   // (walls/wall_motion.hpp: the geometry at its place plus d(t), the contacts with its velocity)
+  // (a turn moves a mesh's geometry only: Wall::turn, the frame its queries are made in)
   for (auto& w : model.walls)
     if (w.motion.moves()) {
       w.point = w.home + w.motion.displacement(t);
       w.velocity = w.home_velocity + w.motion.velocity_at(t);
+      if (w.motion.turns()) {
+        w.turn = Rotation::about(w.motion.axis, w.motion.angle(t));
+        w.angular_velocity = w.motion.angular_velocity_at(t) * w.motion.axis;
+      }
     }
   if (!model.drum.enabled) return;
   const double omega = model.drum.angular_velocity(t);
   for (auto& w : model.walls)
-    if (w.turns_with_drum) w.angular_velocity = {0.0, 0.0, omega};
+    if (w.turns_with_drum) {
+      w.angular_velocity = {0.0, 0.0, omega};
+      if (w.shape == WallShape::Mesh)
+        w.turn = Rotation::about({0.0, 0.0, 1.0}, model.drum.angle(t));
+    }
 }
 
 void System::rebuild_neighbors(bool sort) {

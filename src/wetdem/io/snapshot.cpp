@@ -163,6 +163,11 @@ VtuMesh wall_mesh(const Wall& w) {
   if (w.shape != WallShape::Mesh || !w.mesh) return m;
   const TriangleMesh& mesh = w.mesh->mesh;
   m.points = mesh.vertices;
+  std::vector<Vec3> normals = mesh.normals;
+  if (w.posed) {
+    for (Vec3& v : m.points) v = w.from_mesh_frame(v);
+    for (Vec3& n : normals) n = w.turn.apply(n);
+  }
   std::vector<double> triangle(mesh.triangle_count());
   for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
     for (int k = 0; k < 3; ++k) m.connectivity.push_back(mesh.triangles[t][k]);
@@ -171,7 +176,7 @@ VtuMesh wall_mesh(const Wall& w) {
     triangle[t] = static_cast<double>(mesh.source_triangle[t]);
   }
   m.cell_fields.push_back(scalar("triangle", std::move(triangle)));
-  m.cell_fields.push_back(vector("normal", mesh.normals));
+  m.cell_fields.push_back(vector("normal", normals));
   return m;
 }
 

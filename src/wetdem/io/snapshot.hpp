@@ -26,8 +26,8 @@ VtuMesh particle_mesh(const System& s);
 VtuMesh contact_mesh(const System& s);
 // A mesh wall's triangles at their place (walls/mesh_wall.hpp), for ParaView: cell fields
 // `triangle` (its index in the STL file, counted from 0) and `normal` (its unit normal, by its
-// vertex order after the orientation repair). Written once per run (meshes.pvd): the geometry
-// does not move.
+// vertex order after the orientation repair). A mesh at rest is written once per run
+// (meshes.pvd at time 0); a moving mesh (Wall::posed) where it is now, at each snapshot.
 VtuMesh wall_mesh(const Wall& w);
 
 }  // namespace wetdem

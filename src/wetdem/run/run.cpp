@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -193,23 +194,42 @@ class Runner {
     }
     pvd_particles_ = PvdSeries((dir_ / "particles.pvd").string());
     pvd_contacts_ = PvdSeries((dir_ / "contacts.pvd").string());
-    write_meshes();
+    write_meshes(false);
     write_outputs();
     if (opt_.team != nullptr) attach_team();
   }
 
-  // The mesh walls' triangles, once (they do not move): snapshots/mesh_<wall>.vtu, each its
-  // part of meshes.pvd at time 0, beside the particles' snapshots.
-  void write_meshes() {
+  // The mesh walls' triangles, each its part of meshes.pvd beside the particles' snapshots: a
+  // mesh at rest once (snapshots/mesh_<wall>.vtu at time 0), a moving one at every snapshot
+  // where it is then (snapshots/mesh_<wall>_<snapshot>.vtu, write_moving_meshes). A resumed run
+  // keeps the moving meshes' entries up to its time.
+  void write_meshes(bool resumed) {
     const Model& m = sys_.model;
     if (!(m.output.vtu_interval > 0)) return;
-    PvdSeries series((dir_ / "meshes.pvd").string());
+    pvd_meshes_ = PvdSeries((dir_ / "meshes.pvd").string());
+    if (resumed && fs::exists(dir_ / "meshes.pvd")) {
+      pvd_meshes_.load();
+      pvd_meshes_.truncate_after(sys_.time);
+    }
     int part = 0;
     for (const Wall& w : m.walls) {
       if (w.shape != WallShape::Mesh) continue;
-      const std::string name = fmt::format("snapshots/mesh_{}.vtu", w.name);
+      mesh_part_[w.name] = part;
+      if (!w.posed) {
+        const std::string name = fmt::format("snapshots/mesh_{}.vtu", w.name);
+        write_vtu((dir_ / name).string(), wall_mesh(w), vtu_zlib_);
+        if (!resumed) pvd_meshes_.add(0.0, name, part);
+      }
+      ++part;
+    }
+    if (part > 0) pvd_meshes_.write();
+  }
+  void write_moving_meshes() {
+    for (const Wall& w : sys_.model.walls) {
+      if (w.shape != WallShape::Mesh || !w.posed) continue;
+      const std::string name = fmt::format("snapshots/mesh_{}_{:06}.vtu", w.name, snapshot_);
       write_vtu((dir_ / name).string(), wall_mesh(w), vtu_zlib_);
-      series.add(0.0, name, part++);
+      pvd_meshes_.add(sys_.time, name, mesh_part_.at(w.name));
     }
   }
 
@@ -258,7 +278,7 @@ class Runner {
       p->truncate_after(sys_.time);
       p->write();
     }
-    write_meshes();
+    write_meshes(true);
     if (opt_.team != nullptr) attach_team();
   }
 
@@ -505,6 +525,7 @@ class Runner {
         write_vtu((dir_ / cname).string(), contact_mesh(sys_), vtu_zlib_);
         pvd_contacts_.add(sys_.time, cname);
       }
+      write_moving_meshes();
       ++snapshot_;
     }
   }
@@ -625,7 +646,8 @@ class Runner {
   std::ofstream ts_;
   std::ofstream outflow_;  // outflow.csv, when particles leave through an outlet
   std::ofstream walls_;    // walls.csv, the wall loads, when there are walls
-  PvdSeries pvd_particles_, pvd_contacts_;
+  PvdSeries pvd_particles_, pvd_contacts_, pvd_meshes_;
+  std::map<std::string, int> mesh_part_;        // a mesh wall's part in meshes.pvd
   std::unique_ptr<AnalysisRecorder> analysis_;  // angle of repose, frames.bin, VTU fields
   bool vtu_zlib_ = true;                        // output.vtu_compression
   int threads_;  // the run's thread count (the governor may run some steps on fewer)

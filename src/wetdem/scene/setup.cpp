@@ -992,9 +992,10 @@ Model build_model(const Config& c) {
     back.name = "back_plate";
     back.point = {0, 0, m.drum.length};
     back.normal = {0, 0, -1};
-    const bool plates = c.get_bool("drum.end_plates");
+    const bool plates = c.get_bool("drum.end_plates"), cylinder = c.get_bool("drum.cylinder");
     for (Wall* w : {&cyl, &front, &back}) {
       if (!plates && w != &cyl) continue;
+      if (!cylinder && w == &cyl) continue;
       w->turns_with_drum = true;
       w->bridge_force_factor = alpha;
       w->bridge_law = wall_law(alpha, "drum.bridge_force_factor");
@@ -1028,14 +1029,24 @@ Model build_model(const Config& c) {
     w.motion.frequency = ws.motion_frequency;
     w.motion.start = ws.motion_start;
     w.motion.end = ws.motion_end;
+    w.motion.axis =
+        norm(ws.motion_axis) > 0.0 ? (1.0 / norm(ws.motion_axis)) * ws.motion_axis : Vec3{0, 0, 1};
+    w.motion.angular_velocity = ws.motion_angular_velocity;
+    w.motion.angle_amplitude = radians(ws.motion_angle_amplitude);
+    w.turns_with_drum = ws.turns_with_drum;
+    if (ws.turns_with_drum && !m.drum.enabled)
+      throw InputError(fmt::format(
+          "wall '{}' has turns_with_drum = true, but the case has no drum (drum.enabled = false)",
+          ws.name));
     w.bridges = ws.bridges;
     w.bridge_force_factor = ws.bridge_force_factor;
     w.bridge_law = wall_law(ws.bridge_force_factor, "wall." + ws.name + ".bridge_force_factor");
     if (w.shape == WallShape::Mesh) {
       w.mesh = std::make_shared<const MeshWallGeometry>(
           mesh_wall_of(c, ws, r, liq.enabled && ws.bridges ? &w.bridge_law : nullptr, m));
-      w.point = ws.point_given ? ws.point : ws.translate;
+      w.point = ws.turns_with_drum ? Vec3{} : ws.point_given ? ws.point : ws.translate;
       w.normal = {};
+      w.posed = w.motion.moves() || w.turns_with_drum;
     }
     w.home = w.point;
     w.home_velocity = w.velocity;
@@ -1124,16 +1135,28 @@ Model build_model(const Config& c) {
   // than half the skin between two builds (the Verlet list's bound for a particle, here for a
   // wall: together at most the skin); a step count, so a resumed run builds at the same steps.
   m.wall_rebuild_every = 0;
-  for (const Wall& w : m.walls) {
-    if (!w.motion.moves()) continue;
-    const double per_step = w.motion.top_speed() * m.dt;
+  // (a turning mesh: its farthest vertex from the pivot sets its top speed)
+  for (Wall& w : m.walls) {
+    const bool drum_mesh = w.turns_with_drum && w.shape == WallShape::Mesh;
+    if (!w.motion.moves() && !drum_mesh) continue;
+    double arm = 0.0;
+    const Vec3 axis = drum_mesh ? Vec3{0, 0, 1} : w.motion.axis;
+    if (w.shape == WallShape::Mesh)
+      for (const Vec3& v : w.mesh->mesh.vertices) {
+        const Vec3 from_pivot = v - w.home;
+        arm = std::max(arm, norm(from_pivot - dot(from_pivot, axis) * axis));
+      }
+    const double top_speed = drum_mesh ? m.drum.angular_speed * arm : w.motion.top_speed(arm);
+    w.top_speed = top_speed;
+    const double per_step = top_speed * m.dt;
+    if (!(per_step > 0.0)) continue;
     const double every = std::floor(0.5 * m.skin / per_step);
     if (!(every >= 1.0))
       throw InputError(fmt::format(
           "wall '{}' moves up to {:.4g} m/s: {:.4g} m a step, more than half of neighbor.skin "
           "({:.4g} m); allowed: at most skin / (2 dt) = {:.4g} m/s (a larger neighbor.skin, a "
           "smaller time step or a slower motion)",
-          w.name, w.motion.top_speed(), per_step, m.skin, 0.5 * m.skin / m.dt));
+          w.name, top_speed, per_step, m.skin, 0.5 * m.skin / m.dt));
     const auto steps = static_cast<std::uint64_t>(std::min(every, 1e9));
     m.wall_rebuild_every =
         m.wall_rebuild_every == 0 ? steps : std::min(m.wall_rebuild_every, steps);

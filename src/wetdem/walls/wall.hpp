@@ -2,8 +2,8 @@
 //   v_w(x) = velocity + angular_velocity x (x - point)
 // (a rotating drum: v_w = omega x (x - x_axis)). The surface moves, which is exact for a cylinder
 // turning about its own axis and for plates turning in their plane; the geometry itself may move
-// by a prescribed translation (`motion`, walls/wall_motion.hpp: a piston, a gate, a shaker), whose
-// velocity is then part of `velocity`.
+// by a prescribed rigid motion (`motion`, walls/wall_motion.hpp: a piston, a gate, a shaker, a
+// turning mesh), whose velocity is then part of `velocity` and `angular_velocity`.
 #pragma once
 
 #include <cmath>
@@ -60,14 +60,26 @@ struct Wall {
   std::shared_ptr<const MeshWallGeometry> mesh;
   Vec3 velocity;          // [m/s]
   Vec3 angular_velocity;  // [rad/s], about `point`
-  // A prescribed translation of the geometry (walls/wall_motion.hpp; not for meshes): at time t
-  // `point` is home + d(t) and `velocity` home_velocity + u(t) (System::update_walls).
+  // A prescribed rigid motion of the geometry (walls/wall_motion.hpp): at time t `point` is
+  // home + d(t) and `velocity` home_velocity + u(t) (System::update_walls). A turn (about the
+  // pivot `point`) moves the geometry of meshes only; an analytic wall's surface may turn
+  // (angular_velocity), which is exact for a cylinder, cone or orifice about its own axis.
   WallMotion motion;
   Vec3 home, home_velocity;
+  // A mesh that moves (`posed`: a motion, or it turns with the drum) is queried in its own frame,
+  // where its triangles were placed: a point x now lies at turn^T (x - point) + home there, and a
+  // direction found there is `turn` times it here. `turn`: the rotation since its place.
+  bool posed = false;
+  double top_speed = 0.0;  // the largest speed of its geometry (set up from the motion) [m/s]
+  Rotation turn;
+  Vec3 to_mesh_frame(const Vec3& x) const { return turn.apply_inverse(x - point) + home; }
+  Vec3 from_mesh_frame(const Vec3& q) const { return turn.apply(q - home) + point; }
   // Liquid (thesis 2.4, 3.2.2): whether bridges form, and the wall bridge law: the effective
   // angle cos(theta_w) = alpha cos(theta) / 2 gives F_max,wall = alpha 2 pi r_p gamma cos(theta)
   // with the sphere-plane radius 2 r_p, and sets the wall bridge's rupture distance.
-  bool turns_with_drum = false;  // a drum wall: its rotation follows the drum schedule
+  // a drum wall: its surface turns with the drum schedule about the drum's axis (z through the
+  // origin); a mesh's geometry turns with it (the thesis' drum as a rotating STL mesh)
+  bool turns_with_drum = false;
   bool bridges = false;
   double bridge_force_factor = 0.0;  // alpha [-]
   BridgeLaw bridge_law;
@@ -156,7 +168,12 @@ struct Wall {
       return;
     }
     if (shape == WallShape::Mesh) {
-      mesh_wall_nearest(*mesh, x, r, s, n);
+      if (!posed) {
+        mesh_wall_nearest(*mesh, x, r, s, n);
+        return;
+      }
+      mesh_wall_nearest(*mesh, to_mesh_frame(x), r, s, n);
+      n = turn.apply(n);
       return;
     }
     if (shape == WallShape::Orifice) {

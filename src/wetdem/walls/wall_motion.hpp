@@ -1,10 +1,17 @@
-// A wall's prescribed rigid translation (issue 39: a piston, a gate, a shaker): the geometry
-// moves, and the contacts see its velocity. With tau = clamp(t - t_start, 0, t_end - t_start),
-//   d(t) = v tau + A sin(2 pi f tau)                       (the displacement from its place)
-//   u(t) = v + 2 pi f A cos(2 pi f tau)   for t_start < t < t_end, else 0   (its velocity)
-// v the constant velocity, A the oscillation's amplitude (a vector), f its frequency: at rest at
-// its place before t_start, and at rest where it got to after t_end. A pure function of the time,
-// so a resumed run moves it as the run that never stopped.
+// A wall's prescribed rigid motion (issue 39: a piston, a gate, a shaker, a turning blade, a drum
+// with lifters): the geometry moves, and the contacts see its velocity. With
+// tau = clamp(t - t_start, 0, t_end - t_start),
+//   d(t)   = v tau + A sin(2 pi f tau)                     (the displacement from its place)
+//   u(t)   = v + 2 pi f A cos(2 pi f tau)                  (its velocity)
+//   phi(t) = Omega tau + Phi sin(2 pi f tau)               (the angle turned about `axis`)
+//   w(t)   = Omega + 2 pi f Phi cos(2 pi f tau)            (its angular velocity about `axis`)
+// for t_start < t < t_end, u = w = 0 otherwise: v the constant velocity, A the oscillation's
+// amplitude (a vector), Omega the constant rate of turn, Phi the angle's oscillation, f the
+// frequency of both. A point of the wall at X (at rest, before t_start) is at
+//   x(t) = c + d(t) + R(axis, phi(t)) (X - c)
+// with c the wall's pivot (its `point`), and moves with u + w axis x (x - c - d). At rest at its
+// place before t_start and where it got to after t_end. A pure function of the time, so a resumed
+// run moves it as the run that never stopped.
 #pragma once
 
 #include <algorithm>
@@ -16,16 +23,42 @@
 
 namespace wetdem {
 
+// A rotation matrix, rows r[0..2]: R x = (r0.x, r1.x, r2.x).
+struct Rotation {
+  Vec3 r[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+
+  // Rodrigues' formula: the right-handed turn by `angle` [rad] about the unit `axis`.
+  static Rotation about(const Vec3& axis, double angle) {
+    const double c = std::cos(angle), s = std::sin(angle), k = 1.0 - c;
+    const double x = axis.x, y = axis.y, z = axis.z;
+    Rotation q;
+    q.r[0] = {c + x * x * k, x * y * k - z * s, x * z * k + y * s};
+    q.r[1] = {y * x * k + z * s, c + y * y * k, y * z * k - x * s};
+    q.r[2] = {z * x * k - y * s, z * y * k + x * s, c + z * z * k};
+    return q;
+  }
+  Vec3 apply(const Vec3& v) const { return {dot(r[0], v), dot(r[1], v), dot(r[2], v)}; }
+  // R^T v (the inverse turn)
+  Vec3 apply_inverse(const Vec3& v) const { return v.x * r[0] + v.y * r[1] + v.z * r[2]; }
+};
+
 struct WallMotion {
   Vec3 velocity;                                         // v [m/s]
   Vec3 amplitude;                                        // A [m]
+  Vec3 axis{0, 0, 1};                                    // the unit axis of the turn [-]
+  double angular_velocity = 0.0;                         // Omega [rad/s]
+  double angle_amplitude = 0.0;                          // Phi [rad]
   double frequency = 0.0;                                // f [Hz]
   double start = 0.0;                                    // t_start [s]
   double end = std::numeric_limits<double>::infinity();  // t_end [s]
 
-  bool moves() const {
+  bool translates() const {
     return norm2(velocity) > 0.0 || (norm2(amplitude) > 0.0 && frequency > 0.0);
   }
+  bool turns() const {
+    return angular_velocity != 0.0 || (angle_amplitude != 0.0 && frequency > 0.0);
+  }
+  bool moves() const { return translates() || turns(); }
   double tau(double t) const { return std::clamp(t - start, 0.0, end - start); }
   Vec3 displacement(double t) const {
     const double s = tau(t);
@@ -35,8 +68,20 @@ struct WallMotion {
     if (!(t > start && t < end)) return {};
     return velocity + (2.0 * pi * frequency * std::cos(2.0 * pi * frequency * tau(t))) * amplitude;
   }
-  // the largest speed it reaches [m/s]
-  double top_speed() const { return norm(velocity) + 2.0 * pi * frequency * norm(amplitude); }
+  double angle(double t) const {
+    const double s = tau(t);
+    return angular_velocity * s + angle_amplitude * std::sin(2.0 * pi * frequency * s);
+  }
+  double angular_velocity_at(double t) const {
+    if (!(t > start && t < end)) return 0.0;
+    return angular_velocity +
+           2.0 * pi * frequency * angle_amplitude * std::cos(2.0 * pi * frequency * tau(t));
+  }
+  // the largest speed a point of the wall at most `arm` [m] from the pivot reaches [m/s]
+  double top_speed(double arm = 0.0) const {
+    return norm(velocity) + 2.0 * pi * frequency * norm(amplitude) +
+           (std::fabs(angular_velocity) + 2.0 * pi * frequency * std::fabs(angle_amplitude)) * arm;
+  }
 };
 
 }  // namespace wetdem
