@@ -163,7 +163,8 @@ int info(const wetdem::Config& c, bool json) {
           w.name, w.top_speed,
           w.turns_with_drum  ? ", turning with the drum"
           : w.motion.turns() ? ", turning"
-                             : "",
+          : w.servo.on()     ? fmt::format(", a servo holding {:.4g} N", w.servo.force)
+                             : std::string(),
           w.turns_with_drum ? m.drum.rotation_start : w.motion.start, m.wall_rebuild_every);
   for (int a = 0; a < 3; ++a)
     if (m.periodic.periodic[a])

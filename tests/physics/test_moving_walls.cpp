@@ -23,6 +23,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "../support/messages.hpp"
 #include "../unit/mesh_shapes.hpp"
@@ -401,4 +402,137 @@ TEST(MovingMeshes, TurnsThatCannotBeAreRefused) {
                           {{0, {0.0, 0.005, 0.0}, {}, {}, r_p, 0.0}});
              }),
              {"wall 'shell' has turns_with_drum = true", "no drum"});
+}
+
+TEST(ServoWalls, AServoPistonHoldsItsForceOnABeadAndTheOverlapsAreItsSprings) {
+  // the floor at y = 0, a piston touching the bead's top, its servo pressing down to F_set
+  // (no gravity): at rest each contact carries F_set, overlapped by F_set / k, so the piston
+  // stands at 2 r - 2 F_set / k
+  const double f_set = 0.01;
+  const std::string walls =
+      plane_wall("floor", {0, 0, 0}, {0, 1, 0}, false) +
+      fmt::format(
+          "[[wall]]\nname = \"piston\"\ntype = \"plane\"\npoint = [0.0, {:.17g}, 0.0]\n"
+          "normal = [0.0, -1.0, 0.0]\nservo_force = {:.17g}\n"
+          "servo_axis = [0.0, -1.0, 0.0]\nservo_max_speed = 0.001\n",
+          2.0 * r_p, f_set);
+  System s = make_scene(scene_config(walls, {"liquid.enabled=false"}),
+                        {{0, {0.0, r_p, 0.0}, {}, {}, r_p, 0.0}});
+  ASSERT_EQ(s.servo_states.size(), 1u);
+  ASSERT_GT(s.model.wall_rebuild_every, 0u);
+  const double k = s.model.particle_wall.stiffness;
+  s.advance_many(20000);  // 50 ms: some 100 time constants of the servo
+  const std::vector<WallLoad> loads = wall_loads(s);
+  EXPECT_NEAR(loads[1].force().y, f_set, 0.01 * f_set) << "the piston's load";
+  EXPECT_NEAR(-loads[0].force().y, f_set, 0.01 * f_set) << "the floor's load";
+  EXPECT_NEAR(s.servo_states[0].load, f_set, 0.01 * f_set);
+  const double overlap = f_set / k;
+  EXPECT_NEAR(2.0 * r_p - s.model.walls[1].point.y, 2.0 * overlap, 0.01 * 2.0 * overlap);
+  EXPECT_NEAR(s.servo_states[0].speed, 0.0, 1e-9);
+}
+
+TEST(ServoWalls, AServoLidOnAWetColumnHoldsItsForceAndTheFloorCarriesItAndTheWeight) {
+  // five wet beads stacked on the floor under a servo lid pressing with F_set = 0.01 N (about
+  // 50 bead weights), gravity along -y: at rest the lid carries F_set and the floor
+  // F_set + 5 m g (the bridges are internal forces of the column)
+  const double f_set = 0.01;
+  const std::string walls =
+      plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true) +
+      fmt::format(
+          "[[wall]]\nname = \"lid\"\ntype = \"plane\"\npoint = [0.0, {:.17g}, 0.0]\n"
+          "normal = [0.0, -1.0, 0.0]\nservo_force = {:.17g}\n"
+          "servo_axis = [0.0, -1.0, 0.0]\nservo_max_speed = 0.01\n",
+          10.0 * r_p + 2e-5, f_set);
+  std::vector<Ball> column;
+  for (std::uint32_t k = 0; k < 5; ++k)
+    column.push_back({k, {0.0, (2.0 * k + 1.0) * r_p, 0.0}, {}, {}, r_p, 4e-11});
+  System s = make_scene(
+      scene_config(walls, {"simulation.gravity=[0.0, -9.81, 0.0]", "liquid.enabled=true"}), column);
+  s.advance_many(40000);  // 0.1 s
+  std::size_t bridges = 0;
+  for (const double vb : s.pairs.bridge_volume) bridges += vb > 0.0;
+  ASSERT_GE(bridges, 3u) << "few bridges in the column: a weak test";
+  const double weight = 5.0 / s.particles.inv_mass[0] * 9.81;
+  double lowest = 1e9, highest = 0.0, floor_low = 1e9, floor_high = 0.0;
+  for (int block = 0; block < 20; ++block) {
+    s.advance_many(100);
+    const std::vector<WallLoad> loads = wall_loads(s);
+    lowest = std::min(lowest, loads[1].force().y);
+    highest = std::max(highest, loads[1].force().y);
+    floor_low = std::min(floor_low, -loads[0].force().y);
+    floor_high = std::max(floor_high, -loads[0].force().y);
+  }
+  EXPECT_NEAR(lowest, f_set, 0.01 * f_set);
+  EXPECT_NEAR(highest, f_set, 0.01 * f_set);
+  EXPECT_NEAR(floor_low, f_set + weight, 0.01 * (f_set + weight));
+  EXPECT_NEAR(floor_high, f_set + weight, 0.01 * (f_set + weight));
+}
+
+namespace {
+// a wet bed in a box of planes under a servo lid that presses it down with 1 N
+Config pressed_bed() {
+  std::string walls = plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true);
+  walls += plane_wall("left", {-0.01, 0, 0}, {1, 0, 0}, false);
+  walls += plane_wall("right", {0.01, 0, 0}, {-1, 0, 0}, false);
+  walls += plane_wall("back", {0, 0, -0.01}, {0, 0, 1}, false);
+  walls += plane_wall("front", {0, 0, 0.01}, {0, 0, -1}, false);
+  walls += plane_wall("lid", {0, 0.0085, 0}, {0, -1, 0}, false) +
+           "servo_force = 1.0\nservo_axis = [0.0, -1.0, 0.0]\nservo_max_speed = 0.05\n";
+  return scene_config(walls, {"simulation.gravity=[0.0, -9.81, 0.0]", "liquid.enabled=true"});
+}
+}  // namespace
+
+TEST(ServoWalls, APressedWetBedContinuesBitwiseFromACheckpointOnTwoThreads) {
+  std::vector<Ball> balls;
+  std::uint32_t id = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int l = 0; l < 6; ++l)
+        balls.push_back(
+            {id++,
+             {-0.0075 + 0.003 * i + 1e-5 * j, 0.0015 + 0.0026 * j, -0.0075 + 0.003 * l + 1e-5 * i},
+             {},
+             {},
+             r_p,
+             4e-10});
+  System bed = make_scene(pressed_bed(), balls);
+  bed.advance_many(30000);  // 75 ms: the lid came down onto the bed
+  const std::string bytes = encode_checkpoint(bed, {});
+  std::uint32_t version;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  EXPECT_EQ(version, 9u);
+  System straight = bed;
+  double most = 0.0;  // the lid's largest load over the compared steps
+  {
+    ThreadCount one(1);
+    for (int block = 0; block < 40; ++block) {
+      straight.advance_many(100);
+      most = std::max(most, straight.servo_states[0].load);
+    }
+  }
+  EXPECT_GT(most, 0.01) << "the lid pressed little on the bed: a weak test";
+  System resumed;
+  resumed.model = bed.model;
+  CheckpointMeta meta;
+  decode_checkpoint(bytes, "<pressed bed>", resumed, meta);
+  resumed.restore();
+  {
+    ThreadCount two(2);
+    resumed.advance_many(4000);
+  }
+  expect_identical(resumed, straight, "resumed on 2 threads vs straight on 1");
+  EXPECT_EQ(resumed.servo_states[0].displacement, straight.servo_states[0].displacement);
+  EXPECT_EQ(resumed.model.walls[5].point.y, straight.model.walls[5].point.y);
+}
+
+TEST(ServoWalls, AServoWithoutATopSpeedOrWithAMotionIsRefused) {
+  const std::string slow =
+      plane_wall("lid", {0, 0.01, 0}, {0, -1, 0}, false) + "servo_force = 1.0\n";
+  expect_has(input_error([&] { Config::from_string(slow, "<lid>"); }),
+             {"wall 'lid' has servo_force = 1 N", "servo_max_speed", "allowed"});
+  const std::string both = plane_wall("lid", {0, 0.01, 0}, {0, -1, 0}, false) +
+                           "servo_force = 1.0\nservo_max_speed = 0.1\n"
+                           "motion_velocity = [0.0, -0.1, 0.0]\n";
+  expect_has(input_error([&] { Config::from_string(both, "<lid>"); }),
+             {"wall 'lid' is a servo wall", "allowed: one of them"});
 }

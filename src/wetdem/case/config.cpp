@@ -814,6 +814,14 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
     w.motion_angular_velocity = get_num(-1e6, 1e6);
   } else if (k == "motion_angle_amplitude") {
     w.motion_angle_amplitude = get_num(-360, 360);
+  } else if (k == "servo_force") {
+    w.servo_force = get_num(0, 1e9);
+  } else if (k == "servo_axis") {
+    w.servo_axis = get_vec();
+  } else if (k == "servo_max_speed") {
+    w.servo_max_speed = get_num(0, 1e3);
+  } else if (k == "servo_gain") {
+    w.servo_gain = get_num(0, 1e9);
   } else if (k == "turns_with_drum") {
     if (!wv.is_boolean())
       throw InputError(fmt::format("{}: wall.turns_with_drum must be true or false", loc));
@@ -824,7 +832,8 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
         "angle, size, velocity, angular_velocity, bridges, bridge_force_factor, motion_velocity, "
         "motion_amplitude, motion_frequency, motion_start, motion_end; a mesh's file, scale, "
         "translate, rotation_axis, rotation_angle, closed, motion_axis, motion_angular_velocity, "
-        "motion_angle_amplitude, turns_with_drum",
+        "motion_angle_amplitude, turns_with_drum, servo_force, servo_axis, servo_max_speed, "
+        "servo_gain",
         loc, k));
   }
 }
@@ -857,6 +866,23 @@ void check_wall(const WallSpec& w, const std::string& origin) {
         "{}: wall '{}' turns with the drum and has its own turn (motion_angular_velocity, "
         "motion_angle_amplitude or angular_velocity); allowed: one of them",
         origin, w.name));
+  if (w.servo_force > 0.0) {
+    if (!(w.servo_max_speed > 0.0))
+      throw InputError(fmt::format(
+          "{}: wall '{}' has servo_force = {} N and servo_max_speed = {} m/s; allowed: "
+          "servo_max_speed in (0, 1e3] m/s (the servo's top speed, which sets the list's build "
+          "interval)",
+          origin, w.name, w.servo_force, w.servo_max_speed));
+    if (norm(w.servo_axis) == 0.0)
+      throw InputError(fmt::format("{}: wall '{}' has a zero servo_axis", origin, w.name));
+    const bool moves = norm2(w.motion_velocity) > 0.0 ||
+                       (norm2(w.motion_amplitude) > 0.0 && w.motion_frequency > 0.0);
+    if (moves || turns || w.turns_with_drum)
+      throw InputError(fmt::format(
+          "{}: wall '{}' is a servo wall (servo_force) and has a prescribed motion (motion_* or "
+          "turns_with_drum); allowed: one of them",
+          origin, w.name));
+  }
   if (w.turns_with_drum && w.point_given && w.type == "mesh")
     throw InputError(fmt::format(
         "{}: wall '{}' turns with the drum, about the drum's axis (z through the origin): leave "
@@ -1053,7 +1079,11 @@ bool is_wall_key(const std::string& key) {
                               "motion_axis",
                               "motion_angular_velocity",
                               "motion_angle_amplitude",
-                              "turns_with_drum"})
+                              "turns_with_drum",
+                              "servo_force",
+                              "servo_axis",
+                              "servo_max_speed",
+                              "servo_gain"})
     if (k == allowed) return key.rfind('.') > 5;
   return false;
 }
@@ -1111,7 +1141,7 @@ void Config::set_wall_key(const std::string& key, const std::string& value) {
     throw InputError(fmt::format(
         "--set {}: a wall's {} cannot be changed by --set (allowed: point, normal, radius, angle, "
         "size, velocity, angular_velocity, bridges, bridge_force_factor, motion_*, file, scale, "
-        "translate, rotation_axis, rotation_angle, closed, turns_with_drum)",
+        "translate, rotation_axis, rotation_angle, closed, turns_with_drum, servo_*)",
         key, k));
   toml::table table;
   try {
@@ -1364,6 +1394,11 @@ void Config::write(std::ostream& os, bool with_comments) const {
       if (std::isfinite(w.motion_end))
         os << "\nmotion_end = " << format_value(ConfigValue{w.motion_end});
     }
+    if (w.servo_force > 0.0)
+      os << "\nservo_force = " << format_value(ConfigValue{w.servo_force})
+         << "\nservo_axis = " << format_value(ConfigValue{w.servo_axis})
+         << "\nservo_max_speed = " << format_value(ConfigValue{w.servo_max_speed})
+         << "\nservo_gain = " << format_value(ConfigValue{w.servo_gain});
     os << "\nvelocity = " << format_value(ConfigValue{w.velocity})
        << "\nangular_velocity = " << format_value(ConfigValue{w.angular_velocity})
        << "\nturns_with_drum = " << (w.turns_with_drum ? "true" : "false")

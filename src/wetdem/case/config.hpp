@@ -82,6 +82,12 @@ struct WallSpec {
   double motion_angular_velocity = 0.0, motion_angle_amplitude = 0.0;
   // a drum wall: turns with the drum schedule about z through the origin (a mesh: its geometry)
   bool turns_with_drum = false;
+  // a servo wall (walls/wall_motion.hpp, WallServo): the force to hold, the axis it advances
+  // along, its top speed and the controller's gain (0: 0.05 / (k_pw dt), k_pw the particle-wall
+  // stiffness) [N, -, m/s, m/(s N)]
+  double servo_force = 0.0;
+  Vec3 servo_axis{0, -1, 0};
+  double servo_max_speed = 0.0, servo_gain = 0.0;
 };
 
 // One species of particles ([[species]] in the case file; scene/species.hpp). A key left out

@@ -558,35 +558,16 @@ System::PassPart System::force_pass_part(bool kick, bool drift) {
   Vec3* sum_f = pair_sums_.data();
   Vec3* sum_t = sum_f + n;
   // (wall_params_ from prepare_force_pass)
-  const WallKernelData wall_data{vec3_doubles(x),
-                                 vec3_doubles(v),
-                                 vec3_doubles(w),
-                                 rad,
-                                 uniform_radius,
-                                 vec3_doubles(force_out),
-                                 vec3_doubles(torque_out),
-                                 0,
-                                 wt_particle,
-                                 wt_wall,
-                                 reinterpret_cast<double*>(wt_record),
-                                 wt_gap,
-                                 wt_active,
-                                 wt_event,
-                                 wt_normal_force,
-                                 wt_capillary_force,
-                                 vec3_doubles(wt_tangential_force),
-                                 !drift,  // (as the pair kernel's store_outputs)
-                                 wall_params_.data(),
-                                 model.walls.size(),
-                                 walls,
-                                 other_wall_shapes_,
-                                 pw_law,
-                                 pw.rolling ? vec3_doubles(wt_rolling_spring) : nullptr,
-                                 inv_mass,
-                                 wt_shape,
-                                 wall_types,
-                                 wt_mesh_gap,
-                                 vec3_doubles(wt_mesh_normal)};
+  const WallKernelData wall_data{
+      vec3_doubles(x), vec3_doubles(v), vec3_doubles(w), rad, uniform_radius,
+      vec3_doubles(force_out), vec3_doubles(torque_out), 0, wt_particle, wt_wall,
+      reinterpret_cast<double*>(wt_record), wt_gap, wt_active, wt_event, wt_normal_force,
+      wt_capillary_force, vec3_doubles(wt_tangential_force),
+      // (as the pair kernel's store_outputs; a servo wall reads
+      // its load after every pass)
+      !drift || !servo_states.empty(), wall_params_.data(), model.walls.size(), walls,
+      other_wall_shapes_, pw_law, pw.rolling ? vec3_doubles(wt_rolling_spring) : nullptr, inv_mass,
+      wt_shape, wall_types, wt_mesh_gap, vec3_doubles(wt_mesh_normal)};
   const FinishData finish_data{vec3_doubles(force_out),
                                vec3_doubles(torque_out),
                                0,

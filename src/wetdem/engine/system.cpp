@@ -1,5 +1,7 @@
 #include "wetdem/engine/system.hpp"
 
+#include "wetdem/engine/wall_loads.hpp"
+
 #include <fmt/format.h>
 #include <omp.h>
 
@@ -11,6 +13,7 @@
 
 #include "wetdem/boundary/periodic.hpp"
 #include "wetdem/core/error.hpp"
+#include "wetdem/engine/wall_loads.hpp"
 #include "wetdem/neighbor/linked_cells.hpp"
 #include "wetdem/scene/random_placement.hpp"
 #include "wetdem/scene/species.hpp"
@@ -18,11 +21,20 @@
 namespace wetdem {
 
 void System::initialize() {
+  servo_states.assign(
+      static_cast<std::size_t>(std::count_if(model.walls.begin(), model.walls.end(),
+                                             [](const Wall& w) { return w.servo.on(); })),
+      ServoState{});
   pairs.rolling = model.particle_particle.rolling;
   wall_table.rolling = model.particle_wall.rolling;
   pairs.shaped = wall_table.shaped =
       model.liquid.enabled && bridge_law_needs_shape(model.liquid.pair_law.kind);
   wall_table.walls = model.walls.size();
+  const auto servos = static_cast<std::size_t>(std::count_if(
+      model.walls.begin(), model.walls.end(), [](const Wall& w) { return w.servo.on(); }));
+  if (servo_states.size() != servos)
+    throw RunError(
+        fmt::format("the checkpoint has {} servo walls, the case {}", servo_states.size(), servos));
   liquid_walls_ = false;
   for (const auto& w : model.walls) liquid_walls_ = liquid_walls_ || w.bridges;
   update_walls(time);
@@ -42,6 +54,7 @@ void System::initialize() {
   const std::vector<Vec3> pair_rolling = pairs.rolling_spring,
                           wall_rolling = wall_table.rolling_spring;
   compute_forces();
+  if (!servo_states.empty()) measure_servo_loads();
   for (std::size_t k = 0; k < pair_sliding.size(); ++k)
     pairs.record[k].sliding_spring = pair_sliding[k];
   for (std::size_t k = 0; k < wall_sliding.size(); ++k)
@@ -57,6 +70,11 @@ void System::restore() {
   if (wall_table.walls != model.walls.size())
     throw RunError(fmt::format("the checkpoint has {} walls, the case {}", wall_table.walls,
                                model.walls.size()));
+  const auto servos = static_cast<std::size_t>(std::count_if(
+      model.walls.begin(), model.walls.end(), [](const Wall& w) { return w.servo.on(); }));
+  if (servo_states.size() != servos)
+    throw RunError(
+        fmt::format("the checkpoint has {} servo walls, the case {}", servo_states.size(), servos));
   liquid_walls_ = false;
   for (const auto& w : model.walls) liquid_walls_ = liquid_walls_ || w.bridges;
   // a checkpoint holds rolling springs exactly when its case has rolling resistance
@@ -115,9 +133,35 @@ void System::restore() {
   update_walls(time);
 }
 
+void System::update_servos() {
+  std::size_t j = 0;
+  for (const Wall& wall : model.walls) {
+    if (!wall.servo.on()) continue;
+    ServoState& st = servo_states[j++];
+    st.speed = wall.servo.speed(st.load);
+    st.displacement += st.speed * model.dt;
+  }
+}
+
+void System::measure_servo_loads() {
+  std::size_t j = 0;
+  for (std::size_t w = 0; w < model.walls.size(); ++w) {
+    if (!model.walls[w].servo.on()) continue;
+    // the particles' force on the wall against its axis (engine/wall_loads.hpp)
+    servo_states[j++].load = -dot(wall_force(*this, w), model.walls[w].servo.axis);
+  }
+}
+
 void System::update_walls(double t) {
   // (walls/wall_motion.hpp: the geometry at its place plus d(t), the contacts with its velocity)
   // (a turn moves a mesh's geometry only: Wall::turn, the frame its queries are made in)
+  std::size_t servo = 0;
+  for (auto& w : model.walls)
+    if (w.servo.on()) {
+      const ServoState& st = servo_states.at(servo++);
+      w.point = w.home + st.displacement * w.servo.axis;
+      w.velocity = w.home_velocity + st.speed * w.servo.axis;
+    }
   for (auto& w : model.walls)
     if (w.motion.moves()) {
       w.point = w.home + w.motion.displacement(t);
@@ -463,11 +507,13 @@ void System::advance(bool fuse_next) {
   // 3. forces at the new time, 4. kick
   ++step;
   time = static_cast<double>(step) * dt;
+  if (!servo_states.empty()) update_servos();
   update_walls(time);
   const KickResult k = force_pass(true, fuse_next);
   drifted_ = fuse_next;
   drift_disp2_ = k.displacement2;
   check_kick(k);
+  if (!servo_states.empty()) measure_servo_loads();
   mark(stage_times.force_pass);
   // 5. bridge stage
   if (model.liquid.enabled) bridge_stage();
@@ -538,6 +584,7 @@ std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_at
     fuse = done + 1 < count && !(stop != nullptr && *stop != 0);
     ++step;
     time = static_cast<double>(step) * model.dt;
+    if (!servo_states.empty()) update_servos();
     update_walls(time);
     prepare_force_pass(done > 0);  // (nothing changes the bodies within the region)
     if (wet) prepare_bridge_events(max_threads);
@@ -558,6 +605,7 @@ std::uint64_t System::team_steps(std::uint64_t count, const volatile std::sig_at
     std::uint64_t mesh_overflow = 0;
     for (std::size_t t = 0; t < threads; ++t) mesh_overflow += pass_parts_[t].mesh_overflow;
     note_mesh_overflow(mesh_overflow);
+    if (!servo_states.empty()) measure_servo_loads();
     drifted_ = fuse;
     drift_disp2_ = k.displacement2;
     check_kick(k);

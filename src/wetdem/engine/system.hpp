@@ -87,6 +87,9 @@ class System {
   // one did in the last pass, which makes the next step build the list (kept in checkpoints).
   std::uint64_t mesh_slot_overflows = 0;
   bool mesh_rebuild_due = false;
+  // The servo walls' state (walls/wall_motion.hpp, WallServo), one per wall with a servo in the
+  // order of model.walls (kept in checkpoints).
+  std::vector<ServoState> servo_states;
   // Use the vector kernels (engine/pair_kernel_simd.cpp, on the target of core/simd.hpp; same
   // bits as the portable ones; tests switch them off to compare). WETDEM_SIMD=scalar turns them
   // off for the whole process.
@@ -135,6 +138,11 @@ class System {
   double liquid_total() const;
   // Sets the wall surface velocities for time t (drum at rest before t_rot).
   void update_walls(double t);
+  // A step of the servo walls: each one's speed from its load in the last force pass, and its
+  // displacement by a step at that speed (before update_walls puts it there); and their loads,
+  // measured after each pass.
+  void update_servos();
+  void measure_servo_loads();
 
   // Stages, public for tests.
   void rebuild_neighbors(bool sort);

@@ -4,6 +4,32 @@
 
 namespace wetdem {
 
+namespace {
+// Entry k's force on its wall, by kind, and its unit normal (from the wall to the particle).
+struct EntryLoad {
+  Vec3 n, normal, friction, bridge;
+};
+EntryLoad entry_load(const System& s, std::size_t k) {
+  const WallTable& t = s.wall_table;
+  const Particles& p = s.particles;
+  const std::uint32_t i = t.particle[k];
+  // (a mesh's slots: their own contacts' normals)
+  const Vec3 n = t.contact_normal(k, s.model.walls[t.wall[k]], p.position[i], p.radius[i]);
+  return {n, (-t.normal_force[k]) * n, -1.0 * t.tangential_force[k], t.capillary_force[k] * n};
+}
+}  // namespace
+
+Vec3 wall_force(const System& s, std::size_t w) {
+  const WallTable& t = s.wall_table;
+  Vec3 f;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (!t.active[k] || t.wall[k] != w) continue;
+    const EntryLoad e = entry_load(s, k);
+    f += e.normal + e.friction + e.bridge;
+  }
+  return f;
+}
+
 std::vector<WallLoad> wall_loads(const System& s) {
   std::vector<WallLoad> out(s.model.walls.size());
   const WallTable& t = s.wall_table;
@@ -12,12 +38,9 @@ std::vector<WallLoad> wall_loads(const System& s) {
     if (!t.active[k]) continue;
     const std::uint32_t i = t.particle[k];
     const Wall& wall = s.model.walls[t.wall[k]];
-    // (a mesh's slots: their own contacts' normals)
-    const Vec3 n = t.contact_normal(k, wall, p.position[i], p.radius[i]);
+    const EntryLoad e = entry_load(s, k);
+    const Vec3 &n = e.n, &normal = e.normal, &friction = e.friction, &bridge = e.bridge;
     WallLoad& load = out[t.wall[k]];
-    const Vec3 normal = (-t.normal_force[k]) * n;
-    const Vec3 friction = -1.0 * t.tangential_force[k];
-    const Vec3 bridge = t.capillary_force[k] * n;
     load.normal += normal;
     load.friction += friction;
     load.bridge += bridge;

@@ -28,6 +28,8 @@ struct WallLoad {
 // One per wall of the model, summed over the wall table's entries in their order (the same for
 // any thread count).
 std::vector<WallLoad> wall_loads(const System& s);
+// The force on wall w alone (normal, friction and bridges), as wall_loads sums it.
+Vec3 wall_force(const System& s, std::size_t w);
 
 // walls.csv: one row per output and wall.
 std::string wall_loads_header();

@@ -54,6 +54,11 @@ class Writer {
     put(r.rupture_distance);
     put(r.was_in_contact);
   }
+  void put(const ServoState& st) {
+    put(st.displacement);
+    put(st.speed);
+    put(st.load);
+  }
 };
 
 class Reader {
@@ -87,6 +92,11 @@ class Reader {
     get(r.bridge_volume);
     get(r.rupture_distance);
     get(r.was_in_contact);
+  }
+  void get(ServoState& st) {
+    get(st.displacement);
+    get(st.speed);
+    get(st.load);
   }
   template <class T>
   void get_vector(std::vector<T>& v, std::uint64_t expected = UINT64_MAX) {
@@ -240,15 +250,20 @@ std::string encode_checkpoint(const System& s, const CheckpointMeta& meta) {
   // (version 8: the mesh walls' slots; a run without mesh walls writes version 6 or 7, byte for
   // byte the checkpoint of before meshes)
   const bool meshes = s.wall_table.meshes;
-  if (species || meshes) w.put_vector(p.species);
+  // (version 9: the servo walls' state, after a flag for the mesh section; a run without servo
+  // walls writes version 6, 7 or 8, byte for byte the checkpoint of before servos)
+  const bool servos = !s.servo_states.empty();
+  if (species || meshes || servos) w.put_vector(p.species);
+  if (servos) w.put<std::uint8_t>(meshes ? 1 : 0);
   if (meshes) {
     w.put_vector(s.wall_table.mesh_feature);
     w.put_vector(s.wall_table.mesh_point);
     w.put_vector(s.wall_table.mesh_normal);
     w.put<std::uint8_t>(s.mesh_rebuild_due ? 1 : 0);
   }
+  if (servos) w.put_vector(s.servo_states);
 
-  const std::uint32_t version = meshes ? 8 : species ? 7 : 6;
+  const std::uint32_t version = servos ? 9 : meshes ? 8 : species ? 7 : 6;
   const std::uint64_t size = w.bytes.size() - header_size;
   const std::uint32_t sum = crc(w.bytes.data() + header_size, size);
   char* h = w.bytes.data();
@@ -356,7 +371,14 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   std::vector<std::uint32_t> mesh_feature;
   std::vector<Vec3> mesh_point, mesh_normal;
   std::uint8_t mesh_rebuild_due = 0;
-  if (version >= 8) {  // (the mesh walls' slots)
+  bool mesh_section = version == 8;
+  if (version >= 9) {
+    std::uint8_t flag = 0;
+    r.get(flag);
+    if (flag > 1) r.fail("the mesh section's flag is neither 0 nor 1");
+    mesh_section = flag == 1;
+  }
+  if (mesh_section) {  // (the mesh walls' slots)
     r.get_vector(mesh_feature, nwe);
     r.get_vector(mesh_point, nwe);
     r.get_vector(mesh_normal, nwe);
@@ -365,6 +387,13 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
       if (!finite(mesh_point[k]) || !finite(mesh_normal[k]))
         r.fail("a mesh wall's contact point or normal is not finite");
     if (mesh_rebuild_due > 1) r.fail("the mesh walls' rebuild flag is neither 0 nor 1");
+  }
+  std::vector<ServoState> servo_states;
+  if (version >= 9) {  // (the servo walls' state)
+    r.get_vector(servo_states);
+    for (const ServoState& st : servo_states)
+      if (!std::isfinite(st.displacement) || !std::isfinite(st.speed) || !std::isfinite(st.load))
+        r.fail("a servo wall's state is not finite");
   }
   if (!rolling.empty() && rolling.size() != np)
     r.fail("the rolling springs do not match the pairs");
@@ -393,8 +422,8 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   for (std::uint64_t i = 0; i < n; ++i)
     for (std::uint64_t q = wall_start[i]; q < wall_start[i + 1]; ++q)
       if (wall_of[q] >= walls ||
-          (q > wall_start[i] && (version >= 8 ? wall_of[q] < wall_of[q - 1]
-                                              : wall_of[q] <= wall_of[q - 1])))
+          (q > wall_start[i] &&
+           (version >= 8 ? wall_of[q] < wall_of[q - 1] : wall_of[q] <= wall_of[q - 1])))
         r.fail("a particle-wall record refers to a wall that does not exist");
   // values the time loop can use: a crafted file with a correct checksum is refused here too
   if (!std::isfinite(s.time) || s.time < 0.0)
@@ -437,16 +466,17 @@ void decode_checkpoint(const std::string& bytes, const std::string& origin, Syst
   t.active = std::move(active);
   s.wall_table.walls = walls;
   s.wall_table.rolling = !wall_rolling.empty();
-  s.wall_table.meshes = version >= 8;
+  s.wall_table.meshes = mesh_section;
   s.wall_table.start = std::move(wall_start);
   s.wall_table.wall = std::move(wall_of);
   s.wall_table.finish_topology();
-  if (version >= 8) {
+  if (mesh_section) {
     s.wall_table.mesh_feature = std::move(mesh_feature);
     s.wall_table.mesh_point = std::move(mesh_point);
     s.wall_table.mesh_normal = std::move(mesh_normal);
   }
   s.mesh_rebuild_due = mesh_rebuild_due != 0;
+  s.servo_states = std::move(servo_states);
   s.wall_table.record = std::move(wall_records);
   s.wall_table.gap = std::move(wall_gap);
   s.wall_table.active = std::move(wall_active);

@@ -24,8 +24,10 @@ namespace wetdem {
 // (7: with the species of each particle, written where any particle is of another species
 // than the first; else 6. 8: with the mesh walls' slots (their features, contact points and
 // normals, WallTable) and whether a list build is due for them, written where the case has a
-// mesh wall, with the species always; else 7 or 6)
-inline constexpr std::uint32_t checkpoint_format_version = 8;
+// mesh wall, with the species always; else 7 or 6. 9: with the servo walls' state
+// (displacement, speed, last load), written where the case has a servo wall, with the species
+// always and a flag saying whether the mesh section follows; else 8, 7 or 6)
+inline constexpr std::uint32_t checkpoint_format_version = 9;
 
 struct CheckpointMeta {
   std::string case_text;                            // resolved case file (TOML)

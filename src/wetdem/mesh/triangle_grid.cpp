@@ -60,6 +60,14 @@ TriangleGrid::TriangleGrid(const TriangleMesh& mesh, double reach, double cell_s
         Vec3{std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})} + r};
     longest[t] = std::sqrt(std::max({norm2(b - a), norm2(c - b), norm2(a - c)}));
   }
+  centre_.resize(n);
+  bound_.resize(n);
+  for (std::size_t t = 0; t < n; ++t) {
+    const Vec3 &a = mesh.corner(t, 0), &b = mesh.corner(t, 1), &c = mesh.corner(t, 2);
+    centre_[t] = (1.0 / 3.0) * (a + b + c);
+    bound_[t] =
+        std::sqrt(std::max({norm2(a - centre_[t]), norm2(b - centre_[t]), norm2(c - centre_[t])}));
+  }
   const Vec3 grow{reach, reach, reach};
   origin_ = mesh.lower - grow;
   const Vec3 extent = mesh.upper + grow - origin_;
@@ -187,7 +195,7 @@ void TriangleGrid::triangles_within(const TriangleMesh& mesh, const Vec3& x, dou
   if (!(d >= 0.0) || list_.empty()) return;
   if (d <= reach_) {
     for (const std::uint32_t t : candidates(x))
-      if (distance_to_triangle(mesh, t, x) <= d) out.push_back(t);
+      if (!beyond(t, x, d) && distance_to_triangle(mesh, t, x) <= d) out.push_back(t);
     return;
   }
   // the cells of the cube of half-side d - reach about x, clamped to the grid
@@ -212,7 +220,9 @@ void TriangleGrid::triangles_within(const TriangleMesh& mesh, const Vec3& x, dou
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   out.erase(std::remove_if(out.begin(), out.end(),
-                           [&](std::uint32_t t) { return distance_to_triangle(mesh, t, x) > d; }),
+                           [&](std::uint32_t t) {
+                             return beyond(t, x, d) || distance_to_triangle(mesh, t, x) > d;
+                           }),
             out.end());
 }
 

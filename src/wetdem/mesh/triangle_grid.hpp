@@ -14,9 +14,10 @@
 //  * candidates(x): the triangles binned in x's cell, a superset of those within reach of x,
 //    ascending; nothing to merge, a pointer range.
 //  * triangles_within(x, d): exactly those within distance d of x (the nearest point of each
-//    candidate checked), ascending. For d <= reach that is a filter of x's cell; for d > reach the
-//    cells of the cube of half-side d - reach about x are merged (a triangle within d of x has a
-//    point within reach of some point within d - reach of x).
+//    candidate checked, unless its bounding sphere is already farther than d), ascending. For d <=
+//    reach that is a filter of x's cell; for d > reach the cells of the cube of half-side d - reach
+//    about x are merged (a triangle within d of x has a point within reach of some point within d -
+//    reach of x).
 // The cell side: by default max(reach, the median of the triangles' longest edges), a cell then
 // holds a few triangles of a uniform mesh, and a small triangle few cells; it is raised until the
 // binning needs fewer than 64 entries per triangle plus 2^22.
@@ -70,6 +71,15 @@ class TriangleGrid {
   std::int64_t dims_[3] = {0, 0, 0};
   std::unordered_map<std::uint64_t, CellRange> cell_start_;
   std::vector<std::uint32_t> list_;
+  // each triangle's bounding sphere (the centre of its corners, the farthest corner from it):
+  // a candidate whose sphere lies farther than d from x is not within d, and its nearest point
+  // is not computed (triangles_within)
+  std::vector<Vec3> centre_;
+  std::vector<double> bound_;
+  bool beyond(std::uint32_t t, const Vec3& x, double d) const {
+    const double far = (d + bound_[t]) * (1.0 + 1e-9) + 1e-15;  // (rounding: never too soon)
+    return norm2(x - centre_[t]) > far * far;
+  }
 };
 
 }  // namespace wetdem

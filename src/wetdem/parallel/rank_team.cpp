@@ -10,6 +10,9 @@ std::string not_on_ranks(const Model& m) {
            "not periodic)";
   if (m.outflow.enabled) return "an outlet (outflow.*)";
   if (m.pour.enabled) return "pouring (pour.*)";
+  for (const Wall& w : m.walls)
+    if (w.servo.on())
+      return "a servo wall ('" + w.name + "': its load would be summed over the ranks each step)";
   return {};
 }
 

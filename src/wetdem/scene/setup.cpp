@@ -585,10 +585,18 @@ PeriodicBox build_periodic_box(const Config& c, const Model& m) {
     box.lower[k] = l[k];
     box.length[k] = h[k] - l[k];
   }
-  if (m.drum.enabled && !plates && !box.periodic[2])
+  const bool drum_meshes = std::any_of(m.walls.begin(), m.walls.end(), [](const Wall& w) {
+    return w.turns_with_drum && w.shape == WallShape::Mesh;
+  });
+  if (m.drum.enabled && !plates && !box.periodic[2] && !drum_meshes)
     throw InputError(
         "drum.end_plates = false leaves the drum open at its ends; it needs domain.periodic "
-        "= \"z\" (a drum slice periodic along its axis)");
+        "= \"z\" (a drum slice periodic along its axis) or a mesh [[wall]] with turns_with_drum "
+        "= true that closes it");
+  if (m.drum.enabled && !c.get_bool("drum.cylinder") && !drum_meshes)
+    throw InputError(
+        "drum.cylinder = false leaves the drum without its cylinder; it needs a mesh [[wall]] "
+        "with turns_with_drum = true that stands for it (the drum as a turning mesh)");
   // a wall must repeat with the period: planes parallel to the periodic axes, cylinders along them
   for (const Wall& w : m.walls) {
     const double* n = &w.normal.x;
@@ -1034,6 +1042,12 @@ Model build_model(const Config& c) {
     w.motion.angular_velocity = ws.motion_angular_velocity;
     w.motion.angle_amplitude = radians(ws.motion_angle_amplitude);
     w.turns_with_drum = ws.turns_with_drum;
+    if (ws.servo_force > 0.0) {
+      w.servo.force = ws.servo_force;
+      w.servo.axis = (1.0 / norm(ws.servo_axis)) * ws.servo_axis;
+      w.servo.max_speed = ws.servo_max_speed;
+      w.servo.gain = ws.servo_gain;  // (0: set below, from the stiffness and the time step)
+    }
     if (ws.turns_with_drum && !m.drum.enabled)
       throw InputError(fmt::format(
           "wall '{}' has turns_with_drum = true, but the case has no drum (drum.enabled = false)",
@@ -1138,7 +1152,13 @@ Model build_model(const Config& c) {
   // (a turning mesh: its farthest vertex from the pivot sets its top speed)
   for (Wall& w : m.walls) {
     const bool drum_mesh = w.turns_with_drum && w.shape == WallShape::Mesh;
-    if (!w.motion.moves() && !drum_mesh) continue;
+    if (w.servo.on()) {
+      // the default gain: a time constant of 20 steps against one particle-wall contact
+      const double k = m.particle_wall.stiffness > 0.0 ? m.particle_wall.stiffness : 1e6;
+      if (!(w.servo.gain > 0.0)) w.servo.gain = 0.05 / (k * m.dt);
+      w.posed = w.shape == WallShape::Mesh;
+    }
+    if (!w.motion.moves() && !drum_mesh && !w.servo.on()) continue;
     double arm = 0.0;
     const Vec3 axis = drum_mesh ? Vec3{0, 0, 1} : w.motion.axis;
     if (w.shape == WallShape::Mesh)
@@ -1146,7 +1166,9 @@ Model build_model(const Config& c) {
         const Vec3 from_pivot = v - w.home;
         arm = std::max(arm, norm(from_pivot - dot(from_pivot, axis) * axis));
       }
-    const double top_speed = drum_mesh ? m.drum.angular_speed * arm : w.motion.top_speed(arm);
+    const double top_speed = drum_mesh      ? m.drum.angular_speed * arm
+                             : w.servo.on() ? w.servo.max_speed
+                                            : w.motion.top_speed(arm);
     w.top_speed = top_speed;
     const double per_step = top_speed * m.dt;
     if (!(per_step > 0.0)) continue;

@@ -65,6 +65,9 @@ struct Wall {
   // pivot `point`) moves the geometry of meshes only; an analytic wall's surface may turn
   // (angular_velocity), which is exact for a cylinder, cone or orifice about its own axis.
   WallMotion motion;
+  // A servo (walls/wall_motion.hpp): the wall translates along servo.axis to hold servo.force;
+  // its state is System::servo_states (point = home + d axis, velocity = home_velocity + u axis).
+  WallServo servo;
   Vec3 home, home_velocity;
   // A mesh that moves (`posed`: a motion, or it turns with the drum) is queried in its own frame,
   // where its triangles were placed: a point x now lies at turn^T (x - point) + home there, and a

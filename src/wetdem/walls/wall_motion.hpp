@@ -84,4 +84,35 @@ struct WallMotion {
   }
 };
 
+// A servo wall (issue 39: a piston compressing a bed to a pressure, LIGGGHTS' fix servo): the
+// wall translates along its unit `axis` (the direction it advances into the particles) at the
+// speed a proportional controller sets from the load L the particles put on it, its force
+// against the axis, L = -F_wall . axis (the last force pass):
+//   u = clamp(g (F_set - L), -u_max, u_max),      d += u dt      (each step, before its pass)
+// (L measured after each pass and kept in the state, so a resumed run steps as the uninterrupted
+// one)
+// F_set the force to hold, g the gain [m/(s N)], u_max the top speed. The displacement integrates
+// the error, so a bed that comes to rest is held at L = F_set exactly (the steady state); the
+// time constant is 1 / (g k_eff), k_eff the stiffness of the contacts it presses on, and the loop
+// is stable for g k_eff dt < 2. The displacement and the speed are state (kept in checkpoints).
+struct WallServo {
+  double force = 0.0;      // F_set [N]; 0: no servo
+  Vec3 axis{0, -1, 0};     // [-], unit
+  double max_speed = 0.0;  // u_max [m/s]
+  double gain = 0.0;       // g [m/(s N)]
+
+  bool on() const { return force > 0.0; }
+  double speed(double load) const {
+    return std::clamp(gain * (force - load), -max_speed, max_speed);
+  }
+};
+
+// A servo wall's state: its displacement along the axis from its place, its speed, and the load
+// of the last force pass (which sets the next step's speed).
+struct ServoState {
+  double displacement = 0.0;  // [m]
+  double speed = 0.0;         // [m/s]
+  double load = 0.0;          // [N]
+};
+
 }  // namespace wetdem
