@@ -18,3 +18,8 @@ endif()
 # What compressing a run's outputs costs and saves, on a run directory written uncompressed.
 add_executable(wetdem_bench_outputs output_compression.cpp)
 target_link_libraries(wetdem_bench_outputs PRIVATE wetdem_core wetdem_warnings)
+
+# What a mesh wall's size costs a contact query (1e3 against 1e5 and 1e6 triangles, the same
+# contacts; docs/performance.md).
+add_executable(wetdem_bench_mesh mesh_size.cpp)
+target_link_libraries(wetdem_bench_mesh PRIVATE wetdem_core wetdem_warnings)
