@@ -47,6 +47,7 @@ set(WETDEM_CORE_SOURCES
   wetdem/study/scheduler.cpp
   wetdem/study/study.cpp
   wetdem/walls/mesh_wall.cpp
+  wetdem/walls/motion_table.cpp
 )
 # the figures scripts of `wetdem analyze` and `wetdem study`, built into the binary
 set(WETDEM_FIGURES_SCRIPT ${PROJECT_SOURCE_DIR}/scripts/wetdem_figures.py)

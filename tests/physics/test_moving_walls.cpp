@@ -32,6 +32,7 @@
 #include "wetdem/engine/wall_loads.hpp"
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/snapshot.hpp"
+#include "wetdem/walls/motion_table.hpp"
 
 using namespace wetdem;
 using namespace wetdem::test;
@@ -535,4 +536,79 @@ TEST(ServoWalls, AServoWithoutATopSpeedOrWithAMotionIsRefused) {
                            "motion_velocity = [0.0, -0.1, 0.0]\n";
   expect_has(input_error([&] { Config::from_string(both, "<lid>"); }),
              {"wall 'lid' is a servo wall", "allowed: one of them"});
+}
+
+TEST(MotionTables, InterpolateBetweenTheirRowsAndHoldOutside) {
+  const std::string file = write_test_file(
+      "stroke.csv",
+      "# a stroke: 1 mm along x in 1 s, then 2 mm along y and a quarter turn in the next\n"
+      "time,x,y,z,angle\n0,0,0,0,0\n1.0,0.001,0,0,0\n2.0, 0.001, 0.002, 0, 90\n");
+  const MotionTable t = read_motion_table(file);
+  ASSERT_EQ(t.time.size(), 3u);
+  EXPECT_NEAR(t.displacement_at(0.5).x, 0.0005, 1e-18);
+  EXPECT_NEAR(t.velocity_at(0.5).x, 0.001, 1e-15);
+  EXPECT_NEAR(t.displacement_at(1.5).y, 0.001, 1e-18);
+  EXPECT_NEAR(t.velocity_at(1.5).y, 0.002, 1e-15);
+  EXPECT_EQ(t.velocity_at(1.5).x, 0.0);
+  EXPECT_NEAR(t.angle_at(1.5), pi / 4, 1e-15);
+  EXPECT_NEAR(t.angular_velocity_at(1.5), pi / 2, 1e-15);
+  // held at the last row after the table, at rest
+  EXPECT_EQ(t.displacement_at(3.0).y, 0.002);
+  EXPECT_EQ(norm(t.velocity_at(3.0)), 0.0);
+  EXPECT_EQ(t.angular_velocity_at(3.0), 0.0);
+  EXPECT_TRUE(t.turns());
+  EXPECT_NEAR(t.top_speed(), 0.002, 1e-15);
+  EXPECT_NEAR(t.top_rate(), pi / 2, 1e-15);
+}
+
+TEST(MotionTables, APistonFromATableFeelsTheSpringsInSeries) {
+  // the piston of MovingWalls.APistonPressingABeadOnAFloorFeelsTheSpringsInSeries, its stroke
+  // a table: down at 1 mm/s from t = 0 to 20 ms
+  const double v = 1e-3;
+  const std::string table = write_test_file(
+      "piston.csv", fmt::format("time,x,y,z\n0,0,0,0\n0.02,0,{:.17g},0\n", -v * 0.02));
+  const std::string walls =
+      plane_wall("floor", {0, 0, 0}, {0, 1, 0}, false) +
+      fmt::format(
+          "[[wall]]\nname = \"piston\"\ntype = \"plane\"\npoint = [0.0, {:.17g}, 0.0]\n"
+          "normal = [0.0, -1.0, 0.0]\nmotion_table = \"{}\"\n",
+          2.0 * r_p, table);
+  System s = make_scene(scene_config(walls, {"liquid.enabled=false"}),
+                        {{0, {0.0, r_p, 0.0}, {}, {}, r_p, 0.0}});
+  ASSERT_GT(s.model.wall_rebuild_every, 0u);
+  const double k = s.model.particle_wall.stiffness, gamma = s.model.particle_wall.damping;
+  s.advance_many(4000);
+  const double t = s.time;
+  const std::vector<WallLoad> loads = wall_loads(s);
+  const double expected = k * v * t / 2.0 + gamma * v / 2.0;
+  EXPECT_NEAR(loads[1].force().y, expected, 0.01 * expected);
+  EXPECT_NEAR(s.model.walls[1].point.y, 2.0 * r_p - v * t, 1e-15);
+}
+
+TEST(MotionTables, BadTablesAreRefusedNamingTheLineAndTheValue) {
+  auto refused = [](const std::string& name, const std::string& text) {
+    const std::string file = write_test_file(name, text);
+    return input_error([&] { read_motion_table(file); });
+  };
+  expect_has(refused("header.csv", "t,x,y,z\n0,0,0,0\n1,0,0,0\n"),
+             {"header.csv' line 1", "the header is \"t,x,y,z\"", "allowed: time,x,y,z"});
+  expect_has(refused("width.csv", "time,x,y,z\n0,0,0,0\n1,0,0\n"),
+             {"width.csv' line 3", "3 fields, the header has 4"});
+  expect_has(refused("word.csv", "time,x,y,z\n0,0,0,0\n1,0,one,0\n"),
+             {"word.csv' line 3", "field 3 is \"one\"", "a finite number"});
+  expect_has(refused("back.csv", "time,x,y,z\n0,0,0,0\n1,0,0,0\n0.5,0,0,0\n"),
+             {"back.csv' line 4", "time 0.5 s is not after", "strictly increasing"});
+  expect_has(refused("short.csv", "time,x,y,z\n0,0,0,0\n"), {"has 1 rows", "at least two"});
+  expect_has(input_error([&] { read_motion_table("/nonexistent/stroke.csv"); }),
+             {"'/nonexistent/stroke.csv' cannot be read"});
+  // an angle column that turns a plane
+  const std::string turning =
+      write_test_file("turning.csv", "time,x,y,z,angle\n0,0,0,0,0\n1,0,0,0,10\n");
+  const std::string gate = plane_wall("gate", {0, 0.01, 0}, {0, -1, 0}, false) +
+                           fmt::format("motion_table = \"{}\"\n", turning);
+  expect_has(input_error([&] {
+               make_scene(scene_config(gate, {"liquid.enabled=false"}),
+                          {{0, {0.0, 0.005, 0.0}, {}, {}, r_p, 0.0}});
+             }),
+             {"wall 'gate' is a plane", "turns it", "only a mesh's geometry turns"});
 }

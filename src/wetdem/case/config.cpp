@@ -808,6 +808,14 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
     w.motion_start = get_num(0, 1e9);
   } else if (k == "motion_end") {
     w.motion_end = get_num(0, 1e9);
+  } else if (k == "motion_table") {
+    const auto f = wv.value<std::string>();
+    if (!f || f->empty())
+      throw InputError(fmt::format(
+          "{}: wall.motion_table = {} is not allowed (allowed: the path of a CSV file in quotes, "
+          "relative to the case file's directory)",
+          loc, show(wv)));
+    w.motion_table = *f;
   } else if (k == "motion_axis") {
     w.motion_axis = get_vec();
   } else if (k == "motion_angular_velocity") {
@@ -832,8 +840,8 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
         "angle, size, velocity, angular_velocity, bridges, bridge_force_factor, motion_velocity, "
         "motion_amplitude, motion_frequency, motion_start, motion_end; a mesh's file, scale, "
         "translate, rotation_axis, rotation_angle, closed, motion_axis, motion_angular_velocity, "
-        "motion_angle_amplitude, turns_with_drum, servo_force, servo_axis, servo_max_speed, "
-        "servo_gain",
+        "motion_angle_amplitude, motion_table, turns_with_drum, servo_force, servo_axis, "
+        "servo_max_speed, servo_gain",
         loc, k));
   }
 }
@@ -861,6 +869,10 @@ void check_wall(const WallSpec& w, const std::string& origin) {
         "angular_velocity: a turning mesh's surface moves with its turn; leave angular_velocity "
         "out",
         origin, w.name));
+  if (w.turns_with_drum && !w.motion_table.empty())
+    throw InputError(fmt::format(
+        "{}: wall '{}' turns with the drum and has a motion_table; allowed: one of them", origin,
+        w.name));
   if (w.turns_with_drum && (turns || norm2(w.angular_velocity) > 0.0))
     throw InputError(fmt::format(
         "{}: wall '{}' turns with the drum and has its own turn (motion_angular_velocity, "
@@ -876,7 +888,8 @@ void check_wall(const WallSpec& w, const std::string& origin) {
     if (norm(w.servo_axis) == 0.0)
       throw InputError(fmt::format("{}: wall '{}' has a zero servo_axis", origin, w.name));
     const bool moves = norm2(w.motion_velocity) > 0.0 ||
-                       (norm2(w.motion_amplitude) > 0.0 && w.motion_frequency > 0.0);
+                       (norm2(w.motion_amplitude) > 0.0 && w.motion_frequency > 0.0) ||
+                       !w.motion_table.empty();
     if (moves || turns || w.turns_with_drum)
       throw InputError(fmt::format(
           "{}: wall '{}' is a servo wall (servo_force) and has a prescribed motion (motion_* or "
@@ -1079,6 +1092,7 @@ bool is_wall_key(const std::string& key) {
                               "motion_axis",
                               "motion_angular_velocity",
                               "motion_angle_amplitude",
+                              "motion_table",
                               "turns_with_drum",
                               "servo_force",
                               "servo_axis",
@@ -1381,8 +1395,10 @@ void Config::write(std::ostream& os, bool with_comments) const {
     const bool moves = norm2(w.motion_velocity) > 0.0 || norm2(w.motion_amplitude) > 0.0 ||
                        w.motion_frequency > 0.0 || w.motion_start > 0.0 ||
                        std::isfinite(w.motion_end) || w.motion_angular_velocity != 0.0 ||
-                       w.motion_angle_amplitude != 0.0;
+                       w.motion_angle_amplitude != 0.0 || !w.motion_table.empty();
     if (moves) {
+      if (!w.motion_table.empty())
+        os << "\nmotion_table = " << format_value(ConfigValue{w.motion_table});
       os << "\nmotion_velocity = " << format_value(ConfigValue{w.motion_velocity})
          << "\nmotion_amplitude = " << format_value(ConfigValue{w.motion_amplitude})
          << "\nmotion_frequency = " << format_value(ConfigValue{w.motion_frequency})

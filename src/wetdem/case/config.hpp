@@ -78,6 +78,7 @@ struct WallSpec {
   double motion_end = std::numeric_limits<double>::infinity();
   // a mesh's turn about motion_axis through `point`: a constant rate and an oscillation's
   // amplitude at motion_frequency [rad/s, deg]
+  std::string motion_table;  // a CSV of times, displacements (and a mesh's angles)
   Vec3 motion_axis{0, 0, 1};
   double motion_angular_velocity = 0.0, motion_angle_amplitude = 0.0;
   // a drum wall: turns with the drum schedule about z through the origin (a mesh: its geometry)

@@ -678,12 +678,18 @@ std::string resolved_case_text(const Config& config) {
     if (f.is_relative()) f = fs::absolute(fs::path(config.base_dir()) / f);
     resolved.set("particles.file=" + fmt::format("\"{}\"", f.string()));
   }
-  // (mesh walls' STL files likewise: the case is read back from the run's directory)
-  for (const WallSpec& w : config.walls()) {
-    if (w.type != "mesh") continue;
-    fs::path f = w.file;
+  // (mesh walls' STL files and motion tables likewise: the case is read back from the run's
+  // directory)
+  auto absolute = [&](const std::string& file) {
+    fs::path f = file;
     if (f.is_relative()) f = fs::absolute(fs::path(config.base_dir()) / f).lexically_normal();
-    resolved.set(fmt::format("wall.{}.file=\"{}\"", w.name, f.string()));
+    return f.string();
+  };
+  for (const WallSpec& w : config.walls()) {
+    if (w.type == "mesh")
+      resolved.set(fmt::format("wall.{}.file=\"{}\"", w.name, absolute(w.file)));
+    if (!w.motion_table.empty())
+      resolved.set(fmt::format("wall.{}.motion_table=\"{}\"", w.name, absolute(w.motion_table)));
   }
   return resolved.to_string(false);
 }

@@ -19,6 +19,7 @@
 #include "wetdem/scene/scene_kind.hpp"
 #include "wetdem/scene/species.hpp"
 #include "wetdem/walls/mesh_wall.hpp"
+#include "wetdem/walls/motion_table.hpp"
 
 namespace wetdem {
 
@@ -1041,6 +1042,22 @@ Model build_model(const Config& c) {
         norm(ws.motion_axis) > 0.0 ? (1.0 / norm(ws.motion_axis)) * ws.motion_axis : Vec3{0, 0, 1};
     w.motion.angular_velocity = ws.motion_angular_velocity;
     w.motion.angle_amplitude = radians(ws.motion_angle_amplitude);
+    if (!ws.motion_table.empty()) {
+      std::filesystem::path file = ws.motion_table;
+      if (file.is_relative()) file = std::filesystem::path(c.base_dir()) / file;
+      auto table = std::make_shared<const MotionTable>(read_motion_table(file.string()));
+      if (table->turns() && ws.type != "mesh")
+        throw InputError(fmt::format(
+            "wall '{}' is a {}: its motion_table '{}' turns it (an angle column that is not 0), "
+            "and only a mesh's geometry turns",
+            ws.name, ws.type, ws.motion_table));
+      if (table->turns() && norm2(ws.angular_velocity) > 0.0)
+        throw InputError(fmt::format(
+            "wall '{}' turns (its motion_table's angles) and has an angular_velocity: a turning "
+            "mesh's surface moves with its turn; leave angular_velocity out",
+            ws.name));
+      w.motion.table = std::move(table);
+    }
     w.turns_with_drum = ws.turns_with_drum;
     if (ws.servo_force > 0.0) {
       w.servo.force = ws.servo_force;

@@ -12,11 +12,18 @@
 // with c the wall's pivot (its `point`), and moves with u + w axis x (x - c - d). At rest at its
 // place before t_start and where it got to after t_end. A pure function of the time, so a resumed
 // run moves it as the run that never stopped.
+// A motion may also come from a table of times (`motion_table`, a CSV file: time, x, y, z and,
+// for a mesh, angle), the displacement and the angle interpolated linearly between its rows and
+// held at the first row before it and at the last after it; its velocity is the slope of the
+// row interval it falls in (0 outside the table). The table's motion adds to the one above.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "wetdem/core/constants.hpp"
 #include "wetdem/core/vec3.hpp"
@@ -42,6 +49,68 @@ struct Rotation {
   Vec3 apply_inverse(const Vec3& v) const { return v.x * r[0] + v.y * r[1] + v.z * r[2]; }
 };
 
+// A motion from a table of times (walls/motion_table.cpp reads it): rows of strictly increasing
+// time [s], the displacement [m] and the angle about the motion's axis [rad] there.
+struct MotionTable {
+  std::string file;
+  std::vector<double> time, angle;
+  std::vector<Vec3> displacement;
+
+  bool turns() const {
+    return std::any_of(angle.begin(), angle.end(), [](double a) { return a != 0.0; });
+  }
+  bool translates() const {
+    return std::any_of(displacement.begin(), displacement.end(),
+                       [](const Vec3& d) { return norm2(d) > 0.0; });
+  }
+  // the row interval [k, k + 1] that holds t (t within the table), else -1
+  std::ptrdiff_t interval(double t) const {
+    if (time.size() < 2 || !(t >= time.front() && t < time.back())) return -1;
+    return std::upper_bound(time.begin(), time.end(), t) - time.begin() - 1;
+  }
+  Vec3 displacement_at(double t) const {
+    if (time.empty()) return {};
+    if (t <= time.front()) return displacement.front();
+    if (t >= time.back()) return displacement.back();
+    const auto k = static_cast<std::size_t>(interval(t));
+    const double f = (t - time[k]) / (time[k + 1] - time[k]);
+    return displacement[k] + f * (displacement[k + 1] - displacement[k]);
+  }
+  Vec3 velocity_at(double t) const {
+    const std::ptrdiff_t k = interval(t);
+    if (k < 0) return {};
+    const auto j = static_cast<std::size_t>(k);
+    return (1.0 / (time[j + 1] - time[j])) * (displacement[j + 1] - displacement[j]);
+  }
+  double angle_at(double t) const {
+    if (time.empty()) return 0.0;
+    if (t <= time.front()) return angle.front();
+    if (t >= time.back()) return angle.back();
+    const auto k = static_cast<std::size_t>(interval(t));
+    const double f = (t - time[k]) / (time[k + 1] - time[k]);
+    return angle[k] + f * (angle[k + 1] - angle[k]);
+  }
+  double angular_velocity_at(double t) const {
+    const std::ptrdiff_t k = interval(t);
+    if (k < 0) return 0.0;
+    const auto j = static_cast<std::size_t>(k);
+    return (angle[j + 1] - angle[j]) / (time[j + 1] - time[j]);
+  }
+  // the largest speed over its intervals, translation and turn apart [m/s, rad/s]
+  double top_speed() const {
+    double v = 0.0;
+    for (std::size_t j = 0; j + 1 < time.size(); ++j)
+      v = std::max(v, norm(displacement[j + 1] - displacement[j]) / (time[j + 1] - time[j]));
+    return v;
+  }
+  double top_rate() const {
+    double w = 0.0;
+    for (std::size_t j = 0; j + 1 < time.size(); ++j)
+      w = std::max(w, std::fabs(angle[j + 1] - angle[j]) / (time[j + 1] - time[j]));
+    return w;
+  }
+};
+
 struct WallMotion {
   Vec3 velocity;                                         // v [m/s]
   Vec3 amplitude;                                        // A [m]
@@ -51,36 +120,50 @@ struct WallMotion {
   double frequency = 0.0;                                // f [Hz]
   double start = 0.0;                                    // t_start [s]
   double end = std::numeric_limits<double>::infinity();  // t_end [s]
+  std::shared_ptr<const MotionTable> table;              // (none: null)
 
   bool translates() const {
-    return norm2(velocity) > 0.0 || (norm2(amplitude) > 0.0 && frequency > 0.0);
+    return norm2(velocity) > 0.0 || (norm2(amplitude) > 0.0 && frequency > 0.0) ||
+           (table && table->translates());
   }
   bool turns() const {
-    return angular_velocity != 0.0 || (angle_amplitude != 0.0 && frequency > 0.0);
+    return angular_velocity != 0.0 || (angle_amplitude != 0.0 && frequency > 0.0) ||
+           (table && table->turns());
   }
   bool moves() const { return translates() || turns(); }
   double tau(double t) const { return std::clamp(t - start, 0.0, end - start); }
   Vec3 displacement(double t) const {
     const double s = tau(t);
-    return s * velocity + std::sin(2.0 * pi * frequency * s) * amplitude;
+    const Vec3 d = s * velocity + std::sin(2.0 * pi * frequency * s) * amplitude;
+    return table ? d + table->displacement_at(t) : d;
   }
   Vec3 velocity_at(double t) const {
-    if (!(t > start && t < end)) return {};
-    return velocity + (2.0 * pi * frequency * std::cos(2.0 * pi * frequency * tau(t))) * amplitude;
+    const Vec3 u =
+        t > start && t < end
+            ? velocity +
+                  (2.0 * pi * frequency * std::cos(2.0 * pi * frequency * tau(t))) * amplitude
+            : Vec3{};
+    return table ? u + table->velocity_at(t) : u;
   }
   double angle(double t) const {
     const double s = tau(t);
-    return angular_velocity * s + angle_amplitude * std::sin(2.0 * pi * frequency * s);
+    const double phi = angular_velocity * s + angle_amplitude * std::sin(2.0 * pi * frequency * s);
+    return table ? phi + table->angle_at(t) : phi;
   }
   double angular_velocity_at(double t) const {
-    if (!(t > start && t < end)) return 0.0;
-    return angular_velocity +
-           2.0 * pi * frequency * angle_amplitude * std::cos(2.0 * pi * frequency * tau(t));
+    const double w = t > start && t < end
+                         ? angular_velocity + 2.0 * pi * frequency * angle_amplitude *
+                                                  std::cos(2.0 * pi * frequency * tau(t))
+                         : 0.0;
+    return table ? w + table->angular_velocity_at(t) : w;
   }
   // the largest speed a point of the wall at most `arm` [m] from the pivot reaches [m/s]
   double top_speed(double arm = 0.0) const {
+    const double rate = std::fabs(angular_velocity) +
+                        2.0 * pi * frequency * std::fabs(angle_amplitude) +
+                        (table ? table->top_rate() : 0.0);
     return norm(velocity) + 2.0 * pi * frequency * norm(amplitude) +
-           (std::fabs(angular_velocity) + 2.0 * pi * frequency * std::fabs(angle_amplitude)) * arm;
+           (table ? table->top_speed() : 0.0) + rate * arm;
   }
 };
 
