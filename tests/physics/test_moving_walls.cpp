@@ -37,6 +37,33 @@
 using namespace wetdem;
 using namespace wetdem::test;
 
+namespace {
+// the four side walls of a 20 mm box about the y axis
+std::string box_sides() {
+  return plane_wall("left", {-0.01, 0, 0}, {1, 0, 0}, false) +
+         plane_wall("right", {0.01, 0, 0}, {-1, 0, 0}, false) +
+         plane_wall("back", {0, 0, -0.01}, {0, 0, 1}, false) +
+         plane_wall("front", {0, 0, 0.01}, {0, 0, -1}, false);
+}
+// wet beads (400 nl films) on a 6 x 6 grid 3 mm apart in the box, `layers` layers 2.6 mm apart
+// from 1.5 mm up, each bead a little off the grid (so the bed does not stand in columns)
+std::vector<Ball> wet_grid(int layers) {
+  std::vector<Ball> balls;
+  std::uint32_t id = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < layers; ++j)
+      for (int l = 0; l < 6; ++l)
+        balls.push_back(
+            {id++,
+             {-0.0075 + 0.003 * i + 1e-5 * j, 0.0015 + 0.0026 * j, -0.0075 + 0.003 * l + 1e-5 * i},
+             {},
+             {},
+             r_p,
+             4e-10});
+  return balls;
+}
+}  // namespace
+
 TEST(WallMotion, DisplacementAndVelocityByHand) {
   WallMotion m;
   m.velocity = {0.0, -0.1, 0.0};
@@ -94,25 +121,11 @@ Config shaken_bed() {
   std::string walls = plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true);
   walls +=
       "motion_amplitude = [0.0002, 0.0001, 0.0]\nmotion_frequency = 40.0\nmotion_start = 0.01\n";
-  walls += plane_wall("left", {-0.01, 0, 0}, {1, 0, 0}, false);
-  walls += plane_wall("right", {0.01, 0, 0}, {-1, 0, 0}, false);
-  walls += plane_wall("back", {0, 0, -0.01}, {0, 0, 1}, false);
-  walls += plane_wall("front", {0, 0, 0.01}, {0, 0, -1}, false);
+  walls += box_sides();
   return scene_config(walls, {"simulation.gravity=[0.0, -9.81, 0.0]", "liquid.enabled=true"});
 }
 System shaken_start() {
-  std::vector<Ball> balls;
-  std::uint32_t id = 0;
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 5; ++j)
-      for (int l = 0; l < 6; ++l)
-        balls.push_back(
-            {id++,
-             {-0.0075 + 0.003 * i + 1e-5 * j, 0.0015 + 0.0026 * j, -0.0075 + 0.003 * l + 1e-5 * i},
-             {},
-             {},
-             r_p,
-             4e-10});
+  const std::vector<Ball> balls = wet_grid(5);
   System s = make_scene(shaken_bed(), balls);
   s.initialize();
   s.advance_many(8000);  // landed, bridged, shaken for 10 ms
@@ -317,28 +330,14 @@ Config stirred_bed() {
   const std::string paddle =
       plate_stl("stirrer", {0, 6.25e-3, 0}, {1, 0, 0}, {0, 1, 0}, 5.75e-3, 4);
   std::string walls = plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true);
-  walls += plane_wall("left", {-0.01, 0, 0}, {1, 0, 0}, false);
-  walls += plane_wall("right", {0.01, 0, 0}, {-1, 0, 0}, false);
-  walls += plane_wall("back", {0, 0, -0.01}, {0, 0, 1}, false);
-  walls += plane_wall("front", {0, 0, 0.01}, {0, 0, -1}, false);
+  walls += box_sides();
   walls += mesh_wall("paddle", paddle,
                      "scale = 1.0\npoint = [0.0, 0.0, 0.0]\nmotion_axis = [0.0, 1.0, 0.0]\n"
                      "motion_angular_velocity = 20.0\nmotion_start = 0.08\nbridges = true\n");
   return scene_config(walls, {"simulation.gravity=[0.0, -9.81, 0.0]", "liquid.enabled=true"});
 }
 System stirred_start() {
-  std::vector<Ball> balls;
-  std::uint32_t id = 0;
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 4; ++j)
-      for (int l = 0; l < 6; ++l)
-        balls.push_back(
-            {id++,
-             {-0.0075 + 0.003 * i + 1e-5 * j, 0.0015 + 0.0026 * j, -0.0075 + 0.003 * l + 1e-5 * i},
-             {},
-             {},
-             r_p,
-             4e-10});
+  const std::vector<Ball> balls = wet_grid(4);
   System s = make_scene(stirred_bed(), balls);
   s.initialize();
   s.advance_many(40000);  // landed and bridged by 80 ms, stirred for 20 ms
@@ -473,10 +472,7 @@ namespace {
 // a wet bed in a box of planes under a servo lid that presses it down with 1 N
 Config pressed_bed() {
   std::string walls = plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true);
-  walls += plane_wall("left", {-0.01, 0, 0}, {1, 0, 0}, false);
-  walls += plane_wall("right", {0.01, 0, 0}, {-1, 0, 0}, false);
-  walls += plane_wall("back", {0, 0, -0.01}, {0, 0, 1}, false);
-  walls += plane_wall("front", {0, 0, 0.01}, {0, 0, -1}, false);
+  walls += box_sides();
   walls += plane_wall("lid", {0, 0.0085, 0}, {0, -1, 0}, false) +
            "servo_force = 1.0\nservo_axis = [0.0, -1.0, 0.0]\nservo_max_speed = 0.05\n";
   return scene_config(walls, {"simulation.gravity=[0.0, -9.81, 0.0]", "liquid.enabled=true"});
@@ -484,18 +480,7 @@ Config pressed_bed() {
 }  // namespace
 
 TEST(ServoWalls, APressedWetBedContinuesBitwiseFromACheckpointOnTwoThreads) {
-  std::vector<Ball> balls;
-  std::uint32_t id = 0;
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int l = 0; l < 6; ++l)
-        balls.push_back(
-            {id++,
-             {-0.0075 + 0.003 * i + 1e-5 * j, 0.0015 + 0.0026 * j, -0.0075 + 0.003 * l + 1e-5 * i},
-             {},
-             {},
-             r_p,
-             4e-10});
+  const std::vector<Ball> balls = wet_grid(3);
   System bed = make_scene(pressed_bed(), balls);
   bed.advance_many(30000);  // 75 ms: the lid came down onto the bed
   const std::string bytes = encode_checkpoint(bed, {});

@@ -161,7 +161,9 @@ cp -r "$work/wet_drum/start" "$run"
 "${mpi[@]}" -np 3 "$wetdem" run --resume "$run" --threads 1 "${quiet[@]}" \
   --set simulation.end_time=$long >>"$work/stop.log" 2>&1 &
 launcher=$!
-for _ in $(seq 200); do
+# (up to 2 min for the ranks to start: on a loaded machine 20 s were once too few, and the
+# signal then came before the ranks had their handlers)
+for _ in $(seq 1200); do
   grep -q "ranks (MPI)" "$run/wetdem.log" 2>/dev/null && break
   sleep 0.1
 done

@@ -68,34 +68,28 @@ struct MotionTable {
     if (time.size() < 2 || !(t >= time.front() && t < time.back())) return -1;
     return std::upper_bound(time.begin(), time.end(), t) - time.begin() - 1;
   }
-  Vec3 displacement_at(double t) const {
-    if (time.empty()) return {};
-    if (t <= time.front()) return displacement.front();
-    if (t >= time.back()) return displacement.back();
+  // a column's value at t, linear between the rows, held outside them
+  template <class T>
+  T at(const std::vector<T>& column, double t) const {
+    if (time.empty()) return T{};
+    if (t <= time.front()) return column.front();
+    if (t >= time.back()) return column.back();
     const auto k = static_cast<std::size_t>(interval(t));
     const double f = (t - time[k]) / (time[k + 1] - time[k]);
-    return displacement[k] + f * (displacement[k + 1] - displacement[k]);
+    return column[k] + f * (column[k + 1] - column[k]);
   }
-  Vec3 velocity_at(double t) const {
+  // a column's slope at t (0 outside the table)
+  template <class T>
+  T slope(const std::vector<T>& column, double t) const {
     const std::ptrdiff_t k = interval(t);
-    if (k < 0) return {};
+    if (k < 0) return T{};
     const auto j = static_cast<std::size_t>(k);
-    return (1.0 / (time[j + 1] - time[j])) * (displacement[j + 1] - displacement[j]);
+    return (1.0 / (time[j + 1] - time[j])) * (column[j + 1] - column[j]);
   }
-  double angle_at(double t) const {
-    if (time.empty()) return 0.0;
-    if (t <= time.front()) return angle.front();
-    if (t >= time.back()) return angle.back();
-    const auto k = static_cast<std::size_t>(interval(t));
-    const double f = (t - time[k]) / (time[k + 1] - time[k]);
-    return angle[k] + f * (angle[k + 1] - angle[k]);
-  }
-  double angular_velocity_at(double t) const {
-    const std::ptrdiff_t k = interval(t);
-    if (k < 0) return 0.0;
-    const auto j = static_cast<std::size_t>(k);
-    return (angle[j + 1] - angle[j]) / (time[j + 1] - time[j]);
-  }
+  Vec3 displacement_at(double t) const { return at(displacement, t); }
+  Vec3 velocity_at(double t) const { return slope(displacement, t); }
+  double angle_at(double t) const { return at(angle, t); }
+  double angular_velocity_at(double t) const { return slope(angle, t); }
   // the largest speed over its intervals, translation and turn apart [m/s, rad/s]
   double top_speed() const {
     double v = 0.0;
