@@ -404,18 +404,24 @@ TEST(MovingMeshes, TurnsThatCannotBeAreRefused) {
              {"wall 'shell' has turns_with_drum = true", "no drum"});
 }
 
+namespace {
+// a plane facing down at height y whose servo presses down (-y) to f_set at most u_max
+std::string servo_lid(const std::string& name, double y, double f_set, double u_max) {
+  return fmt::format(
+      "[[wall]]\nname = \"{}\"\ntype = \"plane\"\npoint = [0.0, {:.17g}, 0.0]\n"
+      "normal = [0.0, -1.0, 0.0]\nservo_force = {:.17g}\n"
+      "servo_axis = [0.0, -1.0, 0.0]\nservo_max_speed = {:.17g}\n",
+      name, y, f_set, u_max);
+}
+}  // namespace
+
 TEST(ServoWalls, AServoPistonHoldsItsForceOnABeadAndTheOverlapsAreItsSprings) {
   // the floor at y = 0, a piston touching the bead's top, its servo pressing down to F_set
   // (no gravity): at rest each contact carries F_set, overlapped by F_set / k, so the piston
   // stands at 2 r - 2 F_set / k
   const double f_set = 0.01;
-  const std::string walls =
-      plane_wall("floor", {0, 0, 0}, {0, 1, 0}, false) +
-      fmt::format(
-          "[[wall]]\nname = \"piston\"\ntype = \"plane\"\npoint = [0.0, {:.17g}, 0.0]\n"
-          "normal = [0.0, -1.0, 0.0]\nservo_force = {:.17g}\n"
-          "servo_axis = [0.0, -1.0, 0.0]\nservo_max_speed = 0.001\n",
-          2.0 * r_p, f_set);
+  const std::string walls = plane_wall("floor", {0, 0, 0}, {0, 1, 0}, false) +
+                            servo_lid("piston", 2.0 * r_p, f_set, 0.001);
   System s = make_scene(scene_config(walls, {"liquid.enabled=false"}),
                         {{0, {0.0, r_p, 0.0}, {}, {}, r_p, 0.0}});
   ASSERT_EQ(s.servo_states.size(), 1u);
@@ -436,13 +442,8 @@ TEST(ServoWalls, AServoLidOnAWetColumnHoldsItsForceAndTheFloorCarriesItAndTheWei
   // 50 bead weights), gravity along -y: at rest the lid carries F_set and the floor
   // F_set + 5 m g (the bridges are internal forces of the column)
   const double f_set = 0.01;
-  const std::string walls =
-      plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true) +
-      fmt::format(
-          "[[wall]]\nname = \"lid\"\ntype = \"plane\"\npoint = [0.0, {:.17g}, 0.0]\n"
-          "normal = [0.0, -1.0, 0.0]\nservo_force = {:.17g}\n"
-          "servo_axis = [0.0, -1.0, 0.0]\nservo_max_speed = 0.01\n",
-          10.0 * r_p + 2e-5, f_set);
+  const std::string walls = plane_wall("floor", {0, 0, 0}, {0, 1, 0}, true) +
+                            servo_lid("lid", 10.0 * r_p + 2e-5, f_set, 0.01);
   std::vector<Ball> column;
   for (std::uint32_t k = 0; k < 5; ++k)
     column.push_back({k, {0.0, (2.0 * k + 1.0) * r_p, 0.0}, {}, {}, r_p, 4e-11});
