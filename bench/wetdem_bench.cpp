@@ -2,6 +2,7 @@
 //
 //   wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] [--scaling-bed KIND]
 //                [--min-particles N] [--max-particles N] [--rebuilds] [--flowing-time T]
+//                [--case FILE]
 //
 // 1. The dry and the wet default drum (thesis Table 1, 25 RPM; wet: case 4, beta 0.6, C_D 0.5)
 //    in steady flow, after settling and 1.5 s of rotation (t = 2 s). These states are simulated
@@ -18,6 +19,8 @@
 //    With the machine's main-memory bandwidth (a triad a[i] = b[i] + s c[i] over 3 x 512 MB, best
 //    of 5, on 1 and 2 threads), which bounds the largest drum.
 // 3. --rebuilds: instead, the list build of the two drums part by part (rebuild_table).
+// --case FILE: time FILE's case (a variant of the default drum: the mesh drum) from the same
+// cached states.
 // --flowing-time T: start from t = T instead of 2 s (cached beside; ctest's bench_smoke runs
 // every part this way in seconds, so that the bench cannot break unseen).
 // Prints a table in Markdown, ready for docs/performance.md.
@@ -109,7 +112,19 @@ Config drum_case(bool wet) {
 // cached state's particles are all of the first species; the numbers of every type are the same).
 int g_species = 1;
 
+// --case FILE: the timed runs are FILE's case (a variant of the default drum with the same
+// number of walls, e.g. cases/mesh/drum_mesh_dry_25rpm.toml: its walls as meshes), started from
+// the cached flowing state of the default drum, as `wetdem run FILE --from` it would be.
+std::string g_case_file;
+
 Config timed_case(bool wet) {
+  if (!g_case_file.empty()) {
+    Config c = Config::from_file(g_case_file);
+    c.set("output.vtu_interval=0");
+    if (!wet) c.set("liquid.enabled=false");
+    for (const auto& s : g_settings) c.set(s);
+    return c;
+  }
   std::string species;
   for (int a = 0; g_species > 1 && a < g_species; ++a)
     species += fmt::format("[[species]]\nname = \"s{}\"\n", a);
@@ -656,6 +671,8 @@ int main(int argc, char** argv) {
         g_settings.push_back(next());
       else if (a == "--species")
         g_species = std::stoi(next());
+      else if (a == "--case")
+        g_case_file = next();
       else if (a == "--profile")
         g_profile = true;
       else if (a == "--rebuilds")
@@ -667,17 +684,21 @@ int main(int argc, char** argv) {
       else if (a == "--flowing-time")
         flowing_time = std::stod(next());
       else {
-        fmt::print(
-            stderr,
-            "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
-            "[--scaling-bed drum|lattice|both] [--min-particles N] [--max-particles N] "
-            "[--only wet|dry] [--threads N] "
-            "[--profile] [--rebuilds] [--set KEY=VALUE] [--species N] [--flowing-time SECONDS]\n");
+        fmt::print(stderr,
+                   "usage: wetdem_bench [--cache DIR] [--steps N] [--repeats R] [--scaling] "
+                   "[--scaling-bed drum|lattice|both] [--min-particles N] [--max-particles N] "
+                   "[--only wet|dry] [--threads N] "
+                   "[--profile] [--rebuilds] [--set KEY=VALUE] [--species N] [--case FILE] "
+                   "[--flowing-time SECONDS]\n");
         return 2;
       }
     }
   } catch (const std::logic_error&) {  // std::stoi and friends: not a number, or out of range
     fmt::print(stderr, "wetdem_bench: {} needs a number\n", option);
+    return 2;
+  }
+  if (!g_case_file.empty() && g_species > 1) {
+    fmt::print(stderr, "wetdem_bench: --case and --species exclude each other\n");
     return 2;
   }
   if (g_species < 1 || g_species > 255) {

@@ -14,7 +14,8 @@ lifters, as in granulators and dryers).
   /usr/bin/python3 scripts/drum_mesh.py OUT_DIR [--diameter 0.121] [--length 0.022]
       [--segments 180] [--spacing 0.004] [--lifters 0 --lifter-height 0.01 --lifter-thickness 0.004]
 
-writes OUT_DIR/drum_cylinder.stl and OUT_DIR/drum_plates.stl (with lifters
+writes OUT_DIR/drum_cylinder.stl, OUT_DIR/drum_front_plate.stl (z = 0) and
+OUT_DIR/drum_back_plate.stl (z = L), the analytic drum's three walls in its order (with lifters
 OUT_DIR/drum_cylinder_lifters.stl in place of the plain cylinder).
 """
 import argparse
@@ -86,12 +87,6 @@ def disc(radius, segments, spacing, z, facing_up):
     return out if facing_up else [(a, c, b) for a, b, c in out]
 
 
-def plates(radius, length, segments, spacing):
-    """The discs at z = 0 (normal +z) and z = L (normal -z)."""
-    return disc(radius, segments, spacing, 0.0, True) + disc(radius, segments, spacing, length,
-                                                             False)
-
-
 def lifter(radius, length, height, thickness, angle):
     """A closed bar on the wall at `angle`: radially from radius - height out to the wall (and a
     little beyond it, so that no gap is left between the bar and the facets), thickness wide,
@@ -138,12 +133,14 @@ def main():
         name = "drum_cylinder_lifters"
     write_stl(os.path.join(a.out, name + ".stl"), f"wetdem {name} D={a.diameter} L={a.length}",
               shell)
-    disc_triangles = plates(r, a.length, a.segments, a.spacing)
-    write_stl(os.path.join(a.out, "drum_plates.stl"), f"wetdem drum_plates D={a.diameter}",
-              disc_triangles)
-    print(f"{a.out}: {name}.stl ({len(shell)} triangles), drum_plates.stl "
-          f"({len(disc_triangles)} triangles)")
-
+    counts = []
+    for name_plate, z, up in (("drum_front_plate", 0.0, True), ("drum_back_plate", a.length, False)):
+        # the disc at z = 0 faces +z, the one at z = L faces -z (into the drum)
+        disc_triangles = disc(r, a.segments, a.spacing, z, up)
+        write_stl(os.path.join(a.out, name_plate + ".stl"),
+                  f"wetdem {name_plate} D={a.diameter} z={z}", disc_triangles)
+        counts.append(f"{name_plate}.stl ({len(disc_triangles)} triangles)")
+    print(f"{a.out}: {name}.stl ({len(shell)} triangles), " + ", ".join(counts))
 
 if __name__ == "__main__":
     main()

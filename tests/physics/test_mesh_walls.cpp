@@ -625,3 +625,58 @@ TEST(MeshWall, ABedInAMeshedBoxContinuesBitwiseFromACheckpoint) {
   std::memcpy(&version, old.data() + 8, 4);
   EXPECT_EQ(version, 6u);
 }
+
+TEST(MeshWall, EachTriangleCarriesTheLoadOfItsContacts) {
+  // a bead resting on the fine floor (1 mm cells, two triangles each) presses its weight on the
+  // one triangle under it; over a shared edge, half on each of the edge's two triangles
+  const std::string fine = floor_stl("loads_floor", 8e-3, 16);
+  const double weight = mass() * 9.81;
+  struct Place {
+    double x, z;
+    int triangles;
+    const char* what;
+  };
+  for (const Place& at :
+       {Place{0.3e-3, -0.2e-3, 1, "over a face"}, Place{0.5e-3, 0.0, 2, "over a shared edge"}}) {
+    const Config c = scene_config(mesh_wall("floor", fine),
+                                  {"simulation.gravity=[0.0, -9.81, 0.0]", "liquid.enabled=false"});
+    System s = make_scene(c, {{0, {at.x, r_p, at.z}, {}, {}, r_p, 0.0}});
+    s.advance_many(80000);  // 0.2 s: the bounce damped out
+    const TriangleLoads loads = mesh_triangle_loads(s, 0);
+    ASSERT_EQ(loads.force.size(), s.model.walls[0].mesh->mesh.triangle_count());
+    int loaded = 0;
+    double contacts = 0.0;
+    for (std::size_t t = 0; t < loads.force.size(); ++t) {
+      contacts += loads.contacts[t];
+      if (norm(loads.force[t]) == 0.0) continue;
+      ++loaded;
+      EXPECT_NEAR(loads.force[t].y, -weight / at.triangles, 1e-3 * weight) << at.what;
+      EXPECT_NEAR(loads.force[t].x, 0.0, 1e-9 * weight) << at.what;
+      EXPECT_NEAR(loads.contacts[t], 1.0 / at.triangles, 1e-12) << at.what;
+    }
+    EXPECT_EQ(loaded, at.triangles) << at.what;
+    EXPECT_NEAR(contacts, 1.0, 1e-12) << at.what;
+    // ParaView's fields: the force over the triangle's area (0.5 mm^2 each)
+    const VtuMesh vtu = wall_mesh(s.model.walls[0], &loads);
+    bool traction = false;
+    for (const auto& f : vtu.cell_fields) traction |= f.name == "traction";
+    EXPECT_TRUE(traction);
+  }
+  // the triangles of the meshed box carry, summed, the force of each of its walls
+  const System& bed = box_bed();
+  const std::vector<WallLoad> walls = wall_loads(bed);
+  for (std::size_t w = 0; w < bed.model.walls.size(); ++w) {
+    if (bed.model.walls[w].shape != WallShape::Mesh) continue;
+    const TriangleLoads loads = mesh_triangle_loads(bed, w);
+    Vec3 sum;
+    double contacts = 0.0;
+    for (std::size_t t = 0; t < loads.force.size(); ++t) {
+      sum += loads.force[t];
+      contacts += loads.contacts[t];
+    }
+    const Vec3 f = walls[w].force();
+    EXPECT_GT(norm(f), 0.0) << "an unloaded mesh: a weak test";
+    EXPECT_NEAR(norm(sum - f), 0.0, 1e-12 * norm(f)) << bed.model.walls[w].name;
+    EXPECT_NEAR(contacts, static_cast<double>(walls[w].contacts), 1e-9) << bed.model.walls[w].name;
+  }
+}

@@ -5,18 +5,20 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <type_traits>
 
 #include "wetdem/core/error.hpp"
 
 namespace wetdem {
 
 namespace {
-// Splits [0, n) into `chunks` contiguous chunks and calls f(begin, end, out) for each, with the
-// chunk's own output vector; the vectors come back in chunk order, so that their concatenation
-// is the same for any chunk count. The chunks do not depend on the team the runtime gives: a
-// smaller one (OMP_DYNAMIC, OMP_THREAD_LIMIT) takes several chunks a thread, and a caller may
-// read the chunk k as [n k / chunks, n (k + 1) / chunks). (Each chunk fills a vector of its own
-// and moves it in at the end: the vectors side by side in the result share cache lines.)
+// Splits [0, n) into `chunks` contiguous chunks and calls f(begin, end, out) for each (or
+// f(k, begin, end, out), k the chunk's number), with the chunk's own output vector; the vectors
+// come back in chunk order, so that their concatenation is the same for any chunk count. The chunks
+// do not depend on the team the runtime gives: a smaller one (OMP_DYNAMIC, OMP_THREAD_LIMIT) takes
+// several chunks a thread, and a caller may read the chunk k as [n k / chunks, n (k + 1) / chunks).
+// (Each chunk fills a vector of its own and moves it in at the end: the vectors side by side in the
+// result share cache lines.)
 template <class T, class F>
 std::vector<std::vector<T>> collect_in_chunks(std::size_t n, int chunks, F f) {
   const auto count = static_cast<std::size_t>(chunks);
@@ -24,7 +26,10 @@ std::vector<std::vector<T>> collect_in_chunks(std::size_t n, int chunks, F f) {
 #pragma omp parallel for schedule(static, 1) num_threads(chunks)
   for (std::size_t t = 0; t < count; ++t) {
     std::vector<T> out;
-    f(n * t / count, n * (t + 1) / count, out);
+    if constexpr (std::is_invocable_v<F, std::size_t, std::size_t, std::size_t, std::vector<T>&>)
+      f(t, n * t / count, n * (t + 1) / count, out);
+    else
+      f(n * t / count, n * (t + 1) / count, out);
     part[t] = std::move(out);
   }
   return part;
@@ -136,14 +141,27 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
                              [](const Wall& w) { return w.shape == WallShape::Mesh; });
   table.start.assign(n + 1, 0);
   // each thread finds the entries of a contiguous block of particles; the blocks are joined in
-  // order. An entry: its wall and its old entry (UINT32_MAX for a new one).
+  // order. An entry: its wall, its old entry (UINT32_MAX for a new one) and, on the first slot of
+  // a mesh group, its candidate triangles (the chunk's group, else UINT32_MAX).
   struct Entry {
-    std::uint32_t wall, from;
+    std::uint32_t wall, from, group = UINT32_MAX;
   };
+  struct Group {
+    Vec3 anchor;
+    double radius, clear;
+    std::uint32_t begin, end;  // in the chunk's triangles
+  };
+  struct ChunkCache {
+    std::vector<Group> groups;
+    std::vector<std::uint32_t> triangles;
+  };
+  std::vector<ChunkCache> caches(static_cast<std::size_t>(threads));
   const auto part = collect_in_chunks<Entry>(
-      n, threads, [&](std::size_t b, std::size_t e, std::vector<Entry>& out) {
+      n, threads, [&](std::size_t chunk, std::size_t b, std::size_t e, std::vector<Entry>& out) {
         MeshQueryScratch mesh_scratch;
         std::vector<MeshContact> near_contacts;
+        std::vector<std::uint32_t> candidates;
+        ChunkCache& cache = caches[chunk];
         for (std::size_t p = b; p < e; ++p) {
           const std::uint32_t op = old_index[p];
           const bool had = op != no_old_index && op + 1 < old.start.size();
@@ -155,16 +173,35 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
             if (walls[w].shape == WallShape::Mesh) {
               // the slots (WallTable, above): the carried records first, in their order, then
               // fresh ones up to the contacts within the skin, and a spare
+              const std::size_t first = out.size();
               std::size_t kept = 0;
               for (; q < q_end && old.wall[q] == w; ++q)
                 if (old.record[q].was_in_contact || old.active[q]) {
                   out.push_back({w, q});
                   ++kept;
                 }
-              wall_mesh_contacts(walls[w], x[p], r[p], skin, mesh_scratch, near_contacts);
+              // the candidates (cache_mesh_candidates) and, among them, the contacts within the
+              // skin
+              const Wall& wall = walls[w];
+              const MeshWallGeometry& g = *wall.mesh;
+              const Vec3 at = wall.posed ? wall.to_mesh_frame(x[p]) : x[p];
+              Group group{at, r[p] + g.query_margin + skin, 0.0, 0, 0};
+              group.clear = group.radius;
+              g.grid.triangles_within(g.mesh, at, group.radius, candidates, &group.clear);
+              near_contacts.clear();
+              if (r[p] + skin + g.grid.query_pad(r[p] + skin) <= group.radius)
+                mesh_wall_contacts_among(g, at, r[p], skin, candidates, mesh_scratch,
+                                         near_contacts);
+              else  // (a margin below the skin: not from the cache)
+                mesh_wall_contacts(g, at, r[p], skin, mesh_scratch, near_contacts);
               if (kept == 0 && near_contacts.empty()) continue;
               const std::size_t slots = std::max(kept, near_contacts.size()) + 1;
               for (std::size_t k = kept; k < slots; ++k) out.push_back({w, UINT32_MAX});
+              group.begin = static_cast<std::uint32_t>(cache.triangles.size());
+              cache.triangles.insert(cache.triangles.end(), candidates.begin(), candidates.end());
+              group.end = static_cast<std::uint32_t>(cache.triangles.size());
+              out[first].group = static_cast<std::uint32_t>(cache.groups.size());
+              cache.groups.push_back(group);
               continue;
             }
             const bool found = q < q_end && old.wall[q] == w;
@@ -193,6 +230,39 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
     }
   }
   table.finish_topology();
+  // the mesh groups' candidates, as cache_mesh_candidates finds them
+  WallTable::MeshCandidates& c = table.mesh_candidates;
+  c = {};
+  if (table.meshes) {
+    const std::size_t entries = table.size();
+    c.begin.assign(entries, 0);
+    c.end.assign(entries, 0);
+    c.anchor.assign(entries, {});
+    c.radius.assign(entries, -1.0);
+    c.clear.assign(entries, 0.0);
+    std::size_t listed = 0;
+    for (const ChunkCache& cc : caches) listed += cc.triangles.size();
+    check_32bit_count(listed, "mesh candidate list");
+    c.triangles.reserve(listed);
+    std::size_t e = 0;
+    for (std::size_t k = 0; k < part.size(); ++k) {
+      const ChunkCache& cc = caches[k];
+      for (const Entry& entry : part[k]) {
+        if (entry.group != UINT32_MAX) {
+          const Group& g = cc.groups[entry.group];
+          c.begin[e] = static_cast<std::uint32_t>(c.triangles.size());
+          c.triangles.insert(c.triangles.end(),
+                             cc.triangles.begin() + static_cast<std::ptrdiff_t>(g.begin),
+                             cc.triangles.begin() + static_cast<std::ptrdiff_t>(g.end));
+          c.end[e] = static_cast<std::uint32_t>(c.triangles.size());
+          c.anchor[e] = g.anchor;
+          c.radius[e] = g.radius;
+          c.clear[e] = g.clear;
+        }
+        ++e;
+      }
+    }
+  }
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t e = 0; e < table.size(); ++e) {
     if (from[e] == UINT32_MAX) {
@@ -214,6 +284,63 @@ void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
   }
 }
 
+void cache_mesh_candidates(WallTable& table, const std::vector<Wall>& walls,
+                           const std::vector<Vec3>& x, const std::vector<double>& r, double skin) {
+  WallTable::MeshCandidates& c = table.mesh_candidates;
+  if (!table.meshes) {
+    c = {};
+    return;
+  }
+  const std::size_t entries = table.size();
+  c.begin.assign(entries, 0);
+  c.end.assign(entries, 0);
+  c.anchor.assign(entries, {});
+  c.radius.assign(entries, -1.0);  // (no cache: every query reads the grid)
+  c.clear.assign(entries, 0.0);
+  c.triangles.clear();
+  const std::size_t n = table.start.empty() ? 0 : table.start.size() - 1;
+  const int threads = n >= 1024 ? omp_get_max_threads() : 1;
+  // each chunk of particles lists its groups, each as (entry, count, its triangles); the lists
+  // are joined in order
+  const auto part = collect_in_chunks<std::uint32_t>(
+      n, threads, [&](std::size_t b, std::size_t e, std::vector<std::uint32_t>& out) {
+        std::vector<std::uint32_t> found;
+        for (std::size_t p = b; p < e; ++p) {
+          for (std::uint32_t q = table.start[p]; q < table.start[p + 1]; ++q) {
+            const Wall& w = walls[table.wall[q]];
+            if (w.shape != WallShape::Mesh ||
+                (q > table.start[p] && table.wall[q - 1] == table.wall[q]))
+              continue;
+            const MeshWallGeometry& g = *w.mesh;
+            const Vec3 at = w.posed ? w.to_mesh_frame(x[p]) : x[p];
+            const double radius = r[p] + g.query_margin + skin;
+            double nearest = radius;
+            g.grid.triangles_within(g.mesh, at, radius, found, &nearest);
+            c.anchor[q] = at;
+            c.radius[q] = radius;
+            c.clear[q] = nearest;
+            out.push_back(q);
+            out.push_back(static_cast<std::uint32_t>(found.size()));
+            out.insert(out.end(), found.begin(), found.end());
+          }
+        }
+      });
+  std::size_t total = 0;
+  for (const auto& l : part) total += l.size();
+  check_32bit_count(total, "mesh candidate list");
+  c.triangles.reserve(total);
+  for (const auto& l : part) {
+    for (std::size_t k = 0; k < l.size();) {
+      const std::uint32_t q = l[k], count = l[k + 1];
+      c.begin[q] = static_cast<std::uint32_t>(c.triangles.size());
+      c.triangles.insert(c.triangles.end(), l.begin() + static_cast<std::ptrdiff_t>(k + 2),
+                         l.begin() + static_cast<std::ptrdiff_t>(k + 2 + count));
+      c.end[q] = static_cast<std::uint32_t>(c.triangles.size());
+      k += 2 + count;
+    }
+  }
+}
+
 std::uint32_t match_mesh_contacts(WallTable& t, const Wall& w, std::size_t s0, std::size_t s1,
                                   const Vec3& x, double r, bool bridges,
                                   MeshMatchScratch& scratch) {
@@ -226,7 +353,33 @@ std::uint32_t match_mesh_contacts(WallTable& t, const Wall& w, std::size_t s0, s
       if (t.active[s] && t.record[s].was_in_contact)
         reach = std::max(reach, t.record[s].rupture_distance);
   std::vector<MeshContact>& found = scratch.found;
-  wall_mesh_contacts(w, x, r, reach, scratch.query, found);
+  // the group's cached candidates where the particle is still close enough to their anchor (a
+  // query out to r + reach, widened by the pad, lies within the cache's radius), else the grid
+  const WallTable::MeshCandidates& cache = t.mesh_candidates;
+  bool cached = false;
+  if (cache.begin.size() == t.size() && cache.radius[s0] > 0.0) {
+    const MeshWallGeometry& g = *w.mesh;
+    const Vec3 at = w.posed ? w.to_mesh_frame(x) : x;
+    const double d = r + reach + g.grid.query_pad(r + reach);
+    const double moved = norm(at - cache.anchor[s0]);
+    if (moved + d <= cache.radius[s0]) {
+      cached = true;
+      found.clear();
+      // (every triangle lies at least clear - moved from the particle: none within reach)
+      if (cache.clear[s0] - moved <= d) {
+        mesh_wall_contacts_among(
+            g, at, r, reach,
+            {cache.triangles.data() + cache.begin[s0], cache.triangles.data() + cache.end[s0]},
+            scratch.query, found);
+        if (w.posed)
+          for (MeshContact& c : found) {
+            c.point = w.from_mesh_frame(c.point);
+            c.normal = w.turn.apply(c.normal);
+          }
+      }
+    }
+  }
+  if (!cached) wall_mesh_contacts(w, x, r, reach, scratch.query, found);
   scratch.slot_of.assign(found.size(), -1);
   scratch.taken.assign(slots, 0);
   auto held = [&](std::size_t k) { return t.active[s0 + k] != 0; };

@@ -195,6 +195,19 @@ struct WallTable {
   std::vector<std::uint32_t> mesh_feature;
   std::vector<Vec3> mesh_point, mesh_normal;
   std::vector<double> mesh_gap;
+  // Each mesh group's candidate triangles, found at the list build (cache_mesh_candidates) so
+  // that a force pass reads no grid: per entry (set on a group's first slot) the triangles
+  // [begin, end) of `triangles`, every triangle within `radius` of `anchor` (the particle's place
+  // in the mesh's frame then), and `clear`, a lower bound of the distance from the anchor to the
+  // mesh. Derived state, not in checkpoints or packets: a table without it (begin.size() !=
+  // size()), or a particle that has moved too far from its anchor, queries the grid, to the same
+  // contacts (walls/mesh_wall.hpp).
+  struct MeshCandidates {
+    std::vector<std::uint32_t> begin, end;
+    std::vector<Vec3> anchor;
+    std::vector<double> radius, clear;
+    std::vector<std::uint32_t> triangles;
+  } mesh_candidates;
 
   std::size_t size() const { return wall.size(); }
   // Entry s's V_b and the terms kept in step with it.
@@ -244,6 +257,14 @@ void rebuild_pair_table_in_place(PairTable& table, const std::vector<std::uint32
 void rebuild_wall_table(WallTable& table, const std::vector<Wall>& walls,
                         const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
                         const WallTable& old, const std::vector<std::uint32_t>& old_index);
+
+// Finds and keeps each mesh group's candidate triangles (WallTable::mesh_candidates) for the
+// particles (x, r) where they are now: those within r + query_margin + skin of the particle in
+// the mesh's frame, enough for the contacts and bridges of every pass until a list build, in
+// which a particle and the mesh move apart by less than the skin (a particle that moves farther
+// from its anchor queries the grid instead).
+void cache_mesh_candidates(WallTable& table, const std::vector<Wall>& walls,
+                           const std::vector<Vec3>& x, const std::vector<double>& r, double skin);
 
 // Buffers of a thread's mesh matching (no allocation per call once grown).
 struct MeshMatchScratch {

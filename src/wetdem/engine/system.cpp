@@ -131,6 +131,7 @@ void System::restore() {
   // are those of the last build (no pair moves half a period between builds)
   set_image_shifts();
   update_walls(time);
+  cache_mesh_candidates(wall_table, model.walls, particles.position, particles.radius, model.skin);
 }
 
 void System::update_servos() {
@@ -251,7 +252,12 @@ void System::rebuild_neighbors(bool sort) {
   set_image_shifts();
   ++rebuilds;
   mesh_rebuild_due = false;
-  if (ranks != nullptr) ranks->after_rebuild(*this);
+  if (ranks != nullptr) {
+    ranks->after_rebuild(*this);
+    // (the hand-over made the rank's table anew, without the candidates the build found)
+    cache_mesh_candidates(wall_table, model.walls, particles.position, particles.radius,
+                          model.skin);
+  }
 }
 
 std::vector<std::uint32_t> System::apply_outflow() {

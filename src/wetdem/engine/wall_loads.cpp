@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <span>
+
 namespace wetdem {
 
 namespace {
@@ -48,6 +50,35 @@ std::vector<WallLoad> wall_loads(const System& s) {
     load.torque += cross(contact_point - wall.point, normal + friction + bridge);
     load.contacts += t.gap[k] < 0.0;
     load.bridges += t.record[k].bridge_volume > 0.0;
+  }
+  return out;
+}
+
+TriangleLoads mesh_triangle_loads(const System& s, std::size_t w) {
+  TriangleLoads out;
+  const Wall& wall = s.model.walls[w];
+  if (wall.shape != WallShape::Mesh || !wall.mesh) return out;
+  const TriangleMesh& mesh = wall.mesh->mesh;
+  out.force.assign(mesh.triangle_count(), {});
+  out.contacts.assign(mesh.triangle_count(), 0.0);
+  const WallTable& t = s.wall_table;
+  if (!t.meshes) return out;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (!t.active[k] || t.wall[k] != w || t.mesh_feature[k] == no_mesh_feature) continue;
+    const EntryLoad e = entry_load(s, k);
+    const Vec3 f = e.normal + e.friction + e.bridge;
+    const std::uint32_t key = t.mesh_feature[k], index = key & ((1u << 30) - 1u);
+    const auto kind = static_cast<MeshFeatureKind>(key >> 30);
+    const std::span<const std::uint32_t> around =
+        kind == MeshFeatureKind::Face
+            ? std::span<const std::uint32_t>(&index, 1)
+            : (kind == MeshFeatureKind::Edge ? mesh.edge_triangles(index)
+                                             : mesh.vertex_triangles(index));
+    const double share = 1.0 / static_cast<double>(around.size());
+    for (const std::uint32_t u : around) {
+      out.force[u] += share * f;
+      if (t.gap[k] < 0.0) out.contacts[u] += share;
+    }
   }
   return out;
 }

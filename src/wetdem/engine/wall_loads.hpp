@@ -31,6 +31,17 @@ std::vector<WallLoad> wall_loads(const System& s);
 // The force on wall w alone (normal, friction and bridges), as wall_loads sums it.
 Vec3 wall_force(const System& s, std::size_t w);
 
+// The load of mesh wall w on each of its triangles: each contact's force (normal, friction and
+// bridge, as wall_loads sums them) given to the triangle of its feature (mesh/mesh_contacts.hpp):
+// a face contact to its triangle, an edge or vertex contact in equal shares to the triangles
+// around the edge or the vertex; `contacts` counts the touching contacts the same way (a share
+// of an edge's contact is 1/2). The forces of the triangles sum to the wall's force.
+struct TriangleLoads {
+  std::vector<Vec3> force;       // [N], on the triangle
+  std::vector<double> contacts;  // touching contacts, shares of them
+};
+TriangleLoads mesh_triangle_loads(const System& s, std::size_t w);
+
 // walls.csv: one row per output and wall.
 std::string wall_loads_header();
 std::string wall_loads_rows(const System& s, const std::vector<WallLoad>& loads);

@@ -158,7 +158,7 @@ VtuMesh contact_mesh(const System& s) {
   return m;
 }
 
-VtuMesh wall_mesh(const Wall& w) {
+VtuMesh wall_mesh(const Wall& w, const TriangleLoads* loads) {
   VtuMesh m;
   if (w.shape != WallShape::Mesh || !w.mesh) return m;
   const TriangleMesh& mesh = w.mesh->mesh;
@@ -177,6 +177,17 @@ VtuMesh wall_mesh(const Wall& w) {
   }
   m.cell_fields.push_back(scalar("triangle", std::move(triangle)));
   m.cell_fields.push_back(vector("normal", normals));
+  if (loads != nullptr && loads->force.size() == mesh.triangle_count()) {
+    std::vector<Vec3> traction(mesh.triangle_count());
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+      const double area = 0.5 * norm(cross(mesh.corner(t, 1) - mesh.corner(t, 0),
+                                           mesh.corner(t, 2) - mesh.corner(t, 0)));
+      traction[t] = area > 0.0 ? (1.0 / area) * loads->force[t] : Vec3{};
+    }
+    m.cell_fields.push_back(vector("force", loads->force));
+    m.cell_fields.push_back(vector("traction", traction));
+    m.cell_fields.push_back(scalar("contacts", loads->contacts));
+  }
   return m;
 }
 

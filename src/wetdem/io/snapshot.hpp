@@ -4,6 +4,7 @@
 #include <string>
 
 #include "wetdem/engine/system.hpp"
+#include "wetdem/engine/wall_loads.hpp"
 #include "wetdem/io/vtu.hpp"
 
 namespace wetdem {
@@ -24,10 +25,12 @@ VtuMesh particle_mesh(const System& s);
 // particle_a, particle_b (wall: -1 - wall index), overlap, normal_force, tangential_force,
 // capillary_force, bridge_volume, contact_radius (0 when not touching, never NaN).
 VtuMesh contact_mesh(const System& s);
-// A mesh wall's triangles at their place (walls/mesh_wall.hpp), for ParaView: cell fields
+// A mesh wall's triangles where they are now (walls/mesh_wall.hpp), for ParaView: cell fields
 // `triangle` (its index in the STL file, counted from 0) and `normal` (its unit normal, by its
-// vertex order after the orientation repair). A mesh at rest is written once per run
-// (meshes.pvd at time 0); a moving mesh (Wall::posed) where it is now, at each snapshot.
-VtuMesh wall_mesh(const Wall& w);
+// vertex order after the orientation repair); with `loads` (engine/wall_loads.hpp) also `force`
+// (the particles' force on the triangle [N]), `traction` (that force over its area [Pa]) and
+// `contacts` (its touching contacts, shares of those on its edges and corners). Every mesh is
+// written at each snapshot (meshes.pvd), with its loads then.
+VtuMesh wall_mesh(const Wall& w, const TriangleLoads* loads = nullptr);
 
 }  // namespace wetdem

@@ -23,12 +23,17 @@ void find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre, double rad
   evaluated.clear();
   decided.clear();
   for (const std::uint32_t t : candidates) evaluated.push_back({t, {}});
-  std::sort(evaluated.begin(), evaluated.end(),
-            [](const auto& a, const auto& b) { return a.triangle < b.triangle; });
-  evaluated.erase(
-      std::unique(evaluated.begin(), evaluated.end(),
-                  [](const auto& a, const auto& b) { return a.triangle == b.triangle; }),
-      evaluated.end());
+  // (candidates usually come ascending, without repeats: then nothing to sort)
+  auto before = [](const auto& a, const auto& b) { return a.triangle < b.triangle; };
+  if (std::adjacent_find(evaluated.begin(), evaluated.end(), [&](const auto& a, const auto& b) {
+        return !before(a, b);
+      }) != evaluated.end()) {
+    std::sort(evaluated.begin(), evaluated.end(), before);
+    evaluated.erase(
+        std::unique(evaluated.begin(), evaluated.end(),
+                    [](const auto& a, const auto& b) { return a.triangle == b.triangle; }),
+        evaluated.end());
+  }
   const std::size_t n_candidates = evaluated.size();
   for (auto& e : evaluated) e.nearest = nearest_of_triangle(mesh, e.triangle, centre);
 

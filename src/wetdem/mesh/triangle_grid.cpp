@@ -59,12 +59,17 @@ TriangleGrid::TriangleGrid(const TriangleMesh& mesh, double reach, double cell_s
         Vec3{std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})} - r,
         Vec3{std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})} + r};
     longest[t] = std::sqrt(std::max({norm2(b - a), norm2(c - b), norm2(a - c)}));
+    longest_edge_ = std::max(longest_edge_, longest[t]);
   }
   centre_.resize(n);
   bound_.resize(n);
+  normal_.resize(n);
   for (std::size_t t = 0; t < n; ++t) {
     const Vec3 &a = mesh.corner(t, 0), &b = mesh.corner(t, 1), &c = mesh.corner(t, 2);
     centre_[t] = (1.0 / 3.0) * (a + b + c);
+    // (a plane test needs a unit normal: one that is not, of a sliver, tests nothing)
+    const double length = norm(mesh.normals[t]);
+    normal_[t] = std::fabs(length - 1.0) < 1e-6 ? mesh.normals[t] : Vec3{};
     bound_[t] =
         std::sqrt(std::max({norm2(a - centre_[t]), norm2(b - centre_[t]), norm2(c - centre_[t])}));
   }
@@ -190,12 +195,21 @@ std::span<const std::uint32_t> TriangleGrid::candidates(const Vec3& x) const {
 }
 
 void TriangleGrid::triangles_within(const TriangleMesh& mesh, const Vec3& x, double d,
-                                    std::vector<std::uint32_t>& out) const {
+                                    std::vector<std::uint32_t>& out, double* nearest) const {
   out.clear();
+  if (nearest != nullptr) *nearest = d;
   if (!(d >= 0.0) || list_.empty()) return;
+  double least = d;
+  auto within = [&](std::uint32_t t) {
+    if (beyond(t, x, d)) return false;
+    const double distance = distance_to_triangle(mesh, t, x);
+    least = std::min(least, distance);
+    return distance <= d;
+  };
   if (d <= reach_) {
     for (const std::uint32_t t : candidates(x))
-      if (!beyond(t, x, d) && distance_to_triangle(mesh, t, x) <= d) out.push_back(t);
+      if (within(t)) out.push_back(t);
+    if (nearest != nullptr) *nearest = least;
     return;
   }
   // the cells of the cube of half-side d - reach about x, clamped to the grid
@@ -219,11 +233,9 @@ void TriangleGrid::triangles_within(const TriangleMesh& mesh, const Vec3& x, dou
       }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
-  out.erase(std::remove_if(out.begin(), out.end(),
-                           [&](std::uint32_t t) {
-                             return beyond(t, x, d) || distance_to_triangle(mesh, t, x) > d;
-                           }),
+  out.erase(std::remove_if(out.begin(), out.end(), [&](std::uint32_t t) { return !within(t); }),
             out.end());
+  if (nearest != nullptr) *nearest = least;
 }
 
 }  // namespace wetdem

@@ -23,6 +23,7 @@
 // binning needs fewer than 64 entries per triangle plus 2^22.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <unordered_map>
@@ -49,9 +50,26 @@ class TriangleGrid {
   // ascending; empty outside the grid.
   std::span<const std::uint32_t> candidates(const Vec3& x) const;
 
-  // The triangles whose distance to x is <= d, ascending, into `out` (cleared first).
+  // The triangles whose distance to x is <= d, ascending, into `out` (cleared first); with
+  // `nearest`, also the least of their distances (d where there is none).
   void triangles_within(const TriangleMesh& mesh, const Vec3& x, double d,
-                        std::vector<std::uint32_t>& out) const;
+                        std::vector<std::uint32_t>& out, double* nearest = nullptr) const;
+
+  // Whether triangle t certainly lies farther than d from x: its plane does (the distance to a
+  // triangle is at least that to its plane), or its bounding sphere does. (Rounding: the margins
+  // make it never too soon.)
+  bool beyond(std::uint32_t t, const Vec3& x, double d) const {
+    const double off_plane = std::fabs(dot(normal_[t], x - centre_[t]));
+    if (off_plane > d * (1.0 + 1e-9) + 1e-15) return true;
+    const double far = (d + bound_[t]) * (1.0 + 1e-9) + 1e-15;
+    return norm2(x - centre_[t]) > far * far;
+  }
+
+  // The margin by which a query of radius d must be widened to hold every triangle whose
+  // nearest point, snapped (mesh/triangle_geometry.hpp, a move of at most snap times the
+  // triangle's longest edge), lies within d: the snap of 1e-9 of the longest edge of the mesh
+  // (four times over) and a relative 1e-6 for the rounding of the distances.
+  double query_pad(double d) const { return 1e-6 * d + 4e-9 * longest_edge_; }
 
  private:
   struct CellRange {
@@ -76,10 +94,8 @@ class TriangleGrid {
   // is not computed (triangles_within)
   std::vector<Vec3> centre_;
   std::vector<double> bound_;
-  bool beyond(std::uint32_t t, const Vec3& x, double d) const {
-    const double far = (d + bound_[t]) * (1.0 + 1e-9) + 1e-15;  // (rounding: never too soon)
-    return norm2(x - centre_[t]) > far * far;
-  }
+  std::vector<Vec3> normal_;   // the unit normal of its plane (through its centre)
+  double longest_edge_ = 0.0;  // of any triangle [m]
 };
 
 }  // namespace wetdem

@@ -199,10 +199,10 @@ class Runner {
     if (opt_.team != nullptr) attach_team();
   }
 
-  // The mesh walls' triangles, each its part of meshes.pvd beside the particles' snapshots: a
-  // mesh at rest once (snapshots/mesh_<wall>.vtu at time 0), a moving one at every snapshot
-  // where it is then (snapshots/mesh_<wall>_<snapshot>.vtu, write_moving_meshes). A resumed run
-  // keeps the moving meshes' entries up to its time.
+  // The mesh walls' triangles, each its part of meshes.pvd beside the particles' snapshots:
+  // every mesh at every snapshot, where it is then and with the particles' load on each triangle
+  // (snapshots/mesh_<wall>_<snapshot>.vtu, write_mesh_snapshots). A resumed run keeps the
+  // entries up to its time.
   void write_meshes(bool resumed) {
     const Model& m = sys_.model;
     if (!(m.output.vtu_interval > 0)) return;
@@ -212,24 +212,17 @@ class Runner {
       pvd_meshes_.truncate_after(sys_.time);
     }
     int part = 0;
-    for (const Wall& w : m.walls) {
-      if (w.shape != WallShape::Mesh) continue;
-      mesh_part_[w.name] = part;
-      if (!w.posed) {
-        const std::string name = fmt::format("snapshots/mesh_{}.vtu", w.name);
-        write_vtu((dir_ / name).string(), wall_mesh(w), vtu_zlib_);
-        if (!resumed) pvd_meshes_.add(0.0, name, part);
-      }
-      ++part;
-    }
-    if (part > 0) pvd_meshes_.write();
+    for (const Wall& w : m.walls)
+      if (w.shape == WallShape::Mesh) mesh_part_[w.name] = part++;
   }
-  void write_moving_meshes() {
-    for (const Wall& w : sys_.model.walls) {
-      if (w.shape != WallShape::Mesh || !w.posed) continue;
-      const std::string name = fmt::format("snapshots/mesh_{}_{:06}.vtu", w.name, snapshot_);
-      write_vtu((dir_ / name).string(), wall_mesh(w), vtu_zlib_);
-      pvd_meshes_.add(sys_.time, name, mesh_part_.at(w.name));
+  void write_mesh_snapshots() {
+    const std::vector<Wall>& walls = sys_.model.walls;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      if (walls[w].shape != WallShape::Mesh) continue;
+      const std::string name = fmt::format("snapshots/mesh_{}_{:06}.vtu", walls[w].name, snapshot_);
+      const TriangleLoads loads = mesh_triangle_loads(sys_, w);
+      write_vtu((dir_ / name).string(), wall_mesh(walls[w], &loads), vtu_zlib_);
+      pvd_meshes_.add(sys_.time, name, mesh_part_.at(walls[w].name));
     }
   }
 
@@ -525,7 +518,7 @@ class Runner {
         write_vtu((dir_ / cname).string(), contact_mesh(sys_), vtu_zlib_);
         pvd_contacts_.add(sys_.time, cname);
       }
-      write_moving_meshes();
+      write_mesh_snapshots();
       ++snapshot_;
     }
   }

@@ -749,6 +749,7 @@ MeshWallGeometry mesh_wall_of(const Config& c, const WallSpec& ws, double r,
   MeshOptions options;
   options.require_closed = ws.closed;
   MeshWallGeometry g = build_mesh_wall(file.string(), place, 2.0 * r + skin + bridge, options);
+  g.query_margin = std::max(skin, bridge);
   if (!g.report.issues.empty())
     m.warnings.push_back(fmt::format("mesh wall '{}': {}", ws.name, g.report.text(10)));
   return g;
@@ -1242,9 +1243,11 @@ System build_system(const Config& c) {
   }
   const bool base = c.get_bool("base.enabled");
   if (base || source == "fill") {
-    if (s.model.drum.enabled)
+    // (a drum may be filled at random, clear of its walls and of lifters; a rough base is a
+    // chute's)
+    if (s.model.drum.enabled && base)
       throw InputError(
-          "base.enabled and particles.source = \"fill\" are for generic scenes; set "
+          "base.enabled = true is for generic scenes (a chute's floor); set "
           "drum.enabled = false");
     // one engine for the scene: the base first (clear of a file's particles), then the fill
     // (clear of both); numbered: a file's particles, the fill, the base

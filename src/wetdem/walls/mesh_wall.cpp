@@ -34,7 +34,21 @@ MeshWallGeometry build_mesh_wall(const std::string& file, const MeshPlacement& p
 void mesh_wall_contacts(const MeshWallGeometry& g, const Vec3& x, double r, double reach,
                         MeshQueryScratch& scratch, std::vector<MeshContact>& out) {
   out.clear();
-  g.grid.triangles_within(g.mesh, x, r + reach, scratch.candidates);
+  g.grid.triangles_within(g.mesh, x, r + reach + g.grid.query_pad(r + reach), scratch.candidates);
+  if (scratch.candidates.empty()) return;
+  find_mesh_contacts(g.mesh, x, r, reach, scratch.candidates, scratch.contacts, out);
+}
+
+void mesh_wall_contacts_among(const MeshWallGeometry& g, const Vec3& x, double r, double reach,
+                              std::span<const std::uint32_t> candidates, MeshQueryScratch& scratch,
+                              std::vector<MeshContact>& out) {
+  out.clear();
+  // (a triangle whose bounding sphere is out of reach has no contact: left out, as if the list
+  // never held it)
+  const double d = r + reach + g.grid.query_pad(r + reach);
+  scratch.candidates.clear();
+  for (const std::uint32_t t : candidates)
+    if (!g.grid.beyond(t, x, d)) scratch.candidates.push_back(t);
   if (scratch.candidates.empty()) return;
   find_mesh_contacts(g.mesh, x, r, reach, scratch.candidates, scratch.contacts, out);
 }

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,10 @@ struct MeshWallGeometry {
   TriangleMesh mesh;
   MeshReport report;
   TriangleGrid grid;  // reach: the farthest a query usually asks (MeshWallGeometry::build)
+  // how far beyond a particle's radius its contacts are sought at most, usually (the skin, or a
+  // wall bridge's rupture distance): a particle's candidate triangles are cached out to its
+  // radius, this margin and the skin (WallTable::mesh_candidates) [m]
+  double query_margin = 0.0;
 };
 
 // Reads and checks the STL file, places it and bins it into a grid of the given reach [m] (a
@@ -48,9 +53,19 @@ struct MeshQueryScratch {
 };
 
 // The contacts of the sphere (x, r) with gap <= reach (0: touching only), into `out` (cleared),
-// in the order of mesh/mesh_contacts.hpp (ascending triangle).
+// in the order of mesh/mesh_contacts.hpp (ascending triangle). Sought among the triangles within
+// r + reach of x, widened by the grid's query_pad: the contacts are then a function of the mesh,
+// the sphere and the reach alone (mesh/mesh_contacts.hpp), whatever superset of those triangles
+// a query reads.
 void mesh_wall_contacts(const MeshWallGeometry& g, const Vec3& x, double r, double reach,
                         MeshQueryScratch& scratch, std::vector<MeshContact>& out);
+
+// The same contacts, sought among `candidates` (ascending), which must hold every triangle within
+// r + reach + grid.query_pad(r + reach) of x (a particle's cached candidates,
+// WallTable::mesh_candidates): the same result as mesh_wall_contacts.
+void mesh_wall_contacts_among(const MeshWallGeometry& g, const Vec3& x, double r, double reach,
+                              std::span<const std::uint32_t> candidates, MeshQueryScratch& scratch,
+                              std::vector<MeshContact>& out);
 
 // The gap and unit normal of the nearest point of the surface (as Wall::gap); s = +infinity and
 // n = 0 where no triangle lies within the grid's reach of x.
