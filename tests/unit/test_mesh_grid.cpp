@@ -35,13 +35,29 @@ void expect_brute_force(const TriangleMesh& mesh, const TriangleGrid& grid, cons
   std::uniform_real_distribution<double> fx(lo.x, hi.x), fy(lo.y, hi.y), fz(lo.z, hi.z),
       frac(0.0, 1.0);
   std::vector<std::uint32_t> got;
-  std::size_t found = 0, max_candidates = 0;
+  std::size_t found = 0, max_candidates = 0, rejected = 0;
   for (int i = 0; i < points; ++i) {
     const Vec3 x{fx(rng), fy(rng), fz(rng)};
     const double d = (i % 10 == 9 ? 3.0 : 1.0) * grid.reach() * frac(rng);
-    grid.triangles_within(mesh, x, d, got);
+    double nearest = -1.0;
+    grid.triangles_within(mesh, x, d, got, &nearest);
     const auto expected = brute_force(mesh, x, d);
     ASSERT_EQ(got, expected) << "at (" << x.x << ", " << x.y << ", " << x.z << "), d = " << d;
+    // the least distance of those within d (d where none is), by hand
+    double least = d;
+    for (const std::uint32_t t : expected)
+      least = std::min(least, norm(x - nearest_on_triangle(x, mesh.corner(t, 0), mesh.corner(t, 1),
+                                                           mesh.corner(t, 2))
+                                           .point));
+    EXPECT_EQ(nearest, least);
+    // the quick rejection (plane, edge lines, bounding sphere) never drops one within d
+    for (std::uint32_t t = 0; t < mesh.triangle_count(); t += 7) {
+      if (!grid.beyond(t, x, d)) continue;
+      ++rejected;
+      const Vec3 q =
+          nearest_on_triangle(x, mesh.corner(t, 0), mesh.corner(t, 1), mesh.corner(t, 2)).point;
+      EXPECT_GT(norm(x - q), d) << "triangle " << t << " dropped within reach";
+    }
     found += expected.size();
     // every triangle within reach is among the cell's candidates, which are ascending
     const auto cand = grid.candidates(x);
@@ -51,6 +67,7 @@ void expect_brute_force(const TriangleMesh& mesh, const TriangleGrid& grid, cons
       EXPECT_TRUE(std::binary_search(cand.begin(), cand.end(), t)) << t;
   }
   EXPECT_GT(found, static_cast<std::size_t>(points) / 10);  // the test finds triangles
+  EXPECT_GT(rejected, static_cast<std::size_t>(points));    // and rejects some quickly
   EXPECT_LT(max_candidates, 300u);  // a cell holds triangles nearby, not the mesh
 }
 

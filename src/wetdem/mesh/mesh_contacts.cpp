@@ -64,17 +64,8 @@ void find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre, double rad
     const double gap = distance - radius;
     if (!(gap <= reach)) continue;
 
-    MeshContact c;
-    c.gap = gap;
-    c.normal =
-        distance > 0.0 ? Vec3{d.x / distance, d.y / distance, d.z / distance} : mesh.normals[t];
-    c.point = near.point;
-    c.triangle = t;
-    c.feature = near.feature;
-    if (near.feature == TriangleFeature::Face) {
-      c.kind = MeshFeatureKind::Face;
-      c.feature_index = t;
-    } else if (is_edge(near.feature)) {
+    MeshContact c = contact_at(mesh, t, near, centre, radius);
+    if (is_edge(near.feature)) {
       const std::uint32_t e = mesh.triangle_edges[t][edge_number(near.feature)];
       if (!first_time(MeshFeatureKind::Edge, e)) continue;
       const auto& ends = mesh.edge_vertices[e];
@@ -95,7 +86,7 @@ void find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre, double rad
       if (!local_minimum) continue;
       c.kind = MeshFeatureKind::Edge;
       c.feature_index = e;
-    } else {
+    } else if (is_vertex(near.feature)) {
       const std::uint32_t v = mesh.triangles[t][vertex_number(near.feature)];
       if (!first_time(MeshFeatureKind::Vertex, v)) continue;
       bool local_minimum = true;
@@ -113,6 +104,22 @@ void find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre, double rad
     }
     contacts.push_back(c);
   }
+}
+
+MeshContact contact_at(const TriangleMesh& mesh, std::uint32_t t, const TriangleNearest& near,
+                       const Vec3& centre, double radius) {
+  const Vec3 d = centre - near.point;
+  const double distance = norm(d);
+  MeshContact c;
+  c.gap = distance - radius;
+  c.normal =
+      distance > 0.0 ? Vec3{d.x / distance, d.y / distance, d.z / distance} : mesh.normals[t];
+  c.point = near.point;
+  c.triangle = t;
+  c.feature = near.feature;
+  c.kind = MeshFeatureKind::Face;
+  c.feature_index = t;
+  return c;
 }
 
 std::vector<MeshContact> find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre,

@@ -94,6 +94,12 @@ void find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre, double rad
                         std::span<const std::uint32_t> candidates, MeshContactScratch& scratch,
                         std::vector<MeshContact>& contacts);
 
+// The contact at the nearest point `near` of triangle t to the sphere (centre, radius), as
+// find_mesh_contacts makes it, named as the triangle's face (a face point is always a contact;
+// find_mesh_contacts renames an edge's or a vertex's).
+MeshContact contact_at(const TriangleMesh& mesh, std::uint32_t t, const TriangleNearest& near,
+                       const Vec3& centre, double radius);
+
 // The same, into a new vector.
 std::vector<MeshContact> find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre,
                                             double radius, double reach,

@@ -64,6 +64,7 @@ TriangleGrid::TriangleGrid(const TriangleMesh& mesh, double reach, double cell_s
   centre_.resize(n);
   bound_.resize(n);
   normal_.resize(n);
+  edge_lines_.resize(n);
   for (std::size_t t = 0; t < n; ++t) {
     const Vec3 &a = mesh.corner(t, 0), &b = mesh.corner(t, 1), &c = mesh.corner(t, 2);
     centre_[t] = (1.0 / 3.0) * (a + b + c);
@@ -72,6 +73,23 @@ TriangleGrid::TriangleGrid(const TriangleMesh& mesh, double reach, double cell_s
     normal_[t] = std::fabs(length - 1.0) < 1e-6 ? mesh.normals[t] : Vec3{};
     bound_[t] =
         std::sqrt(std::max({norm2(a - centre_[t]), norm2(b - centre_[t]), norm2(c - centre_[t])}));
+    EdgeLines& lines = edge_lines_[t];
+    if (norm2(normal_[t]) == 0.0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& from = mesh.corner(t, k);
+      const Vec3& to = mesh.corner(t, (k + 1) % 3);
+      const Vec3& other = mesh.corner(t, (k + 2) % 3);
+      Vec3 m = cross(normal_[t], to - from);
+      const double l = norm(m);
+      if (!(l > 0.0)) {
+        lines = {};
+        break;
+      }
+      m = (1.0 / l) * m;
+      if (dot(m, other - from) < 0.0) m = -1.0 * m;
+      lines.normal[k] = m;
+      lines.offset[k] = dot(m, from);
+    }
   }
   const Vec3 grow{reach, reach, reach};
   origin_ = mesh.lower - grow;

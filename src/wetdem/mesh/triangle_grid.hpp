@@ -23,6 +23,7 @@
 // binning needs fewer than 64 entries per triangle plus 2^22.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -55,12 +56,20 @@ class TriangleGrid {
   void triangles_within(const TriangleMesh& mesh, const Vec3& x, double d,
                         std::vector<std::uint32_t>& out, double* nearest = nullptr) const;
 
-  // Whether triangle t certainly lies farther than d from x: its plane does (the distance to a
-  // triangle is at least that to its plane), or its bounding sphere does. (Rounding: the margins
-  // make it never too soon.)
+  // Whether triangle t certainly lies farther than d from x, by lower bounds of the distance: to
+  // its plane, h = |n . (x - c)|; to the slab of the plane's points inside the line of an edge,
+  // sqrt(h^2 + e^2) where x projects a distance e outside that line (e = -(m . x - o) for the
+  // edge's in-plane inward unit normal m); to its bounding sphere. (Rounding: the margins make it
+  // never too soon.)
   bool beyond(std::uint32_t t, const Vec3& x, double d) const {
-    const double off_plane = std::fabs(dot(normal_[t], x - centre_[t]));
-    if (off_plane > d * (1.0 + 1e-9) + 1e-15) return true;
+    const double reach = d * (1.0 + 1e-9) + 1e-15;
+    const double h = std::fabs(dot(normal_[t], x - centre_[t]));
+    if (h > reach) return true;
+    const EdgeLines& l = edge_lines_[t];
+    const double outside =
+        std::max({l.offset[0] - dot(l.normal[0], x), l.offset[1] - dot(l.normal[1], x),
+                  l.offset[2] - dot(l.normal[2], x), 0.0});
+    if (h * h + outside * outside > reach * reach) return true;
     const double far = (d + bound_[t]) * (1.0 + 1e-9) + 1e-15;
     return norm2(x - centre_[t]) > far * far;
   }
@@ -94,7 +103,14 @@ class TriangleGrid {
   // is not computed (triangles_within)
   std::vector<Vec3> centre_;
   std::vector<double> bound_;
-  std::vector<Vec3> normal_;   // the unit normal of its plane (through its centre)
+  std::vector<Vec3> normal_;  // the unit normal of its plane (through its centre)
+  // its edges' lines in its plane: unit normals into the triangle, m . x = offset on the line
+  // (all zero for a sliver, whose tests then test nothing)
+  struct EdgeLines {
+    Vec3 normal[3];
+    double offset[3] = {0.0, 0.0, 0.0};
+  };
+  std::vector<EdgeLines> edge_lines_;
   double longest_edge_ = 0.0;  // of any triangle [m]
 };
 

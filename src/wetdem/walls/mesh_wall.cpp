@@ -43,13 +43,22 @@ void mesh_wall_contacts_among(const MeshWallGeometry& g, const Vec3& x, double r
                               std::span<const std::uint32_t> candidates, MeshQueryScratch& scratch,
                               std::vector<MeshContact>& out) {
   out.clear();
-  // (a triangle whose bounding sphere is out of reach has no contact: left out, as if the list
-  // never held it)
+  // (a triangle certainly out of reach has no contact: left out, as if the list never held it)
   const double d = r + reach + g.grid.query_pad(r + reach);
   scratch.candidates.clear();
   for (const std::uint32_t t : candidates)
     if (!g.grid.beyond(t, x, d)) scratch.candidates.push_back(t);
   if (scratch.candidates.empty()) return;
+  if (scratch.candidates.size() == 1) {
+    // one triangle within reach and its face point: the one contact (find_mesh_contacts's)
+    const std::uint32_t t = scratch.candidates[0];
+    const TriangleNearest near = nearest_on_triangle(x, g.mesh.corner(t, 0), g.mesh.corner(t, 1),
+                                                     g.mesh.corner(t, 2), mesh_feature_snap);
+    if (near.feature == TriangleFeature::Face) {
+      if (norm(x - near.point) - r <= reach) out.push_back(contact_at(g.mesh, t, near, x, r));
+      return;
+    }
+  }
   find_mesh_contacts(g.mesh, x, r, reach, scratch.candidates, scratch.contacts, out);
 }
 
