@@ -179,7 +179,8 @@ std::vector<KeySpec> build_schema() {
   // --- particles
   add(choice("particles.source", "drum_grid", {"drum_grid", "file", "fill", "none"},
              "drum_grid: square grid inside the drum (thesis 2.5); file: particles.file; fill: "
-             "random non-overlapping positions in the [fill] region; none: no particles at the "
+             "random non-overlapping positions in the [fill] region, clear of the walls (a drum's "
+             "lifters too); none: no particles at the "
              "start (a rough base and pouring only)"));
   add(text("particles.file", "",
            "CSV particle list: id,x,y,z,vx,vy,vz,wx,wy,wz,radius[,film_volume] (SI units)"));
