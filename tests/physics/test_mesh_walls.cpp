@@ -11,6 +11,8 @@
 //    normal force within 1 % of its weight at every step;
 //  * pressed into a 90-degree inner edge, two contacts and the force of two planes; over a flat
 //    shared edge one; over a convex edge one, along the line from the edge;
+//  * inside a meshed cylinder (360 facets) a bead rebounds from a facet as from the analytic
+//    cylinder, and slides and rolls along its bottom as in it, within 1 %;
 //  * a wet bead against a meshed plane forms the plane wall's bridge (V_b, F_max, S_c), feels its
 //    force at every separation and ruptures at the same distance, the liquid kept;
 //  * a malformed STL is refused naming the triangle (and its line), a truncated binary one with
@@ -679,4 +681,93 @@ TEST(MeshWall, EachTriangleCarriesTheLoadOfItsContacts) {
     EXPECT_NEAR(norm(sum - f), 0.0, 1e-12 * norm(f)) << bed.model.walls[w].name;
     EXPECT_NEAR(contacts, static_cast<double>(walls[w].contacts), 1e-9) << bed.model.walls[w].name;
   }
+}
+
+namespace {
+// The inner surface of a cylinder of radius R along z from -half to half, `around` flat facets
+// (their corners on the circle, the first at angle 0), in rows `row` long, two triangles a cell.
+std::vector<Corners> cylinder_mesh(double radius, double half, int around, double row) {
+  const int rows = static_cast<int>(std::lround(2.0 * half / row));
+  std::vector<Corners> out;
+  auto at = [&](int k, int j) {
+    const double phi = 2.0 * pi * k / around;
+    return Vec3{radius * std::cos(phi), radius * std::sin(phi), -half + 2.0 * half * j / rows};
+  };
+  for (int k = 0; k < around; ++k)
+    for (int j = 0; j < rows; ++j) {
+      out.push_back({at(k, j), at(k + 1, j), at(k + 1, j + 1)});
+      out.push_back({at(k, j), at(k + 1, j + 1), at(k, j + 1)});
+    }
+  return out;
+}
+}  // namespace
+
+TEST(MeshWall, InsideAMeshedCylinderABeadReboundsSlidesAndRollsAsInTheAnalyticOne) {
+  // a cylinder of radius 10 mm, 360 facets around (their middles 0.38 um inside the circle) in
+  // 1 mm rows, against the analytic inner cylinder of the same radius
+  const double radius = 0.01, half = 8e-3;
+  const int around = 360;
+  const std::string file = write_test_file(
+      "cylinder.stl", ascii_stl("cylinder", cylinder_mesh(radius, half, around, 1e-3)));
+  const std::string analytic =
+      "[[wall]]\nname = \"cylinder\"\ntype = \"cylinder\"\npoint = [0.0, 0.0, 0.0]\n"
+      "normal = [0.0, 0.0, 1.0]\nradius = 0.01\n";
+  const std::string meshed = mesh_wall("cylinder", file);
+  // 1. a radial drop at 0.5 m/s (no gravity) onto a facet's middle: one contact. (Onto the line
+  //    where two facets meet, a concave edge of 179 degrees, the rule gives the two faces'
+  //    contacts, as in any concave edge, where the smooth cylinder has one: the restitution is
+  //    then 0.862 against 0.899, the two springs' stiffer contact. A rule that takes a smoothly
+  //    curved region's faces as one surface is issue 39's next step; not asserted here.)
+  const double facet = 2.0 * pi / around;
+  {
+    const double phi = -0.5 * pi + 0.5 * facet;
+    const Vec3 out{std::cos(phi), std::sin(phi), 0.0};  // radial, outwards
+    auto drop_in = [&](const std::string& walls, double surface) {
+      System s =
+          make_scene(scene_config(walls, {"liquid.enabled=false", "simulation.time_step=2.5e-7"}),
+                     {{0, (surface - r_p - 5e-5) * out, 0.5 * out, {}, r_p, 0.0}});
+      bool started = false;
+      int most = 0;
+      for (int step = 0; step < 20000; ++step) {
+        s.advance();
+        const Touch t = touching(s);
+        most = std::max(most, t.contacts);
+        if (t.contacts > 0)
+          started = true;
+        else if (started)
+          break;
+      }
+      return std::make_pair(-dot(s.particles.velocity[0], out) / 0.5, most);
+    };
+    const auto [e_plane, n_plane] = drop_in(analytic, radius);
+    const auto [e_mesh, n_mesh] = drop_in(meshed, radius * std::cos(0.5 * facet));
+    EXPECT_NEAR(e_plane, 0.9, 0.009);
+    EXPECT_EQ(n_plane, 1);
+    EXPECT_NEAR(e_mesh, e_plane, 0.01 * e_plane);
+    EXPECT_EQ(n_mesh, 1) << "a double force";
+  }
+  // 2. at the bottom (in the shallow groove where two facets meet), with gravity, pushed along
+  //    the axis at 0.2 m/s: it slides, decelerated by mu g, and rolls at 5/7 v0 from
+  //    t* = 2 v0 / (7 mu g), over the rows' edges, as in the analytic cylinder
+  const double v0 = 0.2, g = 9.81;
+  const double overlap = mass() * g / wall_stiffness();
+  auto slide = [&](const std::string& walls, double centre_y) {
+    System s = make_scene(
+        scene_config(walls, {"liquid.enabled=false", "simulation.gravity=[0.0, -9.81, 0.0]"}),
+        {{0, {0.0, centre_y, -6e-3}, {0.0, 0.0, v0}, {}, r_p, 0.0}});
+    std::vector<double> v;
+    for (int step = 0; step < 12000; ++step) {  // 30 ms
+      s.advance();
+      if (step % 100 == 99) v.push_back(s.particles.velocity[0].z);
+    }
+    return v;
+  };
+  const std::vector<double> va = slide(analytic, -radius + r_p - overlap);
+  // (in the groove the centre sits r / cos(facet / 2) above its line)
+  const std::vector<double> vm = slide(meshed, -radius + r_p / std::cos(0.5 * facet) - overlap);
+  EXPECT_NEAR(va[39], v0 - 0.3 * g * 0.01, 0.01 * v0);  // sliding at 10 ms
+  EXPECT_NEAR(va.back(), 5.0 / 7.0 * v0, 0.01 * v0);    // rolling at 30 ms
+  ASSERT_EQ(vm.size(), va.size());
+  for (std::size_t k = 0; k < va.size(); ++k)
+    EXPECT_NEAR(vm[k], va[k], 0.01 * v0) << "at " << (k + 1) * 100 << " steps";
 }
