@@ -10,7 +10,9 @@ bridge volume over V_max, the wall bridges, and the drive's torque about the axi
 (the paddle's where there is one, else the drum's turning walls': engine/wall_loads.hpp). Dry runs print their angle, the
 flowing layer and the drive only.
 
-  /usr/bin/python3 scripts/mixer_liquid.py RUN_DIR [RUN_DIR ...]
+  /usr/bin/python3 scripts/mixer_liquid.py [--markdown] RUN_DIR [RUN_DIR ...]
+
+(--markdown: the same rows as a Markdown table, for docs/scenes.md.)
 """
 import json
 import os
@@ -32,12 +34,20 @@ def drive(summary):
 
 
 def main():
-    runs = sys.argv[1:]
+    args = sys.argv[1:]
+    markdown = "--markdown" in args
+    runs = [a for a in args if a != "--markdown"]
     if not runs:
         sys.exit(__doc__)
-    print("run, window [s], angle [deg], flowing layer [mm], liquid shells (centre to outside), "
-          "liquid at highest strain rate, liquid-strain correlation, ruptures [1/s], "
-          "liquid in bridges, mean V_b / V_max, wall bridges, torque [N m], power [W]")
+    header = ["run", "window [s]", "angle [deg]", "flowing layer [mm]",
+              "liquid shells (centre to outside)", "liquid at highest strain rate",
+              "liquid-strain correlation", "ruptures [1/s]", "liquid in bridges",
+              "mean V_b / V_max", "wall bridges", "torque [N m]", "power [W]"]
+    if markdown:
+        print("| " + " | ".join(header) + " |")
+        print("|" + "---|" * len(header))
+    else:
+        print(", ".join(header))
     for run in runs:
         with open(os.path.join(run, "summary.json")) as f:
             s = json.load(f)
@@ -49,7 +59,7 @@ def main():
         shells = " ".join(f"{v:.3f}" for v in m.get("liquid_shells", []))
         wet = bool(b)
         row = [name, f"{window[0]:g}-{window[1]:g}", f"{s['angle_of_repose_mean']:.2f}",
-               f"{1e3 * m['flowing_layer_depth']:.2f}" if "flowing_layer_depth" in m else "-"]
+               f"{1e3 * m['flowing_layer_depth']:.2f}" if m.get("flowing_layer_depth") else "-"]
         if wet:
             row += [shells, f"{m['liquid_at_highest_strain_rate']:.3f}",
                     f"{m['liquid_strain_correlation']:.3f}", f"{m['ruptures_per_second']:.0f}",
@@ -58,7 +68,7 @@ def main():
         else:
             row += ["-"] * 7
         row += [f"{torque:.5f}", f"{power:.4f}"]
-        print(", ".join(row))
+        print("| " + " | ".join(row) + " |" if markdown else ", ".join(row))
 
 
 if __name__ == "__main__":
