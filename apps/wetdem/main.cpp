@@ -373,6 +373,7 @@ int main(int argc, char** argv) {
       result = wetdem::run_case(c, opt);
     }
     if (result.interrupted_by != 0) return 128 + result.interrupted_by;
+    if (result.nothing_to_run) return 0;
     if (opt.team != nullptr && opt.team->rank() != 0) return 0;  // (rank 0 analyses)
     if (!no_analyze && wetdem::analysis_at_end(opt.out_dir)) {
       try {

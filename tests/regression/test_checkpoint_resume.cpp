@@ -115,6 +115,16 @@ TEST(Resume, HalfwayStopAndResumeIsBitwiseTheUninterruptedRun) {
   ASSERT_EQ(r.status, 0) << r.output;
   expect_has(r.output, {"resumed from", "step 8000"});
   expect_same_run(full, dir);
+  // resumed again at its end: nothing runs, and its files stay as they are
+  const std::string run_json = read_bytes(dir / "run.json");
+  const std::string series = read_bytes(dir / "timeseries.csv");
+  r = run_wetdem(resume_args(dir, {}));
+  ASSERT_EQ(r.status, 0) << r.output;
+  expect_has(r.output, {"is at its end time already", "nothing to run, no file changed",
+                        "--set simulation.end_time="});
+  EXPECT_EQ(read_bytes(dir / "run.json"), run_json);
+  EXPECT_EQ(read_bytes(dir / "timeseries.csv"), series);
+  expect_same_run(full, dir);
 }
 
 TEST(Resume, SigtermLeavesACheckpointAndTheResumedRunMatches) {
@@ -267,8 +277,7 @@ TEST(Resume, FromACheckpointTheSameCaseEndsInTheResumedRunsState) {
   const RunResult r = run_wetdem(a);
   ASSERT_EQ(r.status, 0) << r.output;
   expect_has(r.output, {"started from the state of " + first.string(), "at t = 0.02 s"});
-  ASSERT_EQ(run_wetdem(resume_args(first, {"simulation.end_time=" + std::to_string(T)})).status,
-            0);
+  ASSERT_EQ(run_wetdem(resume_args(first, {"simulation.end_time=" + std::to_string(T)})).status, 0);
   EXPECT_EQ(digest(branch), digest(first));
   // another time step: from t = 0.02 s on, at dt = 2 us
   const fs::path finer = fresh_dir("from_finer") / "run";

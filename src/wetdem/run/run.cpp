@@ -398,9 +398,12 @@ class Runner {
       log_.file_only(fmt::format("threads: {} calls on {} threads, {} on 1, {} comparisons",
                                  governor.calls(threads_), threads_, governor.calls(1),
                                  governor.comparisons()));
-    res.ns_per_particle_step =
-        res.wall_seconds * 1e9 /
-        std::max(1.0, static_cast<double>(res.steps) * static_cast<double>(res.particles));
+    // (no steps, no figure)
+    res.ns_per_particle_step = res.steps == 0
+                                   ? 0.0
+                                   : res.wall_seconds * 1e9 /
+                                         std::max(1.0, static_cast<double>(res.steps) *
+                                                           static_cast<double>(res.particles));
     write_run_json(res);
     if (sys_.mesh_slot_overflows > 0)  // (engine/WallTable: rare; each its one step without force)
       log_(
@@ -852,6 +855,14 @@ RunResult run_case(const Config& config, const RunOptions& opt) {
   return runner.loop();
 }
 
+// Whether the run directory's run.json records a finished run.
+static bool recorded_finished(const fs::path& dir) {
+  std::ifstream in(dir / "run.json");
+  if (!in) return false;
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_object() && j.value("finished", false);
+}
+
 RunResult resume_run(const RunOptions& opt) {
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   const fs::path dir(opt.out_dir);
@@ -880,6 +891,24 @@ RunResult resume_run(const RunOptions& opt) {
       CheckpointMeta meta;
       decode_checkpoint(bytes, path.string(), sys, meta);
       sys.restore();
+      // a run that finished (run.json says so) and whose last checkpoint is its end: its files
+      // stand as they are (a longer end time goes on; `wetdem analyze` analyses it again). One
+      // stopped between its last checkpoint and run.json runs its zero steps to finish.
+      if (sys.step >= static_cast<std::uint64_t>(std::llround(sys.model.end_time / sys.model.dt)) &&
+          recorded_finished(dir)) {
+        if (opt.team == nullptr || opt.team->rank() == 0)
+          std::fprintf(stderr,
+                       "wetdem: %s is at its end time already (t = %g s, step %llu): nothing to "
+                       "run, no file changed. To go on: --set simulation.end_time=T (> %g); to "
+                       "analyse it again: wetdem analyze %s\n",
+                       opt.out_dir.c_str(), sys.time, static_cast<unsigned long long>(sys.step),
+                       sys.model.end_time, opt.out_dir.c_str());
+        RunResult done;
+        done.nothing_to_run = true;
+        done.particles = sys.particles.size();
+        done.ended_at = sys.time;
+        return done;
+      }
       if (opt.team != nullptr) check_on_ranks(sys, *opt.team);
       if (opt.team != nullptr && opt.team->rank() != 0) return follow_team(sys, *opt.team);
       if (!problems.empty()) std::fprintf(stderr, "wetdem: %s", problems.c_str());

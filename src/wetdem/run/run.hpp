@@ -41,6 +41,8 @@ struct RunResult {
   // "signal"; and the simulated time it ended at [s]
   std::string ended_by;
   double ended_at = 0.0;
+  // a resumed run already at its end time: nothing was run and no file was touched
+  bool nothing_to_run = false;
 };
 
 // Runs the case to its end time, writing every output into options.out_dir. Throws InputError
