@@ -713,39 +713,45 @@ TEST(MeshWall, InsideAMeshedCylinderABeadReboundsSlidesAndRollsAsInTheAnalyticOn
       "[[wall]]\nname = \"cylinder\"\ntype = \"cylinder\"\npoint = [0.0, 0.0, 0.0]\n"
       "normal = [0.0, 0.0, 1.0]\nradius = 0.01\n";
   const std::string meshed = mesh_wall("cylinder", file);
-  // 1. a radial drop at 0.5 m/s (no gravity) onto a facet's middle: one contact. (Onto the line
-  //    where two facets meet, a concave edge of 179 degrees, the rule gives the two faces'
-  //    contacts, as in any concave edge, where the smooth cylinder has one: the restitution is
-  //    then 0.862 against 0.899, the two springs' stiffer contact. A rule that takes a smoothly
-  //    curved region's faces as one surface is issue 39's next step; not asserted here.)
+  // 1. a radial drop at 0.5 m/s (no gravity) onto a facet's middle: one contact; onto the line
+  //    where two facets meet (a concave edge of 179 degrees): by default the two faces' contacts,
+  //    as in any concave edge (a stiffer contact: e = 0.862), with smooth_angle = 20 the deeper
+  //    one alone, as the smooth cylinder's one contact
   const double facet = 2.0 * pi / around;
-  {
-    const double phi = -0.5 * pi + 0.5 * facet;
+  const std::string smooth = mesh_wall("cylinder", file, false, "smooth_angle = 20.0\n");
+  auto drop_in = [&](const std::string& walls, double phi, double surface) {
     const Vec3 out{std::cos(phi), std::sin(phi), 0.0};  // radial, outwards
-    auto drop_in = [&](const std::string& walls, double surface) {
-      System s =
-          make_scene(scene_config(walls, {"liquid.enabled=false", "simulation.time_step=2.5e-7"}),
-                     {{0, (surface - r_p - 5e-5) * out, 0.5 * out, {}, r_p, 0.0}});
-      bool started = false;
-      int most = 0;
-      for (int step = 0; step < 20000; ++step) {
-        s.advance();
-        const Touch t = touching(s);
-        most = std::max(most, t.contacts);
-        if (t.contacts > 0)
-          started = true;
-        else if (started)
-          break;
-      }
-      return std::make_pair(-dot(s.particles.velocity[0], out) / 0.5, most);
-    };
-    const auto [e_plane, n_plane] = drop_in(analytic, radius);
-    const auto [e_mesh, n_mesh] = drop_in(meshed, radius * std::cos(0.5 * facet));
-    EXPECT_NEAR(e_plane, 0.9, 0.009);
-    EXPECT_EQ(n_plane, 1);
-    EXPECT_NEAR(e_mesh, e_plane, 0.01 * e_plane);
-    EXPECT_EQ(n_mesh, 1) << "a double force";
+    System s =
+        make_scene(scene_config(walls, {"liquid.enabled=false", "simulation.time_step=2.5e-7"}),
+                   {{0, (surface - r_p - 5e-5) * out, 0.5 * out, {}, r_p, 0.0}});
+    bool started = false;
+    int most = 0;
+    for (int step = 0; step < 20000; ++step) {
+      s.advance();
+      const Touch t = touching(s);
+      most = std::max(most, t.contacts);
+      if (t.contacts > 0)
+        started = true;
+      else if (started)
+        break;
+    }
+    return std::make_pair(-dot(s.particles.velocity[0], out) / 0.5, most);
+  };
+  const double middle = -0.5 * pi + 0.5 * facet, groove = -0.5 * pi;
+  const auto [e_cyl, n_cyl] = drop_in(analytic, middle, radius);
+  EXPECT_NEAR(e_cyl, 0.9, 0.009);
+  EXPECT_EQ(n_cyl, 1);
+  for (const std::string* walls : {&meshed, &smooth}) {
+    const auto [e_face, n_face] = drop_in(*walls, middle, radius * std::cos(0.5 * facet));
+    EXPECT_NEAR(e_face, e_cyl, 0.01 * e_cyl);
+    EXPECT_EQ(n_face, 1) << "a double force";
   }
+  const auto [e_two, n_two] = drop_in(meshed, groove, radius);
+  EXPECT_EQ(n_two, 2) << "a concave edge's two faces";
+  EXPECT_LT(e_two, 0.98 * e_cyl) << "two springs in parallel: a stiffer, more damped contact";
+  const auto [e_one, n_one] = drop_in(smooth, groove, radius);
+  EXPECT_EQ(n_one, 1) << "one smooth surface";
+  EXPECT_NEAR(e_one, e_cyl, 0.01 * e_cyl);
   // 2. at the bottom (in the shallow groove where two facets meet), with gravity, pushed along
   //    the axis at 0.2 m/s: it slides, decelerated by mu g, and rolls at 5/7 v0 from
   //    t* = 2 v0 / (7 mu g), over the rows' edges, as in the analytic cylinder

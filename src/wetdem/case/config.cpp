@@ -777,6 +777,8 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
     w.rotation_axis = get_vec();
   } else if (k == "rotation_angle") {
     w.rotation_angle = get_num(-360, 360);
+  } else if (k == "smooth_angle") {
+    w.smooth_angle = get_num(0, 89);
   } else if (k == "closed") {
     if (!wv.is_boolean())
       throw InputError(fmt::format("{}: wall.closed must be true or false", loc));
@@ -840,9 +842,9 @@ void apply_wall_key(WallSpec& w, const std::string& k, const toml::node& wv,
         "{}: unknown wall key '{}'; allowed: name, type, point, normal (or axis), radius, "
         "angle, size, velocity, angular_velocity, bridges, bridge_force_factor, motion_velocity, "
         "motion_amplitude, motion_frequency, motion_start, motion_end; a mesh's file, scale, "
-        "translate, rotation_axis, rotation_angle, closed, motion_axis, motion_angular_velocity, "
-        "motion_angle_amplitude, motion_table, turns_with_drum, servo_force, servo_axis, "
-        "servo_max_speed, servo_gain",
+        "translate, rotation_axis, rotation_angle, closed, smooth_angle, motion_axis, "
+        "motion_angular_velocity, motion_angle_amplitude, motion_table, turns_with_drum, "
+        "servo_force, servo_axis, servo_max_speed, servo_gain",
         loc, k));
   }
 }
@@ -927,6 +929,11 @@ void check_wall(const WallSpec& w, const std::string& origin) {
         "{}: wall '{}' has file = \"{}\" but type = \"{}\"; a file is read only by type = "
         "\"mesh\"",
         origin, w.name, w.file, w.type));
+  if (w.type != "mesh" && w.smooth_angle > 0.0)
+    throw InputError(fmt::format(
+        "{}: wall '{}' has smooth_angle = {} but type = \"{}\"; it applies to the faces of a "
+        "type = \"mesh\" wall only",
+        origin, w.name, w.smooth_angle, w.type));
   if (w.type == "mesh" && norm(w.rotation_axis) == 0.0)
     throw InputError(fmt::format(
         "{}: mesh wall '{}' has rotation_axis = [0, 0, 0] (allowed: any direction of length > 0)",
@@ -1085,6 +1092,7 @@ bool is_wall_key(const std::string& key) {
                               "rotation_axis",
                               "rotation_angle",
                               "closed",
+                              "smooth_angle",
                               "motion_velocity",
                               "motion_amplitude",
                               "motion_frequency",
@@ -1156,7 +1164,7 @@ void Config::set_wall_key(const std::string& key, const std::string& value) {
     throw InputError(fmt::format(
         "--set {}: a wall's {} cannot be changed by --set (allowed: point, normal, radius, angle, "
         "size, velocity, angular_velocity, bridges, bridge_force_factor, motion_*, file, scale, "
-        "translate, rotation_axis, rotation_angle, closed, turns_with_drum, servo_*)",
+        "translate, rotation_axis, rotation_angle, closed, smooth_angle, turns_with_drum, servo_*)",
         key, k));
   toml::table table;
   try {
@@ -1392,6 +1400,8 @@ void Config::write(std::ostream& os, bool with_comments) const {
          << "\nrotation_axis = " << format_value(ConfigValue{w.rotation_axis})
          << "\nrotation_angle = " << format_value(ConfigValue{w.rotation_angle})
          << "\nclosed = " << (w.closed ? "true" : "false");
+      if (w.smooth_angle > 0.0)
+        os << "\nsmooth_angle = " << format_value(ConfigValue{w.smooth_angle});
     }
     const bool moves = norm2(w.motion_velocity) > 0.0 || norm2(w.motion_amplitude) > 0.0 ||
                        w.motion_frequency > 0.0 || w.motion_start > 0.0 ||

@@ -71,6 +71,9 @@ struct WallSpec {
   Vec3 rotation_axis{0, 0, 1};  // [-]
   double rotation_angle = 0.0;  // right-handed about rotation_axis [deg]
   bool closed = false;          // refuse a mesh with open edges (a vessel, a solid body)
+  // faces whose normals differ by less than this across an edge are one smooth surface (a
+  // faceted cylinder): of their face contacts the deepest is kept [deg]; 0: every face its own
+  double smooth_angle = 0.0;
   // a prescribed translation of the geometry (walls/wall_motion.hpp): velocity, oscillation
   // amplitude and frequency, from motion_start to motion_end [m/s, m, Hz, s, s]
   Vec3 motion_velocity, motion_amplitude;

@@ -15,9 +15,56 @@ TriangleNearest nearest_of_triangle(const TriangleMesh& mesh, std::uint32_t t, c
 
 }  // namespace
 
+namespace {
+
+bool share_a_corner(const TriangleMesh& mesh, std::uint32_t a, std::uint32_t b) {
+  for (const std::uint32_t u : mesh.triangles[a])
+    for (const std::uint32_t v : mesh.triangles[b])
+      if (u == v) return true;
+  return false;
+}
+
+// Keeps, of each group of contacts [first, end) joined through the shared corners of their
+// triangles and whose normals agree to smooth_cos, the deepest (the first of the lowest gap: they
+// come in ascending triangle order).
+void merge_smooth_faces(const TriangleMesh& mesh, double smooth_cos, std::size_t first,
+                        std::vector<MeshContact>& contacts) {
+  const std::size_t n = contacts.size() - first;
+  if (n < 2) return;
+  std::vector<std::size_t> group(n);
+  for (std::size_t i = 0; i < n; ++i) group[i] = i;
+  auto root = [&](std::size_t i) {
+    while (group[i] != i) i = group[i];
+    return i;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const MeshContact& a = contacts[first + i];
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const MeshContact& b = contacts[first + j];
+      if (!(dot(a.normal, b.normal) >= smooth_cos)) continue;
+      if (!share_a_corner(mesh, a.triangle, b.triangle)) continue;
+      const std::size_t ra = root(i), rb = root(j);
+      if (ra != rb) group[std::max(ra, rb)] = std::min(ra, rb);
+    }
+  }
+  // each group's deepest
+  std::vector<std::size_t> best(n, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t r = root(i);
+    if (best[r] == n || contacts[first + i].gap < contacts[first + best[r]].gap) best[r] = i;
+  }
+  std::size_t kept = first;
+  for (std::size_t i = 0; i < n; ++i)
+    if (best[root(i)] == i) contacts[kept++] = contacts[first + i];
+  contacts.resize(kept);
+}
+
+}  // namespace
+
 void find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre, double radius, double reach,
                         std::span<const std::uint32_t> candidates, MeshContactScratch& scratch,
-                        std::vector<MeshContact>& contacts) {
+                        std::vector<MeshContact>& contacts, double smooth_cos) {
+  const std::size_t first_contact = contacts.size();
   auto& evaluated = scratch.evaluated;
   auto& decided = scratch.decided;
   evaluated.clear();
@@ -104,6 +151,7 @@ void find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre, double rad
     }
     contacts.push_back(c);
   }
+  if (smooth_cos < 1.0) merge_smooth_faces(mesh, smooth_cos, first_contact, contacts);
 }
 
 MeshContact contact_at(const TriangleMesh& mesh, std::uint32_t t, const TriangleNearest& near,

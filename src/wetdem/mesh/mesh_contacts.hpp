@@ -90,9 +90,14 @@ struct MeshContactScratch {
 // triangles (indices of the mesh, in any order, repeats allowed; e.g. TriangleGrid::candidates
 // of a grid whose reach is at least radius + reach). They are appended to `contacts` (which is
 // not cleared).
+// With smooth_cos < 1, contacts whose triangles share a corner and whose normals differ by less
+// than the angle of that cosine (n_a . n_b >= smooth_cos) are one smooth surface (a faceted
+// cylinder's neighbouring facets): of each such group, chained through shared corners, only the
+// deepest contact is kept (ties: the lowest triangle), as a smooth surface touches a sphere once.
+// A concave corner steeper than the angle keeps a contact on each face.
 void find_mesh_contacts(const TriangleMesh& mesh, const Vec3& centre, double radius, double reach,
                         std::span<const std::uint32_t> candidates, MeshContactScratch& scratch,
-                        std::vector<MeshContact>& contacts);
+                        std::vector<MeshContact>& contacts, double smooth_cos = 1.0);
 
 // The contact at the nearest point `near` of triangle t to the sphere (centre, radius), as
 // find_mesh_contacts makes it, named as the triangle's face (a face point is always a contact;

@@ -750,6 +750,7 @@ MeshWallGeometry mesh_wall_of(const Config& c, const WallSpec& ws, double r,
   options.require_closed = ws.closed;
   MeshWallGeometry g = build_mesh_wall(file.string(), place, 2.0 * r + skin + bridge, options);
   g.query_margin = std::max(skin, bridge);
+  g.smooth_cos = ws.smooth_angle > 0.0 ? std::cos(radians(ws.smooth_angle)) : 1.0;
   if (!g.report.issues.empty())
     m.warnings.push_back(fmt::format("mesh wall '{}': {}", ws.name, g.report.text(10)));
   return g;

@@ -36,7 +36,7 @@ void mesh_wall_contacts(const MeshWallGeometry& g, const Vec3& x, double r, doub
   out.clear();
   g.grid.triangles_within(g.mesh, x, r + reach + g.grid.query_pad(r + reach), scratch.candidates);
   if (scratch.candidates.empty()) return;
-  find_mesh_contacts(g.mesh, x, r, reach, scratch.candidates, scratch.contacts, out);
+  find_mesh_contacts(g.mesh, x, r, reach, scratch.candidates, scratch.contacts, out, g.smooth_cos);
 }
 
 void mesh_wall_contacts_among(const MeshWallGeometry& g, const Vec3& x, double r, double reach,
@@ -59,7 +59,7 @@ void mesh_wall_contacts_among(const MeshWallGeometry& g, const Vec3& x, double r
       return;
     }
   }
-  find_mesh_contacts(g.mesh, x, r, reach, scratch.candidates, scratch.contacts, out);
+  find_mesh_contacts(g.mesh, x, r, reach, scratch.candidates, scratch.contacts, out, g.smooth_cos);
 }
 
 void mesh_wall_nearest(const MeshWallGeometry& g, const Vec3& x, double r, double& s, Vec3& n) {

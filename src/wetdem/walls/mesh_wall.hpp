@@ -38,6 +38,9 @@ struct MeshWallGeometry {
   // wall bridge's rupture distance): a particle's candidate triangles are cached out to its
   // radius, this margin and the skin (WallTable::mesh_candidates) [m]
   double query_margin = 0.0;
+  // faces joined across an edge whose normals agree to this cosine are one smooth surface
+  // (find_mesh_contacts; the wall's smooth_angle); 1: every face its own
+  double smooth_cos = 1.0;
 };
 
 // Reads and checks the STL file, places it and bins it into a grid of the given reach [m] (a
